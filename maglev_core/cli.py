@@ -1,0 +1,198 @@
+"""The ``maglev`` command line.
+
+``maglev presets``                       list presets with one-line descriptions
+``maglev params PRESET``                 every parameter: value, unit, range, help
+``maglev simulate PRESET [--set N=V] [--duration S] [--csv FILE] [--json]``
+``maglev analyze PRESET [--set N=V] [--json] [--plots DIR]``
+``maglev dashboard [--host H] [--port P] [--preset NAME]``
+
+Every user error (unknown preset or parameter, bad value, broken preset file, unwritable
+output) is one line on stderr and exit code 2, never a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import math
+import sys
+from pathlib import Path
+from typing import Any, Sequence
+
+from .params import ParamError, parse_assignments
+from .presets import PresetError, load_preset, preset_names
+from .systems import get_system
+
+EXIT_USAGE = 2
+
+
+class UsageError(Exception):
+    """Raised for any user error; main() prints it as one line and exits with code 2."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> None:  # argparse's own errors: one line, exit 2
+        raise UsageError(message)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="maglev", description="Maglev Lab: magnetic bearing and maglev table simulations.")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    sub.add_parser("presets", help="list presets")
+
+    p = sub.add_parser("params", help="list the parameters of a preset with units and ranges")
+    p.add_argument("preset")
+    p.add_argument("--markdown", action="store_true", help="print a Markdown table (for the docs)")
+
+    s = sub.add_parser("simulate", help="run a preset's scenario headless")
+    s.add_argument("preset", help="preset name (see `maglev presets`) or path to a .toml file")
+    s.add_argument("--set", action="append", default=[], metavar="NAME=VALUE", help="override a parameter")
+    s.add_argument("--duration", type=float, default=None, metavar="S", help="simulated time, s")
+    s.add_argument("--csv", type=Path, default=None, metavar="FILE", help="write the traces as CSV")
+    s.add_argument("--json", action="store_true", help="print one JSON object instead of a summary")
+
+    a = sub.add_parser("analyze", help="linear analysis (python-control) of a preset")
+    a.add_argument("preset")
+    a.add_argument("--set", action="append", default=[], metavar="NAME=VALUE")
+    a.add_argument("--json", action="store_true")
+    a.add_argument("--plots", type=Path, default=None, metavar="DIR", help="write PNG figures here")
+
+    d = sub.add_parser("dashboard", help="start the browser dashboard")
+    d.add_argument("--host", default="127.0.0.1", help="bind address (default 127.0.0.1: this machine only)")
+    d.add_argument("--port", type=int, default=8080)
+    d.add_argument("--preset", default=None, help="preset to open (default: xu2017)")
+    return parser
+
+
+def resolve(preset_name: str, assignments: Sequence[str]):
+    """Load a preset and apply ``--set`` overrides. Returns (preset, system, values)."""
+    preset = load_preset(preset_name)
+    system = get_system(preset.system)
+    values = {**preset.values, **parse_assignments(system.space, assignments)}
+    return preset, system, values
+
+
+def json_ready(obj: Any) -> Any:
+    """Convert NumPy scalars/arrays and tuples for json; non-finite floats become None."""
+    if isinstance(obj, dict):
+        return {str(k): json_ready(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [json_ready(v) for v in obj]
+    if hasattr(obj, "tolist"):
+        return json_ready(obj.tolist())
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    return obj
+
+
+def _summary_lines(obj: Any, indent: str = "") -> list[str]:
+    lines = []
+    for key, value in obj.items():
+        if isinstance(value, dict):
+            lines.append(f"{indent}{key}:")
+            lines.extend(_summary_lines(value, indent + "  "))
+        elif isinstance(value, float):
+            lines.append(f"{indent}{key}: {value:.6g}")
+        else:
+            lines.append(f"{indent}{key}: {value}")
+    return lines
+
+
+def write_csv(path: Path, traces: dict) -> None:
+    names = list(traces)
+    columns = [traces[n] for n in names]
+    try:
+        with path.open("w", newline="", encoding="utf-8") as fh:
+            writer = csv.writer(fh)
+            writer.writerow(names)
+            for row in zip(*columns):
+                writer.writerow([f"{v:.9g}" for v in row])
+    except OSError as exc:
+        raise UsageError(f"cannot write {path}: {exc.strerror}") from None
+
+
+def cmd_presets(args) -> int:
+    for name in preset_names():
+        preset = load_preset(name)
+        print(f"{name:<22} [{preset.system}] {preset.description}")
+    return 0
+
+
+def cmd_params(args) -> int:
+    preset = load_preset(args.preset)
+    space = get_system(preset.system).space
+    if args.markdown:
+        print("| name | value | unit | range | live | help |")
+        print("|---|---|---|---|---|---|")
+    for group, params in space.groups().items():
+        if not args.markdown:
+            print(f"[{group}]")
+        for p in params:
+            value = preset.values[p.name]
+            if args.markdown:
+                print(f"| `{p.name}` | {value} | {p.unit} | {p.range_text()} | {'yes' if p.live else 'reset'} | {p.help} |")
+            else:
+                print(f"  {p.name:<28} {str(value):<12} {p.unit:<10} {p.range_text():<22} {p.help}")
+    return 0
+
+
+def cmd_simulate(args) -> int:
+    preset, system, values = resolve(args.preset, args.set)
+    if args.duration is not None and not (math.isfinite(args.duration) and 0 < args.duration <= 600):
+        raise UsageError(f"--duration must be a number of seconds in (0, 600], got {args.duration}")
+    if args.csv is not None and not args.csv.parent.exists():
+        raise UsageError(f"cannot write {args.csv}: folder {args.csv.parent} does not exist")
+    traces, report = system.run_scenario(values, args.duration)
+    report = {"preset": preset.name, "system": preset.system, **report}
+    if args.csv is not None:
+        write_csv(args.csv, traces)
+    if args.json:
+        print(json.dumps(json_ready(report), allow_nan=False))
+    else:
+        print("\n".join(_summary_lines(json_ready(report))))
+    return 0
+
+
+def cmd_analyze(args) -> int:
+    from .analysis import analyze  # noqa: PLC0415 (python-control import is slow; only here)
+
+    preset, system, values = resolve(args.preset, args.set)
+    report = analyze(preset.system, values, plots_dir=args.plots)
+    report = {"preset": preset.name, "system": preset.system, **report}
+    if args.json:
+        print(json.dumps(json_ready(report), allow_nan=False))
+    else:
+        print("\n".join(_summary_lines(json_ready(report))))
+    return 0
+
+
+def cmd_dashboard(args) -> int:
+    from app.server import main as dashboard_main  # noqa: PLC0415 (keeps viser out of maglev_core)
+
+    return dashboard_main(host=args.host, port=args.port, preset=args.preset)
+
+
+COMMANDS = {
+    "presets": cmd_presets,
+    "params": cmd_params,
+    "simulate": cmd_simulate,
+    "analyze": cmd_analyze,
+    "dashboard": cmd_dashboard,
+}
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    try:
+        args = build_parser().parse_args(argv)
+        return COMMANDS[args.command](args)
+    except (UsageError, ParamError, PresetError) as exc:
+        print(f"maglev: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    except KeyboardInterrupt:
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

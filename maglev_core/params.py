@@ -1,0 +1,190 @@
+"""Parameter definitions: the one place where a parameter's name, unit, range and help live.
+
+Every tunable quantity of a system is declared once as a :class:`Param`. The CLI
+(``--set NAME=VALUE``), the preset loader, the dashboard sliders and the generated
+documentation (``maglev params PRESET``) are all derived from these declarations.
+Values themselves live in the preset files under ``assets/presets/``; a system's
+reference preset (the paper's values) gives every parameter a value.
+
+Units are part of the name (``speed_hz``, ``unbalance_um``) or stated in ``unit``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any, Iterable, Iterator, Mapping
+
+
+class ParamError(ValueError):
+    """A parameter name or value is not acceptable. The message is one line, for users."""
+
+
+@dataclass(frozen=True)
+class Param:
+    """Declaration of one parameter.
+
+    Parameters
+    ----------
+    name : str
+        Identifier used everywhere (CLI, presets, GUI), with the unit as suffix when it has one.
+    unit : str
+        Unit as shown to users (``"A"``, ``"V/(V·s)"``); ``""`` for dimensionless.
+    low, high : float
+        Allowed closed range (ignored for ``bool`` and ``choice``).
+    help : str
+        One sentence: what it is, and where it comes from (paper equation or table).
+    kind : {"float", "int", "bool", "choice"}
+        Value type.
+    choices : tuple of str
+        Allowed values for ``kind="choice"``.
+    group : str
+        Heading under which the dashboard and the docs show it.
+    live : bool
+        True when a running simulation can take a new value at the next step without reset.
+    step : float or None
+        Suggested slider step; ``None`` lets the GUI choose (range / 1000).
+    log : bool
+        True when the natural slider scale is logarithmic (gains spanning decades).
+    """
+
+    name: str
+    unit: str
+    low: float = -math.inf
+    high: float = math.inf
+    help: str = ""
+    kind: str = "float"
+    choices: tuple[str, ...] = ()
+    group: str = "general"
+    live: bool = True
+    step: float | None = None
+    log: bool = False
+
+    def __post_init__(self) -> None:
+        if self.kind not in ("float", "int", "bool", "choice"):
+            raise ValueError(f"{self.name}: unknown kind {self.kind!r}")
+        if self.kind == "choice" and not self.choices:
+            raise ValueError(f"{self.name}: a choice parameter needs choices")
+
+    @property
+    def label(self) -> str:
+        """Name with unit, for display: ``speed_hz [Hz]``."""
+        return f"{self.name} [{self.unit}]" if self.unit else self.name
+
+    def range_text(self) -> str:
+        if self.kind == "bool":
+            return "true|false"
+        if self.kind == "choice":
+            return "|".join(self.choices)
+        return f"{_fmt(self.low)} … {_fmt(self.high)}"
+
+    def coerce(self, value: Any) -> Any:
+        """Return ``value`` converted to this parameter's type, or raise :class:`ParamError`.
+
+        Accepts strings (from the CLI and text fields) as well as Python values.
+        """
+        if self.kind == "bool":
+            if isinstance(value, bool):
+                return value
+            if isinstance(value, (int, float)) and value in (0, 1):
+                return bool(value)
+            text = str(value).strip().lower()
+            if text in ("true", "on", "yes", "1"):
+                return True
+            if text in ("false", "off", "no", "0"):
+                return False
+            raise ParamError(f"{self.name}: expected true or false, got {value!r}")
+        if self.kind == "choice":
+            text = str(value).strip()
+            if text not in self.choices:
+                raise ParamError(f"{self.name}: expected one of {'|'.join(self.choices)}, got {value!r}")
+            return text
+        if isinstance(value, bool):
+            raise ParamError(f"{self.name}: expected a number, got {value!r}")
+        try:
+            number = float(value)
+        except (TypeError, ValueError):
+            raise ParamError(f"{self.name}: expected a number, got {value!r}") from None
+        if not math.isfinite(number):
+            raise ParamError(f"{self.name}: expected a finite number, got {value!r}")
+        if self.kind == "int":
+            if number != round(number):
+                raise ParamError(f"{self.name}: expected a whole number, got {value!r}")
+            number = int(round(number))
+        if not (self.low <= number <= self.high):
+            unit = f" {self.unit}" if self.unit else ""
+            raise ParamError(
+                f"{self.name}: {_fmt(number)} is outside the allowed range "
+                f"{_fmt(self.low)} … {_fmt(self.high)}{unit}"
+            )
+        return number
+
+
+def _fmt(x: float) -> str:
+    if isinstance(x, float) and math.isinf(x):
+        return "inf" if x > 0 else "-inf"
+    return f"{x:g}"
+
+
+@dataclass(frozen=True)
+class ParamSpace:
+    """An ordered, named collection of :class:`Param` for one system."""
+
+    system: str
+    params: tuple[Param, ...]
+    _index: dict[str, Param] = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        index = {}
+        for p in self.params:
+            if p.name in index:
+                raise ValueError(f"{self.system}: parameter {p.name} declared twice")
+            index[p.name] = p
+        object.__setattr__(self, "_index", index)
+
+    def __iter__(self) -> Iterator[Param]:
+        return iter(self.params)
+
+    def __contains__(self, name: object) -> bool:
+        return name in self._index
+
+    def __getitem__(self, name: str) -> Param:
+        try:
+            return self._index[name]
+        except KeyError:
+            raise ParamError(f"unknown parameter {name!r} for {self.system} "
+                             f"(see: maglev params {self.system})") from None
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        return tuple(self._index)
+
+    def groups(self) -> dict[str, list[Param]]:
+        out: dict[str, list[Param]] = {}
+        for p in self.params:
+            out.setdefault(p.group, []).append(p)
+        return out
+
+    def coerce(self, name: str, value: Any) -> Any:
+        return self[name].coerce(value)
+
+    def coerce_all(self, values: Mapping[str, Any]) -> dict[str, Any]:
+        """Validate a mapping of values; unknown names and bad values raise :class:`ParamError`."""
+        return {name: self.coerce(name, v) for name, v in values.items()}
+
+    def check_complete(self, values: Mapping[str, Any], where: str) -> None:
+        missing = [n for n in self.names if n not in values]
+        if missing:
+            raise ParamError(f"{where}: no value for {', '.join(missing)}")
+
+
+def parse_assignments(space: ParamSpace, items: Iterable[str]) -> dict[str, Any]:
+    """Parse ``NAME=VALUE`` strings (the CLI's ``--set``) into validated values."""
+    out: dict[str, Any] = {}
+    for item in items:
+        name, sep, text = item.partition("=")
+        if not sep or not name.strip():
+            raise ParamError(f"--set expects NAME=VALUE, got {item!r}")
+        name = name.strip()
+        out[name] = space.coerce(name, text)
+    return out

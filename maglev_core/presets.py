@@ -1,0 +1,97 @@
+"""Presets: human-editable TOML files under ``assets/presets/`` holding parameter values.
+
+A preset names its system and either gives a value to every parameter of that system
+(a *reference* preset, e.g. ``xu2017`` with the paper's Table 1) or names a ``base``
+preset and overrides some values. Files are validated on load against the system's
+:class:`~maglev_core.params.ParamSpace`; every problem is reported as one line.
+
+File format::
+
+    system = "bearing"                # which model (see maglev_core.systems)
+    description = "one line for `maglev presets`"
+    base = "xu2017"                   # optional: start from another preset
+    [params]
+    speed_hz = 200.0
+"""
+
+from __future__ import annotations
+
+import tomllib
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from .params import ParamError
+
+#: Preset directory: ``assets/presets`` (a package, so it is found installed or from a checkout).
+PRESET_DIR = Path(str(resources.files("assets"))) / "presets"
+
+
+class PresetError(ParamError):
+    """A preset is missing or broken. The message is one line, for users."""
+
+
+@dataclass(frozen=True)
+class Preset:
+    name: str
+    system: str
+    description: str
+    values: dict[str, Any]
+    path: Path
+
+
+def preset_names(directory: Path | None = None) -> list[str]:
+    return sorted(p.stem for p in (directory or PRESET_DIR).glob("*.toml"))
+
+
+def load_preset(name_or_path: str | Path, directory: Path | None = None) -> Preset:
+    """Load and validate a preset by name (``xu2017``) or by path to a ``.toml`` file."""
+    return _load(name_or_path, directory or PRESET_DIR, seen=())
+
+
+def _load(name_or_path: str | Path, directory: Path, seen: tuple[str, ...]) -> Preset:
+    from .systems import get_system  # late: systems import the models
+
+    text = str(name_or_path)
+    path = Path(text) if text.endswith(".toml") else directory / f"{text}.toml"
+    name = path.stem
+    if name in seen:
+        raise PresetError(f"preset {name}: base chain loops ({' -> '.join(seen + (name,))})")
+    if not path.is_file():
+        known = ", ".join(preset_names(directory)) or "none"
+        raise PresetError(f"unknown preset {text!r} (known: {known})")
+    try:
+        data = tomllib.loads(path.read_text(encoding="utf-8"))
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        raise PresetError(f"preset {path.name}: not valid TOML ({exc})") from None
+    unknown_keys = set(data) - {"system", "description", "base", "params"}
+    if unknown_keys:
+        raise PresetError(f"preset {path.name}: unknown top-level key(s) {', '.join(sorted(unknown_keys))}")
+    params = data.get("params", {})
+    if not isinstance(params, dict):
+        raise PresetError(f"preset {path.name}: [params] must be a table of NAME = VALUE")
+    description = str(data.get("description", "")).strip()
+
+    if "base" in data:
+        base = _load(str(data["base"]), path.parent, seen + (name,))
+        system_name = str(data.get("system", base.system))
+        if system_name != base.system:
+            raise PresetError(f"preset {path.name}: system {system_name!r} differs from its base's {base.system!r}")
+        values = dict(base.values)
+    else:
+        if "system" not in data:
+            raise PresetError(f"preset {path.name}: needs 'system = ...' or 'base = ...'")
+        system_name = str(data["system"])
+        values = {}
+    try:
+        system = get_system(system_name)
+    except KeyError as exc:
+        raise PresetError(f"preset {path.name}: {exc.args[0]}") from None
+    try:
+        values.update(system.space.coerce_all(params))
+        system.space.check_complete(values, f"preset {path.name}")
+    except ParamError as exc:
+        msg = str(exc)
+        raise PresetError(msg if msg.startswith("preset ") else f"preset {path.name}: {msg}") from None
+    return Preset(name=name, system=system_name, description=description, values=values, path=path)
