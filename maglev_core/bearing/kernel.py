@@ -1,0 +1,173 @@
+"""Sampled simulation loop of the Xu 2017 bearing (both radial axes), compiled with numba.
+
+Each sample k, for X and Y:
+
+1. sensor: y = k_s·(x + x_r(θ)); coil current measured exactly;
+2. controller (as the DSP runs it): C_g integrator → PID → repetitive internal model and
+   C_f lead, each active only when switched on and t ≥ enable time;
+3. amplifier command i_cmd = clip(k_w·u, ±current_limit) — applied now, or one sample
+   later with a computation delay;
+4. plant: exact ZOH step of (x, v, i) with the force F = gravity + unbalance (evaluated at
+   mid-step) + backup-bearing contact (radial spring-damper beyond the clearance).
+
+Everything is bounded for any gains: the amplifier clips, contact stops the rotor, and the
+controller states are clamped to ±``U_MAX`` volts. ``run.py_func`` is the same loop in
+plain Python (the reference the tests compare against). Written by hand because no library
+steps a mixed linear/nonlinear sampled loop with a fractional delay line at this speed.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from . import integral_feedback, pid, repetitive
+
+# ---- coefficient vector layout (float64) ---------------------------------------------
+(AD, BD) = (0, 9)                     # Ad (3x3 row-major), Bd (3x2 row-major)
+KS, KW, ILIM, FGRAV, DT = 15, 16, 17, 18, 19
+KP, KI_DT, KD_DT, ALPHA = 20, 21, 22, 23
+KG_DT = 24
+KRC, FL_A, FL_B, CF_B0, CF_B1, CF_A1, NDELAY = 25, 26, 27, 28, 29, 30, 31
+DTHETA, F_UNB_C, F_UNB_S = 32, 33, 34  # m·ε·Ω²·(cos, sin)(χ + Ωh/2)
+RO_C, RO_S = 35, 38                   # x_ri·cos(α_ri), x_ri·sin(α_ri), i = 1..3 (m)
+CG_ON, RC_ON, T_ENABLE, DELAY1, U_MAX = 41, 42, 43, 44, 45
+CLEAR, KC, CC, M = 46, 47, 48, 49
+N_COEF = 50
+
+# ---- state vector layout: per axis (X at 0, Y at AXIS) and global ------------------------
+X, V, I, PI, PD, EPREV, GI, RP, RD, CFX, CFY, UPREV = range(12)
+AXIS = 12
+T, THETA, WIDX, N_TOUCH, N_SAT, ACTIVE_CG, ACTIVE_RC = range(24, 31)
+N_STATE = 31
+
+#: trace columns written by :func:`run`
+COLUMNS = ("t_s", "x_um", "y_um", "ix_A", "iy_A", "ux_V", "uy_V", "contact")
+
+
+@njit(cache=True, nogil=True)
+def run(n_steps, co, st, buf, out):
+    """Advance ``n_steps`` samples in place; write one row of :data:`COLUMNS` per sample."""
+    dt = co[DT]
+    umax = co[U_MAX]
+    size = buf.shape[1]
+    for k in range(n_steps):
+        t = st[T]
+        theta = st[THETA]
+        on = t >= co[T_ENABLE]
+        cg_on = on and co[CG_ON] > 0.5
+        rc_on = on and co[RC_ON] > 0.5
+        # a block switched off forgets its state, so switching it on again starts clean
+        if st[ACTIVE_CG] > 0.5 and not cg_on:
+            st[GI] = 0.0
+            st[AXIS + GI] = 0.0
+        if st[ACTIVE_RC] > 0.5 and not rc_on:
+            for a in range(2):
+                b = a * AXIS
+                st[b + RP] = 0.0
+                st[b + RD] = 0.0
+                st[b + CFX] = 0.0
+                st[b + CFY] = 0.0
+                for j in range(size):
+                    buf[a, j] = 0.0
+        st[ACTIVE_CG] = 1.0 if cg_on else 0.0
+        st[ACTIVE_RC] = 1.0 if rc_on else 0.0
+
+        # backup-bearing contact (radial), from the state at t
+        xg = st[X]
+        yg = st[AXIS + X]
+        r2 = xg * xg + yg * yg
+        fcx = 0.0
+        fcy = 0.0
+        contact = 0.0
+        if r2 > co[CLEAR] * co[CLEAR]:
+            r = math.sqrt(r2)
+            nx = xg / r
+            ny = yg / r
+            vr = st[V] * nx + st[AXIS + V] * ny
+            fn = co[KC] * (r - co[CLEAR]) + co[CC] * vr
+            if fn > 0.0:
+                fcx = -fn * nx
+                fcy = -fn * ny
+            contact = 1.0
+            st[N_TOUCH] += 1.0
+        # harmonics of the rotor angle θ by angle addition (one sin/cos per sample)
+        c1 = math.cos(theta)
+        s1 = math.sin(theta)
+        c2 = c1 * c1 - s1 * s1
+        s2 = 2.0 * s1 * c1
+        c3 = c2 * c1 - s2 * s1
+        s3 = s2 * c1 + c2 * s1
+        # runout x_r = Σ x_ri·sin(iθ + α_ri) (eq. 3); on Y the same pattern 90° later
+        rx = (co[RO_C] * s1 + co[RO_S] * c1 + co[RO_C + 1] * s2 + co[RO_S + 1] * c2
+              + co[RO_C + 2] * s3 + co[RO_S + 2] * c3)
+        ry = -(co[RO_C] * c1 - co[RO_S] * s1 + co[RO_C + 1] * c2 - co[RO_S + 1] * s2
+               + co[RO_C + 2] * c3 - co[RO_S + 2] * s3)
+        # unbalance force m·ε·Ω²·(cos, sin)(θ + χ) at mid-step (eq. 1-2)
+        fux = c1 * co[F_UNB_C] - s1 * co[F_UNB_S]
+        fuy = s1 * co[F_UNB_C] + c1 * co[F_UNB_S]
+
+        out[k, 0] = t
+        out[k, 7] = contact
+        widx = int(st[WIDX])
+        for a in range(2):
+            b = a * AXIS
+            x = st[b + X]
+            v = st[b + V]
+            i = st[b + I]
+            y = co[KS] * (x + (rx if a == 0 else ry))
+            e = -y
+            if cg_on:
+                st[b + GI] = integral_feedback.step(i, st[b + GI], co[KG_DT], umax)
+                e += st[b + GI]
+            u, st[b + PI], st[b + PD] = pid.step(e, st[b + EPREV], st[b + PI], st[b + PD],
+                                                 co[KP], co[KI_DT], co[KD_DT], co[ALPHA], umax)
+            st[b + EPREV] = e
+            if rc_on:
+                p, d = repetitive.step(-i, buf[a], widx, co[NDELAY], st[b + RP], st[b + RD],
+                                       co[FL_A], co[FL_B], umax)
+                st[b + RP] = p
+                st[b + RD] = d
+                x_lead = co[KRC] * p
+                y_lead = repetitive.lead_step(x_lead, st[b + CFX], st[b + CFY],
+                                              co[CF_B0], co[CF_B1], co[CF_A1])
+                if y_lead > umax:
+                    y_lead = umax
+                elif y_lead < -umax:
+                    y_lead = -umax
+                st[b + CFX] = x_lead
+                st[b + CFY] = y_lead
+                u += y_lead
+            if co[DELAY1] > 0.5:
+                u, st[b + UPREV] = st[b + UPREV], u
+            icmd = co[KW] * u
+            if icmd > co[ILIM]:
+                icmd = co[ILIM]
+                st[N_SAT] += 1.0
+            elif icmd < -co[ILIM]:
+                icmd = -co[ILIM]
+                st[N_SAT] += 1.0
+            force = -co[FGRAV] + (fux if a == 0 else fuy) + (fcx if a == 0 else fcy)
+            st[b + X] = co[AD + 0] * x + co[AD + 1] * v + co[AD + 2] * i + co[BD + 0] * icmd + co[BD + 1] * force
+            st[b + V] = co[AD + 3] * x + co[AD + 4] * v + co[AD + 5] * i + co[BD + 2] * icmd + co[BD + 3] * force
+            st[b + I] = co[AD + 6] * x + co[AD + 7] * v + co[AD + 8] * i + co[BD + 4] * icmd + co[BD + 5] * force
+            out[k, 1 + a] = x * 1e6
+            out[k, 3 + a] = i
+            out[k, 5 + a] = u
+        st[WIDX] = (widx + 1) % size
+        st[T] = t + dt
+        theta += co[DTHETA]
+        if theta > 2.0 * math.pi:
+            theta -= 2.0 * math.pi
+        st[THETA] = theta
+    return n_steps
+
+
+def new_state() -> np.ndarray:
+    return np.zeros(N_STATE)
+
+
+def new_coefficients() -> np.ndarray:
+    return np.zeros(N_COEF)

@@ -1,0 +1,54 @@
+"""PID controller C_t(s) = k_p + k_I/s + k_D·s of Xu 2017 (Fig. 2), sampled as a DSP runs it.
+
+Discrete form (one call per sample, input e[k] in volts, output in volts)::
+
+    I[k] = I[k-1] + k_I·h·e[k]                               (rectangular integral)
+    D[k] = α·D[k-1] + (1−α)·(k_D/h)·(e[k] − e[k-1])          (filtered backward difference)
+    u[k] = k_p·e[k] + I[k] + D[k]
+
+with α = τ/(τ+h), τ = 1/(2π·kd_filter_hz). The backward-difference derivative has its
+pole at z = α inside the unit circle (a Tustin derivative would put one at z = −1).
+The integrator is clamped to ±limit (anti-windup); the law is linear inside the clamp.
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+
+def coefficients(kp: float, ki: float, kd: float, kd_filter_hz: float, dt: float) -> tuple[float, float, float, float]:
+    """Return (k_p, k_I·h, k_D/h, α) for :func:`step`."""
+    tau = 1.0 / (2.0 * math.pi * kd_filter_hz)
+    return kp, ki * dt, kd / dt, tau / (tau + dt)
+
+
+@njit(cache=True, nogil=True)
+def step(e, e_prev, integ, deriv, kp, ki_dt, kd_over_dt, alpha, limit):
+    """One sample. Returns (u, integ, deriv)."""
+    integ = integ + ki_dt * e
+    if integ > limit:
+        integ = limit
+    elif integ < -limit:
+        integ = -limit
+    deriv = alpha * deriv + (1.0 - alpha) * kd_over_dt * (e - e_prev)
+    return kp * e + integ + deriv, integ, deriv
+
+
+def transfer_function(kp: float, ki: float, kd: float, kd_filter_hz: float, dt: float):
+    """The same law as a python-control discrete transfer function (e → u)."""
+    import control
+
+    kp_, ki_dt, kd_over_dt, alpha = coefficients(kp, ki, kd, kd_filter_hz, dt)
+    z = control.tf("z", dt=dt)
+    return kp_ + ki_dt * z / (z - 1) + (1 - alpha) * kd_over_dt * (z - 1) / (z - alpha)
+
+
+def continuous_transfer_function(kp: float, ki: float, kd: float, kd_filter_hz: float | None = None):
+    """C_t(s); with ``kd_filter_hz`` the derivative is k_D·s/(τs+1), without it ideal."""
+    import control
+
+    s = control.tf("s")
+    deriv = kd * s if kd_filter_hz is None else kd * s / (s / (2 * math.pi * kd_filter_hz) + 1)
+    return kp + ki / s + deriv

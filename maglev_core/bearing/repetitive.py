@@ -1,0 +1,142 @@
+"""Plug-in repetitive controller of Xu 2017 (Fig. 5, eq. 9-14).
+
+Error e = −i (the measured coil current; the target is zero current at every speed
+harmonic). Internal model with the low-pass F_L inside the delay loop::
+
+    q = e + p,   p = F_L · e^(−T_p·s) · q        ⇒   p/e = F_L e^(−T_p s) / (1 − F_L e^(−T_p s))
+
+and the output u_rc = k_rc · C_f(s) · p is added to the amplifier command, with
+
+    F_L(s) = ω_L/(s + ω_L)                      (eq. 9)
+    C_f(s) = (s + ω_w)/(k_op·s + ω_w)           (eq. 10, phase lead for the amplifier lag)
+    T_p = 2π/Ω · [1 − arctan(Ω/ω_L)/(2π)]       (eq. 14, from F_L(jΩ)·e^(−jΩT_p) = 1, eq. 13)
+
+Sampled implementation (what this module's :func:`step` runs): F_L and C_f by Tustin
+(``scipy.signal.cont2discrete``); the delay is a ring buffer read with linear interpolation
+at a *fractional* number of samples N, chosen by :func:`delay_samples` so that the discrete
+F_L times the interpolated delay has phase exactly −2π at the rotor speed (rounding N to a
+whole number leaves a phase error that grows with harmonic order). N is recomputed whenever
+the speed changes. Because F_L(0) = 1 the loop also integrates DC: alone, without C_g, it
+ramps against gravity.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+from scipy.optimize import brentq
+from scipy.signal import cont2discrete
+
+#: lowest rotor speed the delay line is sized for (the speed_hz range starts here)
+MIN_SPEED_HZ = 10.0
+
+
+def delay_seconds_continuous(speed_hz: float, omega_L: float) -> float:
+    """T_p of eq. 14 (continuous time)."""
+    w = 2.0 * math.pi * speed_hz
+    return 2.0 * math.pi / w * (1.0 - math.atan(w / omega_L) / (2.0 * math.pi))
+
+
+def _tustin(num, den, dt) -> tuple[np.ndarray, np.ndarray]:
+    numd, dend, _ = cont2discrete((num, den), dt, method="bilinear")
+    return np.ravel(numd), np.ravel(dend)
+
+
+def lowpass_coefficients(omega_L: float, dt: float) -> tuple[float, float]:
+    """(a, b) of the Tustin F_L: p[k] = a·p[k-1] + b·(d[k] + d[k-1])."""
+    num, den = _tustin([omega_L], [1.0, omega_L], dt)
+    return -den[1] / den[0], num[0] / den[0]
+
+
+def lead_coefficients(omega_w: float, kop: float, dt: float) -> tuple[float, float, float]:
+    """(b0, b1, a1) of the Tustin C_f: y[k] = b0·x[k] + b1·x[k-1] − a1·y[k-1]."""
+    num, den = _tustin([1.0, omega_w], [kop, omega_w], dt)
+    return num[0] / den[0], num[1] / den[0], den[1] / den[0]
+
+
+def _lowpass_response(omega_L: float, dt: float, w: float) -> complex:
+    a, b = lowpass_coefficients(omega_L, dt)
+    zi = np.exp(-1j * w * dt)
+    return b * (1 + zi) / (1 - a * zi)
+
+
+def _interp_delay_response(n_delay: float, w: float, dt: float) -> complex:
+    n = math.floor(n_delay)
+    f = n_delay - n
+    th = w * dt
+    return ((1 - f) + f * np.exp(-1j * th)) * np.exp(-1j * n * th)
+
+
+def delay_samples(speed_hz: float, omega_L: float, dt: float) -> float:
+    """Fractional delay N (samples) with arg[F_L(z)·D_N(z)] = −2π at z = e^(jΩh).
+
+    D_N is the linearly interpolated delay the kernel implements; this is eq. 13 for the
+    sampled loop.
+    """
+    w = 2.0 * math.pi * speed_hz
+    th = w * dt
+    lag = -np.angle(_lowpass_response(omega_L, dt, w))  # > 0
+    guess = (2.0 * math.pi - lag) / th
+
+    def phase_error(n_delay: float) -> float:
+        n = math.floor(n_delay)
+        f = n_delay - n
+        interp = -n * th + np.angle((1 - f) + f * np.exp(-1j * th))
+        return interp - lag + 2.0 * math.pi
+
+    return float(brentq(phase_error, guess - 1.0, guess + 1.0, xtol=1e-10))
+
+
+def buffer_length(dt: float) -> int:
+    """Ring-buffer length that holds one revolution at :data:`MIN_SPEED_HZ`."""
+    return int(math.ceil(1.0 / (MIN_SPEED_HZ * dt))) + 4
+
+
+@njit(cache=True, nogil=True)
+def step(e, buf, widx, n_delay, p_prev, d_prev, fl_a, fl_b, limit):
+    """One sample of the internal model. Returns (p, d): the output and the delayed input.
+
+    ``buf`` holds q[k-j] at index (widx - j) mod len(buf); q[k] is written at ``widx``.
+    """
+    size = buf.size
+    n = int(n_delay)
+    f = n_delay - n
+    d = (1.0 - f) * buf[(widx - n) % size] + f * buf[(widx - n - 1) % size]
+    p = fl_a * p_prev + fl_b * (d + d_prev)
+    q = e + p
+    if q > limit:
+        q = limit
+    elif q < -limit:
+        q = -limit
+    buf[widx] = q
+    return p, d
+
+
+@njit(cache=True, nogil=True)
+def lead_step(x, x_prev, y_prev, b0, b1, a1):
+    """One sample of the Tustin phase lead C_f."""
+    return b0 * x + b1 * x_prev - a1 * y_prev
+
+
+def internal_model_tf(speed_hz: float, omega_L: float, dt: float):
+    """Discrete p/e = F_L·D_N/(1 − F_L·D_N) as a python-control transfer function."""
+    import control
+
+    n_delay = delay_samples(speed_hz, omega_L, dt)
+    n = math.floor(n_delay)
+    f = n_delay - n
+    a, b = lowpass_coefficients(omega_L, dt)
+    z = control.tf("z", dt=dt)
+    fl = b * (z + 1) / (z - a)
+    zn = control.tf([1.0], [1.0] + [0.0] * n, dt)  # z^-n
+    loop = fl * ((1 - f) * zn + f * zn / z)
+    return control.feedback(loop, 1, sign=1)
+
+
+def lead_tf(omega_w: float, kop: float, dt: float):
+    import control
+
+    b0, b1, a1 = lead_coefficients(omega_w, kop, dt)
+    return control.tf([b0, b1], [1.0, a1], dt)
