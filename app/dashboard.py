@@ -1,0 +1,166 @@
+"""The page: shared controls, one view per machine, and the sim thread that drives them.
+
+:class:`Dashboard` builds every GUI and scene handle on the calling thread, then starts
+:class:`~app.sim_thread.SimThread`; from then on only that thread writes handles. It also
+implements the thread's :class:`~app.sim_thread.Publisher` interface.
+"""
+
+from __future__ import annotations
+
+import math
+import textwrap
+from typing import Any
+
+import viser
+
+from maglev_core.presets import load_preset, preset_names
+from maglev_core.systems import MODULES, get_system
+
+from .panels import RunControls
+from .sim_thread import Run, SimThread
+from .views import BearingView, Tabs, ViewSettings
+
+#: the paper's values of each machine ("reset to paper values")
+REFERENCE = {"bearing": "xu2017", "table": "hu2009"}
+VIEWS: dict[str, type] = {"bearing": BearingView}
+
+try:  # the table view needs the table model (issue 3)
+    from .view_table import TableView
+    VIEWS["table"] = TableView
+except ImportError:  # pragma: no cover - only while the table model is missing
+    pass
+
+
+def available_systems() -> tuple[dict[str, Any], dict[str, str]]:
+    """Systems whose model imports and has a view; and the reason for each one left out."""
+    systems, missing = {}, {}
+    for name in MODULES:
+        if name not in VIEWS:
+            missing[name] = "no dashboard view"
+            continue
+        try:
+            system = get_system(name)
+            system.Simulator  # noqa: B018 - import check
+            load_preset(REFERENCE[name])
+            systems[name] = system
+        except Exception as exc:  # noqa: BLE001 - reported on the page
+            missing[name] = f"{type(exc).__name__}: {exc}"
+    return systems, missing
+
+
+class Dashboard:
+    def __init__(self, server: viser.ViserServer, preset: str | None = None, start: bool = True,
+                 systems: dict[str, Any] | None = None):
+        self.server = server
+        if systems is None:
+            systems, self.missing = available_systems()
+        else:
+            self.missing = {}
+        first = load_preset(preset or "xu2017")
+        if first.system not in systems:
+            raise RuntimeError(f"preset {first.name}: machine {first.system!r} is not available "
+                               f"({self.missing.get(first.system, 'unknown')})")
+        self.presets = [n for n in preset_names() if self._system_of(n) in systems]
+        self.runs = {name: Run(system, dict(load_preset(REFERENCE[name]).values)) for name, system in systems.items()}
+        self.runs[first.system].values = dict(first.values)
+        for run in self.runs.values():
+            run.rebuild()
+        self.settings = {name: ViewSettings() for name in systems}
+        self.last_export: tuple[str, bytes] | None = None
+
+        self.sim = SimThread(server, self.runs, first.system, self)
+        gui = server.gui
+        server.gui.configure_theme(control_width="large", dark_mode=False, show_logo=False)
+        gui.add_markdown("## Maglev Lab\nXu 2017 magnetic bearing · Hu 2009 maglev table — live simulation")
+        self.status = gui.add_markdown("starting …")
+        self.error = gui.add_markdown("", visible=False)
+        if self.missing:
+            gui.add_markdown("Not available: " + "; ".join(f"{k} ({v})" for k, v in self.missing.items()))
+        self.controls = RunControls.build(gui, list(systems), first.system, self.presets, first.name, self.sim,
+                                          exaggeration=20.0)
+        tab_group = gui.add_tab_group()
+        tabs = Tabs(tab_group.add_tab("controls"), tab_group.add_tab("plots"), tab_group.add_tab("tour"))
+        self.views = {name: VIEWS[name](server, tabs, self.runs[name], self.sim) for name in systems}
+        self.controls.exaggeration.value = round(self.views[first.system].scene.default_exaggeration)
+        server.initial_camera.position = (0.32, -0.42, 0.28)
+        server.initial_camera.look_at = (0.0, 0.0, 0.0)
+        self.show_system(first.system)
+        if start:
+            self.sim.start()
+
+    @staticmethod
+    def _system_of(name: str) -> str | None:
+        try:
+            return load_preset(name).system
+        except Exception:  # noqa: BLE001 - a broken preset is simply not offered
+            return None
+
+    def stop(self) -> None:
+        self.sim.stop()
+
+    # -- Publisher (sim thread) -------------------------------------------------------------
+    def publish(self, run: Run, stats: dict) -> None:
+        name = run.system.name
+        self.views[name].publish(run, self.settings[name])
+        if self.sim.frames % 6 == 0:
+            self.status.content = self._status_text(run, stats)
+
+    def _status_text(self, run: Run, stats: dict) -> str:
+        sim = run.sim
+        rtf = stats["real_time_factor"]
+        state = "running" if stats["running"] else ("stopped by an error" if self.sim.error else "paused")
+        line = (f"**{run.system.name}** · t = {sim.t_s:.3f} s · {state} · "
+                f"{'–' if not math.isfinite(rtf) else f'{rtf:.2f}'}× real time "
+                f"(set {self.sim.speed:g}×) · {1 / sim.dt_s / 1000:g} kHz")
+        status = sim.status()
+        if status.get("touchdown"):
+            line += ("\n\n🟥 **Touchdown**: the rotor/table hit its mechanical stop "
+                     f"({status.get('touchdown_samples', '?')} samples in contact). The run stays bounded "
+                     "(contact model); change the gains back, or press **reset** / **reset to paper values**.")
+        elif status.get("saturated"):
+            line += "\n\n🟧 amplifier current limit reached"
+        if run.pending_reset:
+            line += f"\n\nApplies at the next **reset**: {', '.join(sorted(run.pending_reset))}"
+        return line
+
+    def show_values(self, run: Run) -> None:
+        self.views[run.system.name].show_values(run)
+
+    def show_system(self, name: str) -> None:
+        for n, view in self.views.items():
+            view.set_visible(n == name)
+        self.controls.system.value = name
+        if name in self.views:
+            self.controls.exaggeration.value = round(self.settings[name].exaggeration
+                                                     or self.views[name].scene.default_exaggeration)
+            self.controls.window.value = self.settings[name].window_s
+
+    def show_error(self, text: str | None) -> None:
+        if text is None:
+            self.error.visible = False
+            return
+        tail = "\n".join(text.strip().splitlines()[-12:])
+        self.error.content = ("🟥 **The simulation stopped with an error** (the server keeps running; "
+                              "press **reset** to start again):\n\n```\n" + textwrap.dedent(tail) + "\n```")
+        self.error.visible = True
+
+    def view_setting(self, kind: str, value: Any) -> None:
+        s = self.settings[self.sim.active]
+        if kind == "exaggeration":
+            s.exaggeration = float(value)
+        elif kind == "window":
+            s.window_s = float(value)
+
+    def export(self, client: Any, run: Run) -> None:
+        filename = f"{run.system.name}_traces_t{run.sim.t_s:.2f}s.csv"
+        content = run.buffer.to_csv()
+        self.last_export = (filename, content)
+        target = client if client is not None else self.server
+        target.send_file_download(filename, content, save_immediately=True)
+
+    def load_preset(self, name: str) -> tuple[str, dict]:
+        p = load_preset(name)
+        return p.system, p.values
+
+    def reference_values(self, system: str) -> dict:
+        return load_preset(REFERENCE[system]).values

@@ -1,0 +1,191 @@
+"""Side-panel controls, derived from a system's ``SPACE`` (one definition: same names,
+units, ranges and help as the CLI's ``--set`` and ``maglev params``).
+
+Callbacks here never touch a simulator: they hand requests to a :class:`Requests`
+sink (the sim thread), which applies them before its next step.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any, Callable, Protocol
+
+import viser
+
+from maglev_core.params import Param, ParamSpace
+
+#: Parameters of the headless scenario only; they mean nothing in a live run.
+SCENARIO_ONLY = frozenset({"duration_s"})
+
+SPEEDS = ("0.01×", "0.1×", "0.25×", "0.5×", "1×", "2×", "5×", "10×", "20×")
+
+
+def speed_factor(label: str) -> float:
+    return float(label.rstrip("×"))
+
+
+class Requests(Protocol):
+    """What the panels may ask of the simulation (implemented by the sim thread)."""
+
+    def set_param(self, system: str, name: str, value: Any) -> None: ...
+    def trigger(self, system: str, action: str) -> None: ...
+    def command(self, kind: str, arg: Any = None) -> None: ...
+
+
+def nice_step(p: Param) -> float:
+    """Slider step: the declared one, else a power of ten near range/1000."""
+    if p.kind == "int":
+        return 1
+    if p.step is not None:
+        return p.step
+    span = p.high - p.low
+    return 10.0 ** math.floor(math.log10(span / 1000.0)) if span > 0 and math.isfinite(span) else 0.01
+
+
+def hint_text(p: Param) -> str:
+    unit = f" Unit: {p.unit}." if p.unit else ""
+    when = "" if p.live else " Takes effect at the next Reset."
+    return f"{p.help}.{unit} Range {p.range_text()}.{when}".replace("..", ".")
+
+
+class ParamControls:
+    """One input per parameter, in folders by group. ``handles[name]`` is the input."""
+
+    def __init__(self, gui: viser.GuiApi, space: ParamSpace, values: dict, requests: Requests,
+                 expand: tuple[str, ...] = ()):
+        self.space = space
+        self.handles: dict[str, Any] = {}
+        self.folders: list[Any] = []
+        self._requests = requests
+        for group, params in space.groups().items():
+            shown = [p for p in params if p.name not in SCENARIO_ONLY]
+            if not shown:
+                continue
+            folder = gui.add_folder(group, expand_by_default=group in expand)
+            self.folders.append(folder)
+            with folder:
+                for p in shown:
+                    self.handles[p.name] = self._add(gui, p, values[p.name])
+
+    def _add(self, gui: viser.GuiApi, p: Param, value: Any):
+        label, hint = p.label, hint_text(p)
+        if p.kind == "bool":
+            h = gui.add_checkbox(label, bool(value), hint=hint)
+        elif p.kind == "choice":
+            h = gui.add_dropdown(label, p.choices, initial_value=str(value), hint=hint)
+        elif p.log or not (math.isfinite(p.low) and math.isfinite(p.high)):
+            h = gui.add_number(label, value, min=p.low if math.isfinite(p.low) else None,
+                               max=p.high if math.isfinite(p.high) else None, hint=hint)
+        elif p.kind == "int":
+            h = gui.add_slider(label, int(p.low), int(p.high), 1, int(value), hint=hint)
+        else:
+            h = gui.add_slider(label, float(p.low), float(p.high), float(nice_step(p)), float(value), hint=hint)
+
+        @h.on_update
+        def _(event, name=p.name, handle=h) -> None:
+            self._requests.set_param(self.space.system, name, handle.value)
+
+        return h
+
+    def show(self, values: dict) -> None:
+        """Bring every input to ``values`` (sim thread, after a preset or a reset)."""
+        for name, h in self.handles.items():
+            v = values[name]
+            h.value = bool(v) if isinstance(v, bool) else (str(v) if isinstance(v, str) else v)
+
+    def set_visible(self, visible: bool) -> None:
+        for f in self.folders:
+            f.visible = visible
+
+
+@dataclass
+class TourStep:
+    title: str
+    text: str
+
+
+class Tour:
+    """A few teaching steps: what to switch, what to watch, what the paper found."""
+
+    def __init__(self, gui: viser.GuiApi, steps: list[TourStep]):
+        self.steps, self.index = steps, 0
+        self.text = gui.add_markdown(self._md())
+        with gui.add_folder("tour navigation", expand_by_default=True) as self.nav:
+            back = gui.add_button("◀ back")
+            nxt = gui.add_button("next ▶")
+        back.on_click(lambda _: self.go(-1))
+        nxt.on_click(lambda _: self.go(+1))
+
+    def _md(self) -> str:
+        s = self.steps[self.index]
+        return f"**Tour {self.index + 1}/{len(self.steps)} — {s.title}**\n\n{s.text}"
+
+    def go(self, delta: int) -> None:
+        # only the tour's own markdown changes: no simulation state is touched
+        self.index = max(0, min(len(self.steps) - 1, self.index + delta))
+        self.text.content = self._md()
+
+    def set_visible(self, visible: bool) -> None:
+        self.text.visible = visible
+        self.nav.visible = visible
+
+
+@dataclass
+class RunControls:
+    """Shared controls (both systems): system, preset, run/pause/reset, speed, view, export."""
+
+    system: Any
+    preset: Any
+    paper_values: Any
+    run: Any
+    pause: Any
+    reset: Any
+    speed: Any
+    exaggeration: Any
+    window: Any
+    export: Any
+
+    @classmethod
+    def build(cls, gui: viser.GuiApi, systems: list[str], system: str, presets: list[str], preset: str,
+              requests: Requests, exaggeration: float) -> "RunControls":
+        sys_dd = gui.add_dropdown("machine", tuple(systems), initial_value=system,
+                                  hint="Which machine to simulate; the other one pauses and keeps its state.")
+        preset_dd = gui.add_dropdown("preset", tuple(presets), initial_value=preset,
+                                     hint="Load a preset's values (assets/presets/*.toml) and reset.")
+        paper = gui.add_button("reset to paper values", hint="Reload the reference preset of this machine and reset.")
+        with gui.add_folder("run", expand_by_default=True):
+            buttons = gui.add_button_group("simulation", ("run", "pause", "reset"))
+            speed = gui.add_dropdown("simulation speed", SPEEDS, initial_value="1×",
+                                     hint="Simulated seconds per wall-clock second (1× = true real time).")
+        with gui.add_folder("view", expand_by_default=False):
+            exag = gui.add_slider("displacement exaggeration [×]", 1.0, 400.0, 1.0, round(exaggeration),
+                                  hint="Drawn displacement = real displacement × this factor; real values "
+                                       "stay in µm in the plots and figures.")
+            window = gui.add_slider("plot window [s]", 0.02, 2.0, 0.01, 0.2,
+                                    hint="Simulated time shown in the time plots.")
+            export = gui.add_button("download recorded traces (CSV)",
+                                    hint="The last seconds of every channel, at the full sample rate.")
+        sys_dd.on_update(lambda e: requests.command("system", sys_dd.value))
+        preset_dd.on_update(lambda e: requests.command("preset", preset_dd.value))
+        paper.on_click(lambda e: requests.command("paper_values"))
+        buttons.on_click(lambda e: requests.command(buttons.value))
+        speed.on_update(lambda e: requests.command("speed", speed_factor(speed.value)))
+        exag.on_update(lambda e: requests.command("exaggeration", exag.value))
+        window.on_update(lambda e: requests.command("window", window.value))
+        export.on_click(lambda e: requests.command("export", e.client))
+        return cls(sys_dd, preset_dd, paper, buttons, buttons, buttons, speed, exag, window, export)
+
+
+def action_buttons(gui: viser.GuiApi, system: str, actions: tuple[str, ...], requests: Requests,
+                   labels: dict[str, str] | None = None) -> list[Any]:
+    """One button per simulator action (the table's ``step`` and ``push``)."""
+    out = []
+    for a in actions:
+        b = gui.add_button((labels or {}).get(a, a))
+        b.on_click(lambda e, a=a: requests.trigger(system, a))
+        out.append(b)
+    return out
+
+
+AnalysisHook = Callable[[dict], None]

@@ -1,0 +1,123 @@
+"""3D scene of the Xu 2017 bearing: two radial bearings carrying one CMG rotor.
+
+Each bearing: stator ring with four poles and their coils (+X, +Y, -X, -Y), a
+permanent-magnet bias ring, two displacement sensors (X and Y) and a backup bearing.
+The rotor (shaft, journals, flywheel with a marker) is one scene frame that the sim
+thread moves with the simulated x/y (times an exaggeration factor) and spins at a
+slowed rate. Coil colours follow the coil current; the backup bearings turn red on
+touchdown. Only the sim thread calls :meth:`BearingScene.update`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import trimesh
+import viser
+
+from . import colors, meshes
+from .geometry import BEARING, BearingGeometry
+
+#: Poles in the order +X, +Y, -X, -Y: (angle in the bearing plane, axis, sign of its current)
+POLES = ((0.0, "x", +1.0), (math.pi / 2, "y", +1.0), (math.pi, "x", -1.0), (-math.pi / 2, "y", -1.0))
+
+
+@dataclass
+class BearingFrame:
+    """What one published frame shows (all from the simulation; units in the names)."""
+
+    x_um: float
+    y_um: float
+    ix_A: float
+    iy_A: float
+    spin_angle_rad: float
+    touchdown: bool
+
+
+class BearingScene:
+    def __init__(self, server: viser.ViserServer, values: dict, root: str = "/bearing",
+                 geom: BearingGeometry = BEARING):
+        self.server, self.root, self.g = server, root, geom
+        self.clearance_um = float(values.get("clearance_um", 150.0))
+        self.current_full_scale_A = 0.25 * float(values.get("current_limit_A", 2.0))
+        #: displacement gain that makes a real touchdown touch the drawn backup bearing
+        self.default_exaggeration = geom.backup_gap / (self.clearance_um * 1e-6)
+        self.exaggeration = self.default_exaggeration
+        self.coils: list[tuple[viser.MeshHandle, str, float]] = []
+        self.backups: list[viser.MeshHandle] = []
+        self.mesh_names: list[str] = []
+        self._build()
+        self._last_colors: dict[int, tuple] = {}
+        self._last_contact: bool | None = None
+
+    # -- construction -----------------------------------------------------------------
+    def _add(self, name: str, mesh: trimesh.Trimesh, color, **kw) -> viser.MeshHandle:
+        full = f"{self.root}/{name}"
+        self.mesh_names.append(full)
+        return self.server.scene.add_mesh_simple(full, np.asarray(mesh.vertices, np.float32),
+                                                 np.asarray(mesh.faces, np.uint32), color=color, **kw)
+
+    def _build(self) -> None:
+        g = self.g
+        self.frame = self.server.scene.add_frame(self.root, show_axes=False)
+        r_face = g.shaft_radius + g.air_gap
+        for side, sx in (("left", -1.0), ("right", 1.0)):
+            x0 = sx * g.bearing_offset
+            self._add(f"{side}/stator", meshes.ring(g.stator_inner, g.stator_outer, g.stator_width, x0),
+                      colors.STEEL)
+            self._add(f"{side}/pm_ring", meshes.ring(g.pm_inner, g.pm_outer, g.pm_width,
+                                                     x0 + sx * 0.5 * (g.stator_width + g.pm_width)),
+                      colors.MAGNET)
+            poles = [meshes.radial_box(th, r_face, g.stator_inner + 0.001, g.pole_width, g.stator_width, x0)
+                     for th, _, _ in POLES]
+            self._add(f"{side}/poles", meshes.merge(poles), colors.DARK_STEEL)
+            for k, (th, axis, sign) in enumerate(POLES):
+                coil = meshes.radial_box(th, r_face + 0.0015, g.stator_inner, g.pole_width + 2 * g.coil_depth,
+                                         g.stator_width - 0.004, x0)
+                label = ("+" if sign > 0 else "-") + axis.upper()
+                handle = self._add(f"{side}/coil_{label}", coil, colors.COPPER_IDLE)
+                self.coils.append((handle, axis, sign))
+            xs = x0 - sx * g.sensor_offset
+            for th, axis in ((0.0, "x"), (math.pi / 2, "y")):
+                rod = meshes.radial_rod(th, g.shaft_radius + 0.002, g.shaft_radius + 0.002 + g.sensor_length,
+                                        g.sensor_radius, xs)
+                self._add(f"{side}/sensor_{axis}", rod, colors.SENSOR)
+            xb = x0 + sx * g.backup_offset
+            self.backups.append(self._add(f"{side}/backup_bearing",
+                                          meshes.ring(g.shaft_radius + g.backup_gap, g.backup_outer,
+                                                      g.backup_width, xb), colors.BACKUP_OK))
+        # the rotor: everything under one frame, moved and spun as a rigid body
+        self.rotor = self.server.scene.add_frame(f"{self.root}/rotor", show_axes=False)
+        self._add("rotor/shaft", meshes.disc(g.shaft_radius, g.shaft_length, 0.0, sections=48), colors.ROTOR)
+        self._add("rotor/wheel", meshes.merge([
+            meshes.ring(0.6 * g.wheel_radius, g.wheel_radius, g.wheel_width, 0.0),
+            meshes.ring(g.shaft_radius, 0.6 * g.wheel_radius, 0.35 * g.wheel_width, 0.0),
+        ]), colors.ROTOR)
+        self._add("rotor/marker", meshes.radial_box(0.0, 0.6 * g.wheel_radius, g.wheel_radius + 0.001,
+                                                    0.012, g.wheel_width + 0.002, 0.0), colors.MARKER)
+
+    # -- per frame (sim thread only) ------------------------------------------------------
+    def update(self, f: BearingFrame) -> None:
+        d = (f.x_um * meshes.BEARING_X + f.y_um * meshes.BEARING_Y) * 1e-6 * self.exaggeration
+        r = float(np.linalg.norm(d))
+        if r > self.g.backup_gap:          # drawn contact: the journal rests on the backup ring
+            d *= self.g.backup_gap / r
+        self.rotor.position = tuple(d)
+        half = 0.5 * f.spin_angle_rad
+        self.rotor.wxyz = (math.cos(half), math.sin(half), 0.0, 0.0)
+        for k, (handle, axis, sign) in enumerate(self.coils):
+            current = sign * (f.ix_A if axis == "x" else f.iy_A)
+            c = colors.current_color(current, self.current_full_scale_A)
+            if self._last_colors.get(k) != c:   # send only what changed
+                handle.color = c
+                self._last_colors[k] = c
+        contact = f.touchdown or math.hypot(f.x_um, f.y_um) >= self.clearance_um
+        if contact != self._last_contact:
+            for h in self.backups:
+                h.color = colors.BACKUP_CONTACT if contact else colors.BACKUP_OK
+            self._last_contact = contact
+
+    def set_visible(self, visible: bool) -> None:
+        self.frame.visible = visible

@@ -1,0 +1,55 @@
+"""Start the dashboard: a viser server on 127.0.0.1, the page, the sim thread.
+
+``main()`` blocks until Ctrl-C (or SIGTERM), then stops the sim thread and the server.
+No share link and nothing fetched from the network: the page is served from viser's
+bundled client.
+"""
+
+from __future__ import annotations
+
+import signal
+import sys
+import threading
+import time
+
+import viser
+
+from .dashboard import Dashboard
+
+
+def start(host: str = "127.0.0.1", port: int = 8080, preset: str | None = None) -> tuple[viser.ViserServer, Dashboard]:
+    """Start server and dashboard without blocking (tests and the benchmark use this)."""
+    server = viser.ViserServer(host=host, port=port, label="Maglev Lab", verbose=False)
+    try:
+        dash = Dashboard(server, preset=preset)
+    except BaseException:
+        server.stop()
+        raise
+    return server, dash
+
+
+def shutdown(server: viser.ViserServer, dash: Dashboard) -> None:
+    dash.stop()
+    server.stop()
+
+
+def main(host: str = "127.0.0.1", port: int = 8080, preset: str | None = None) -> int:
+    t0 = time.perf_counter()
+    server, dash = start(host, port, preset)
+    url = f"http://{'127.0.0.1' if host in ('0.0.0.0', '') else host}:{server.get_port()}"
+    print(f"Maglev Lab dashboard: {url}   (ready in {time.perf_counter() - t0:.1f} s; Ctrl-C to stop)",
+          flush=True)
+    done = threading.Event()
+    previous = signal.signal(signal.SIGTERM, lambda *_: done.set()) if threading.current_thread() is threading.main_thread() else None
+    try:
+        while not done.wait(0.2):
+            pass
+    except KeyboardInterrupt:
+        pass
+    finally:
+        t1 = time.perf_counter()
+        shutdown(server, dash)
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
+        print(f"stopped in {time.perf_counter() - t1:.2f} s", file=sys.stderr, flush=True)
+    return 0

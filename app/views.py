@@ -1,0 +1,146 @@
+"""One view per machine: its scene, plots, live figures, controls and tour, in the panel's tabs.
+
+A view is built once (main thread, before the sim thread starts) and from then on only
+the sim thread calls :meth:`publish`, :meth:`show_values` and :meth:`set_visible`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any, Callable
+
+import numpy as np
+import viser
+
+from maglev_core import metrics
+
+from . import tours
+from .panels import ParamControls, Requests, Tour, action_buttons
+from .plots import OrbitScope, Series, SpectrumPlot, TimePlot, TimePlotSpec
+from .scene_bearing import BearingFrame, BearingScene
+from .sim_thread import Run
+
+
+@dataclass
+class Tabs:
+    controls: Any
+    plots: Any
+    tour: Any
+
+
+@dataclass
+class ViewSettings:
+    exaggeration: float | None = None   # None: the scene's default (real touchdown = drawn contact)
+    window_s: float = 0.2
+
+
+def _fmt(x: float, unit: str, digits: int = 3) -> str:
+    return "–" if x is None or not math.isfinite(x) else f"{x:.{digits}g} {unit}"
+
+
+class BearingView:
+    name = "bearing"
+    FIGURE_WINDOW_S = 0.05   # the CLI report's windows are 50 ms too
+
+    def __init__(self, server: viser.ViserServer, tabs: Tabs, run: Run, requests: Requests):
+        gui = server.gui
+        values = run.values
+        self.scene = BearingScene(server, values)
+        self.analysis_hooks: list[Callable[[dict], None]] = []   # issue 5: stability badge / root locus
+        with tabs.controls:
+            self.controls = ParamControls(gui, run.system.space, values, requests,
+                                          expand=("PID", "low-power control", "disturbance"))
+            #: empty folder reserved for the linear analysis (issue 5) next to the gains
+            self.analysis_folder = gui.add_folder("stability (linear analysis)", expand_by_default=True,
+                                                  visible=False)
+        with tabs.plots:
+            self.figures = gui.add_markdown("*waiting for data*")
+            available = {c.name for c in run.system.Simulator.channels} | {"t_s"}
+            self.time_plots = [
+                TimePlot(gui, TimePlotSpec("Coil current [A]", (Series("ix_A", "i_x [A]", "#1971c2"),
+                                                                Series("iy_A", "i_y [A]", "#e8590c"))), available),
+                TimePlot(gui, TimePlotSpec("Displacement [µm]", (Series("x_um", "x [µm]", "#1971c2"),
+                                                                 Series("y_um", "y [µm]", "#e8590c"))), available),
+                TimePlot(gui, TimePlotSpec("Supply power [W]", (Series("power_W", "P [W]", "#2f9e44"),)), available),
+            ]
+            self.spectrum = SpectrumPlot(gui, "ix_A", "i_x [A]", seconds=0.1, f_max_hz=1500.0)
+            self.orbit = OrbitScope(gui, limit_um=1.2 * float(values["clearance_um"]))
+        with tabs.tour:
+            self.tour = Tour(gui, tours.BEARING)
+        self._angle = 0.0
+        self._t_last: float | None = None
+        self._frame = 0
+
+    def set_visible(self, visible: bool) -> None:
+        self.scene.set_visible(visible)
+        self.controls.set_visible(visible)
+        self.tour.set_visible(visible)
+        for p in self.time_plots:
+            p.handle.visible = visible
+        self.spectrum.handle.visible = visible
+        self.orbit.handle.visible = visible
+        self.figures.visible = visible
+
+    def show_values(self, run: Run) -> None:
+        self.controls.show(run.values)
+        self._t_last = None
+        for hook in self.analysis_hooks:
+            hook(dict(run.values))
+
+    def publish(self, run: Run, settings: ViewSettings) -> None:
+        sim, buf = run.sim, run.buffer
+        if sim is None or buf is None or len(buf) == 0:
+            return
+        self._frame += 1
+        dt = sim.dt_s
+        w = buf.latest(int(round(max(settings.window_s, self.spectrum.seconds) / dt)))
+        t_now = float(w["t_s"][-1])
+        if self._t_last is not None:   # slowed visual spin, in simulated time
+            self._angle += 2 * math.pi * run.values["speed_hz"] / self.scene.g.spin_slowdown * (t_now - self._t_last)
+            self._angle %= 2 * math.pi
+        self._t_last = t_now
+        status = sim.status()
+        self.scene.exaggeration = settings.exaggeration or self.scene.default_exaggeration
+        self.scene.update(BearingFrame(float(w["x_um"][-1]), float(w["y_um"][-1]), float(w["ix_A"][-1]),
+                                       float(w["iy_A"][-1]), self._angle, bool(status.get("touchdown"))))
+        n_win = int(round(settings.window_s / dt))
+        tw = {k: v[-n_win:] for k, v in w.items()}
+        for p in self.time_plots:
+            p.update(tw)
+        self.spectrum.update(w, dt)
+        if self._frame % 3 == 0:
+            self.orbit.update(tw["x_um"], tw["y_um"])
+        if self._frame % 6 == 0:
+            self.figures.content = self._figures(w, dt, status)
+
+    def _figures(self, w: dict, dt: float, status: dict) -> str:
+        n = int(round(self.FIGURE_WINDOW_S / dt))
+        ix, x, y = w["ix_A"][-n:], w["x_um"][-n:], w["y_um"][-n:]
+        flags = []
+        if status.get("cg_active"):
+            flags.append("C_g on")
+        if status.get("rc_active"):
+            flags.append(f"RC on (delay {status.get('rc_delay_samples', float('nan')):.2f} samples)")
+        if status.get("saturated"):
+            flags.append("**amplifier saturated**")
+        return (
+            f"**Last {self.FIGURE_WINDOW_S * 1000:.0f} ms** (maglev_core.metrics, as the CLI report)\n\n"
+            f"| | |\n|---|---|\n"
+            f"| i_x DC | {_fmt(metrics.dc(ix), 'A')} |\n"
+            f"| i_x p-p | {_fmt(metrics.peak_to_peak(ix), 'A')} |\n"
+            f"| i_x RMS | {_fmt(metrics.rms(ix), 'A')} |\n"
+            f"| supply current | {_fmt(metrics.dc(w['supply_A'][-n:]), 'A')} |\n"
+            f"| supply power | {_fmt(metrics.dc(w['power_W'][-n:]), 'W')} |\n"
+            f"| offset x / y | {_fmt(metrics.dc(x), 'µm')} / {_fmt(metrics.dc(y), 'µm')} |\n"
+            f"| orbit p-p x | {_fmt(metrics.peak_to_peak(x), 'µm')} |\n\n"
+            + (" · ".join(flags) or "PID only")
+        )
+
+
+def _action_row(gui: viser.GuiApi, run: Run, requests: Requests) -> list[Any]:
+    labels = {"step": "set-point step (lift-off)", "push": "push (≈ 0.2 mm)"}
+    return action_buttons(gui, run.system.name, run.system.Simulator.actions, requests, labels)
+
+
+__all__ = ["BearingView", "Tabs", "ViewSettings", "_action_row", "np"]
