@@ -63,4 +63,71 @@ def envelope_settling_time(t: np.ndarray, x: np.ndarray, t_start: float, period_
     if idx.size == 0:
         return 0.0
     last = idx[-1]
-    return float(tw[last] + period_s - t_start)
+    return round(float(tw[last] + period_s - t_start), 9)
+
+
+# --- step and disturbance responses (used by the table's scenario report) ------------------
+
+def first_crossing(t: np.ndarray, x: np.ndarray, level: float) -> float:
+    """First time the rising signal ``x`` reaches ``level`` (linear interpolation); nan if never."""
+    idx = np.flatnonzero(x >= level)
+    if idx.size == 0:
+        return float("nan")
+    i = int(idx[0])
+    if i == 0:
+        return float(t[0])
+    x0, x1 = x[i - 1], x[i]
+    return float(t[i - 1] + (level - x0) / (x1 - x0) * (t[i] - t[i - 1]))
+
+
+def settling_time(t: np.ndarray, err: np.ndarray, band: float, t0: float) -> float:
+    """Time after ``t0`` from which |err| stays within ``band`` to the end of the window; nan if never."""
+    outside = np.flatnonzero(np.abs(err) > band)
+    if outside.size == 0:
+        return 0.0
+    last = int(outside[-1])
+    if last == err.size - 1:
+        return float("nan")
+    return float(t[last + 1] - t0)
+
+
+def step_response(t: np.ndarray, y: np.ndarray, t0: float, y0: float, y1: float,
+                  settle_frac: float = 0.02, final_frac: float = 0.1) -> dict[str, float]:
+    """Step metrics of ``y`` going from ``y0`` to the target ``y1`` at ``t0`` (window = all of t ≥ t0).
+
+    overshoot_pct: peak beyond the target, % of the step; rise_time_s: 10 % → 90 % of the step;
+    settling_time_s: from t0 until within ``settle_frac`` of the step for good;
+    steady_state_error_pct: target minus the mean over the last ``final_frac`` of the window, % of step.
+    """
+    sel = t >= t0
+    tt, yy = t[sel], y[sel]
+    span = y1 - y0
+    if tt.size < 2 or span == 0:
+        nan = float("nan")
+        return {"overshoot_pct": nan, "rise_time_s": nan, "settling_time_s": nan, "steady_state_error_pct": nan}
+    x = (yy - y0) / span                       # normalised: 0 -> 1
+    n_final = max(1, int(final_frac * x.size))
+    return {
+        "overshoot_pct": float(max(0.0, np.max(x) - 1.0) * 100.0),
+        "rise_time_s": first_crossing(tt, x, 0.9) - first_crossing(tt, x, 0.1),
+        "settling_time_s": settling_time(tt, x - 1.0, settle_frac, t0),
+        "steady_state_error_pct": float((1.0 - np.mean(x[-n_final:])) * 100.0),
+    }
+
+
+def recovery(t: np.ndarray, y: np.ndarray, t0: float, y_ref: float, band: float,
+             final_s: float = 0.05) -> dict[str, float]:
+    """Disturbance metrics after ``t0``: peak |y − y_ref|, time to stay within ``band``, final error.
+
+    final_error is the mean of y − y_ref over the last ``final_s`` of the window.
+    """
+    sel = t >= t0
+    tt, err = t[sel], y[sel] - y_ref
+    if tt.size == 0:
+        nan = float("nan")
+        return {"peak": nan, "recovery_time_s": nan, "final_error": nan}
+    return {
+        "peak": float(np.max(np.abs(err))),
+        "recovery_time_s": settling_time(tt, err, band, t0),
+        "final_error": float(np.mean(err[tt >= tt[-1] - final_s])),
+    }

@@ -28,7 +28,7 @@ def transfer_function(kg: float, dt: float):
     """The same law as a python-control discrete transfer function (i → PID input)."""
     import control
 
-    z = control.tf("z", dt=dt)
+    z = control.tf([1.0, 0.0], [1.0], dt)
     return kg * dt * z / (z - 1)
 
 

@@ -53,6 +53,8 @@ def run(n_steps, co, st, buf, out):
     dt = co[DT]
     umax = co[U_MAX]
     size = buf.shape[1]
+    st_out = st
+    st = st.copy()  # a private copy the compiler knows is not aliased by buf or out
     for k in range(n_steps):
         t = st[T]
         theta = st[THETA]
@@ -162,6 +164,7 @@ def run(n_steps, co, st, buf, out):
         if theta > 2.0 * math.pi:
             theta -= 2.0 * math.pi
         st[THETA] = theta
+    st_out[:] = st
     return n_steps
 
 

@@ -41,7 +41,7 @@ def transfer_function(kp: float, ki: float, kd: float, kd_filter_hz: float, dt: 
     import control
 
     kp_, ki_dt, kd_over_dt, alpha = coefficients(kp, ki, kd, kd_filter_hz, dt)
-    z = control.tf("z", dt=dt)
+    z = control.tf([1.0, 0.0], [1.0], dt)
     return kp_ + ki_dt * z / (z - 1) + (1 - alpha) * kd_over_dt * (z - 1) / (z - alpha)
 
 

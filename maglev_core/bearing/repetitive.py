@@ -103,7 +103,11 @@ def step(e, buf, widx, n_delay, p_prev, d_prev, fl_a, fl_b, limit):
     size = buf.size
     n = int(n_delay)
     f = n_delay - n
-    d = (1.0 - f) * buf[(widx - n) % size] + f * buf[(widx - n - 1) % size]
+    j0 = widx - n
+    if j0 < 0:
+        j0 += size
+    j1 = j0 - 1 if j0 > 0 else size - 1
+    d = (1.0 - f) * buf[j0] + f * buf[j1]
     p = fl_a * p_prev + fl_b * (d + d_prev)
     q = e + p
     if q > limit:
@@ -128,7 +132,7 @@ def internal_model_tf(speed_hz: float, omega_L: float, dt: float):
     n = math.floor(n_delay)
     f = n_delay - n
     a, b = lowpass_coefficients(omega_L, dt)
-    z = control.tf("z", dt=dt)
+    z = control.tf([1.0, 0.0], [1.0], dt)
     fl = b * (z + 1) / (z - a)
     zn = control.tf([1.0], [1.0] + [0.0] * n, dt)  # z^-n
     loop = fl * ((1 - f) * zn + f * zn / z)
