@@ -1,0 +1,216 @@
+"""Simulator of the Hu 2009 maglev table: parameter values -> kernel coefficients -> traces.
+
+``build_coefs`` turns a values dict into the kernel's flat coefficient array (the amplifier lag
+is discretised by ZOH with scipy). ``TableSimulator`` holds the state, starts it at the static
+equilibrium of the initial set-point (eq. 1 solved for the currents; integrators preloaded),
+settles it for ``warmup_s``, and then advances in chunks. Actions: ``step`` toggles the
+set-point between −step_mm and the nominal gap (the lift-off of Fig. 4); ``push`` starts the
+downward force pulse.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Mapping
+
+import numpy as np
+from scipy.signal import cont2discrete
+
+from ..simulator import Channel, Simulator, Traces
+from . import kernel as K
+from .decoupling import IN
+from .force_law import linear_stiffness, pair_constant, pair_force
+from .fuzzy_pid import RULES
+from .geometry import corners, gravity_load, kinematics, mass_matrix, point_load
+from .params import SPACE
+
+SET_POINT_WEIGHTS = {"pid": (1.0, 1.0), "pi-d": (1.0, 0.0), "i-pd": (0.0, 0.0)}
+
+CHANNELS = (
+    Channel("t_s", "time [s]"),
+    Channel("z_um", "heave z [µm]"),
+    Channel("roll_mrad", "roll α [mrad]"),
+    Channel("pitch_mrad", "pitch β [mrad]"),
+    *(Channel(f"gap{k}_mm", f"upper air gap, pair {k} [mm]") for k in range(1, 5)),
+    *(Channel(f"i{k}_A", f"control current i, pair {k} [A]") for k in range(1, 5)),
+    Channel("power_W", "coil copper loss [W]"),
+    Channel("ref_um", "heave set-point [µm]"),
+    Channel("kp_eff_V_per_V", "effective K_p of loop 1 [V/V]"),
+    Channel("flags", "bit 0 touching, bit 1 current-limited, bit 2 diverged"),
+)
+_COLUMNS = (K.OUT_T, K.OUT_Z, K.OUT_ROLL, K.OUT_PITCH, *range(K.OUT_GAP, K.OUT_GAP + 4),
+            *range(K.OUT_I, K.OUT_I + 4), K.OUT_POWER, K.OUT_REF, K.OUT_KP, K.OUT_FLAGS)
+
+
+def pair_constants(v: Mapping[str, Any]) -> np.ndarray:
+    """k/4 of eq. 1 for the four pairs, pair 1 scaled by its strength error."""
+    kq = np.full(4, pair_constant(v["pole_area_cm2"], v["turns"]))
+    kq[0] *= 1.0 + v["pair1_strength_pct"] / 100.0
+    return kq
+
+
+def lumped_stiffness(v: Mapping[str, Any]) -> tuple[float, float]:
+    """Whole-table k_i (N/A) and k_x (N/m) at the nominal gap: four identical pairs (section 4)."""
+    k_i, k_x = linear_stiffness(pair_constant(v["pole_area_cm2"], v["turns"]),
+                                v["bias_upper_A"], v["bias_lower_A"], v["gap_mm"] * 1e-3)
+    return 4.0 * k_i, 4.0 * k_x
+
+
+def build_coefs(v: Mapping[str, Any]) -> np.ndarray:
+    c = np.zeros(K.N_COEF)
+    dt = 1.0 / v["sample_rate_hz"]
+    nsub = int(v["substeps"])
+    a, b = v["a_mm"] * 1e-3, v["b_mm"] * 1e-3
+    dx, dy = v["com_x_mm"] * 1e-3, v["com_y_mm"] * 1e-3
+    c[K.C_DT] = dt
+    c[K.C_NSUB] = nsub
+    tau = 1.0 / (2.0 * math.pi * v["amp_bandwidth_hz"])
+    ad, bd, _, _, _ = cont2discrete((np.array([[-1.0 / tau]]), np.array([[1.0 / tau]]),
+                                     np.array([[1.0]]), np.array([[0.0]])), dt / nsub, method="zoh")
+    c[K.C_AMP_A], c[K.C_AMP_B] = ad[0, 0], bd[0, 0]
+    c[K.C_KAMP] = v["amp_gain_A_per_V"]
+    c[K.C_ILIM] = v["current_limit_A"]
+    c[K.C_KS] = v["sensor_gain_V_per_mm"] * 1e3
+    c[K.C_KQ:K.C_KQ + 4] = pair_constants(v)
+    c[K.C_BU], c[K.C_BL] = v["bias_upper_A"], v["bias_lower_A"]
+    gap, stop = v["gap_mm"] * 1e-3, min(v["stop_gap_mm"], 0.95 * v["gap_mm"]) * 1e-3
+    c[K.C_GAP] = gap
+    c[K.C_GMIN] = 0.2 * stop
+    c[K.C_ZSTOP] = gap - stop
+    c[K.C_KC] = v["contact_stiffness_N_per_m"]
+    c[K.C_CC] = v["contact_damping_N_s_per_m"]
+    M = mass_matrix(v["mass_kg"], v["J_roll_kg_m2"], v["J_pitch_kg_m2"], dx, dy, v["payload_kg"])
+    c[K.C_MINV:K.C_MINV + 9] = np.linalg.inv(M).ravel()
+    c[K.C_QG:K.C_QG + 3] = gravity_load(v["mass_kg"], dx, dy, v["payload_kg"])
+    xk, yk = corners(a, b)
+    c[K.C_XK:K.C_XK + 4], c[K.C_YK:K.C_YK + 4] = xk, yk
+    c[K.C_DEC] = 1.0 if v["decoupling"] else 0.0
+    c[K.C_FUZZY] = 1.0 if v["controller"] == "fuzzy-pid" else 0.0
+    c[K.C_WP], c[K.C_WD] = SET_POINT_WEIGHTS[v["pid_form"]]
+    for n, axis in enumerate(("z", "roll", "pitch")):
+        c[K.C_GAIN + 3 * n:K.C_GAIN + 3 * n + 3] = v[f"kp_{axis}"], v[f"ki_{axis}"], v[f"kd_{axis}"]
+    tau_d = 1.0 / (2.0 * math.pi * v["kd_filter_hz"])
+    c[K.C_DALPHA], c[K.C_DBETA] = tau_d / (tau_d + dt), 1.0 / (tau_d + dt)
+    c[K.C_FE] = 3.0 / v["fuzzy_e_range_V"]                        # Table 1: factor 1 for ±3 V
+    c[K.C_FEC] = 3.0 / (v["fuzzy_ec_range_V_per_ms"] * 1e3)       # Table 1: factor 3 for ±1 V/ms
+    scale = v["fuzzy_output_scale"]
+    c[K.C_DK:K.C_DK + 3] = (scale * v["fuzzy_dkp_max"], scale * v["fuzzy_dki_max"], scale * v["fuzzy_dkd_max"])
+    c[K.C_PUSHF] = v["push_force_N"]
+    c[K.C_PUSHQ:K.C_PUSHQ + 3] = point_load(v["push_x_mm"] * 1e-3, v["push_y_mm"] * 1e-3)
+    c[K.C_R] = v["coil_resistance_ohm"]
+    c[K.C_VMAX] = 10.0
+    c[K.C_WMAX] = 10.0 / min(a, b)
+    c[K.C_IMAX] = 2.0 * v["current_limit_A"] / v["amp_gain_A_per_V"]
+    return c
+
+
+def equilibrium_drive(v: Mapping[str, Any], coef: np.ndarray, z_ref: float) -> np.ndarray:
+    """Loop outputs (u_z, u_α, u_β) in V that hold the table level at heave ``z_ref`` (eq. 1, statics).
+
+    Newton's method on Jᵀ·F(i, z) + Q_g = 0 with i = k_a·(eq. 19–22)·u; the result is clipped to
+    the current limit (then the table cannot be held and will touch down, as it should).
+    """
+    J = kinematics(v["a_mm"] * 1e-3, v["b_mm"] * 1e-3)
+    zc = J @ np.array([z_ref, 0.0, 0.0])
+    kq = coef[K.C_KQ:K.C_KQ + 4]
+    qg = coef[K.C_QG:K.C_QG + 3]
+    kamp, ilim = coef[K.C_KAMP], coef[K.C_ILIM]
+
+    def residual(u):
+        i = np.clip(kamp * (IN @ u), -ilim, ilim)
+        f = np.array([pair_force.py_func(kq[k], coef[K.C_BU], coef[K.C_BL], i[k], zc[k],
+                                         coef[K.C_GAP], coef[K.C_GMIN]) for k in range(4)])
+        return J.T @ f + qg
+
+    u = np.zeros(3)
+    for _ in range(50):
+        r = residual(u)
+        jac = np.column_stack([(residual(u + 1e-6 * e) - r) / 1e-6 for e in np.eye(3)])
+        try:
+            du = np.linalg.solve(jac, -r)
+        except np.linalg.LinAlgError:
+            break
+        u = u + du
+        if np.max(np.abs(du)) < 1e-12:
+            break
+    limit = ilim / kamp
+    return np.clip(u, -limit, limit) if np.all(np.isfinite(u)) else np.zeros(3)
+
+
+class TableSimulator(Simulator):
+    """Sampled simulation of the table (see module docstring and kernel.py)."""
+
+    space = SPACE
+    channels = CHANNELS
+    actions = ("step", "push")
+
+    @property
+    def t_s(self) -> float:
+        return float(self._state[K.S_T])
+
+    @property
+    def dt_s(self) -> float:
+        return float(self._coef[K.C_DT])
+
+    def status(self) -> dict[str, Any]:
+        s = self._state
+        return {
+            "touchdown": bool(s[K.S_TOUCH] > 0.5),
+            "saturated": bool(s[K.S_SAT] > 0.5),
+            "diverged": bool(s[K.S_DIVERGED] > 0.5),
+            "touch_samples": int(s[K.S_TOUCH_SAMPLES]),
+            "lifted": bool(self._state[K.S_REF] == 0.0),
+        }
+
+    def _reset(self) -> None:
+        v = self._values
+        self._coef = build_coefs(v)
+        self._state = s = np.zeros(K.N_STATE)
+        z0 = -v["step_mm"] * 1e-3
+        self._seed(z0)
+        n_warm = int(round(v["warmup_s"] * v["sample_rate_hz"]))
+        if n_warm:
+            self._run(n_warm)
+        s[K.S_T] = 0.0
+        s[K.S_TOUCH] = s[K.S_SAT] = s[K.S_TOUCH_SAMPLES] = 0.0
+
+    def _seed(self, z_ref: float) -> None:
+        """Put the table at rest, level, at ``z_ref``, with currents and integrators in equilibrium."""
+        v, c, s = self._values, self._coef, self._state
+        s[K.S_REF] = z_ref
+        s[K.S_Q:K.S_Q + 3] = (z_ref, 0.0, 0.0)
+        u = equilibrium_drive(v, c, z_ref)
+        uk = IN @ u
+        s[K.S_I:K.S_I + 4] = np.clip(c[K.C_KAMP] * uk, -c[K.C_ILIM], c[K.C_ILIM])
+        ks, wp, wd = c[K.C_KS], c[K.C_WP], c[K.C_WD]
+        if v["decoupling"]:
+            y, r, loops = np.array([ks * z_ref, 0.0, 0.0, 0.0]), np.array([ks * z_ref, 0, 0, 0.0]), u
+            kp = [v["kp_z"], v["kp_roll"], v["kp_pitch"], 0.0]
+            loops = np.append(u, 0.0)
+        else:
+            y = r = np.full(4, ks * z_ref)
+            kp = [v["kp_z"]] * 4
+            loops = uk
+        for j in range(4):
+            s[K.S_INT + j] = loops[j] - kp[j] * (wp * r[j] - y[j])
+            s[K.S_XD + j] = wd * r[j] - y[j]
+            s[K.S_EP + j] = r[j] - y[j]
+
+    def _apply(self, old: Mapping[str, Any], changed: Mapping[str, Any]) -> None:
+        self._coef = build_coefs(self._values)
+
+    def _do_action(self, action: str) -> None:
+        s = self._state
+        if action == "step":
+            s[K.S_REF] = 0.0 if s[K.S_REF] != 0.0 else -self._values["step_mm"] * 1e-3
+        elif action == "push":
+            s[K.S_PUSH_LEFT] = self._values["push_duration_s"]
+
+    def _run(self, n: int) -> np.ndarray:
+        out = np.empty((n, K.N_OUT))
+        K.step(self._state, self._coef, RULES, n, out)
+        return out
+
+    def _advance(self, n_steps: int) -> Traces:
+        out = self._run(max(0, n_steps))
+        return {ch.name: out[:, col].copy() for ch, col in zip(CHANNELS, _COLUMNS)}
