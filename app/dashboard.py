@@ -23,6 +23,8 @@ from .views import BearingView, Tabs, ViewSettings
 #: the paper's values of each machine ("reset to paper values")
 REFERENCE = {"bearing": "xu2017", "table": "hu2009"}
 VIEWS: dict[str, type] = {"bearing": BearingView}
+#: time plots: 10 revolutions of the rotor at 200 Hz; a step response of the table
+DEFAULT_WINDOW_S = {"bearing": 0.05, "table": 1.0}
 
 try:  # the table view needs the table model (issue 3)
     from .view_table import TableView
@@ -65,12 +67,13 @@ class Dashboard:
         self.runs[first.system].values = dict(first.values)
         for run in self.runs.values():
             run.rebuild()
-        self.settings = {name: ViewSettings() for name in systems}
+        self.settings = {name: ViewSettings(window_s=DEFAULT_WINDOW_S.get(name, 0.2)) for name in systems}
         self.last_export: tuple[str, bytes] | None = None
 
         self.sim = SimThread(server, self.runs, first.system, self)
         gui = server.gui
-        server.gui.configure_theme(control_width="large", dark_mode=False, show_logo=False)
+        server.gui.configure_theme(control_layout="fixed", control_width="large", dark_mode=False, show_logo=False,
+                                  show_share_button=False)
         gui.add_markdown("## Maglev Lab\nXu 2017 magnetic bearing · Hu 2009 maglev table — live simulation")
         self.status = gui.add_markdown("starting …")
         self.error = gui.add_markdown("", visible=False)
@@ -82,7 +85,7 @@ class Dashboard:
         tabs = Tabs(tab_group.add_tab("controls"), tab_group.add_tab("plots"), tab_group.add_tab("tour"))
         self.views = {name: VIEWS[name](server, tabs, self.runs[name], self.sim) for name in systems}
         self.controls.exaggeration.value = round(self.views[first.system].scene.default_exaggeration)
-        server.initial_camera.position = (0.32, -0.42, 0.28)
+        server.initial_camera.position = (0.22, -0.30, 0.20)
         server.initial_camera.look_at = (0.0, 0.0, 0.0)
         self.show_system(first.system)
         if start:

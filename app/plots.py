@@ -67,26 +67,39 @@ class TimePlotSpec:
 class TimePlot:
     """One uPlot chart of several channels over the plot window."""
 
-    def __init__(self, gui: viser.GuiApi, spec: TimePlotSpec, available: set[str]):
+    def __init__(self, gui: viser.GuiApi, spec: TimePlotSpec, available: set[str], window_s: float = 0.2):
         self.spec = spec
+        self.window_s = window_s
         self.series = tuple(s for s in spec.series if s.key in available)
         self.missing = tuple(s.key for s in spec.series if s.key not in available)
         empty = np.zeros(2)
         self.handle = gui.add_uplot(
-            data=(np.array([0.0, 1e-3]), *[empty] * len(self.series)),
-            series=(viser.uplot.Series(label="t [s]"),
+            data=(np.array([-window_s, 0.0]), *[empty] * len(self.series)),
+            series=(viser.uplot.Series(label="t − now [s]"),
                     *[viser.uplot.Series(label=s.label, stroke=s.color, width=1.5) for s in self.series]),
             title=spec.title,
-            scales={"x": viser.uplot.Scale(time=False, auto=True), "y": viser.uplot.Scale(auto=True)},
+            scales=self._scales(window_s),
             legend=viser.uplot.Legend(show=True),
             aspect=1.9,
         )
+
+    @staticmethod
+    def _scales(window_s: float) -> dict:
+        # a fixed x range: the client then never rescales x on its own
+        return {"x": viser.uplot.Scale(time=False, range=(-window_s, 0.0)), "y": viser.uplot.Scale(auto=True)}
+
+    def set_window(self, window_s: float) -> None:
+        if window_s != self.window_s:
+            self.window_s = window_s
+            self.handle.scales = self._scales(window_s)
 
     def update(self, window: Traces) -> None:
         t = window.get("t_s")
         if t is None or len(t) < 2 or not self.series:
             return
-        tx, ys = envelope(t, [window[s.key] for s in self.series])
+        # x is time relative to the newest sample: a rolling oscilloscope whose x range is
+        # the same every frame (the client keeps its zoom relative to the data's x extent)
+        tx, ys = envelope(t - t[-1], [window[s.key] for s in self.series])
         self.handle.data = (tx, *ys)
 
 
@@ -96,10 +109,10 @@ class SpectrumPlot:
     def __init__(self, gui: viser.GuiApi, key: str, label: str, seconds: float, f_max_hz: float):
         self.key, self.seconds, self.f_max_hz = key, seconds, f_max_hz
         self.handle = gui.add_uplot(
-            data=(np.array([0.0, 1.0]), np.array([1e-6, 1e-6])),
+            data=(np.array([0.0, f_max_hz]), np.array([1e-6, 1e-6])),
             series=(viser.uplot.Series(label="f [Hz]"), viser.uplot.Series(label=label, stroke="#d9480f", width=1.5)),
             title=f"Spectrum of {label} (last {seconds:g} s, Hann)",
-            scales={"x": viser.uplot.Scale(time=False, auto=True),
+            scales={"x": viser.uplot.Scale(time=False, range=(0.0, f_max_hz)),
                     "y": viser.uplot.Scale(distr=3, auto=True)},
             legend=viser.uplot.Legend(show=True),
             aspect=1.9,

@@ -107,6 +107,7 @@ class BearingView:
         n_win = int(round(settings.window_s / dt))
         tw = {k: v[-n_win:] for k, v in w.items()}
         for p in self.time_plots:
+            p.set_window(settings.window_s)
             p.update(tw)
         self.spectrum.update(w, dt)
         if self._frame % 3 == 0:
