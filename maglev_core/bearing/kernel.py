@@ -8,7 +8,8 @@ Each sample k, for X and Y:
 3. amplifier command i_cmd = clip(k_w·u, ±current_limit) — applied now, or one sample
    later with a computation delay;
 4. plant: exact ZOH step of (x, v, i) with the force F = gravity + unbalance (evaluated at
-   mid-step) + backup-bearing contact (radial spring-damper beyond the clearance).
+   mid-step) + backup-bearing contact (radial spring-damper beyond the clearance, with
+   Coulomb friction against the whirl; the rotor's spin is not modelled in the contact).
 
 Everything is bounded for any gains: the amplifier clips, contact stops the rotor, and the
 controller states are clamped to ±``U_MAX`` volts. ``run.py_func`` is the same loop in
@@ -34,8 +35,8 @@ KRC, FL_A, FL_B, CF_B0, CF_B1, CF_A1, NDELAY = 25, 26, 27, 28, 29, 30, 31
 DTHETA, F_UNB_C, F_UNB_S = 32, 33, 34  # m·ε·Ω²·(cos, sin)(χ + Ωh/2)
 RO_C, RO_S = 35, 38                   # x_ri·cos(α_ri), x_ri·sin(α_ri), i = 1..3 (m)
 CG_ON, RC_ON, T_ENABLE, DELAY1, U_MAX = 41, 42, 43, 44, 45
-CLEAR, KC, CC, M = 46, 47, 48, 49
-N_COEF = 50
+CLEAR, KC, CC, M, MU = 46, 47, 48, 49, 50
+N_COEF = 51
 
 # ---- state vector layout: per axis (X at 0, Y at AXIS) and global ------------------------
 X, V, I, PI, PD, EPREV, GI, RP, RD, CFX, CFY, UPREV = range(12)
@@ -91,8 +92,14 @@ def run(n_steps, co, st, buf, out):
             vr = st[V] * nx + st[AXIS + V] * ny
             fn = co[KC] * (r - co[CLEAR]) + co[CC] * vr
             if fn > 0.0:
-                fcx = -fn * nx
-                fcy = -fn * ny
+                # Coulomb friction on the whirl (tangential) velocity, capped so that it can
+                # stop but never reverse the whirl within one sample
+                vt = -st[V] * ny + st[AXIS + V] * nx
+                ft = min(co[MU] * fn, 0.5 * co[M] * abs(vt) / dt)
+                if vt < 0.0:
+                    ft = -ft
+                fcx = -fn * nx + ft * ny
+                fcy = -fn * ny - ft * nx
             contact = 1.0
             st[N_TOUCH] += 1.0
         # harmonics of the rotor angle θ by angle addition (one sin/cos per sample)

@@ -66,6 +66,8 @@ SPACE = ParamSpace("bearing", (
           group=LIMITS),
     Param("contact_stiffness_N_per_m", "N/m", 1e5, 1e9, "backup-bearing contact stiffness", group=LIMITS),
     Param("contact_damping_N_s_per_m", "N·s/m", 0.0, 1e5, "backup-bearing contact damping", group=LIMITS),
+    Param("contact_friction", "", 0.0, 1.0,
+          "Coulomb friction coefficient between rotor and backup bearing (acts on the whirl)", group=LIMITS),
     # --- power model (docs/models.md) ----------------------------------------------------------
     Param("bus_voltage_V", "V", 5.0, 100.0, "supply bus voltage (the paper: 28 V)", group=POWER),
     Param("coil_resistance_ohm", "Ω", 0.01, 100.0,

@@ -21,6 +21,9 @@ from .params import SPACE
 
 #: controller states are clamped to this many times the voltage that saturates the amplifier
 U_MAX_FACTOR = 10.0
+#: numerical-stability caps of the held contact force: k·h²/m and c·h/m
+CONTACT_KH2_M = 0.25
+CONTACT_CH_M = 0.5
 
 
 def coefficients(v: Mapping[str, Any]) -> np.ndarray:
@@ -58,9 +61,13 @@ def coefficients(v: Mapping[str, Any]) -> np.ndarray:
     co[K.DELAY1] = float(v["compute_delay_samples"])
     co[K.U_MAX] = U_MAX_FACTOR * v["current_limit_A"] / v["amp_gain_A_per_V"]
     co[K.CLEAR] = v["clearance_um"] * 1e-6
-    co[K.KC] = v["contact_stiffness_N_per_m"]
-    co[K.CC] = v["contact_damping_N_s_per_m"]
+    # the contact force is held over a sample; soften it where the sample period is too long
+    # for it to stay numerically stable (k·h²/m and c·h/m well below 1)
+    m = v["mass_kg"]
+    co[K.KC] = min(v["contact_stiffness_N_per_m"], CONTACT_KH2_M * m / dt**2)
+    co[K.CC] = min(v["contact_damping_N_s_per_m"], CONTACT_CH_M * m / dt)
     co[K.M] = v["mass_kg"]
+    co[K.MU] = v["contact_friction"]
     return co
 
 
