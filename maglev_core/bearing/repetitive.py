@@ -144,3 +144,63 @@ def lead_tf(omega_w: float, kop: float, dt: float):
 
     b0, b1, a1 = lead_coefficients(omega_w, kop, dt)
     return control.tf([b0, b1], [1.0, a1], dt)
+
+
+def internal_model_ss(speed_hz: float, omega_L: float, dt: float):
+    """Discrete p/e of :func:`step` as a python-control state space (same law as
+    :func:`internal_model_tf`, but without high-degree polynomials).
+
+    State ``[q[k-1], …, q[k-n-1], p[k-1], d[k-1]]`` with n = ⌊N⌋; at sample k
+    ``d = (1-f)·q[k-n] + f·q[k-n-1]``, ``p = a·p[k-1] + b·(d + d[k-1])``, ``q = e + p``,
+    output p (no feedthrough, since n ≥ 1). The clamp on q is left out (linear model).
+    """
+    import control
+
+    n_delay = delay_samples(speed_hz, omega_L, dt)
+    n = math.floor(n_delay)
+    f = n_delay - n
+    a, b = lowpass_coefficients(omega_L, dt)
+    size = n + 3
+    iq, ip, id_ = 0, n + 1, n + 2          # q[k-1-j] at iq + j
+    d_row = np.zeros(size)
+    d_row[iq + n - 1] += 1.0 - f           # q[k-n]
+    d_row[iq + n] += f                     # q[k-n-1]
+    p_row = b * d_row
+    p_row[ip] += a
+    p_row[id_] += b
+    A = np.zeros((size, size))
+    A[iq] = p_row                          # q[k] = p[k] + e[k]
+    for j in range(1, n + 1):
+        A[iq + j, iq + j - 1] = 1.0        # shift the delay line
+    A[ip] = p_row
+    A[id_] = d_row
+    B = np.zeros((size, 1))
+    B[iq, 0] = 1.0
+    return control.ss(A, B, p_row[np.newaxis, :], np.zeros((1, 1)), dt)
+
+
+def delay_response(n_delay: float, w, dt: float):
+    """Frequency response of the kernel's linearly interpolated delay of ``n_delay`` samples."""
+    return _interp_delay_response(n_delay, np.asarray(w, dtype=float), dt)
+
+
+def lowpass_tf(omega_L: float, dt: float):
+    """The Tustin F_L that :func:`step` runs, as a python-control transfer function."""
+    import control
+
+    a, b = lowpass_coefficients(omega_L, dt)
+    return control.tf([b, b], [1.0, -a], dt)
+
+
+def continuous_lowpass_tf(omega_L: float):
+    """F_L(s) = ω_L/(s+ω_L) (eq. 9)."""
+    import control
+
+    return control.tf([omega_L], [1.0, omega_L])
+
+
+def continuous_lead_tf(omega_w: float, kop: float):
+    """C_f(s) = (s+ω_w)/(k_op·s+ω_w) (eq. 10)."""
+    import control
+
+    return control.tf([1.0, omega_w], [kop, omega_w])
