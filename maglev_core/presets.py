@@ -74,7 +74,10 @@ def _load(name_or_path: str | Path, directory: Path, seen: tuple[str, ...]) -> P
     description = str(data.get("description", "")).strip()
 
     if "base" in data:
-        base = _load(str(data["base"]), path.parent, seen + (name,))
+        base_name = str(data["base"])
+        # a base is looked up beside the file first, then among the shipped presets
+        base_dir = path.parent if (path.parent / f"{base_name}.toml").is_file() else PRESET_DIR
+        base = _load(base_name, base_dir, seen + (name,))
         system_name = str(data.get("system", base.system))
         if system_name != base.system:
             raise PresetError(f"preset {path.name}: system {system_name!r} differs from its base's {base.system!r}")
