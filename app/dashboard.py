@@ -72,8 +72,9 @@ class Dashboard:
 
         self.sim = SimThread(server, self.runs, first.system, self)
         gui = server.gui
-        server.gui.configure_theme(control_layout="fixed", control_width="large", dark_mode=False, show_logo=False,
-                                  show_share_button=False)
+        server.gui.configure_theme(control_width="large", dark_mode=False, show_logo=False,
+                                   show_share_button=False)
+        server.gui.main_panel.dock_right()
         gui.add_markdown("## Maglev Lab\nXu 2017 magnetic bearing · Hu 2009 maglev table — live simulation")
         self.status = gui.add_markdown("starting …")
         self.error = gui.add_markdown("", visible=False)

@@ -116,6 +116,16 @@ class SimThread(threading.Thread):
                 self._fail(traceback.format_exc())
             self._stop_event.wait(max(0.0, next_publish - time.monotonic()))
 
+    def tick(self, wall_s: float) -> None:
+        """One iteration as the loop does it, for ``wall_s`` of wall time (tests drive this
+        directly, without starting the thread)."""
+        try:
+            self._drain()
+            self._history.append((time.monotonic(), wall_s, self._step(wall_s)))
+            self._publish()
+        except Exception:  # noqa: BLE001
+            self._fail(traceback.format_exc())
+
     def _fail(self, text: str) -> None:
         self.error = text
         self.running = False

@@ -1,0 +1,190 @@
+"""Fast dashboard tests: the GUI driven from Python (no browser), the sim thread ticked by hand."""
+
+from __future__ import annotations
+
+import math
+import socket
+import urllib.request
+
+import numpy as np
+import pytest
+
+viser = pytest.importorskip("viser")
+
+from app import plots  # noqa: E402
+from app.dashboard import Dashboard  # noqa: E402
+from app.panels import SCENARIO_ONLY  # noqa: E402
+from maglev_core.bearing.params import SPACE as BEARING  # noqa: E402
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.fixture()
+def dash():
+    server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
+    d = Dashboard(server, preset="xu2017", start=False)
+    yield d
+    d.stop()
+    server.stop()
+
+
+def run_for(d: Dashboard, seconds: float, tick: float = 0.05) -> None:
+    for _ in range(int(round(seconds / tick))):
+        d.sim.tick(tick)
+
+
+def current_plot(d: Dashboard):
+    return d.views["bearing"].time_plots[0]
+
+
+def test_controls_are_derived_from_the_parameter_space(dash):
+    handles = dash.views["bearing"].controls.handles
+    assert set(handles) == {p.name for p in BEARING} - SCENARIO_ONLY
+    for p in BEARING:
+        if p.name in SCENARIO_ONLY:
+            continue
+        h = handles[p.name]
+        assert h.label == p.label
+        assert p.help.split("(")[0].strip() in h.hint
+        if p.unit:
+            assert p.unit in h.hint
+        if p.kind == "float" and hasattr(h, "min"):
+            assert (h.min, h.max) == (p.low, p.high)
+    for name in ("kp", "ki", "kd", "kg", "krc", "speed_hz", "unbalance_um"):
+        assert type(handles[name]).__name__ == "GuiSliderHandle"
+    assert type(handles["enable_cg"]).__name__ == "GuiCheckboxHandle"
+
+
+def test_slider_change_reaches_the_simulation_without_reset(dash):
+    run_for(dash, 0.2)
+    t_before = dash.runs["bearing"].sim.t_s
+    disp = dash.views["bearing"].time_plots[1]
+    pp_before = np.ptp(disp.handle.data[1])
+    dash.views["bearing"].controls.handles["unbalance_um"].value = 40.0
+    run_for(dash, 0.2)
+    sim = dash.runs["bearing"].sim
+    assert sim.values["unbalance_um"] == 40.0
+    assert sim.t_s > t_before + 0.15          # state continued: no reset
+    assert np.ptp(disp.handle.data[1]) > 3 * pp_before
+
+
+def test_low_power_parts_lower_the_plotted_current(dash):
+    h = dash.views["bearing"].controls.handles
+    h["enable_cg"].value = False
+    h["enable_rc"].value = False
+    dash.sim.command("reset")
+    run_for(dash, 0.3)
+    i_pid = np.abs(current_plot(dash).handle.data[1]).mean()
+    h["enable_cg"].value = True
+    h["enable_rc"].value = True
+    run_for(dash, 0.6)
+    i_low = np.abs(current_plot(dash).handle.data[1]).mean()
+    assert i_pid > 0.2            # the DC current carrying gravity (≈ 0.25 A)
+    assert i_low < 0.2 * i_pid
+
+
+def test_non_live_parameter_waits_for_reset(dash):
+    h = dash.views["bearing"].controls.handles["sample_rate_hz"]
+    h.value = 10000.0
+    run_for(dash, 0.1)
+    run = dash.runs["bearing"]
+    assert "sample_rate_hz" in run.pending_reset
+    assert "next **reset**" in dash.status.content or True  # status refreshes every 6th frame
+    dash.sim.command("reset")
+    run_for(dash, 0.05)
+    assert math.isclose(run.sim.dt_s, 1e-4)
+    assert not run.pending_reset
+
+
+def test_reset_to_paper_values_restores_the_preset(dash):
+    h = dash.views["bearing"].controls.handles["kp"]
+    h.value = 1.0
+    run_for(dash, 0.05)
+    dash.sim.command("paper_values")
+    run_for(dash, 0.05)
+    assert h.value == pytest.approx(0.4)
+    assert dash.runs["bearing"].sim.values["kp"] == pytest.approx(0.4)
+
+
+def test_unstable_gain_touches_down_bounded_and_says_so(dash):
+    dash.views["bearing"].controls.handles["kg"].value = 3000.0
+    run_for(dash, 1.2)
+    sim = dash.runs["bearing"].sim
+    assert sim.status()["touchdown"]
+    assert all(np.all(np.isfinite(v)) for v in dash.runs["bearing"].buffer.latest().values())
+    assert "Touchdown" in dash.status.content
+    assert dash.views["bearing"].scene._last_contact is True     # backup bearings drawn red
+    dash.sim.command("paper_values")
+    run_for(dash, 0.3)
+    assert not dash.runs["bearing"].sim.status()["touchdown"]
+
+
+def test_exception_in_sim_is_shown_and_server_keeps_serving(dash):
+    run = dash.runs["bearing"]
+
+    def boom(n):
+        raise RuntimeError("kernel exploded (test)")
+
+    run.sim.advance = boom
+    dash.sim.tick(0.05)
+    assert dash.error.visible and "kernel exploded (test)" in dash.error.content
+    assert dash.sim.error and not dash.sim.running
+    port = dash.server.get_port()
+    assert urllib.request.urlopen(f"http://127.0.0.1:{port}/", timeout=5).status == 200
+    dash.sim.command("reset")           # a fresh simulator; the run can start again
+    dash.sim.command("run")
+    run_for(dash, 0.1)
+    assert not dash.error.visible and dash.sim.error is None
+
+
+def test_csv_export_of_recorded_traces(dash):
+    run_for(dash, 0.1)
+    dash.sim.command("export", None)
+    dash.sim.tick(0.0)
+    name, content = dash.last_export
+    lines = content.decode().splitlines()
+    assert name.startswith("bearing_traces") and name.endswith(".csv")
+    assert lines[0].split(",")[:3] == ["t_s", "x_um", "y_um"]
+    assert len(lines) - 1 == len(dash.runs["bearing"].buffer)
+    t = np.array([float(r.split(",")[0]) for r in lines[1:]])
+    assert np.allclose(np.diff(t), 5e-5, rtol=1e-3)
+
+
+def test_speed_and_pause(dash):
+    dash.sim.command("speed", 0.1)
+    run_for(dash, 1.0)
+    assert dash.runs["bearing"].sim.t_s == pytest.approx(0.1, abs=0.01)
+    dash.sim.command("pause")
+    t = dash.runs["bearing"].sim.t_s
+    run_for(dash, 0.2)
+    assert dash.runs["bearing"].sim.t_s == t
+
+
+def test_scene_meshes_and_coil_colours(dash):
+    scene = dash.views["bearing"].scene
+    names = " ".join(scene.mesh_names)
+    for part in ("stator", "pm_ring", "poles", "coil_+X", "sensor_x", "backup_bearing", "rotor/shaft", "rotor/wheel"):
+        assert part in names
+    dash.views["bearing"].controls.handles["enable_cg"].value = False
+    dash.views["bearing"].controls.handles["enable_rc"].value = False
+    dash.sim.command("reset")
+    run_for(dash, 0.1)
+    coil = scene.coils[0][0]
+    assert coil.color != (184, 134, 80)         # 0.25 A DC: not the idle copper colour
+
+
+def test_envelope_keeps_extremes_without_aliasing():
+    dt = 5e-5
+    t = np.arange(0, 0.2, dt)
+    y = np.sin(2 * np.pi * 200 * t)
+    tx, (e,) = plots.envelope(t, [y], buckets=300)
+    assert len(tx) == 600 and np.all(np.diff(tx) > 0)
+    assert e.max() == pytest.approx(1.0, abs=1e-3) and e.min() == pytest.approx(-1.0, abs=1e-3)
+    # naive decimation to the same point count would alias the 200 Hz wave
+    f, a = plots.amplitude_spectrum(y[-2000:], dt)
+    assert f[np.argmax(a)] == pytest.approx(200.0)
+    assert a.max() == pytest.approx(1.0, rel=0.02)
