@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from maglev_core.bearing import kernel as K
-from maglev_core.bearing import pid, plant, repetitive
+from maglev_core.bearing import plant, reference, repetitive
 from maglev_core.bearing.simulator import Simulator, coefficients, pid_steady_state
 
 
@@ -40,23 +40,8 @@ def test_pid_loop_matches_python_control_forced_response(xu2017):
     out = np.empty((n, len(K.COLUMNS)))
     K.run(n, co, st, buf, out)
 
-    ad, bd = plant.discretize(v, dt)
-    plant_d = control.ss(ad, bd, [[1, 0, 0], [0, 0, 1]], np.zeros((2, 2)), dt,
-                         inputs=["icmd", "F"], outputs=["x", "i"])
-    ctrl = control.tf2ss(v["amp_gain_A_per_V"] * pid.transfer_function(
-        v["kp"], v["ki"], v["kd"], v["kd_filter_hz"], dt))
-    ctrl = control.ss(ctrl.A, ctrl.B, ctrl.C, ctrl.D, dt, inputs=["e"], outputs=["icmd"])
-    ks = v["sensor_gain_V_per_m"]
-    sensor = control.ss(np.zeros((0, 0)), np.zeros((0, 2)), np.zeros((1, 0)), [[-ks, -ks]], dt,
-                        inputs=["x", "xr"], outputs=["e"])
-    loop = control.interconnect([plant_d, ctrl, sensor], inplist=["xr", "F"], outlist=["x", "i"])
-
-    w = 2 * math.pi * v["speed_hz"]
-    theta = w * dt * np.arange(n)
-    xr = 1e-6 * v["runout1_um"] * np.sin(theta + math.radians(v["runout1_phase_deg"]))
-    f_unb = v["mass_kg"] * 1e-6 * v["unbalance_um"] * w * w
-    force = f_unb * np.cos(theta + 0.5 * w * dt + math.radians(v["unbalance_phase_deg"])) - plant.gravity_force_N(v)
-    ref = control.forced_response(loop, T=dt * np.arange(n), U=np.vstack([xr, force]))
+    loop = reference.pid_loop(v)
+    ref = control.forced_response(loop, T=dt * np.arange(n), U=reference.pid_loop_inputs(v, n))
     np.testing.assert_allclose(out[:, 1] * 1e-6, ref.y[0], rtol=1e-7, atol=1e-12)
     np.testing.assert_allclose(out[:, 3], ref.y[1], rtol=1e-7, atol=1e-9)
 

@@ -1,0 +1,91 @@
+"""Speed of the xu2017 simulation (both axes, 20 kHz) beside python-control on the same loop.
+
+Prints:
+* cold and warm start of the compiled kernel (fresh numba cache vs the cache on disk);
+* real-time factor of the numba kernel alone and of ``Simulator.advance`` (kernel + traces +
+  power model), in 0.1 s chunks as a caller would use it, pinned to one core;
+* real-time factor of ``control.forced_response`` on the linear PID loop of
+  ``maglev_core.bearing.reference`` (both axes = two single-axis runs), and the ratio.
+
+Run: ``python benchmarks/bench_sim.py`` (about 30 s).
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+
+STARTUP = ("import time; t=time.perf_counter(); from maglev_core.presets import load_preset; "
+           "from maglev_core.bearing import Simulator; s=Simulator(load_preset('xu2017').values); "
+           "s.advance(10); print(time.perf_counter()-t)")
+
+
+def start_time(cache_dir: str | None) -> float:
+    env = dict(os.environ)
+    if cache_dir:
+        env["NUMBA_CACHE_DIR"] = cache_dir
+    out = subprocess.run([sys.executable, "-c", STARTUP], env=env, capture_output=True, text=True, check=True)
+    return float(out.stdout.strip())
+
+
+def best_of(fn, repeat: int = 3) -> float:
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return min(times)
+
+
+def main() -> None:
+    if hasattr(os, "sched_setaffinity"):
+        os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[0]})
+    with tempfile.TemporaryDirectory() as tmp:
+        cold = start_time(tmp)
+        warm_same = start_time(tmp)
+    warm = start_time(None)
+    print(f"start-up to first step: cold cache {cold:.2f} s, warm cache {min(warm, warm_same):.2f} s")
+
+    import control
+
+    from maglev_core.bearing import Simulator, kernel, reference
+    from maglev_core.presets import load_preset
+
+    v = dict(load_preset("xu2017").values)
+    fs = v["sample_rate_hz"]
+    sim = Simulator(v)
+    sim.advance(100)
+
+    sim_s = 20.0
+    chunk = int(0.1 * fs)
+    n_chunks = int(sim_s / 0.1)
+    out = np.empty((int(sim_s * fs), len(kernel.COLUMNS)))
+    st, co, buf = sim._st.copy(), sim._co.copy(), sim._buf.copy()
+    t_kernel = best_of(lambda: kernel.run(out.shape[0], co, st.copy(), buf.copy(), out))
+    t_sim = best_of(lambda: [sim.advance(chunk) for _ in range(n_chunks)])
+    rtf_kernel = sim_s / t_kernel
+    rtf_sim = sim_s / t_sim
+    print(f"xu2017, both axes, {fs / 1000:g} kHz, one core:")
+    print(f"  numba kernel alone     : {rtf_kernel:8.0f}x real time  ({1e9 * t_kernel / (sim_s * fs):.0f} ns/sample)")
+    print(f"  Simulator.advance 0.1 s: {rtf_sim:8.0f}x real time  ({1e9 * t_sim / (sim_s * fs):.0f} ns/sample)")
+
+    pc_s = 1.0
+    n = int(pc_s * fs)
+    loop = reference.pid_loop(v)
+    u = reference.pid_loop_inputs(v, n)
+    t_axis = np.arange(n) / fs
+    t_pc = best_of(lambda: [control.forced_response(loop, T=t_axis, U=u) for _axis in range(2)], repeat=2)
+    rtf_pc = pc_s / t_pc
+    print(f"  python-control forced_response (linear PID loop, {loop.nstates} states/axis): {rtf_pc:.1f}x real time")
+    print(f"  speed-up of Simulator.advance over python-control: {rtf_sim / rtf_pc:.0f}x")
+    print(f"targets: >= 500x real time -> {'met' if rtf_sim >= 500 else 'NOT met'}; "
+          f">= 100x python-control -> {'met' if rtf_sim / rtf_pc >= 100 else 'NOT met'}")
+
+
+if __name__ == "__main__":
+    main()
