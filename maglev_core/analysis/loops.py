@@ -1,0 +1,234 @@
+"""Closed loops of one Xu 2017 bearing axis as python-control state spaces.
+
+Signals (one axis, Fig. 2, 3 and 5 of Xu 2017)::
+
+    plant      u (V) ──► [x (m), i (A)]        G_w, rotor: eq. 1-2 (bearing.plant)
+    PID input  e = −k_s·x + C_g(i)             C_g = k_g/s, positive current feedback (eq. 8)
+    output     u = C_t(e) + k_rc·C_f·R(−i)     C_t PID, R the repetitive internal model (Fig. 5)
+
+Continuous loops (PID, PID + C_g) are exact state spaces; the derivative is either the
+paper's ideal k_D·s (realised exactly from ẋ = C_x·A·state, since C_x·B = 0) or the
+preset's first-order filtered one. The continuous repetitive loop contains e^(−T_p·s) and
+is not finite-dimensional: it is handled in the frequency domain (:mod:`.frequency`).
+
+Sampled loops are built from the very blocks the kernel runs (``bearing.plant.discretize``,
+``pid.transfer_function``, ``integral_feedback.transfer_function``,
+``repetitive.internal_model_ss`` and ``lead_tf``), in the kernel's order of operations:
+measure x[k], i[k] → u[k] → i_cmd = k_w·u[k] (or u[k−1] with one sample of computation
+delay) → ZOH step. Every block is realised once (no duplicated PID states), so the
+closed-loop eigenvalues carry no spurious modes.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any, Mapping
+
+import control
+import numpy as np
+
+from ..bearing import integral_feedback, pid, plant, repetitive
+
+#: derivative variants of the continuous PID
+IDEAL, FILTERED = "ideal", "filtered"
+
+
+@dataclass(frozen=True)
+class Loop:
+    """A closed loop: its python-control system and what it contains."""
+
+    sys: control.StateSpace
+    cg: bool
+    rc: bool
+    sampled: bool
+    delay: int = 0
+
+    @property
+    def dt(self) -> float:
+        return float(self.sys.dt) if self.sampled else 0.0
+
+    def poles(self) -> np.ndarray:
+        return np.linalg.eigvals(self.sys.A)
+
+
+def _stack_inputs(blocks: list[control.StateSpace], dt) -> control.StateSpace:
+    """MISO system y = Σ_j block_j(u_j): block-diagonal states, side-by-side inputs."""
+    mats = [(np.atleast_2d(b.A), np.atleast_2d(b.B), np.atleast_2d(b.C), np.atleast_2d(b.D)) for b in blocks]
+    n = sum(a.shape[0] for a, *_ in mats)
+    A = np.zeros((n, n))
+    B = np.zeros((n, len(blocks)))
+    C = np.zeros((1, n))
+    D = np.zeros((1, len(blocks)))
+    o = 0
+    for j, (a, b, c, d) in enumerate(mats):
+        k = a.shape[0]
+        A[o:o + k, o:o + k] = a
+        if k:
+            B[o:o + k, j] = b[:, 0]
+        C[0, o:o + k] = c[0]
+        D[0, j] = d[0, 0]
+        o += k
+    return control.ss(A, B, C, D, dt)
+
+
+def _gain(k: float, dt) -> control.StateSpace:
+    return control.ss(np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), [[k]], dt)
+
+
+def _ss(sys) -> control.StateSpace:
+    return control.ss(sys)
+
+
+# ---------------------------------------------------------------------------- plants
+def plant_continuous(v: Mapping[str, Any], with_velocity: bool = False) -> control.StateSpace:
+    """Continuous plant u (V) → [x, i] (and ẋ when ``with_velocity``), from ``plant.state_space``."""
+    a, b, c, _ = plant.state_space(v)
+    bu = b[:, :1] * v["amp_gain_A_per_V"]           # i_cmd = k_w·u
+    cx = c[:1]
+    ci = np.array([[0.0, 0.0, 1.0]])
+    rows = [cx, ci]
+    if with_velocity:
+        assert abs((cx @ bu).item()) == 0.0            # ẋ = C_x·A·state exactly
+        rows.append(cx @ a)
+    cm = np.vstack(rows)
+    return control.ss(a, bu, cm, np.zeros((cm.shape[0], 1)))
+
+
+def plant_sampled(v: Mapping[str, Any], dt: float, delay: int = 0) -> control.StateSpace:
+    """ZOH plant u[k] → [x[k], i[k]] (``bearing.plant.discretize``), with ``delay`` samples on u."""
+    ad, bd = plant.discretize(v, dt)
+    bu = bd[:, :1] * v["amp_gain_A_per_V"]
+    cm = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
+    sys = control.ss(ad, bu, cm, np.zeros((2, 1)), dt)
+    for _ in range(int(delay)):
+        sys = sys * control.ss([[0.0]], [[1.0]], [[1.0]], [[0.0]], dt)   # u[k-1]
+    return sys
+
+
+# ---------------------------------------------------------------------------- controllers
+def _rc_path(v, dt, krc, speed_hz) -> control.StateSpace:
+    """i → k_rc·C_f·R(−i), sampled exactly as the kernel (internal model, then lead)."""
+    r = repetitive.internal_model_ss(speed_hz, v["omega_L_rad_s"], dt)
+    cf = _ss(repetitive.lead_tf(v["amp_bandwidth_rad_s"], v["kop"], dt))
+    return _gain(-krc, dt) * cf * r
+
+
+def controller_sampled(v: Mapping[str, Any], dt: float, cg: bool, rc: bool,
+                       kg: float | None = None, krc: float | None = None,
+                       speed_hz: float | None = None) -> control.StateSpace:
+    """Sampled controller [x, i] → u exactly as ``bearing.kernel`` runs it (linear part)."""
+    kg = v["kg"] if kg is None else kg
+    krc = v["krc"] if krc is None else krc
+    speed_hz = v["speed_hz"] if speed_hz is None else speed_hz
+    ks = v["sensor_gain_V_per_m"]
+    ct = _ss(pid.transfer_function(v["kp"], v["ki"], v["kd"], v["kd_filter_hz"], dt))
+    ei = _ss(integral_feedback.transfer_function(kg, dt)) if cg else _gain(0.0, dt)
+    e = _stack_inputs([_gain(-ks, dt), ei], dt)               # e = −k_s·x + C_g(i)
+    k = ct * e
+    if rc:
+        k = k + _stack_inputs([_gain(0.0, dt), _rc_path(v, dt, krc, speed_hz)], dt)
+    return k
+
+
+def controller_continuous(v: Mapping[str, Any], cg: bool, derivative: str = FILTERED,
+                          kg: float | None = None) -> control.StateSpace:
+    """Continuous controller (no repetitive part). Inputs [x, i] (filtered) or [x, i, ẋ] (ideal)."""
+    kg = v["kg"] if kg is None else kg
+    ks = v["sensor_gain_V_per_m"]
+    if derivative == FILTERED:
+        ct = _ss(pid.continuous_transfer_function(v["kp"], v["ki"], v["kd"], v["kd_filter_hz"]))
+        ei = _ss(integral_feedback.continuous_transfer_function(kg)) if cg else _gain(0.0, 0)
+        return ct * _stack_inputs([_gain(-ks, 0), ei], 0)
+    if derivative != IDEAL:
+        raise ValueError(f"derivative must be {IDEAL!r} or {FILTERED!r}")
+    # C_t = (k_p + k_I/s) + k_D·s ; the k_D·s·e term is k_D·ė with ė = −k_s·ẋ + k_g·i
+    pi = _ss(pid.continuous_transfer_function(v["kp"], v["ki"], 0.0))
+    ei = _ss(integral_feedback.continuous_transfer_function(kg)) if cg else _gain(0.0, 0)
+    e = _stack_inputs([_gain(-ks, 0), ei, _gain(0.0, 0)], 0)
+    de = _stack_inputs([_gain(0.0, 0), _gain(v["kd"] * (kg if cg else 0.0), 0),
+                        _gain(-v["kd"] * ks, 0)], 0)
+    return pi * e + de
+
+
+# ---------------------------------------------------------------------------- closed loops
+def continuous_loop(v: Mapping[str, Any], cg: bool, derivative: str = FILTERED,
+                    kg: float | None = None, amp_scale: float = 1.0) -> Loop:
+    """Continuous closed loop PID (+ C_g); ``amp_scale`` multiplies the loop gain at u."""
+    p = plant_continuous(v, with_velocity=(derivative == IDEAL))
+    k = controller_continuous(v, cg, derivative, kg)
+    cl = control.feedback(p * amp_scale, k, sign=1)
+    return Loop(cl, cg=cg, rc=False, sampled=False)
+
+
+def sampled_loop(v: Mapping[str, Any], cg: bool, rc: bool, delay: int | None = None,
+                 kg: float | None = None, krc: float | None = None, speed_hz: float | None = None,
+                 dt: float | None = None, amp_scale: float = 1.0) -> Loop:
+    """Sampled closed loop as the kernel runs it (``delay`` defaults to compute_delay_samples)."""
+    dt = 1.0 / v["sample_rate_hz"] if dt is None else dt
+    delay = int(v["compute_delay_samples"]) if delay is None else int(delay)
+    p = plant_sampled(v, dt, delay)
+    k = controller_sampled(v, dt, cg, rc, kg, krc, speed_hz)
+    cl = control.feedback(p * amp_scale, k, sign=1)
+    return Loop(cl, cg=cg, rc=rc, sampled=True, delay=delay)
+
+
+# ---------------------------------------------------------------------------- pole summaries
+def to_s_plane(poles: np.ndarray, dt: float) -> np.ndarray:
+    """Equivalent continuous poles s = ln(z)/h of sampled poles (identity for dt = 0)."""
+    poles = np.asarray(poles, dtype=complex)
+    if not dt:
+        return poles
+    with np.errstate(divide="ignore"):
+        return np.log(poles) / dt
+
+
+def split_dc_mode(poles: np.ndarray, sampled: bool, tol: float = 1e-7) -> tuple[np.ndarray, complex | None]:
+    """Remove the structural DC eigenvalue (s = 0 / z = 1) of a loop with repetitive control.
+
+    F_L(0) = 1, so the internal model integrates DC. With C_g the two integrators share the
+    DC voltage in an undetermined ratio (a constant, not a growth); without C_g the PID
+    wants x = 0 (current carries gravity) while the repetitive loop wants i = 0: it ramps.
+    Returns (other poles, the removed pole or None).
+    """
+    poles = np.asarray(poles, dtype=complex)
+    ref = 1.0 if sampled else 0.0
+    if poles.size == 0:
+        return poles, None
+    j = int(np.argmin(np.abs(poles - ref)))
+    if abs(poles[j] - ref) < tol:
+        return np.delete(poles, j), complex(poles[j])
+    return poles, None
+
+
+def stability_abscissa(loop: Loop) -> float:
+    """max Re(s) (continuous) or max |z| − 1 (sampled) over the loop's poles,
+    the structural repetitive DC mode excluded (see :func:`split_dc_mode`)."""
+    poles = loop.poles()
+    if loop.rc:
+        poles, _ = split_dc_mode(poles, loop.sampled)
+    if loop.sampled:
+        return float(np.max(np.abs(poles)) - 1.0)
+    return float(np.max(poles.real))
+
+
+def mode_table(poles: np.ndarray, dt: float = 0.0, limit: int | None = None) -> list[dict]:
+    """Modes (one per conjugate pair) sorted slowest-decaying first: pole, ζ, ω_n.
+
+    For sampled loops ``z`` is the pole itself and s = ln(z)/h gives ζ and ω_n.
+    """
+    poles = np.asarray(poles, dtype=complex)
+    s = to_s_plane(poles, dt)
+    rows = []
+    for p, sp in zip(poles, s):
+        if p.imag < -1e-12 * max(1.0, abs(p)):
+            continue
+        wn = abs(sp)
+        zeta = -sp.real / wn if wn > 0 and math.isfinite(wn) else (1.0 if sp.real <= 0 else -1.0)
+        row = {"s_real": float(sp.real), "s_imag": float(sp.imag),
+               "wn_rad_s": float(wn), "f_hz": float(abs(sp.imag) / (2 * math.pi)), "zeta": float(zeta)}
+        if dt:
+            row["z_abs"] = float(abs(p))
+        rows.append(row)
+    rows.sort(key=lambda r: -r["s_real"])
+    return rows[:limit] if limit else rows

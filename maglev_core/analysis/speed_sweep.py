@@ -1,0 +1,70 @@
+"""Rotor speeds at which the repetitive controller, as set, keeps the sampled loop stable.
+
+The delay line length N (eq. 14, fractional, retuned with the speed) is the only thing that
+changes with the speed. For each speed the sampled loop is tested by the argument principle
+on χ = 1 − F_L·D_N·(1 − k_rc·C_f·S_i) (:func:`.ranges.unstable_count`): the blocks' responses
+are computed once on a grid fine enough for the longest delay, only D_N is recomputed. Band
+edges are bisected to ``tol_hz``. The test agrees with the closed-loop eigenvalues
+(tests/test_analysis_ranges.py).
+"""
+
+from __future__ import annotations
+
+from typing import Any, Mapping
+
+import numpy as np
+
+from ..bearing import repetitive
+from ..bearing.params import SPACE
+from . import frequency, loops, ranges
+
+
+def sweep(v: Mapping[str, Any], speeds_hz: np.ndarray | None = None, tol_hz: float = 0.25,
+          delay: int | None = None) -> dict:
+    """Stable speed bands of the sampled loop with repetitive control at the set k_rc.
+
+    Returns ``{"bands_hz": [[lo, hi], ...], "speeds_hz": [...], "stable": [...]}``; bands
+    are empty when the loop without repetitive control is itself unstable.
+    """
+    p = SPACE["speed_hz"]
+    speeds = np.arange(p.low, p.high + 1e-9, 5.0) if speeds_hz is None else np.asarray(speeds_hz, float)
+    cg = bool(v["enable_cg"])
+    krc = float(v["krc"])
+    delay = int(v["compute_delay_samples"]) if delay is None else int(delay)
+    dt = 1.0 / v["sample_rate_hz"]
+    if loops.stability_abscissa(loops.sampled_loop(v, cg, False, delay=delay)) >= 0:
+        return {"bands_hz": [], "speeds_hz": speeds.tolist(), "stable": [False] * len(speeds)}
+    w = frequency.dense_grid(v, True, speed_hz=float(speeds.min()), per_harmonic=48)
+    comp = frequency.sampled(v, w, delay=delay)
+
+    def ok(speed: float) -> bool:
+        n = repetitive.delay_samples(speed, v["omega_L_rad_s"], dt)
+        comp.d = repetitive.delay_response(n, w, dt)
+        return ranges.unstable_count(comp, cg, krc) == 0
+
+    flags = [ok(s) for s in speeds]
+    bands = []
+    j = 0
+    while j < len(speeds):
+        if not flags[j]:
+            j += 1
+            continue
+        k = j
+        while k + 1 < len(speeds) and flags[k + 1]:
+            k += 1
+        lo = speeds[j] if j == 0 else _edge(ok, speeds[j - 1], speeds[j], tol_hz)
+        hi = speeds[k] if k == len(speeds) - 1 else _edge(ok, speeds[k + 1], speeds[k], tol_hz)
+        bands.append([float(lo), float(hi)])
+        j = k + 1
+    return {"bands_hz": bands, "speeds_hz": speeds.tolist(), "stable": flags}
+
+
+def _edge(ok, bad: float, good: float, tol: float) -> float:
+    """Bisect between an unstable and a stable speed; returns the stable side."""
+    while abs(good - bad) > tol:
+        mid = 0.5 * (good + bad)
+        if ok(mid):
+            good = mid
+        else:
+            bad = mid
+    return good
