@@ -27,7 +27,7 @@ def pair_constant(pole_area_cm2: float, turns: float) -> float:
     return MU0 * pole_area_cm2 * 1e-4 * turns**2 / 16.0
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True, nogil=True, error_model="numpy")
 def pair_force(kq, bias_u, bias_l, i, z, gap, g_min):
     """Net upward force (N) of one pair, eq. 1. ``kq`` = k/4, currents A, lengths m."""
     iu = bias_u + i

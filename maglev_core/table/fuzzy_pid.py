@@ -11,7 +11,8 @@
 * K = K_0 + ΔK for each of K_p, K_i, K_d (eq. 28). Output sets have centres
   −1, −2/3, … 1 times each output's domain, so one inference gives all three corrections.
 
-``infer`` is compiled with numba and evaluates all 49 rules every sample.
+``infer`` is compiled with numba and runs every sample in the kernel; ``infer_all`` is the
+literal 49-rule evaluation it is tested against.
 """
 
 from __future__ import annotations
@@ -37,7 +38,7 @@ RULES = np.array([[LABELS.index(w) - 3 for w in row.split()] for row in TABLE2_T
                  dtype=np.float64)
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True, nogil=True, error_model="numpy")
 def memberships(x, out):
     """Memberships of crisp ``x`` (fuzzy domain [−3, 3], clipped) in NB … PB, written to ``out[7]``."""
     if x < -3.0:
@@ -49,24 +50,51 @@ def memberships(x, out):
         out[j] = m if m > 0.0 else 0.0
 
 
-@numba.njit(cache=True, nogil=True)
+def infer_all(e_q: float, ec_q: float, rules: np.ndarray = RULES) -> float:
+    """Reference: eq. 26–27 literally, over all 49 rules (plain Python, for tests and docs)."""
+    mu_e, mu_ec = np.empty(7), np.empty(7)
+    memberships.py_func(e_q, mu_e)
+    memberships.py_func(ec_q, mu_ec)
+    w = np.minimum.outer(mu_e, mu_ec)                     # eq. 26 for every rule
+    return float(np.sum(w * rules) / (3.0 * np.sum(w)))   # eq. 27
+
+
+@numba.njit(cache=True, nogil=True, error_model="numpy")
+def _active(x):
+    """Lower active set index j (0..5) and the membership of set j + 1, for clipped ``x``."""
+    if x < -3.0:
+        x = -3.0
+    elif x > 3.0:
+        x = 3.0
+    j = int(np.floor(x + 3.0))
+    if j > 5:
+        j = 5
+    return j, x + 3.0 - j
+
+
+@numba.njit(cache=True, nogil=True, error_model="numpy")
 def infer(e_q, ec_q, rules):
-    """Normalised correction s ∈ [−1, 1] for quantised inputs (eq. 26–27 over all 49 rules)."""
-    mu_e = np.empty(7)
-    mu_ec = np.empty(7)
-    memberships(e_q, mu_e)
-    memberships(ec_q, mu_ec)
+    """Normalised correction s ∈ [−1, 1] for quantised inputs (eq. 26–27).
+
+    With triangles that overlap only their neighbours, at most 2 sets of each input are
+    non-zero, so at most 4 of the 49 rules have non-zero strength; the others add 0 to both
+    sums of eq. 27 and are skipped. ``infer_all`` evaluates all 49 and must agree (tests).
+    """
+    je, we = _active(e_q)
+    jc, wc = _active(ec_q)
     num = 0.0
     den = 0.0
-    for j in range(7):
-        for k in range(7):
-            w = min(mu_e[j], mu_ec[k])             # eq. 26
-            num += w * rules[j, k]
+    for a in range(2):
+        me = we if a == 1 else 1.0 - we
+        for b in range(2):
+            mc = wc if b == 1 else 1.0 - wc
+            w = me if me < mc else mc                     # eq. 26
+            num += w * rules[je + a, jc + b]
             den += w
-    return num / (3.0 * den)                          # eq. 27 (den ≥ 1/2 always)
+    return num / (3.0 * den)                              # eq. 27 (den ≥ 1 always)
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True, nogil=True, error_model="numpy")
 def gains(kp0, ki0, kd0, e_q, ec_q, dkp, dki, dkd, rules, out):
     """eq. 28: out[0..2] = (K_p, K_i, K_d) = base + s·domain, floored at 0. Returns s."""
     s = infer(e_q, ec_q, rules)

@@ -98,7 +98,16 @@ OUT_FLAGS = 15     # bit 0: touching now, bit 1: saturated now, bit 2: diverged
 N_OUT = 16
 
 
-@numba.njit(cache=True, nogil=True)
+TINY = 1e-150
+
+
+@numba.njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def _ftz(x):
+    """Flush values that would decay into subnormal floats (100x slower arithmetic) to zero."""
+    return x if abs(x) > TINY else 0.0
+
+
+@numba.njit(cache=True, nogil=True, error_model="numpy")
 def step(state, coef, rules, n, out):
     """Advance ``n`` samples in place; write one row per sample into ``out[:n]``."""
     dt = coef[C_DT]
@@ -120,6 +129,7 @@ def step(state, coef, rules, n, out):
     fk = np.empty(4)
     kg = np.empty(3)
     kiv = np.empty(4)
+    sat_k = np.empty(4)
     for s in range(n):
         # 1. sensors ------------------------------------------------------------------------
         for k in range(4):
@@ -141,10 +151,10 @@ def step(state, coef, rules, n, out):
         for j in range(nloop):
             g = j if dec else 0
             e = rl[j] - yl[j]
-            state[S_EC + j] = coef[C_DALPHA] * state[S_EC + j] + coef[C_DBETA] * (e - state[S_EP + j])
+            state[S_EC + j] = _ftz(coef[C_DALPHA] * state[S_EC + j] + coef[C_DBETA] * (e - state[S_EP + j]))
             state[S_EP + j] = e
             xd = coef[C_WD] * rl[j] - yl[j]
-            state[S_D + j] = coef[C_DALPHA] * state[S_D + j] + coef[C_DBETA] * (xd - state[S_XD + j])
+            state[S_D + j] = _ftz(coef[C_DALPHA] * state[S_D + j] + coef[C_DBETA] * (xd - state[S_XD + j]))
             state[S_XD + j] = xd
             kp = coef[C_GAIN + 3 * g]
             ki = coef[C_GAIN + 3 * g + 1]
@@ -170,8 +180,8 @@ def step(state, coef, rules, n, out):
         else:
             for k in range(4):
                 uk[k] = ul[k]
-        sat_k = np.zeros(4)
         for k in range(4):
+            sat_k[k] = 0.0
             c = coef[C_KAMP] * uk[k]
             if c > ilim:
                 c = ilim
@@ -225,7 +235,7 @@ def step(state, coef, rules, n, out):
         # 3.-4. amplifiers and mechanics over the sample --------------------------------------
         for h in range(nsub):
             for k in range(4):
-                state[S_I + k] = coef[C_AMP_A] * state[S_I + k] + coef[C_AMP_B] * icmd[k]
+                state[S_I + k] = _ftz(coef[C_AMP_A] * state[S_I + k] + coef[C_AMP_B] * icmd[k])
             q0 = state[S_Q]
             q1 = state[S_Q + 1]
             q2 = state[S_Q + 2]
@@ -292,12 +302,12 @@ def step(state, coef, rules, n, out):
                 q0 += v0 * hs
                 q1 += v1 * hs
                 q2 += v2 * hs
-            state[S_Q] = q0
-            state[S_Q + 1] = q1
-            state[S_Q + 2] = q2
-            state[S_V] = v0
-            state[S_V + 1] = v1
-            state[S_V + 2] = v2
+            state[S_Q] = _ftz(q0)
+            state[S_Q + 1] = _ftz(q1)
+            state[S_Q + 2] = _ftz(q2)
+            state[S_V] = _ftz(v0)
+            state[S_V + 1] = _ftz(v1)
+            state[S_V + 2] = _ftz(v2)
         if touching:
             state[S_TOUCH] = 1.0
             state[S_TOUCH_SAMPLES] += 1.0

@@ -82,6 +82,9 @@ SPACE = ParamSpace("table", (
     *_gains("roll", GAINS_R, "roll (b·α)"),
     *_gains("pitch", GAINS_P, "pitch (a·β)"),
     # --- fuzzy tuner: section 3, Table 1 -----------------------------------------------------------
+    Param("fuzzy_e_sign", "", kind="choice", choices=("y-r", "r-y"), group=FUZZY,
+          help="what the tuner calls E: position minus set-point (y-r), or set-point minus position (r-y); "
+               "the paper does not say (docs/table.md)"),
     Param("fuzzy_e_range_V", "V", 0.01, 100.0, "basic domain of E = ±this (Table 1: 3; quantisation factor 1)",
           group=FUZZY),
     Param("fuzzy_ec_range_V_per_ms", "V/ms", 0.001, 100.0,
@@ -115,7 +118,7 @@ SPACE = ParamSpace("table", (
     # --- simulation -----------------------------------------------------------------------------------
     Param("sample_rate_hz", "Hz", 500.0, 50000.0, "controller sample rate (the DSP's; chosen)", group=SIM, live=False),
     Param("substeps", "", 1, 64, kind="int", group=SIM, live=False,
-          help="mechanics/amplifier integration steps per controller sample"),
+          help="mechanics/amplifier integration steps per sample (at least; raised so the stops are resolved)"),
     Param("warmup_s", "s", 0.0, 10.0,
           "run before t = 0 at the initial set-point so the scenario starts settled", group=SIM, live=False),
     Param("duration_s", "s", 0.001, 600.0, "length of the headless scenario", group=SIM, live=False),

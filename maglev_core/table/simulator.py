@@ -56,12 +56,25 @@ def lumped_stiffness(v: Mapping[str, Any]) -> tuple[float, float]:
     return 4.0 * k_i, 4.0 * k_x
 
 
+def substeps_needed(v: Mapping[str, Any], M: np.ndarray, dt: float) -> int:
+    """``substeps``, raised so that a corner on its stop is resolved (ω_c·h ≤ 0.3, c·h/m ≤ 0.3).
+
+    ω_c² = k_c/m_k with m_k the table's effective mass at the stiffest corner, 1/(J_k·M⁻¹·J_kᵀ).
+    """
+    J = kinematics(v["a_mm"] * 1e-3, v["b_mm"] * 1e-3)
+    inv_m = float(np.max(np.einsum("ki,ij,kj->k", J, np.linalg.inv(M), J)))
+    w_c = math.sqrt(v["contact_stiffness_N_per_m"] * inv_m)
+    damp = v["contact_damping_N_s_per_m"] * inv_m
+    return max(int(v["substeps"]), math.ceil(dt * w_c / 0.3), math.ceil(dt * damp / 0.3))
+
+
 def build_coefs(v: Mapping[str, Any]) -> np.ndarray:
     c = np.zeros(K.N_COEF)
     dt = 1.0 / v["sample_rate_hz"]
-    nsub = int(v["substeps"])
     a, b = v["a_mm"] * 1e-3, v["b_mm"] * 1e-3
     dx, dy = v["com_x_mm"] * 1e-3, v["com_y_mm"] * 1e-3
+    M = mass_matrix(v["mass_kg"], v["J_roll_kg_m2"], v["J_pitch_kg_m2"], dx, dy, v["payload_kg"])
+    nsub = substeps_needed(v, M, dt)
     c[K.C_DT] = dt
     c[K.C_NSUB] = nsub
     tau = 1.0 / (2.0 * math.pi * v["amp_bandwidth_hz"])
@@ -79,7 +92,6 @@ def build_coefs(v: Mapping[str, Any]) -> np.ndarray:
     c[K.C_ZSTOP] = gap - stop
     c[K.C_KC] = v["contact_stiffness_N_per_m"]
     c[K.C_CC] = v["contact_damping_N_s_per_m"]
-    M = mass_matrix(v["mass_kg"], v["J_roll_kg_m2"], v["J_pitch_kg_m2"], dx, dy, v["payload_kg"])
     c[K.C_MINV:K.C_MINV + 9] = np.linalg.inv(M).ravel()
     c[K.C_QG:K.C_QG + 3] = gravity_load(v["mass_kg"], dx, dy, v["payload_kg"])
     xk, yk = corners(a, b)
@@ -91,8 +103,9 @@ def build_coefs(v: Mapping[str, Any]) -> np.ndarray:
         c[K.C_GAIN + 3 * n:K.C_GAIN + 3 * n + 3] = v[f"kp_{axis}"], v[f"ki_{axis}"], v[f"kd_{axis}"]
     tau_d = 1.0 / (2.0 * math.pi * v["kd_filter_hz"])
     c[K.C_DALPHA], c[K.C_DBETA] = tau_d / (tau_d + dt), 1.0 / (tau_d + dt)
-    c[K.C_FE] = 3.0 / v["fuzzy_e_range_V"]                        # Table 1: factor 1 for ±3 V
-    c[K.C_FEC] = 3.0 / (v["fuzzy_ec_range_V_per_ms"] * 1e3)       # Table 1: factor 3 for ±1 V/ms
+    sign = -1.0 if v["fuzzy_e_sign"] == "y-r" else 1.0          # the kernel's e is r - y
+    c[K.C_FE] = sign * 3.0 / v["fuzzy_e_range_V"]                 # Table 1: factor 1 for ±3 V
+    c[K.C_FEC] = sign * 3.0 / (v["fuzzy_ec_range_V_per_ms"] * 1e3)  # Table 1: factor 3 for ±1 V/ms
     scale = v["fuzzy_output_scale"]
     c[K.C_DK:K.C_DK + 3] = (scale * v["fuzzy_dkp_max"], scale * v["fuzzy_dki_max"], scale * v["fuzzy_dkd_max"])
     c[K.C_PUSHF] = v["push_force_N"]
