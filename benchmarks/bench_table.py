@@ -1,0 +1,86 @@
+"""Speed of the hu2009 table simulation at its own sample rate (10 kHz, 4 corner pairs).
+
+Prints:
+* cold start (fresh numba cache: compile) and warm start (cache on disk: load) of the kernel,
+  measured in fresh processes from import to the first advanced samples;
+* real-time factor after JIT warm-up, pinned to one core, for the fuzzy self-tuning PID and
+  the fixed PID (decoupling on), of the kernel alone and of ``Simulator.advance`` in 0.1 s
+  chunks (kernel + trace dict); best and median of several repeats (the machine may be shared).
+
+Target: ≥ 200× real time on one core. Run: ``python benchmarks/bench_table.py`` (about 20 s).
+"""
+
+from __future__ import annotations
+
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+
+STARTUP = ("import time; t=time.perf_counter(); from maglev_core.presets import load_preset; "
+           "from maglev_core.table import Simulator; s=Simulator(load_preset('hu2009').values); "
+           "s.advance(10); print(time.perf_counter()-t)")
+
+
+def start_time(cache_dir: str | None) -> float:
+    env = dict(os.environ)
+    if cache_dir:
+        env["NUMBA_CACHE_DIR"] = cache_dir
+    out = subprocess.run([sys.executable, "-c", STARTUP], env=env, capture_output=True, text=True, check=True)
+    return float(out.stdout.strip())
+
+
+def timings(fn, repeat: int) -> tuple[float, float]:
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return min(times), statistics.median(times)
+
+
+def main() -> None:
+    with tempfile.TemporaryDirectory() as tmp:
+        cold = start_time(tmp)
+    warm = start_time(None)
+    warm = min(warm, start_time(None))
+    print(f"start, fresh cache (compile): {cold:6.2f} s")
+    print(f"start, cache on disk (load):  {warm:6.2f} s")
+
+    if hasattr(os, "sched_setaffinity"):
+        os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[0]})
+    from maglev_core.presets import load_preset
+    from maglev_core.table import Simulator
+    from maglev_core.table import kernel as K
+    from maglev_core.table.fuzzy_pid import RULES
+
+    base = load_preset("hu2009").values
+    sim_s = 2.0
+    print(f"real-time factor at {base['sample_rate_hz']:.0f} Hz, {sim_s:g} s simulated per repeat, one core:")
+    for controller in ("fuzzy-pid", "pid"):
+        sim = Simulator({**base, "controller": controller})
+        n = int(sim_s / sim.dt_s)
+        out = np.empty((n, K.N_OUT))
+        K.step(sim._state, sim._coef, RULES, 10, out)          # warm-up (already compiled/loaded)
+
+        def kernel_only():
+            K.step(sim._state, sim._coef, RULES, n, out)
+
+        chunk = int(round(0.1 / sim.dt_s))
+
+        def advance_chunks():
+            for _ in range(n // chunk):
+                sim.advance(chunk)
+
+        for label, fn in (("kernel", kernel_only), ("advance", advance_chunks)):
+            best, med = timings(fn, repeat=7)
+            print(f"  {controller:<9} {label:<8} best {sim_s / best:7.0f}x   median {sim_s / med:7.0f}x "
+                  f"({best / n * 1e9:.0f} ns/sample best)")
+
+
+if __name__ == "__main__":
+    main()
