@@ -1,0 +1,91 @@
+"""The ``maglev analyze`` report of the Xu 2017 bearing (assembles the other modules)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from . import attenuation, loops, margins, ranges, root_locus, speed_sweep
+from .badge import stability_badge
+
+#: modes listed per loop (slowest-decaying first); the sampled RC loop has ~100
+MODES_LISTED = 12
+
+
+def _poles(v: dict) -> dict:
+    out: dict[str, Any] = {}
+    configs = {"pid": (False, False), "pid_cg": (True, False), "pid_cg_rc": (True, True)}
+    for name, (cg, rc) in configs.items():
+        entry: dict[str, Any] = {}
+        if not rc:
+            for der in (loops.IDEAL, loops.FILTERED):
+                lp = loops.continuous_loop(v, cg, der)
+                entry[f"continuous_{der}"] = loops.mode_table(lp.poles())
+        lp = loops.sampled_loop(v, cg, rc)
+        p = lp.poles()
+        dc = None
+        if rc:
+            p, dc = loops.split_dc_mode(p, True)
+        entry["sampled"] = loops.mode_table(p, lp.dt, limit=MODES_LISTED)
+        entry["sampled_pole_count"] = int(lp.sys.nstates)
+        if rc:
+            entry["sampled_dc_mode"] = ("z = 1 (C_g and the repetitive internal model both integrate DC; "
+                                        "their split of the DC voltage is a constant, not a growth)"
+                                        if dc is not None else None)
+            entry["note"] = ("continuous loop with e^(-T_p s) is infinite-dimensional: its stability is "
+                             "tested by the argument principle (ranges.krc.continuous)")
+        out[name] = entry
+    return out
+
+
+def _stable(v: dict) -> bool:
+    cg, rc = bool(v["enable_cg"]), bool(v["enable_rc"])
+    if rc and not cg:
+        return False
+    return loops.stability_abscissa(loops.sampled_loop(v, cg, rc)) < 0
+
+
+def report(v: dict, plots_dir: Path | None) -> dict:
+    rng = ranges.all_ranges(v)
+    # k_g limit of the full loop (with repetitive control) for comparison with Fig. 4's loop
+    if v["enable_rc"]:
+        rng["kg"]["sampled_with_rc"] = ranges.stable_interval(
+            lambda k: loops.stability_abscissa(loops.sampled_loop(v, True, True, kg=k)),
+            float(v["kg"]), ranges.kg_grid(v))
+    sweep = speed_sweep.sweep(v)
+    out: dict[str, Any] = {
+        "stable": _stable(v),
+        "badge": stability_badge(v),
+        "poles": _poles(v),
+        "ranges": rng,
+        "paper": {"kg_high_fig4": 934.0,
+                  "kg_high_continuous_error_pct": (100.0 * (rng["kg"]["continuous"][1] / 934.0 - 1.0)
+                                                   if rng["kg"]["continuous"] else None)},
+        "margins": margins.margins(v, sampled=True),
+        "margins_continuous": margins.margins(v, sampled=False),
+        "margins_without_rc": margins.margins(v, sampled=True, rc=False),
+        "attenuation": {
+            "mx_at_harmonics_continuous": attenuation.at_harmonics(v, sampled=False),
+            "mx_at_harmonics_sampled": attenuation.at_harmonics(v, sampled=True),
+            "regeneration_continuous": attenuation.regeneration_test(v, sampled=False),
+            "regeneration_sampled": attenuation.regeneration_test(v, sampled=True),
+        },
+        "rc_stable_speed_hz": sweep["bands_hz"],
+        "root_locus_kg": _locus_summary(v),
+    }
+    if plots_dir is not None:
+        from . import plots
+
+        out["plots"] = plots.bearing_plots(v, plots_dir)
+    return out
+
+
+def _locus_summary(v: dict) -> dict:
+    loc = root_locus.kg_root_locus(v, model="continuous")
+    re = np.asarray(loc["poles_real"])
+    return {"model": loc["model"], "kg_min": loc["kg"][0], "kg_max": loc["kg"][-1], "points": len(loc["kg"]),
+            "unstable_from_kg": loc["unstable_from_kg"],
+            "max_real_at_current_kg": max(p[0] for p in loc["current_poles"]),
+            "max_real_over_locus": float(re.max())}
