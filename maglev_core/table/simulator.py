@@ -196,18 +196,17 @@ class TableSimulator(Simulator):
         uk = IN @ u
         s[K.S_I:K.S_I + 4] = np.clip(c[K.C_KAMP] * uk, -c[K.C_ILIM], c[K.C_ILIM])
         ks, wp, wd = c[K.C_KS], c[K.C_WP], c[K.C_WD]
-        if v["decoupling"]:
-            y, r, loops = np.array([ks * z_ref, 0.0, 0.0, 0.0]), np.array([ks * z_ref, 0, 0, 0.0]), u
-            kp = [v["kp_z"], v["kp_roll"], v["kp_pitch"], 0.0]
+        if v["decoupling"]:                        # loops z, b·α, a·β (+ an unused 4th slot)
+            r = y = np.array([ks * z_ref, 0.0, 0.0, 0.0])
+            kp = np.array([v["kp_z"], v["kp_roll"], v["kp_pitch"], 0.0])
             loops = np.append(u, 0.0)
-        else:
-            y = r = np.full(4, ks * z_ref)
-            kp = [v["kp_z"]] * 4
+        else:                                      # one loop per corner, heave gains
+            r = y = np.full(4, ks * z_ref)
+            kp = np.full(4, v["kp_z"])
             loops = uk
-        for j in range(4):
-            s[K.S_INT + j] = loops[j] - kp[j] * (wp * r[j] - y[j])
-            s[K.S_XD + j] = wd * r[j] - y[j]
-            s[K.S_EP + j] = r[j] - y[j]
+        s[K.S_INT:K.S_INT + 4] = loops - kp * (wp * r - y)
+        s[K.S_XD:K.S_XD + 4] = wd * r - y
+        s[K.S_EP:K.S_EP + 4] = r - y
 
     def _apply(self, old: Mapping[str, Any], changed: Mapping[str, Any]) -> None:
         self._coef = build_coefs(self._values)
