@@ -1,0 +1,77 @@
+"""`maglev analyze`: JSON keys, badge and locus speed, bad input (one line, exit 2)."""
+
+import json
+import time
+
+import numpy as np
+import pytest
+
+from maglev_core.analysis import analyze, kg_root_locus, stability_badge
+from maglev_core.cli import main
+from maglev_core.params import ParamError
+
+
+def test_analyze_json_has_the_required_keys(capsys, xu2017):
+    assert main(["analyze", "xu2017", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["preset"] == "xu2017" and out["stable"] is True
+    assert out["poles"]["pid_cg"]["continuous_ideal"]
+    for key in ("kg", "krc"):
+        for model in ("continuous", "sampled", "sampled_delay"):
+            lo, hi = out["ranges"][key][model]
+            assert lo < hi
+    assert out["ranges"]["kg"]["sampled"][0] < xu2017["kg"] < out["ranges"]["kg"]["sampled"][1]
+    for key in ("gain_db", "phase_deg", "sensitivity_peak_db"):
+        assert isinstance(out["margins"][key], float)
+    assert out["margins"]["iso_zone"] in "ABCD"
+    bands = out["rc_stable_speed_hz"]
+    assert bands and all(lo <= hi for lo, hi in bands)
+    assert any(lo <= xu2017["speed_hz"] <= hi for lo, hi in bands)
+    mx = out["attenuation"]["mx_at_harmonics_sampled"]
+    assert [h["order"] for h in mx] == [1, 2, 3, 4, 5]
+    assert mx[0]["abs"] < 0.1 and mx[0]["abs"] < mx[4]["abs"] < 1.0
+
+
+def test_badge_levels_and_speed(xu2017):
+    stability_badge(xu2017)                       # warm-up
+    t = time.perf_counter()
+    b = stability_badge(xu2017)
+    assert time.perf_counter() - t < 0.1
+    assert b["level"] == "stable"
+    bad = stability_badge({**xu2017, "krc": 2.5})
+    assert bad["level"] == "unstable" and "Hz" in bad["detail"]
+    assert stability_badge({**xu2017, "enable_cg": False})["level"] == "unstable"   # RC ramps
+
+
+def test_kg_root_locus_is_fast_and_marks_current_kg(xu2017):
+    kg_root_locus(xu2017)
+    t = time.perf_counter()
+    loc = kg_root_locus(xu2017)
+    assert time.perf_counter() - t < 0.1
+    assert loc["current_kg"] == xu2017["kg"]
+    assert np.max(np.asarray(loc["current_poles"])[:, 0]) < 0
+    assert 900 < loc["unstable_from_kg"] < 960
+
+
+def test_bad_input():
+    with pytest.raises(ParamError):
+        analyze("nosuchsystem", {})
+
+
+@pytest.mark.parametrize("argv", [
+    ["analyze", "nosuchpreset"],
+    ["analyze", "xu2017", "--set", "kg=abc"],
+    ["analyze", "xu2017", "--set", "kg=-5"],
+    ["analyze", "xu2017", "--set", "nosuchparam=1"],
+])
+def test_cli_errors_are_one_line_exit_2(capsys, argv):
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("maglev: error:") and err.count("\n") == 1
+
+
+def test_plots_dir_that_is_a_file(tmp_path, capsys):
+    f = tmp_path / "file.png"
+    f.write_text("x")
+    assert main(["analyze", "xu2017", "--plots", str(f)]) == 2
+    assert capsys.readouterr().err.count("\n") == 1
