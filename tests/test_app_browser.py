@@ -1,0 +1,183 @@
+"""Real-browser tests: Debian's Chromium (no download) driven by Playwright against a live server."""
+
+from __future__ import annotations
+
+import re
+import socket
+import statistics
+import time
+from pathlib import Path
+
+import pytest
+
+sync_api = pytest.importorskip("playwright.sync_api")
+CHROMIUM = Path("/usr/bin/chromium")
+if not CHROMIUM.exists():  # pragma: no cover
+    pytest.skip("needs /usr/bin/chromium", allow_module_level=True)
+
+from app.server import shutdown, start  # noqa: E402
+
+ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
+        "--disable-component-update", "--disable-sync", "--no-first-run"]
+ARTIFACTS = Path(__file__).resolve().parents[1] / "artifacts"
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.fixture(scope="module")
+def live():
+    server, dash = start(port=free_port())
+    yield server, dash
+    shutdown(server, dash)
+
+
+@pytest.fixture(scope="module")
+def browser():
+    with sync_api.sync_playwright() as p:
+        b = p.chromium.launch(executable_path=str(CHROMIUM), args=ARGS)
+        yield b
+        b.close()
+
+
+@pytest.fixture(scope="module")
+def shared_page(live, browser):
+    server, dash = live
+    pg = browser.new_page(viewport={"width": 1400, "height": 1000})
+    pg.goto(f"http://127.0.0.1:{server.get_port()}/")
+    pg.get_by_text("Maglev Lab").first.wait_for(timeout=15000)
+    pg.get_by_text(re.compile(r"· running ·")).first.wait_for(timeout=15000)
+    yield pg
+    pg.close()
+
+
+@pytest.fixture()
+def page(live, shared_page):
+    """One page for the module (a page load costs seconds under software WebGL); every test
+    starts from the paper's values on the controls tab."""
+    server, dash = live
+    dash.sim.command("paper_values")
+    assert wait_until(lambda: dash.runs["bearing"].sim.values == dash.reference_values("bearing"))
+    shared_page.get_by_role("tab", name="controls").click()
+    time.sleep(0.3)
+    return shared_page
+
+
+def wait_until(cond, timeout=5.0, dt=0.05):
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if cond():
+            return True
+        time.sleep(dt)
+    return cond()
+
+
+def number_input(pg, label: str):
+    lab = pg.get_by_text(label, exact=True).first
+    return lab.locator("xpath=ancestor::div[contains(@class,'mantine-Flex-root')][1]"
+                       "//input[contains(@class,'NumberInput-input')]")
+
+
+def set_number(pg, label: str, value: float) -> None:
+    box = number_input(pg, label)
+    box.fill(str(value))
+    box.press("Enter")
+
+
+LEGEND_JS = """
+([title, series, n]) => {
+  const chart = [...document.querySelectorAll('.uplot')].find(
+      c => c.querySelector('.u-title') && c.querySelector('.u-title').textContent === title);
+  if (!chart) return null;
+  const over = chart.querySelector('.u-over');
+  const row = [...chart.querySelectorAll('.u-series')].find(
+      r => r.querySelector('.u-label') && r.querySelector('.u-label').textContent === series);
+  const b = over.getBoundingClientRect();
+  const out = [];
+  for (let k = 0; k < n; k++) {   // uPlot updates its legend synchronously on mousemove
+    over.dispatchEvent(new MouseEvent('mousemove', {
+        clientX: b.left + 2 + (b.width - 4) * k / (n - 1), clientY: b.top + b.height / 2, bubbles: true}));
+    const v = parseFloat(row.querySelector('.u-value').textContent);
+    if (Number.isFinite(v)) out.push(v);
+  }
+  return out;
+}
+"""
+
+
+def legend_samples(pg, chart_title: str, series: str, n: int = 80) -> list[float]:
+    """Sweep the cursor across a chart in the page and read the legend value of ``series``
+    at ``n`` positions: the data the page is plotting right now."""
+    out = pg.evaluate(LEGEND_JS, [chart_title, series, n])
+    assert out is not None, f"no chart titled {chart_title!r}"
+    return out
+
+
+def test_page_connects_and_the_scene_has_the_meshes(live, page):
+    server, dash = live
+    assert wait_until(lambda: len(server.get_clients()) >= 1)
+    assert page.locator("canvas").count() >= 1
+    names = " ".join(dash.views["bearing"].scene.mesh_names)
+    for part in ("stator", "coil_+X", "pm_ring", "rotor/shaft", "rotor/wheel", "sensor_x", "backup_bearing"):
+        assert part in names
+    time.sleep(1.0)
+    ARTIFACTS.mkdir(exist_ok=True)
+    shot = page.screenshot(path=str(ARTIFACTS / "dashboard_browser.png"))
+    assert len(shot) > 20000     # a rendered page, not a blank one
+
+
+def test_sliders_for_gains_speed_and_unbalance_exist(page):
+    for label in ("kp [V/V]", "ki [1/s]", "kd [s]", "kg [V/(A·s)]", "krc [V/A]", "speed_hz [Hz]", "unbalance_um [µm]"):
+        assert number_input(page, label).count() == 1, label
+        assert page.get_by_text(label, exact=True).first.is_visible()
+
+
+def test_slider_in_the_page_changes_the_simulation_and_the_plot(live, page):
+    server, dash = live
+    page.get_by_role("tab", name="plots").click()
+    before = legend_samples(page, "Displacement [µm]", "x [µm]")
+    page.get_by_role("tab", name="controls").click()
+    set_number(page, "unbalance_um [µm]", 40)
+    assert wait_until(lambda: dash.runs["bearing"].sim.values["unbalance_um"] == 40.0)
+    time.sleep(0.5)
+    page.get_by_role("tab", name="plots").click()
+    after = legend_samples(page, "Displacement [µm]", "x [µm]")
+    assert len(before) > 5 and len(after) > 5
+    assert max(after) - min(after) > 3 * (max(before) - min(before))
+
+
+def test_plots_update(live, page):
+    page.get_by_role("tab", name="plots").click()
+    first = legend_samples(page, "Coil current [A]", "i_x [A]")
+    time.sleep(0.5)
+    second = legend_samples(page, "Coil current [A]", "i_x [A]")
+    assert len(first) > 40 and first != second       # new data keeps arriving
+    server, dash = live
+    f0 = dash.sim.frames
+    time.sleep(1.0)
+    assert dash.sim.frames - f0 >= 20      # ~30 publishes per second
+
+
+def test_enabling_low_power_parts_lowers_the_plotted_current(live, page):
+    server, dash = live
+    for name in ("enable_cg", "enable_rc"):
+        page.get_by_text(name, exact=True).first.locator(
+            "xpath=ancestor::div[contains(@class,'mantine-Flex-root')][1]//input[@type='checkbox']").uncheck()
+    assert wait_until(lambda: not dash.runs["bearing"].values["enable_cg"] and not dash.runs["bearing"].values["enable_rc"])
+    page.get_by_role("button", name="reset", exact=True).click()
+    time.sleep(0.6)
+    page.get_by_role("tab", name="plots").click()
+    pid_only = statistics.mean(abs(v) for v in legend_samples(page, "Coil current [A]", "i_x [A]"))
+    page.get_by_role("tab", name="controls").click()
+    for name in ("enable_cg", "enable_rc"):
+        page.get_by_text(name, exact=True).first.locator(
+            "xpath=ancestor::div[contains(@class,'mantine-Flex-root')][1]//input[@type='checkbox']").check()
+    assert wait_until(lambda: dash.runs["bearing"].sim.values["enable_cg"] and dash.runs["bearing"].sim.values["enable_rc"])
+    time.sleep(1.0)
+    page.get_by_role("tab", name="plots").click()
+    low_power = statistics.mean(abs(v) for v in legend_samples(page, "Coil current [A]", "i_x [A]"))
+    assert pid_only > 0.15
+    assert low_power < 0.3 * pid_only
