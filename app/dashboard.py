@@ -130,6 +130,11 @@ class Dashboard:
     def show_values(self, run: Run) -> None:
         self.views[run.system.name].show_values(run)
 
+    def on_action(self, run: Run, action: str) -> None:
+        view = self.views[run.system.name]
+        if hasattr(view, "on_action"):
+            view.on_action(run, action)
+
     def show_system(self, name: str) -> None:
         for n, view in self.views.items():
             view.set_visible(n == name)

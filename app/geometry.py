@@ -41,18 +41,17 @@ class BearingGeometry:
 
 @dataclass(frozen=True)
 class TableGeometry:
-    table_length: float = 0.40          # along the rails (world x)
-    table_width: float = 0.30           # across the rails (world y)
-    table_thickness: float = 0.012
-    rail_gap_below: float = 0.035       # rail flange bottom above the table top
-    rail_width: float = 0.03
-    rail_height: float = 0.012
-    rail_length: float = 0.60
-    magnet_size: float = 0.028          # U-magnet footprint (square)
-    magnet_height: float = 0.016
-    nominal_gap: float = 0.004          # drawn air gap magnet pole <-> rail flange
-    guide_size: float = 0.024           # guide magnets on the table's sides
-    push_arrow_length: float = 0.08
+    margin: float = 0.025               # table plate beyond the magnet pairs (pairs at ±a, ±b: preset)
+    table_thickness: float = 0.008
+    rail_width: float = 0.022           # rail flange (ferromagnetic), along world x at y = ±b
+    rail_height: float = 0.008
+    rail_length: float = 0.24
+    magnet_size: float = 0.018          # U-magnet footprint (square)
+    magnet_height: float = 0.012
+    drawn_gap: float = 0.008            # drawn nominal air gap; the preset's gap_mm sets the exaggeration
+    post_width: float = 0.006           # bracket carrying the lower magnet over the flange
+    guide_size: float = 0.014           # guide magnets beside the rails
+    push_arrow_length: float = 0.05
 
 
 BEARING = BearingGeometry()

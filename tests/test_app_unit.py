@@ -188,3 +188,30 @@ def test_envelope_keeps_extremes_without_aliasing():
     f, a = plots.amplitude_spectrum(y[-2000:], dt)
     assert f[np.argmax(a)] == pytest.approx(200.0)
     assert a.max() == pytest.approx(1.0, rel=0.02)
+
+
+def test_switch_to_the_table_step_and_push(dash):
+    if "table" not in dash.runs:
+        pytest.skip("table model not available")
+    run_for(dash, 0.1)
+    t_bearing = dash.runs["bearing"].sim.t_s
+    dash.controls.system.value = "table"           # as the dropdown in the page does
+    run_for(dash, 0.3)
+    assert dash.sim.active == "table"
+    assert dash.runs["bearing"].sim.t_s == pytest.approx(t_bearing)   # the other machine pauses
+    assert not dash.views["bearing"].scene.frame.visible and dash.views["table"].scene.frame.visible
+    view = dash.views["table"]
+    z0 = dash.runs["table"].buffer.latest(1)["z_um"][-1]
+    view.buttons[0].value = True       # viser's button handle: assigning a value "clicks" it
+    run_for(dash, 0.6)
+    z1 = dash.runs["table"].buffer.latest(1)["z_um"][-1]
+    assert abs(z1 - z0) > 300          # lifted by ≈ step_mm
+    assert "overshoot" in view.figures.content
+    view.buttons[1].value = True
+    dash.sim.tick(0.02)
+    assert view.scene.push_arrow.visible
+    run_for(dash, 0.5)
+    assert "push: peak" in view.figures.content
+    dash.controls.system.value = "bearing"
+    run_for(dash, 0.05)
+    assert dash.sim.active == "bearing" and dash.views["bearing"].scene.frame.visible

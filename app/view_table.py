@@ -1,0 +1,139 @@
+"""The Hu 2009 table's view: scene, plots (z/α/β, four coil currents, power), step/push
+buttons, live step and push figures (maglev_core.metrics, as the scenario report)."""
+
+from __future__ import annotations
+
+import math
+import time
+from typing import Any, Callable
+
+import numpy as np
+import viser
+
+from maglev_core import metrics
+from maglev_core.table import SPACE  # noqa: F401 - import fails (and the view is left out) without the model
+
+from . import tours
+from .panels import ParamControls, Requests, Tour, action_buttons
+from .plots import Series, TimePlot, TimePlotSpec
+from .scene_table import TableFrame, TableScene
+from .sim_thread import Run
+from .views import Tabs, ViewSettings, _fmt
+
+RECOVERY_BAND_MM = 0.01     # as maglev_core.table.scenario
+PUSH_SHOWN_S = 0.6          # wall seconds the push arrow stays visible
+
+
+class TableView:
+    name = "table"
+
+    def __init__(self, server: viser.ViserServer, tabs: Tabs, run: Run, requests: Requests):
+        gui = server.gui
+        values = run.values
+        self.scene = TableScene(server, values)
+        self.analysis_hooks: list[Callable[[dict], None]] = []
+        with tabs.controls:
+            with gui.add_folder("actions", expand_by_default=True) as self.actions_folder:
+                self.buttons = action_buttons(gui, "table", run.system.Simulator.actions, requests,
+                                              {"step": "set-point step (lift-off / back)",
+                                               "push": "push (force pulse, ≈ 0.2 mm)"})
+            self.controls = ParamControls(gui, run.system.space, values, requests,
+                                          expand=("controller", "gains: heave z", "mismatch & payload"))
+            self.analysis_folder = gui.add_folder("stability (linear analysis) ", expand_by_default=True,
+                                                  visible=False)
+        with tabs.plots:
+            self.figures = gui.add_markdown("*press step or push*")
+            available = {c.name for c in run.system.Simulator.channels}
+            self.time_plots = [
+                TimePlot(gui, TimePlotSpec("Heave z [µm]", (Series("z_um", "z [µm]", "#1971c2"),
+                                                            Series("ref_um", "set-point [µm]", "#868e96"))),
+                         available, window_s=1.0),
+                TimePlot(gui, TimePlotSpec("Roll α, pitch β [mrad]", (Series("roll_mrad", "α [mrad]", "#e8590c"),
+                                                                      Series("pitch_mrad", "β [mrad]", "#2f9e44"))),
+                         available, window_s=1.0),
+                TimePlot(gui, TimePlotSpec("Coil currents [A]", tuple(
+                    Series(f"i{k}_A", f"i{k} [A]", c) for k, c in
+                    zip(range(1, 5), ("#1971c2", "#e8590c", "#2f9e44", "#9c36b5")))), available, window_s=1.0),
+                TimePlot(gui, TimePlotSpec("Coil power [W]", (Series("power_W", "P [W]", "#2f9e44"),)),
+                         available, window_s=1.0),
+            ]
+        with tabs.tour:
+            self.tour = Tour(gui, tours.TABLE)
+        self._step: tuple[float, float, float] | None = None   # (t, from µm, to µm)
+        self._push_t: float | None = None
+        self._push_wall = -math.inf
+        self._frame = 0
+
+    def set_visible(self, visible: bool) -> None:
+        self.scene.set_visible(visible)
+        self.controls.set_visible(visible)
+        self.actions_folder.visible = visible
+        self.tour.set_visible(visible)
+        for p in self.time_plots:
+            p.handle.visible = visible
+        self.figures.visible = visible
+
+    def show_values(self, run: Run) -> None:
+        self.controls.show(run.values)
+        self._step = self._push_t = None
+        for hook in self.analysis_hooks:
+            hook(dict(run.values))
+
+    def on_action(self, run: Run, action: str) -> None:
+        t = run.sim.t_s
+        if action == "step":
+            last = run.buffer.latest(1)
+            ref = float(last["ref_um"][-1]) if len(last.get("ref_um", [])) else 0.0
+            target = 0.0 if ref != 0.0 else -run.values["step_mm"] * 1e3
+            self._step = (t, ref, target)
+        elif action == "push":
+            self._push_t = t
+            self._push_wall = time.monotonic()
+
+    def publish(self, run: Run, settings: ViewSettings) -> None:
+        sim, buf = run.sim, run.buffer
+        if sim is None or buf is None or len(buf) == 0:
+            return
+        self._frame += 1
+        dt = sim.dt_s
+        w = buf.latest(int(round(settings.window_s / dt)))
+        status = sim.status()
+        self.scene.exaggeration = settings.exaggeration or self.scene.default_exaggeration
+        self.scene.update(TableFrame(float(w["z_um"][-1]), float(w["roll_mrad"][-1]), float(w["pitch_mrad"][-1]),
+                                     tuple(float(w[f"i{k}_A"][-1]) for k in range(1, 5)),
+                                     bool(status.get("touchdown")),
+                                     time.monotonic() - self._push_wall < PUSH_SHOWN_S))
+        for p in self.time_plots:
+            p.set_window(settings.window_s)
+            p.update(w)
+        if self._frame % 6 == 0:
+            self.figures.content = self._figures(buf, w, status)
+
+    def _figures(self, buf: Any, w: dict, status: dict) -> str:
+        rows = [f"| heave z now | {_fmt(float(w['z_um'][-1]), 'µm')} |",
+                f"| coil power (mean) | {_fmt(metrics.dc(w['power_W']), 'W')} |",
+                f"| p-p current i1 | {_fmt(metrics.peak_to_peak(w['i1_A']), 'A')} |"]
+        full = buf.latest()
+        t = full["t_s"]
+        if self._step is not None and t.size and t[0] <= self._step[0]:
+            t0, y0, y1 = self._step
+            sel = t >= t0
+            if y1 != y0:
+                s = metrics.step_response(t[sel], full["z_um"][sel], t0, y0, y1)
+                rows += [f"| step: overshoot | {_fmt(s['overshoot_pct'], '%')} |",
+                         f"| step: rise 10–90 % | {_fmt(s['rise_time_s'], 's')} |",
+                         f"| step: settling 2 % | {_fmt(s['settling_time_s'], 's')} |",
+                         f"| step: steady-state error | {_fmt(s['steady_state_error_pct'], '%')} |"]
+        if self._push_t is not None and t.size and t[0] <= self._push_t:
+            sel = t >= self._push_t
+            err_mm = (full["z_um"][sel] - full["ref_um"][sel]) * 1e-3
+            r = metrics.recovery(t[sel], err_mm, self._push_t, 0.0, RECOVERY_BAND_MM)
+            rows += [f"| push: peak | {_fmt(r['peak'], 'mm')} |",
+                     f"| push: recovery (±{RECOVERY_BAND_MM} mm) | {_fmt(r['recovery_time_s'], 's')} |",
+                     f"| push: final error | {_fmt(r['final_error'], 'mm')} |"]
+        head = f"**{status.get('controller', '')}** " if status.get("controller") else ""
+        return (head + "**Live figures** (maglev_core.metrics, as the scenario report)\n\n| | |\n|---|---|\n"
+                + "\n".join(rows) + ("\n\nnot lifted yet: press **step**" if not status.get("lifted", True) else ""))
+
+
+__all__ = ["TableView", "np"]
