@@ -80,12 +80,14 @@ class SimThread(threading.Thread):
         self._history: collections.deque = collections.deque(maxlen=int(3 * publish_hz))
         self.frames = 0
         self.param_changes = 0      # applied set_param requests (tests and the benchmark read it)
+        self._set_stamp: float | None = None
+        self.set_latencies: collections.deque = collections.deque(maxlen=100)
 
     # -- requests: any thread ---------------------------------------------------------
     def set_param(self, system: str, name: str, value: Any) -> None:
         run = self.runs[system]
         coerced = run.system.space.coerce(name, value)
-        self._requests.put(("set", system, name, coerced))
+        self._requests.put(("set", system, name, (coerced, time.monotonic())))
 
     def trigger(self, system: str, action: str) -> None:
         self._requests.put(("trigger", system, action, None))
@@ -162,7 +164,8 @@ class SimThread(threading.Thread):
                 return
             with self.server.atomic():
                 if kind == "set":
-                    self._apply_set(a, b, c)
+                    self._apply_set(a, b, c[0])
+                    self._set_stamp = c[1]
                 elif kind == "trigger":
                     run = self.runs[a]
                     if run.sim is not None and a == self.active:
@@ -230,6 +233,9 @@ class SimThread(threading.Thread):
         with self.server.atomic():
             self.publisher.publish(run, self.stats())
         self.frames += 1
+        if self._set_stamp is not None:   # request received -> first frame that carries it, sent
+            self.set_latencies.append(time.monotonic() - self._set_stamp)
+            self._set_stamp = None
 
     # -- measurements ---------------------------------------------------------------------
     def stats(self) -> dict:

@@ -1,0 +1,157 @@
+"""Dashboard benchmark (not a test): one headless Chromium connected for ≥ 20 s.
+
+Prints: achieved real-time factor of the sim thread, publish rate, CPU share of the server
+process, slider-to-plot latency (page input -> the page's chart shows the new data), and the
+time from ``python run_dashboard.py`` to a usable page with a cold and a warm numba cache.
+Targets (issue 4): 1× at 20 kHz, ≥ 25 publishes/s, CPU < 30 % of one core, latency < 150 ms,
+usable page < 5 s warm.
+
+    python benchmarks/bench_dashboard.py [--seconds 20]
+
+The server runs in this process (its CPU share is this process's, minus nothing: the
+Playwright driver and Chromium are separate processes).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import socket
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from playwright.sync_api import sync_playwright  # noqa: E402
+
+ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
+        "--disable-component-update", "--disable-sync", "--no-first-run"]
+
+PP_JS = """
+([title, series]) => {
+  const chart = [...document.querySelectorAll('.uplot')].find(c => c.querySelector('.u-title')?.textContent === title);
+  if (!chart) return null;
+  const over = chart.querySelector('.u-over');
+  const row = [...chart.querySelectorAll('.u-series')].find(r => r.querySelector('.u-label')?.textContent === series);
+  const b = over.getBoundingClientRect();
+  let lo = Infinity, hi = -Infinity;
+  for (let k = 0; k < 40; k++) {
+    over.dispatchEvent(new MouseEvent('mousemove', {clientX: b.left + 2 + (b.width - 4) * (0.75 + 0.25 * k / 39),
+                                                    clientY: b.top + b.height / 2, bubbles: true}));
+    const v = parseFloat(row.querySelector('.u-value').textContent);
+    if (Number.isFinite(v)) { lo = Math.min(lo, v); hi = Math.max(hi, v); }
+  }
+  return hi - lo;
+}
+"""
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def number_input(pg, label: str):
+    return pg.get_by_text(label, exact=True).first.locator(
+        "xpath=ancestor::div[contains(@class,'mantine-Flex-root')][1]//input[contains(@class,'NumberInput-input')]")
+
+
+def startup_time(browser, cache_dir: str) -> float:
+    """Seconds from spawning ``python run_dashboard.py`` to a page showing a running simulation."""
+    port = free_port()
+    env = {**os.environ, "NUMBA_CACHE_DIR": cache_dir}
+    t0 = time.perf_counter()
+    proc = subprocess.Popen([sys.executable, "run_dashboard.py", "--port", str(port)], cwd=ROOT, env=env,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        pg = browser.new_page(viewport={"width": 1400, "height": 1000})
+        while True:
+            try:
+                pg.goto(f"http://127.0.0.1:{port}/", timeout=2000)
+                break
+            except Exception:  # noqa: BLE001 - not listening yet
+                if time.perf_counter() - t0 > 120:
+                    raise
+                time.sleep(0.05)
+        pg.get_by_text("· running ·").first.wait_for(timeout=60000)
+        dt = time.perf_counter() - t0
+        pg.close()
+        return dt
+    finally:
+        proc.send_signal(2)
+        proc.wait(10)
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--seconds", type=float, default=20.0)
+    args = ap.parse_args()
+    from app.server import shutdown, start
+
+    with sync_playwright() as p:
+        browser = p.chromium.launch(executable_path="/usr/bin/chromium", args=ARGS)
+        with tempfile.TemporaryDirectory() as cache:
+            cold = startup_time(browser, cache)
+            warm = startup_time(browser, cache)
+
+        server, dash = start(port=free_port())
+        pg = browser.new_page(viewport={"width": 1400, "height": 1000})
+        pg.goto(f"http://127.0.0.1:{server.get_port()}/")
+        pg.get_by_text("· running ·").first.wait_for(timeout=30000)
+        time.sleep(1.0)
+        sim = dash.sim
+        run = dash.runs["bearing"]
+        t_sim0, f0, c0, w0 = run.sim.t_s, sim.frames, time.process_time(), time.perf_counter()
+        time.sleep(args.seconds)
+        t_sim1, f1, c1, w1 = run.sim.t_s, sim.frames, time.process_time(), time.perf_counter()
+        wall = w1 - w0
+        rtf = (t_sim1 - t_sim0) / wall
+        pubs = (f1 - f0) / wall
+        cpu = (c1 - c0) / wall
+
+        # slider -> plot: type a large unbalance in the page, wait until the page's chart shows it
+        latencies = []
+        for k in range(5):
+            value = 2.0
+            pg.get_by_role("tab", name="controls").click()
+            box = number_input(pg, "unbalance_um [µm]")
+            box.fill(str(value))
+            pg.get_by_role("tab", name="plots").click()
+            time.sleep(0.3)
+            base = pg.evaluate(PP_JS, ["Displacement [µm]", "x [µm]"])
+            pg.get_by_role("tab", name="controls").click()
+            box = number_input(pg, "unbalance_um [µm]")
+            box.fill(str(90.0 - k))
+            pg.get_by_role("tab", name="plots").click()
+            t0 = time.perf_counter()
+            # the value is committed by the tab change (blur); now watch the chart
+            while time.perf_counter() - t0 < 5:
+                pp = pg.evaluate(PP_JS, ["Displacement [µm]", "x [µm]"])
+                if pp is not None and base is not None and pp > 3 * max(base, 1.0):
+                    latencies.append(time.perf_counter() - t0)
+                    break
+        server_lat = sorted(sim.set_latencies)
+        shutdown(server, dash)
+        browser.close()
+
+    def med(xs):
+        return sorted(xs)[len(xs) // 2] if xs else float("nan")
+
+    print(f"sim thread real-time factor : {rtf:.3f}×  at {1 / run.sim.dt_s / 1000:g} kHz  (target 1×)")
+    print(f"publish rate                : {pubs:.1f} /s  (target ≥ 25)")
+    print(f"server process CPU          : {100 * cpu:.1f} % of one core  (target < 30 %)")
+    print(f"slider -> plot, in the page : median {1000 * med(latencies):.0f} ms, max "
+          f"{1000 * max(latencies, default=float('nan')):.0f} ms over {len(latencies)} changes (target < 150 ms)")
+    print(f"  of which server (request -> frame sent): median {1000 * med(server_lat):.1f} ms")
+    print(f"startup to usable page      : cold numba cache {cold:.1f} s, warm {warm:.1f} s  (target < 5 s warm)")
+    print(f"machine: {os.cpu_count()} cores, load average {os.getloadavg()[0]:.1f} (other work shares the cores)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
