@@ -7,6 +7,7 @@ bundled client.
 
 from __future__ import annotations
 
+import os
 import signal
 import sys
 import threading
@@ -33,7 +34,10 @@ def shutdown(server: viser.ViserServer, dash: Dashboard) -> None:
     server.stop()
 
 
-def main(host: str = "127.0.0.1", port: int = 8080, preset: str | None = None) -> int:
+def main(host: str = "127.0.0.1", port: int = 8080, preset: str | None = None, hard_exit: bool = True) -> int:
+    """Serve until Ctrl-C. With ``hard_exit`` the process ends right after the clean shutdown
+    (sim thread joined, server stopped): the interpreter's own teardown of viser's worker
+    pool otherwise adds seconds."""
     t0 = time.perf_counter()
     server, dash = start(host, port, preset)
     url = f"http://{'127.0.0.1' if host in ('0.0.0.0', '') else host}:{server.get_port()}"
@@ -52,4 +56,7 @@ def main(host: str = "127.0.0.1", port: int = 8080, preset: str | None = None) -
         if previous is not None:
             signal.signal(signal.SIGTERM, previous)
         print(f"stopped in {time.perf_counter() - t1:.2f} s", file=sys.stderr, flush=True)
+    if hard_exit:
+        sys.stdout.flush()
+        os._exit(0)
     return 0
