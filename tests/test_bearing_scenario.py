@@ -54,3 +54,9 @@ def test_cg_alone_removes_dc_but_not_harmonics(xu2017):
 def test_unstable_kg_is_reported_unstable(xu2017):
     _, r = run_scenario(dict(xu2017, enable_rc=False, kg=3000.0, duration_s=0.6))
     assert not r["stable"]
+
+
+def test_saturated_limit_cycle_is_not_called_stable(xu2017):
+    # far beyond the upper gain margin the loop settles into a clipped oscillation
+    _, r = run_scenario(dict(xu2017, kp=2.0, enable_cg=False, enable_rc=False, duration_s=0.3, clearance_um=2000.0))
+    assert r["saturated"] and not r["stable"]

@@ -13,7 +13,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from .. import metrics
-from ..simulator import Traces
+from ..simulator import Traces, concat_traces
 from .simulator import Simulator
 
 WINDOW_S = 0.05
@@ -32,15 +32,16 @@ def window_metrics(tr: Traces, t0: float, t1: float) -> dict[str, float]:
     }
 
 
-def is_stable(tr: Traces, status: Mapping[str, Any], period_s: float) -> bool:
-    """No touchdown, no amplifier saturation in the last 50 ms, and a current that is not growing."""
-    if status["touchdown"]:
+def is_stable(tr: Traces, touchdown: bool, saturated_at_end: bool) -> bool:
+    """No touchdown, no amplifier clipping in the last 50 ms, and a current that is not growing.
+
+    Clipping at the end catches saturated limit cycles, whose peak-to-peak does not grow.
+    """
+    if touchdown or saturated_at_end:
         return False
     t_end = float(tr["t_s"][-1])
     last = metrics.window(tr["t_s"], t_end - WINDOW_S, t_end + 1.0)
     prev = metrics.window(tr["t_s"], t_end - 2 * WINDOW_S, t_end - WINDOW_S)
-    if np.any(np.abs(tr["ix_A"][last]) >= 0.999 * status["current_limit_A"]):
-        return False
     pp_last = metrics.peak_to_peak(tr["ix_A"][last])
     pp_prev = metrics.peak_to_peak(tr["ix_A"][prev]) if prev.stop > prev.start else pp_last
     return bool(pp_last <= 1.2 * pp_prev + 1e-3)
@@ -52,13 +53,16 @@ def run_scenario(values: Mapping[str, Any], duration_s: float | None = None) -> 
         v["duration_s"] = duration_s
     sim = Simulator(v)
     n = int(round(v["duration_s"] / sim.dt_s))
-    tr = sim.advance(n)
+    n_last = min(n, int(round(WINDOW_S / sim.dt_s)))
+    head = sim.advance(n - n_last)
+    sat_head = sim.status()["saturated_samples"]
+    tr = concat_traces([head, sim.advance(n_last)])
     status = sim.status()
     t_on = v["enable_at_s"]
     t_end = float(tr["t_s"][-1]) + sim.dt_s
     period = 1.0 / v["speed_hz"]
     report: dict[str, Any] = {
-        "stable": is_stable(tr, {**status, "current_limit_A": v["current_limit_A"]}, period),
+        "stable": is_stable(tr, status["touchdown"], status["saturated_samples"] > sat_head),
         "touchdown": status["touchdown"],
         "saturated": status["saturated"],
         "duration_s": n * sim.dt_s,
