@@ -43,8 +43,9 @@ def build_parser() -> argparse.ArgumentParser:
     sub.add_parser("presets", help="list presets")
 
     p = sub.add_parser("params", help="list the parameters of a preset with units and ranges")
-    p.add_argument("preset")
-    p.add_argument("--markdown", action="store_true", help="print a Markdown table (for the docs)")
+    p.add_argument("preset", nargs="?")
+    p.add_argument("--markdown", action="store_true", help="print Markdown tables")
+    p.add_argument("--doc", action="store_true", help="print docs/parameters.md for all reference presets")
 
     s = sub.add_parser("simulate", help="run a preset's scenario headless")
     s.add_argument("preset", help="preset name (see `maglev presets`) or path to a .toml file")
@@ -120,21 +121,50 @@ def cmd_presets(args) -> int:
     return 0
 
 
-def cmd_params(args) -> int:
-    preset = load_preset(args.preset)
+def params_table(preset_name: str, markdown: bool = False) -> str:
+    """Every parameter of a preset's system with the preset's value, unit, range and help."""
+    preset = load_preset(preset_name)
     space = get_system(preset.system).space
-    if args.markdown:
-        print("| name | value | unit | range | live | help |")
-        print("|---|---|---|---|---|---|")
+    lines = []
     for group, params in space.groups().items():
-        if not args.markdown:
-            print(f"[{group}]")
+        if markdown:
+            lines += ["", f"**{group}**", "", "| name | value | unit | range | live | meaning |",
+                      "|---|---|---|---|---|---|"]
+        else:
+            lines.append(f"[{group}]")
         for p in params:
             value = preset.values[p.name]
-            if args.markdown:
-                print(f"| `{p.name}` | {value} | {p.unit} | {p.range_text()} | {'yes' if p.live else 'reset'} | {p.help} |")
+            if markdown:
+                live = "yes" if p.live else "on reset"
+                lines.append(f"| `{p.name}` | {value} | {p.unit} | {p.range_text()} | {live} | {p.help} |")
             else:
-                print(f"  {p.name:<28} {str(value):<12} {p.unit:<10} {p.range_text():<22} {p.help}")
+                lines.append(f"  {p.name:<28} {str(value):<12} {p.unit:<10} {p.range_text():<22} {p.help}")
+    return "\n".join(lines)
+
+
+#: the reference presets whose tables make docs/parameters.md
+REFERENCE_PRESETS = ("xu2017", "hu2009")
+
+
+def parameters_doc() -> str:
+    """The text of docs/parameters.md, generated from the parameter declarations."""
+    parts = ["# Parameters", "",
+             "Generated from the declarations in `maglev_core/*/params.py` and the reference presets "
+             "by `maglev params --doc > docs/parameters.md`; a test keeps it current. "
+             "\"live\" parameters take effect at the next simulated sample; the others on reset."]
+    for name in REFERENCE_PRESETS:
+        preset = load_preset(name)
+        parts += ["", f"## `{name}` ({preset.system})", "", preset.description, params_table(name, markdown=True)]
+    return "\n".join(parts) + "\n"
+
+
+def cmd_params(args) -> int:
+    if args.doc:
+        print(parameters_doc(), end="")
+    elif args.preset is None:
+        raise UsageError("params needs a preset name (see `maglev presets`) or --doc")
+    else:
+        print(params_table(args.preset, markdown=args.markdown))
     return 0
 
 

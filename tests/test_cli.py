@@ -97,3 +97,12 @@ def test_derived_preset_file_runs(tmp_path, capsys):
     path.write_text('base = "xu2017"\ndescription = "slower"\n[params]\nspeed_hz = 120.0\n')
     assert main(["simulate", str(path), "--json", "--duration", "0.15"]) == 0
     assert json.loads(capsys.readouterr().out)["preset"] == "mine"
+
+
+def test_parameter_docs_are_generated_from_the_declarations():
+    from pathlib import Path
+
+    from maglev_core.cli import parameters_doc
+
+    committed = (Path(__file__).resolve().parent.parent / "docs" / "parameters.md").read_text(encoding="utf-8")
+    assert committed == parameters_doc(), "docs/parameters.md is stale: run `maglev params --doc > docs/parameters.md`"
