@@ -93,7 +93,6 @@ def test_non_live_parameter_waits_for_reset(dash):
     run_for(dash, 0.1)
     run = dash.runs["bearing"]
     assert "sample_rate_hz" in run.pending_reset
-    assert "next **reset**" in dash.status.content or True  # status refreshes every 6th frame
     dash.sim.command("reset")
     run_for(dash, 0.05)
     assert math.isclose(run.sim.dt_s, 1e-4)
