@@ -171,7 +171,7 @@ class TableSimulator(Simulator):
             "touchdown": bool(s[K.S_TOUCH] > 0.5),
             "saturated": bool(s[K.S_SAT] > 0.5),
             "diverged": bool(s[K.S_DIVERGED] > 0.5),
-            "touch_samples": int(s[K.S_TOUCH_SAMPLES]),
+            "touchdown_samples": int(s[K.S_TOUCH_SAMPLES]),
             "lifted": bool(self._state[K.S_REF] == 0.0),
         }
 
