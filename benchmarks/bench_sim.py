@@ -12,43 +12,21 @@ Run: ``python benchmarks/bench_sim.py`` (about 30 s).
 
 from __future__ import annotations
 
-import os
-import subprocess
-import sys
 import tempfile
-import time
 
 import numpy as np
+from _timing import pin_to_one_core, start_time, timings
 
-STARTUP = ("import time; t=time.perf_counter(); from maglev_core.presets import load_preset; "
-           "from maglev_core.bearing import Simulator; s=Simulator(load_preset('xu2017').values); "
-           "s.advance(10); print(time.perf_counter()-t)")
-
-
-def start_time(cache_dir: str | None) -> float:
-    env = dict(os.environ)
-    if cache_dir:
-        env["NUMBA_CACHE_DIR"] = cache_dir
-    out = subprocess.run([sys.executable, "-c", STARTUP], env=env, capture_output=True, text=True, check=True)
-    return float(out.stdout.strip())
-
-
-def best_of(fn, repeat: int = 3) -> float:
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return min(times)
+def timings_best(fn, repeat: int = 3) -> float:
+    return timings(fn, repeat)[0]
 
 
 def main() -> None:
-    if hasattr(os, "sched_setaffinity"):
-        os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[0]})
+    pin_to_one_core()
     with tempfile.TemporaryDirectory() as tmp:
-        cold = start_time(tmp)
-        warm_same = start_time(tmp)
-    warm = start_time(None)
+        cold = start_time("bearing", "xu2017", tmp)
+        warm_same = start_time("bearing", "xu2017", tmp)
+    warm = start_time("bearing", "xu2017")
     print(f"start-up to first step: cold cache {cold:.2f} s, warm cache {min(warm, warm_same):.2f} s")
 
     import control
@@ -66,8 +44,12 @@ def main() -> None:
     n_chunks = int(sim_s / 0.1)
     out = np.empty((int(sim_s * fs), len(kernel.COLUMNS)))
     st, co, buf = sim._st.copy(), sim._co.copy(), sim._buf.copy()
-    t_kernel = best_of(lambda: kernel.run(out.shape[0], co, st.copy(), buf.copy(), out))
-    t_sim = best_of(lambda: [sim.advance(chunk) for _ in range(n_chunks)])
+    t_kernel = timings_best(lambda: kernel.run(out.shape[0], co, st.copy(), buf.copy(), out))
+    def advance_all():
+        for _ in range(n_chunks):
+            sim.advance(chunk)  # a caller keeps what it needs (the dashboard: a ring buffer)
+
+    t_sim = timings_best(advance_all)
     rtf_kernel = sim_s / t_kernel
     rtf_sim = sim_s / t_sim
     print(f"xu2017, both axes, {fs / 1000:g} kHz, one core:")
@@ -79,7 +61,7 @@ def main() -> None:
     loop = reference.pid_loop(v)
     u = reference.pid_loop_inputs(v, n)
     t_axis = np.arange(n) / fs
-    t_pc = best_of(lambda: [control.forced_response(loop, T=t_axis, U=u) for _axis in range(2)], repeat=2)
+    t_pc = timings_best(lambda: [control.forced_response(loop, T=t_axis, U=u) for _axis in range(2)], repeat=2)
     rtf_pc = pc_s / t_pc
     print(f"  python-control forced_response (linear PID loop, {loop.nstates} states/axis): {rtf_pc:.1f}x real time")
     print(f"  speed-up of Simulator.advance over python-control: {rtf_sim / rtf_pc:.0f}x")

@@ -12,47 +12,20 @@ Target: ≥ 200× real time on one core. Run: ``python benchmarks/bench_table.py
 
 from __future__ import annotations
 
-import os
 import statistics
-import subprocess
-import sys
 import tempfile
-import time
 
 import numpy as np
-
-STARTUP = ("import time; t=time.perf_counter(); from maglev_core.presets import load_preset; "
-           "from maglev_core.table import Simulator; s=Simulator(load_preset('hu2009').values); "
-           "s.advance(10); print(time.perf_counter()-t)")
-
-
-def start_time(cache_dir: str | None) -> float:
-    env = dict(os.environ)
-    if cache_dir:
-        env["NUMBA_CACHE_DIR"] = cache_dir
-    out = subprocess.run([sys.executable, "-c", STARTUP], env=env, capture_output=True, text=True, check=True)
-    return float(out.stdout.strip())
-
-
-def timings(fn, repeat: int) -> tuple[float, float]:
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return min(times), statistics.median(times)
-
+from _timing import pin_to_one_core, start_time, timings
 
 def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
-        cold = start_time(tmp)
-    warm = start_time(None)
-    warm = min(warm, start_time(None))
+        cold = start_time("table", "hu2009", tmp)
+    warm = min(start_time("table", "hu2009"), start_time("table", "hu2009"))
     print(f"start, fresh cache (compile): {cold:6.2f} s")
     print(f"start, cache on disk (load):  {warm:6.2f} s")
 
-    if hasattr(os, "sched_setaffinity"):
-        os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[0]})
+    pin_to_one_core()
     from maglev_core.presets import load_preset
     from maglev_core.table import Simulator
     from maglev_core.table import kernel as K
