@@ -168,6 +168,13 @@ def cmd_params(args) -> int:
     return 0
 
 
+def _emit(preset, report: dict, as_json: bool) -> int:
+    """Print a report (with the preset's name and system first) as JSON or as a summary."""
+    report = json_ready({"preset": preset.name, "system": preset.system, **report})
+    print(json.dumps(report, allow_nan=False) if as_json else "\n".join(_summary_lines(report)))
+    return 0
+
+
 def cmd_simulate(args) -> int:
     preset, system, values = resolve(args.preset, args.set)
     if args.duration is not None and not (math.isfinite(args.duration) and 0 < args.duration <= 600):
@@ -175,27 +182,16 @@ def cmd_simulate(args) -> int:
     if args.csv is not None and not args.csv.parent.exists():
         raise UsageError(f"cannot write {args.csv}: folder {args.csv.parent} does not exist")
     traces, report = system.run_scenario(values, args.duration)
-    report = {"preset": preset.name, "system": preset.system, **report}
     if args.csv is not None:
         write_csv(args.csv, traces)
-    if args.json:
-        print(json.dumps(json_ready(report), allow_nan=False))
-    else:
-        print("\n".join(_summary_lines(json_ready(report))))
-    return 0
+    return _emit(preset, report, args.json)
 
 
 def cmd_analyze(args) -> int:
     from .analysis import analyze  # noqa: PLC0415 (python-control import is slow; only here)
 
     preset, system, values = resolve(args.preset, args.set)
-    report = analyze(preset.system, values, plots_dir=args.plots)
-    report = {"preset": preset.name, "system": preset.system, **report}
-    if args.json:
-        print(json.dumps(json_ready(report), allow_nan=False))
-    else:
-        print("\n".join(_summary_lines(json_ready(report))))
-    return 0
+    return _emit(preset, analyze(preset.system, values, plots_dir=args.plots), args.json)
 
 
 def cmd_dashboard(args) -> int:
