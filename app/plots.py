@@ -16,7 +16,8 @@ import viser.uplot
 
 from maglev_core.simulator import Traces
 
-BUCKETS = 300  # envelope buckets per plot: about one per pixel column of the side panel
+BUCKETS = 140  # envelope buckets per plot: 280 points, the pixel width of a chart in the side panel (≈ 280 px)
+Y_AXIS_PX = 62  # room for the y tick labels ("-0.0015", "1.5e+3"): uPlot's default 50 px clips them
 
 
 def envelope(t: np.ndarray, ys: list[np.ndarray], buckets: int = BUCKETS) -> tuple[np.ndarray, list[np.ndarray]]:
@@ -51,6 +52,10 @@ def amplitude_spectrum(x: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray
     return np.fft.rfftfreq(n, dt), amp
 
 
+def _axes() -> tuple:
+    return (viser.uplot.Axis(), viser.uplot.Axis(size=Y_AXIS_PX))
+
+
 @dataclass(frozen=True)
 class Series:
     key: str        # trace channel (unit in the name)
@@ -79,6 +84,7 @@ class TimePlot:
                     *[viser.uplot.Series(label=s.label, stroke=s.color, width=1.5) for s in self.series]),
             title=spec.title,
             scales=self._scales(window_s),
+            axes=_axes(),
             legend=viser.uplot.Legend(show=True),
             aspect=1.9,
         )
@@ -112,6 +118,7 @@ class SpectrumPlot:
             data=(np.array([0.0, f_max_hz]), np.array([1e-6, 1e-6])),
             series=(viser.uplot.Series(label="f [Hz]"), viser.uplot.Series(label=label, stroke="#d9480f", width=1.5)),
             title=f"Spectrum of {label} (last {seconds:g} s, Hann)",
+            axes=_axes(),
             scales={"x": viser.uplot.Scale(time=False, range=(0.0, f_max_hz)),
                     "y": viser.uplot.Scale(distr=3, auto=True)},
             legend=viser.uplot.Legend(show=True),
@@ -130,33 +137,106 @@ class SpectrumPlot:
         self.handle.data = (f[keep], np.maximum(a[keep], 1e-6))
 
 
+#: orbit scales (µm, half-width of the view): 1-2-5 steps
+_NICE_UM = tuple(m * 10.0 ** k for k in range(-2, 5) for m in (1.0, 2.0, 5.0))
+
+
+def nice_ceil(x: float) -> float:
+    """The smallest 1-2-5 step ≥ ``x`` (µm)."""
+    for v in _NICE_UM:
+        if v >= x:
+            return v
+    return _NICE_UM[-1]
+
+
 class OrbitScope:
-    """The rotor orbit (x, y in µm) as a raster image, ±``limit_um`` across, with the
-    backup-bearing clearance drawn as a circle. Every sample of the window is drawn."""
+    """The rotor orbit (x, y in µm) as a raster image; every sample of the window is drawn.
+
+    The view auto-scales to the orbit (1-2-5 steps, centred near the orbit, with
+    hysteresis so it does not breathe every frame): a 1 µm vibration around a 60 µm offset
+    fills the view instead of being a dot inside the ±150 µm clearance. The red circle
+    is the backup-bearing clearance, drawn where it passes through the view; once the
+    orbit needs more than the clearance the view is the whole clearance (±1.2×), centred.
+    The label says the scale and the centre.
+    """
 
     SIZE = 180
+    MIN_HALF_UM = 0.05     # never zoom in further than ±0.05 µm
 
     def __init__(self, gui: viser.GuiApi, limit_um: float):
-        self.limit_um = limit_um
-        n = self.SIZE
-        yy, xx = np.mgrid[0:n, 0:n]
-        c = (n - 1) / 2
-        r = np.hypot(xx - c, yy - c) * (2 * limit_um / n)
-        self._bg = np.full((n, n, 3), 250, np.uint8)
-        self._bg[(np.abs(xx - c) < 0.6) | (np.abs(yy - c) < 0.6)] = (200, 200, 200)
-        self._bg[np.abs(r - limit_um / 1.2) < limit_um / n * 1.2] = (220, 60, 50)  # clearance circle
-        self.clearance_um = limit_um / 1.2
-        self.handle = gui.add_image(self._bg, label="Rotor orbit x–y (red circle: backup-bearing clearance)",
-                                    format="png")
+        self.full_um = float(limit_um)               # the whole clearance view: ±1.2× clearance
+        self.clearance_um = self.full_um / 1.2
+        self.limit_um = self.full_um                 # current half-width of the view
+        self.center_um = (0.0, 0.0)
+        self._bg_key: tuple | None = None
+        self._bg = self._background()
+        self.handle = gui.add_image(self._bg, label=self._label(), format="png")
+        self._label_sent = self.handle.label
+
+    # -- scale --------------------------------------------------------------------------
+    def _fits(self, x: np.ndarray, y: np.ndarray, margin: float = 1.0) -> bool:
+        cx, cy = self.center_um
+        lim = margin * self.limit_um
+        return bool(np.all(np.abs(x - cx) <= lim) and np.all(np.abs(y - cy) <= lim))
+
+    def fit(self, x_um: np.ndarray, y_um: np.ndarray) -> None:
+        """Choose the view for this orbit; keep the current one while the orbit stays
+        inside its inner 90 % and fills more than a fifth of it."""
+        if not len(x_um):
+            return
+        half = 0.5 * max(float(np.ptp(x_um)), float(np.ptp(y_um)))
+        if self._fits(x_um, y_um, 0.9) and half > self.limit_um / 5:
+            return
+        mid = (0.5 * (float(x_um.min()) + float(x_um.max())), 0.5 * (float(y_um.min()) + float(y_um.max())))
+        lim = nice_ceil(max(1.3 * half, self.MIN_HALF_UM))
+        while True:
+            if lim >= self.full_um:
+                self.limit_um, self.center_um = self.full_um, (0.0, 0.0)
+                return
+            step = lim / 2                               # the centre moves in half-view steps
+            self.limit_um = lim
+            self.center_um = (round(mid[0] / step) * step, round(mid[1] / step) * step)
+            if self._fits(x_um, y_um, 0.95):
+                return
+            lim = nice_ceil(lim * 1.01)
+
+    def _label(self) -> str:
+        cx, cy = self.center_um
+        where = "" if (cx, cy) == (0.0, 0.0) else f" around x = {cx:g}, y = {cy:g} µm"
+        return (f"Rotor orbit x–y: ±{self.limit_um:g} µm{where} (auto scale; "
+                f"red circle: backup-bearing clearance {self.clearance_um:g} µm)")
+
+    def _background(self) -> np.ndarray:
+        key = (self.limit_um, self.center_um)
+        if key == self._bg_key:
+            return self._bg
+        n, lim = self.SIZE, self.limit_um
+        cx, cy = self.center_um
+        px_um = 2 * lim / n
+        j, i = np.mgrid[0:n, 0:n]
+        xw = cx - lim + (i + 0.5) * px_um                 # world µm of each pixel column / row
+        yw = cy + lim - (j + 0.5) * px_um
+        bg = np.full((n, n, 3), 250, np.uint8)
+        bg[(i == n // 2) | (j == n // 2)] = (225, 225, 225)                  # centre of the view
+        bg[(np.abs(xw) < 0.5 * px_um) | (np.abs(yw) < 0.5 * px_um)] = (170, 170, 170)   # x = 0, y = 0
+        bg[np.abs(np.hypot(xw, yw) - self.clearance_um) < 0.8 * px_um] = (220, 60, 50)  # clearance
+        self._bg, self._bg_key = bg, key
+        return bg
 
     def update(self, x_um: np.ndarray, y_um: np.ndarray) -> None:
-        n = self.SIZE
-        img = self._bg.copy()
+        self.fit(x_um, y_um)
+        n, lim = self.SIZE, self.limit_um
+        cx, cy = self.center_um
+        img = self._background().copy()
         if len(x_um):
-            scale = n / (2 * self.limit_um)
-            px = np.clip(((x_um + self.limit_um) * scale).astype(int), 0, n - 1)
-            py = np.clip(((self.limit_um - y_um) * scale).astype(int), 0, n - 1)
+            scale = n / (2 * lim)
+            px = np.clip(((x_um - cx + lim) * scale).astype(int), 0, n - 1)
+            py = np.clip(((cy + lim - y_um) * scale).astype(int), 0, n - 1)
             img[py, px] = (30, 80, 200)
-            cx, cy = px[-1], py[-1]
-            img[max(cy - 2, 0):cy + 3, max(cx - 2, 0):cx + 3] = (0, 0, 0)
+            qx, qy = px[-1], py[-1]
+            img[max(qy - 2, 0):qy + 3, max(qx - 2, 0):qx + 3] = (0, 0, 0)
         self.handle.image = img
+        label = self._label()
+        if label != self._label_sent:          # send only when the scale changed
+            self.handle.label = label
+            self._label_sent = label

@@ -17,7 +17,7 @@ import numpy as np
 import trimesh
 import viser
 
-from . import colors, meshes
+from . import colors, meshes, scene_render
 from .geometry import BEARING, BearingGeometry
 
 #: Poles in the order +X, +Y, -X, -Y: (angle in the bearing plane, axis, sign of its current)
@@ -51,13 +51,16 @@ class BearingScene:
         self._build()
         self._last_colors: dict[int, tuple] = {}
         self._last_contact: bool | None = None
+        self._last_position: np.ndarray | None = None
+        self._last_angle: float | None = None
 
     # -- construction -----------------------------------------------------------------
     def _add(self, name: str, mesh: trimesh.Trimesh, color, **kw) -> viser.MeshHandle:
         full = f"{self.root}/{name}"
         self.mesh_names.append(full)
         return self.server.scene.add_mesh_simple(full, np.asarray(mesh.vertices, np.float32),
-                                                 np.asarray(mesh.faces, np.uint32), color=color, **kw)
+                                                 np.asarray(mesh.faces, np.uint32), color=color,
+                                                 **{**scene_render.MESH_KW, **kw})
 
     def _build(self) -> None:
         g = self.g
@@ -104,12 +107,17 @@ class BearingScene:
         r = float(np.linalg.norm(d))
         if r > self.g.backup_gap:          # drawn contact: the journal rests on the backup ring
             d *= self.g.backup_gap / r
-        self.rotor.position = tuple(d)
-        half = 0.5 * f.spin_angle_rad
-        self.rotor.wxyz = (math.cos(half), math.sin(half), 0.0, 0.0)
+        if self._last_position is None or np.max(np.abs(d - self._last_position)) > scene_render.POSITION_EPS_M:
+            self.rotor.position = tuple(d)     # send only what changed
+            self._last_position = d
+        if f.spin_angle_rad != self._last_angle:
+            half = 0.5 * f.spin_angle_rad
+            self.rotor.wxyz = (math.cos(half), math.sin(half), 0.0, 0.0)
+            self._last_angle = f.spin_angle_rad
         for k, (handle, axis, sign) in enumerate(self.coils):
             current = sign * (f.ix_A if axis == "x" else f.iy_A)
-            c = colors.current_color(current, self.current_full_scale_A)
+            fs = self.current_full_scale_A
+            c = colors.current_color(scene_render.quantized(current, fs), fs)
             if self._last_colors.get(k) != c:   # send only what changed
                 handle.color = c
                 self._last_colors[k] = c

@@ -16,7 +16,7 @@ import numpy as np
 import trimesh
 import viser
 
-from . import colors, meshes
+from . import colors, meshes, scene_render
 from .geometry import TABLE, TableGeometry
 
 
@@ -49,7 +49,8 @@ class TableScene:
         full = f"{self.root}/{name}"
         self.mesh_names.append(full)
         return self.server.scene.add_mesh_simple(full, np.asarray(mesh.vertices, np.float32),
-                                                 np.asarray(mesh.faces, np.uint32), color=color, **kw)
+                                                 np.asarray(mesh.faces, np.uint32), color=color,
+                                                 **{**scene_render.MESH_KW, **kw})
 
     def _build(self) -> None:
         g, a, b = self.g, self.a, self.b
@@ -87,13 +88,19 @@ class TableScene:
 
     def update(self, f: TableFrame) -> None:
         e = self.exaggeration
-        self.body.position = (0.0, 0.0, f.z_um * 1e-6 * e)
+        z = f.z_um * 1e-6 * e
         ra, pb = f.roll_mrad * 1e-3 * e, f.pitch_mrad * 1e-3 * e
-        qx = (math.cos(ra / 2), math.sin(ra / 2), 0.0, 0.0)
-        qy = (math.cos(pb / 2), 0.0, math.sin(pb / 2), 0.0)
-        self.body.wxyz = _qmul(qy, qx)
+        pose = np.array([z, ra * self.b, pb * self.a])       # metres at the table edge
+        last = self._last.get("pose")
+        if last is None or np.max(np.abs(pose - last)) > scene_render.POSITION_EPS_M:   # only what changed
+            self.body.position = (0.0, 0.0, z)
+            qx = (math.cos(ra / 2), math.sin(ra / 2), 0.0, 0.0)
+            qy = (math.cos(pb / 2), 0.0, math.sin(pb / 2), 0.0)
+            self.body.wxyz = _qmul(qy, qx)
+            self._last["pose"] = pose
         for k, h in enumerate(self.magnets):
-            c = colors.current_color(f.currents_A[k], self.current_full_scale_A)
+            fs = self.current_full_scale_A
+            c = colors.current_color(scene_render.quantized(f.currents_A[k], fs), fs)
             if self._last.get(f"m{k}") != c:
                 h.color = c
                 self._last[f"m{k}"] = c

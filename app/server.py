@@ -12,16 +12,26 @@ import signal
 import sys
 import threading
 import time
+from typing import TYPE_CHECKING
 
 import viser
 
-from .dashboard import Dashboard
+from . import scene_render
+
+if TYPE_CHECKING:
+    from .dashboard import Dashboard
 
 
 def start(host: str = "127.0.0.1", port: int = 8080, preset: str | None = None) -> tuple[viser.ViserServer, Dashboard]:
     """Start server and dashboard without blocking (tests and the benchmark use this)."""
+    # The server listens first: a browser loads viser's page while the models, trimesh and
+    # the numba kernels are imported (about 1.5 s of a warm start); the scene and the
+    # controls reach it as they are built.
     server = viser.ViserServer(host=host, port=port, label="Maglev Lab", verbose=False)
     try:
+        scene_render.configure(server)     # cheap lighting: no environment map, no shadows
+        from .dashboard import Dashboard  # noqa: PLC0415 - see above
+
         dash = Dashboard(server, preset=preset)
     except BaseException:
         server.stop()

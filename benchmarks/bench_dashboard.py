@@ -2,7 +2,11 @@
 
 Prints: achieved real-time factor of the sim thread, publish rate, CPU share of the server
 process, slider-to-plot latency (page input -> the page's chart shows the new data), and the
-time from ``python run_dashboard.py`` to a usable page with a cold and a warm numba cache.
+time from ``python run_dashboard.py`` to a usable page with a cold and a warm numba cache
+(split into: process start -> server listening, -> page loaded, -> simulation shown running).
+Diagnostics: what the server sends per published frame (messages by type, bytes), and how
+busy the page's main thread is (animation frames/s, JavaScript timer rate, share of time in
+long tasks) -- with the 3D view shown and with it hidden, to tell WebGL cost from plot cost.
 Targets (issue 4): 1× at 20 kHz, ≥ 25 publishes/s, CPU < 30 % of one core, latency < 150 ms,
 usable page < 5 s warm.
 
@@ -50,6 +54,58 @@ PP_JS = """
 """
 
 
+# page-side instruments, installed before the page's own scripts
+INIT_JS = """
+window.__lt = 0;
+try { new PerformanceObserver(l => { for (const e of l.getEntries()) window.__lt += e.duration; })
+        .observe({entryTypes: ['longtask']}); } catch (e) {}
+"""
+BUSY_JS = """
+async (secs) => {
+  const lt0 = window.__lt; let frames = 0, run = true, ticks = 0;
+  const f = () => { frames++; if (run) requestAnimationFrame(f); }; requestAnimationFrame(f);
+  const iv = setInterval(() => ticks++, 20);
+  const t0 = performance.now();
+  await new Promise(r => setTimeout(r, secs * 1000));
+  run = false; clearInterval(iv);
+  const dt = (performance.now() - t0) / 1000;
+  return {raf: frames / dt, timers: ticks / dt, longtask: (window.__lt - lt0) / 1000 / dt};
+}
+"""
+HIDE_3D_JS = "document.querySelectorAll('canvas').forEach(c => { if (!c.closest('.uplot')) c.style.display = 'none'; })"
+SHOW_3D_JS = "document.querySelectorAll('canvas').forEach(c => { if (!c.closest('.uplot')) c.style.display = ''; })"
+
+
+class MessageCounter:
+    """Counts what the server queues (viser's message buffer), by message type, with sizes."""
+
+    def __init__(self):
+        import collections
+
+        import msgspec
+        import viser.infra._async_message_buffer as amb
+        self.n, self.bytes = collections.Counter(), collections.Counter()
+        orig = amb.AsyncMessageBuffer.push
+        counter = self
+
+        def push(buf, m):
+            name = type(m).__name__
+            counter.n[name] += 1
+            try:
+                bufs: list = []
+                d = m.as_serializable_dict(bufs)
+                counter.bytes[name] += len(msgspec.msgpack.encode(d)) + sum(b.nbytes for b in bufs)
+            except Exception:  # noqa: BLE001 - a diagnostic only
+                pass
+            return orig(buf, m)
+
+        amb.AsyncMessageBuffer.push = push
+
+    def reset(self):
+        self.n.clear()
+        self.bytes.clear()
+
+
 def free_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
@@ -61,27 +117,38 @@ def number_input(pg, label: str):
         "xpath=ancestor::div[contains(@class,'mantine-Flex-root')][1]//input[contains(@class,'NumberInput-input')]")
 
 
-def startup_time(browser, cache_dir: str) -> float:
-    """Seconds from spawning ``python run_dashboard.py`` to a page showing a running simulation."""
+def startup_time(browser, cache_dir: str) -> tuple[float, float, float]:
+    """Seconds from spawning ``python run_dashboard.py`` to (the server answering, the page
+    loaded, the page showing a running simulation)."""
     port = free_port()
     env = {**os.environ, "NUMBA_CACHE_DIR": cache_dir}
     t0 = time.perf_counter()
     proc = subprocess.Popen([sys.executable, "run_dashboard.py", "--port", str(port)], cwd=ROOT, env=env,
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+                            stdout=subprocess.PIPE, stderr=subprocess.DEVNULL)
+    t_listen: list[float] = []
+
+    def watch():   # the server prints its URL line once it listens
+        for line in proc.stdout:
+            if b"ready in" in line and not t_listen:
+                t_listen.append(time.perf_counter() - t0)
+
+    import threading
+    threading.Thread(target=watch, daemon=True).start()
     try:
         pg = browser.new_page(viewport={"width": 1400, "height": 1000})
         while True:
             try:
-                pg.goto(f"http://127.0.0.1:{port}/", timeout=2000)
+                pg.goto(f"http://127.0.0.1:{port}/", timeout=20000)
                 break
             except Exception:  # noqa: BLE001 - not listening yet
                 if time.perf_counter() - t0 > 120:
                     raise
                 time.sleep(0.05)
+        t_loaded = time.perf_counter() - t0
         pg.get_by_text("· running ·").first.wait_for(timeout=60000)
         dt = time.perf_counter() - t0
         pg.close()
-        return dt
+        return t_listen[0] if t_listen else float("nan"), t_loaded, dt
     finally:
         proc.send_signal(2)
         proc.wait(10)
@@ -91,6 +158,7 @@ def main() -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("--seconds", type=float, default=20.0)
     args = ap.parse_args()
+    counter = MessageCounter()
     from app.server import shutdown, start
 
     with sync_playwright() as p:
@@ -101,14 +169,24 @@ def main() -> int:
 
         server, dash = start(port=free_port())
         pg = browser.new_page(viewport={"width": 1400, "height": 1000})
+        pg.add_init_script(INIT_JS)
         pg.goto(f"http://127.0.0.1:{server.get_port()}/")
         pg.get_by_text("· running ·").first.wait_for(timeout=30000)
+        pg.get_by_role("tab", name="plots").click()
         time.sleep(1.0)
         sim = dash.sim
         run = dash.runs["bearing"]
+        counter.reset()
         t_sim0, f0, c0, w0 = run.sim.t_s, sim.frames, time.process_time(), time.perf_counter()
-        time.sleep(args.seconds)
+        busy = pg.evaluate(BUSY_JS, min(args.seconds, 8.0))   # the page, while the server runs
+        time.sleep(max(0.0, args.seconds - (time.perf_counter() - w0)))
         t_sim1, f1, c1, w1 = run.sim.t_s, sim.frames, time.process_time(), time.perf_counter()
+        per_frame = {k: (counter.n[k] / (f1 - f0), counter.bytes[k] / (f1 - f0)) for k in counter.n}
+        pg.evaluate(HIDE_3D_JS)
+        time.sleep(0.5)
+        busy_hidden = pg.evaluate(BUSY_JS, 4.0)
+        pg.evaluate(SHOW_3D_JS)
+        time.sleep(0.5)
         wall = w1 - w0
         rtf = (t_sim1 - t_sim0) / wall
         pubs = (f1 - f0) / wall
@@ -148,7 +226,17 @@ def main() -> int:
     print(f"slider -> plot, in the page : median {1000 * med(latencies):.0f} ms, max "
           f"{1000 * max(latencies, default=float('nan')):.0f} ms over {len(latencies)} changes (target < 150 ms)")
     print(f"  of which server (request -> frame sent): median {1000 * med(server_lat):.1f} ms")
-    print(f"startup to usable page      : cold numba cache {cold:.1f} s, warm {warm:.1f} s  (target < 5 s warm)")
+    print(f"startup to usable page      : cold numba cache {cold[2]:.1f} s, warm {warm[2]:.1f} s  (target < 5 s warm)")
+    for name, (a, b, c) in (("cold", cold), ("warm", warm)):
+        print(f"  {name}: server listening {a:.1f} s, page loaded {b:.1f} s, running simulation shown {c:.1f} s")
+    print("per published frame, the server sends:")
+    for k, (n, b) in sorted(per_frame.items(), key=lambda kv: -kv[1][1]):
+        print(f"  {k:28s} {n:5.2f} messages  {b / 1000:7.2f} kB")
+    print(f"  total                        {sum(n for n, _ in per_frame.values()):5.2f} messages  "
+          f"{sum(b for _, b in per_frame.values()) / 1000:7.2f} kB")
+    for name, b in (("3D view shown ", busy), ("3D view hidden", busy_hidden)):
+        print(f"page main thread, {name}: {b['raf']:.1f} animation frames/s, {b['timers']:.1f} timers/s "
+              f"(of 50), {100 * b['longtask']:.0f} % of the time in long tasks")
     print(f"machine: {os.cpu_count()} cores, load average {os.getloadavg()[0]:.1f} (other work shares the cores)")
     return 0
 

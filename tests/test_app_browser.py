@@ -181,3 +181,24 @@ def test_enabling_low_power_parts_lowers_the_plotted_current(live, page):
     low_power = statistics.mean(abs(v) for v in legend_samples(page, "Coil current [A]", "i_x [A]"))
     assert pid_only > 0.15
     assert low_power < 0.3 * pid_only
+
+
+def test_csv_export_button_downloads_the_recorded_traces(live, page):
+    server, dash = live
+    button = page.get_by_role("button", name="download recorded traces (CSV)")
+    if not button.is_visible():          # the "view" folder starts collapsed
+        page.get_by_text("view", exact=True).first.click()
+    with page.expect_download(timeout=20000) as info:
+        button.click()
+    download = info.value
+    assert download.suggested_filename.startswith("bearing_traces_t") and download.suggested_filename.endswith(".csv")
+    lines = Path(download.path()).read_text().splitlines()
+    header = lines[0].split(",")
+    for channel in ("t_s", "x_um", "y_um", "ix_A", "iy_A", "power_W"):
+        assert channel in header
+    rows = [list(map(float, line.split(","))) for line in lines[1:]]
+    assert len(rows) > 1000 and all(len(r) == len(header) for r in rows[:50])
+    t = [r[header.index("t_s")] for r in rows]
+    dt = dash.runs["bearing"].sim.dt_s
+    assert abs((t[1] - t[0]) - dt) < 1e-9          # every sample, at the full rate
+    assert all(b > a for a, b in zip(t, t[1:]))

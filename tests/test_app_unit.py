@@ -214,3 +214,65 @@ def test_switch_to_the_table_step_and_push(dash):
     dash.controls.system.value = "bearing"
     run_for(dash, 0.05)
     assert dash.sim.active == "bearing" and dash.views["bearing"].scene.frame.visible
+
+
+class _FakeImageGui:
+    def add_image(self, image, label, format):  # noqa: A002 - viser's name
+        return type("Image", (), {"image": image, "label": label})()
+
+
+def test_orbit_view_zooms_to_the_orbit_and_shows_the_clearance_when_it_fits():
+    orbit = plots.OrbitScope(_FakeImageGui(), limit_um=1.2 * 150.0)
+    t = np.arange(0, 0.05, 5e-5)
+
+    def circle(cx, cy, r):
+        return cx + r * np.cos(2 * np.pi * 200 * t), cy + r * np.sin(2 * np.pi * 200 * t)
+
+    orbit.update(*circle(60.0, 60.0, 1.0))          # µm vibration around the PM-bias offset
+    assert orbit.limit_um <= 2.0 and orbit.center_um == (60.0, 60.0)
+    px = np.argwhere(np.all(orbit.handle.image == (30, 80, 200), axis=-1))
+    assert np.ptp(px[:, 0]) > 0.3 * orbit.SIZE      # the 2 µm orbit spans the image, not a dot
+    assert "±2 µm" in orbit.handle.label and "x = 60" in orbit.handle.label
+    red = np.all(orbit.handle.image == (220, 60, 50), axis=-1)
+    assert not red.any()                            # the clearance circle is far outside the view
+    label = orbit.handle.label
+    orbit.update(*circle(60.2, 60.0, 1.1))          # small change: the view stays (no breathing)
+    assert orbit.handle.label == label
+    orbit.update(*circle(0.0, 0.0, 400.0))          # touchdown-size orbit: the whole clearance view
+    assert orbit.limit_um == pytest.approx(180.0) and orbit.center_um == (0.0, 0.0)
+    assert np.all(orbit.handle.image == (220, 60, 50), axis=-1).sum() > 200
+
+
+def test_a_published_frame_sends_only_what_changed(dash):
+    """Per frame: the rotor pose, the plots' data and (every few frames) figures, orbit,
+    status -- no mesh re-upload, no coil colour unless its colour step changes."""
+    import viser.infra._async_message_buffer as amb
+
+    run_for(dash, 0.3)
+    sent: list[str] = []
+    orig = amb.AsyncMessageBuffer.push
+
+    def push(buf, m):
+        sent.append(type(m).__name__)
+        return orig(buf, m)
+
+    amb.AsyncMessageBuffer.push = push
+    try:
+        run_for(dash, 0.6, tick=1 / 30)
+    finally:
+        amb.AsyncMessageBuffer.push = orig
+    frames = 18
+    assert not any("Mesh" in n for n in sent)                    # poses only, never geometry
+    assert sent.count("SceneNodeUpdateMessage") <= 2 * frames    # colours: only on a colour step
+    assert len(sent) / frames < 10
+    gui_updates = sent.count("GuiUpdateMessage") / frames
+    assert gui_updates < 6                                       # 3 time plots + spectrum + a few
+
+
+def test_time_plots_are_decimated_to_the_chart_width_with_envelopes(dash):
+    run_for(dash, 0.3)
+    data = current_plot(dash).handle.data
+    assert len(data[0]) == 2 * plots.BUCKETS <= 300              # ≈ one point per pixel column
+    ix = dash.runs["bearing"].buffer.latest(int(0.05 / dash.runs["bearing"].sim.dt_s))["ix_A"]
+    covered = ix[-(len(ix) // plots.BUCKETS) * plots.BUCKETS:]   # whole buckets, aligned to the newest sample
+    assert data[1].max() == pytest.approx(covered.max()) and data[1].min() == pytest.approx(covered.min())
