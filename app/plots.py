@@ -8,6 +8,7 @@ of samples; the orbit is a small raster image of every sample of the window.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -17,6 +18,8 @@ import viser.uplot
 from maglev_core.simulator import Traces
 
 BUCKETS = 140  # envelope buckets per plot: 280 points, the pixel width of a chart in the side panel (≈ 280 px)
+MIN_SPAN = 0.01  # smallest y range of a time plot (in the channel's unit): ticks need ≤ 3 decimals
+SHRINK_FRAMES = 15  # a time plot's y range shrinks at most twice a second
 Y_AXIS_PX = 62  # room for the y tick labels ("-0.0015", "1.5e+3"): uPlot's default 50 px clips them
 
 
@@ -39,6 +42,17 @@ def envelope(t: np.ndarray, ys: list[np.ndarray], buckets: int = BUCKETS) -> tup
         e[1::2] = yy.max(axis=1)
         out.append(e)
     return tx, out
+
+
+def nice_step(x: float) -> float:
+    """The smallest 1-2-5 × 10^k ≥ ``x`` (any decade)."""
+    if x <= 0 or not math.isfinite(x):
+        return 1.0
+    e = 10.0 ** math.floor(math.log10(x))
+    for m in (1.0, 2.0, 5.0, 10.0):
+        if m * e >= x * (1 - 1e-12):
+            return m * e
+    return 10.0 * e
 
 
 def amplitude_spectrum(x: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
@@ -75,6 +89,8 @@ class TimePlot:
     def __init__(self, gui: viser.GuiApi, spec: TimePlotSpec, available: set[str], window_s: float = 0.2):
         self.spec = spec
         self.window_s = window_s
+        self.y_range: tuple[float, float] | None = None
+        self._frames_since_fit = 0
         self.series = tuple(s for s in spec.series if s.key in available)
         self.missing = tuple(s.key for s in spec.series if s.key not in available)
         empty = np.zeros(2)
@@ -90,14 +106,38 @@ class TimePlot:
         )
 
     @staticmethod
-    def _scales(window_s: float) -> dict:
-        # a fixed x range: the client then never rescales x on its own
-        return {"x": viser.uplot.Scale(time=False, range=(-window_s, 0.0)), "y": viser.uplot.Scale(auto=True)}
+    def _scales(window_s: float, y_range: tuple[float, float] | None = None) -> dict:
+        # a fixed x range: the client then never rescales x on its own; y: see y_range()
+        y = viser.uplot.Scale(auto=True) if y_range is None else viser.uplot.Scale(auto=False, range=y_range)
+        return {"x": viser.uplot.Scale(time=False, range=(-window_s, 0.0)), "y": y}
 
     def set_window(self, window_s: float) -> None:
         if window_s != self.window_s:
             self.window_s = window_s
-            self.handle.scales = self._scales(window_s)
+            self.handle.scales = self._scales(window_s, self.y_range)
+
+    def fit_y(self, lo: float, hi: float) -> None:
+        """Choose the y range: round numbers around the data, at least ``MIN_SPAN`` tall, kept
+        while the data stays inside and fills more than a third of it (sent only on change).
+        uPlot's own auto range follows the data down to 1e-12 (a table at rest) and labels
+        ticks with at most 3 decimals: every label read "0"."""
+        if not (math.isfinite(lo) and math.isfinite(hi)):
+            return
+        cur = self.y_range
+        self._frames_since_fit += 1
+        if cur is not None and cur[0] <= lo and hi <= cur[1]:
+            # inside: shrink only when the data fills less than a third, and at most every
+            # SHRINK_FRAMES frames (a new range rebuilds the chart in the page)
+            if (hi - lo) * 3 >= (cur[1] - cur[0]) - MIN_SPAN or self._frames_since_fit < SHRINK_FRAMES:
+                return
+        self._frames_since_fit = 0
+        span = max(hi - lo, MIN_SPAN)
+        step = nice_step(span / 4)
+        mid = 0.5 * (lo + hi)
+        lo_r = math.floor(min(lo, mid - MIN_SPAN / 2) / step) * step
+        hi_r = math.ceil(max(hi, mid + MIN_SPAN / 2) / step) * step
+        self.y_range = (float(lo_r), float(hi_r))
+        self.handle.scales = self._scales(self.window_s, self.y_range)
 
     def update(self, window: Traces) -> None:
         t = window.get("t_s")
@@ -106,6 +146,7 @@ class TimePlot:
         # x is time relative to the newest sample: a rolling oscilloscope whose x range is
         # the same every frame (the client keeps its zoom relative to the data's x extent)
         tx, ys = envelope(t - t[-1], [window[s.key] for s in self.series])
+        self.fit_y(min(float(y.min()) for y in ys), max(float(y.max()) for y in ys))
         self.handle.data = (tx, *ys)
 
 

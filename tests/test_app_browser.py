@@ -152,9 +152,9 @@ def test_slider_in_the_page_changes_the_simulation_and_the_plot(live, page):
 def test_plots_update(live, page):
     page.get_by_role("tab", name="plots").click()
     first = legend_samples(page, "Coil current [A]", "i_x [A]")
-    time.sleep(0.5)
-    second = legend_samples(page, "Coil current [A]", "i_x [A]")
-    assert len(first) > 40 and first != second       # new data keeps arriving
+    assert len(first) > 40
+    # new data keeps arriving (polled: a busy software-GL page may skip a beat)
+    assert wait_until(lambda: legend_samples(page, "Coil current [A]", "i_x [A]") != first, timeout=3.0, dt=0.2)
     server, dash = live
     f0 = dash.sim.frames
     time.sleep(1.0)
