@@ -65,8 +65,9 @@ class Dashboard:
         self.presets = [n for n in preset_names() if self._system_of(n) in systems]
         self.runs = {name: Run(system, dict(load_preset(REFERENCE[name]).values)) for name, system in systems.items()}
         self.runs[first.system].values = dict(first.values)
-        for run in self.runs.values():
-            run.rebuild()
+        # only the first machine's simulator now (its numba kernels load at start-up); the
+        # other one is built when it is first shown (SimThread._switch): a faster start
+        self.runs[first.system].rebuild()
         self.settings = {name: ViewSettings(window_s=DEFAULT_WINDOW_S.get(name, 0.2)) for name in systems}
         self.last_export: tuple[str, bytes] | None = None
 
