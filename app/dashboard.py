@@ -16,6 +16,7 @@ import viser
 from maglev_core.presets import load_preset, preset_names
 from maglev_core.systems import MODULES, get_system
 
+from .analysis_worker import AnalysisWorker
 from .panels import RunControls
 from .sim_thread import Run, SimThread
 from .views import BearingView, Tabs, ViewSettings
@@ -86,11 +87,17 @@ class Dashboard:
         tab_group = gui.add_tab_group()
         tabs = Tabs(tab_group.add_tab("controls"), tab_group.add_tab("plots"), tab_group.add_tab("tour"))
         self.views = {name: VIEWS[name](server, tabs, self.runs[name], self.sim) for name in systems}
+        #: linear analysis (issue 5) in its own thread + process; python-control is imported there
+        self.analysis = AnalysisWorker()
+        for view in self.views.values():
+            if hasattr(view, "attach_analysis"):
+                view.attach_analysis(self.analysis)
         self.controls.exaggeration.value = round(self.views[first.system].scene.default_exaggeration)
         server.initial_camera.position = (0.22, -0.30, 0.20)
         server.initial_camera.look_at = (0.0, 0.0, 0.0)
         self.show_system(first.system)
         if start:
+            self.analysis.start()
             self.sim.start()
 
     @staticmethod
@@ -102,6 +109,7 @@ class Dashboard:
 
     def stop(self) -> None:
         self.sim.stop()
+        self.analysis.stop()
 
     # -- Publisher (sim thread) -------------------------------------------------------------
     def publish(self, run: Run, stats: dict) -> None:

@@ -18,7 +18,7 @@ from .panels import ParamControls, Requests, Tour, action_buttons
 from .plots import Series, TimePlot, TimePlotSpec
 from .scene_table import TableFrame, TableScene
 from .sim_thread import Run
-from .views import Tabs, ViewSettings, _fmt
+from .views import Tabs, ViewSettings, _fmt, group_folder
 
 RECOVERY_BAND_MM = 0.01     # as maglev_core.table.scenario
 PUSH_SHOWN_S = 0.6          # wall seconds the push arrow stays visible
@@ -39,8 +39,9 @@ class TableView:
                                                "push": "push (force pulse, ≈ 0.2 mm)"})
             self.controls = ParamControls(gui, run.system.space, values, requests,
                                           expand=("controller", "gains: heave z", "mismatch & payload"))
-            self.analysis_folder = gui.add_folder("stability (linear analysis) ", expand_by_default=True,
-                                                  visible=False)
+            self.analysis_folder = gui.add_folder(
+                "stability (linear analysis) ", expand_by_default=True, visible=False,
+                order=group_folder(self.controls, "gains: pitch β").order + 0.5)
         with tabs.plots:
             self.figures = gui.add_markdown("*press step or push*")
             available = {c.name for c in run.system.Simulator.channels}
@@ -63,12 +64,32 @@ class TableView:
         self._push_t: float | None = None
         self._push_wall = -math.inf
         self._frame = 0
+        self._gui = gui
+        self.stability: Any = None
+        self._analysed: dict | None = None
+
+    def attach_analysis(self, worker: Any) -> None:
+        """Per-axis stability badge in the analysis folder (main thread, before the sim starts)."""
+        from .stability_panel import TableStabilityPanel
+
+        self.stability = TableStabilityPanel(self._gui, self.analysis_folder, worker)
+        self.analysis_hooks.append(lambda values: worker.submit(self.name, values))
+        self.analysis_folder.visible = self.controls.folders[0].visible
+
+    def _feed_analysis(self, run: Run) -> None:
+        if run.values != self._analysed:
+            self._analysed = dict(run.values)
+            for hook in self.analysis_hooks:
+                hook(dict(run.values))
+        if self.stability is not None:
+            self.stability.update(run.values)
 
     def set_visible(self, visible: bool) -> None:
         self.scene.set_visible(visible)
         self.controls.set_visible(visible)
         self.actions_folder.visible = visible
         self.tour.set_visible(visible)
+        self.analysis_folder.visible = visible and self.stability is not None
         for p in self.time_plots:
             p.handle.visible = visible
         self.figures.visible = visible
@@ -76,6 +97,7 @@ class TableView:
     def show_values(self, run: Run) -> None:
         self.controls.show(run.values)
         self._step = self._push_t = None
+        self._analysed = dict(run.values)
         for hook in self.analysis_hooks:
             hook(dict(run.values))
 
@@ -91,6 +113,7 @@ class TableView:
             self._push_wall = time.monotonic()
 
     def publish(self, run: Run, settings: ViewSettings) -> None:
+        self._feed_analysis(run)
         sim, buf = run.sim, run.buffer
         if sim is None or buf is None or len(buf) == 0:
             return

@@ -16,7 +16,7 @@ import viser
 from maglev_core import metrics
 
 from . import tours
-from .panels import ParamControls, Requests, Tour, action_buttons
+from .panels import SCENARIO_ONLY, ParamControls, Requests, Tour, action_buttons
 from .plots import OrbitScope, Series, SpectrumPlot, TimePlot, TimePlotSpec
 from .scene_bearing import BearingFrame, BearingScene
 from .sim_thread import Run
@@ -51,9 +51,10 @@ class BearingView:
         with tabs.controls:
             self.controls = ParamControls(gui, run.system.space, values, requests,
                                           expand=("PID", "low-power control", "disturbance"))
-            #: empty folder reserved for the linear analysis (issue 5) next to the gains
-            self.analysis_folder = gui.add_folder("stability (linear analysis)", expand_by_default=True,
-                                                  visible=False)
+            #: the linear analysis (issue 5), right after the gains (filled by attach_analysis)
+            self.analysis_folder = gui.add_folder(
+                "stability (linear analysis)", expand_by_default=True, visible=False,
+                order=group_folder(self.controls, "low-power control").order + 0.5)
         with tabs.plots:
             self.figures = gui.add_markdown("*waiting for data*")
             available = {c.name for c in run.system.Simulator.channels} | {"t_s"}
@@ -71,11 +72,36 @@ class BearingView:
         self._angle = 0.0
         self._t_last: float | None = None
         self._frame = 0
+        self._gui = gui
+        self.stability: Any = None
+        self._analysed: dict | None = None
+
+    def attach_analysis(self, worker: Any) -> None:
+        """Fill the analysis folder (main thread, before the sim thread starts): badge,
+        k_g root locus, RC speed bands below the speed slider; feed it every value change."""
+        from .stability_panel import BearingStabilityPanel
+
+        self.stability = BearingStabilityPanel(self._gui, self.analysis_folder, worker,
+                                               self.controls.handles["speed_hz"],
+                                               group_folder(self.controls, "disturbance"))
+        self.analysis_hooks.append(lambda values: worker.submit(self.name, values))
+        self.analysis_folder.visible = self.controls.folders[0].visible
+
+    def _feed_analysis(self, run: Run) -> None:
+        """Sim thread, every publish: new values (a slider, a preset, a reset) go to the
+        analysis hooks; the panel shows the newest results."""
+        if run.values != self._analysed:
+            self._analysed = dict(run.values)
+            for hook in self.analysis_hooks:
+                hook(dict(run.values))
+        if self.stability is not None:
+            self.stability.update(run.values)
 
     def set_visible(self, visible: bool) -> None:
         self.scene.set_visible(visible)
         self.controls.set_visible(visible)
         self.tour.set_visible(visible)
+        self.analysis_folder.visible = visible and self.stability is not None
         for p in self.time_plots:
             p.handle.visible = visible
         self.spectrum.handle.visible = visible
@@ -85,10 +111,12 @@ class BearingView:
     def show_values(self, run: Run) -> None:
         self.controls.show(run.values)
         self._t_last = None
+        self._analysed = dict(run.values)
         for hook in self.analysis_hooks:
             hook(dict(run.values))
 
     def publish(self, run: Run, settings: ViewSettings) -> None:
+        self._feed_analysis(run)
         sim, buf = run.sim, run.buffer
         if sim is None or buf is None or len(buf) == 0:
             return
@@ -139,9 +167,15 @@ class BearingView:
         )
 
 
+def group_folder(controls: ParamControls, group: str) -> Any:
+    """The folder of one parameter group (ParamControls makes one per group that has inputs)."""
+    shown = [g for g, ps in controls.space.groups().items() if any(p.name not in SCENARIO_ONLY for p in ps)]
+    return controls.folders[shown.index(group)]
+
+
 def _action_row(gui: viser.GuiApi, run: Run, requests: Requests) -> list[Any]:
     labels = {"step": "set-point step (lift-off)", "push": "push (≈ 0.2 mm)"}
     return action_buttons(gui, run.system.name, run.system.Simulator.actions, requests, labels)
 
 
-__all__ = ["BearingView", "Tabs", "ViewSettings", "_action_row", "np"]
+__all__ = ["BearingView", "Tabs", "ViewSettings", "_action_row", "group_folder", "np"]

@@ -1,0 +1,192 @@
+"""The dashboard's linear-analysis jobs, run in a child process (``python -m app.stability``).
+
+Why a process and not a thread: ``numpy.linalg.eigvals`` holds the GIL for its whole LAPACK
+call (measured: a Python thread got 9 % of its ticks during a 600-state eigvals), and the
+sampled loop with repetitive control has 108 states at 200 Hz, ~520 at 40 Hz. In a thread of
+the dashboard process that would stall the simulation thread; in a child process (one BLAS
+thread, lower priority) it cannot. Importing python-control (~4 s) also happens there, off
+the dashboard's start-up.
+
+Every number comes from :mod:`maglev_core.analysis`; this module only calls it and packs the
+results (JSON-like dicts, plus a small RGB image of the k_g root locus). No viser here.
+
+Protocol (pickle over the child's stdin/stdout): request ``(job_id, kind, values)``, reply
+``(job_id, kind, result | None, error_text | None)``. ``kind`` is one of :data:`JOBS`.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import pickle
+import sys
+import traceback
+from typing import Any, Mapping
+
+#: bearing parameters that do not enter the PID + C_g loop (k_g locus and k_g range)
+_NOT_IN_PID_CG = {"krc", "enable_rc", "enable_cg", "omega_L_rad_s", "kop", "enable_at_s", "duration_s", "warmup_s",
+                  "speed_hz", "unbalance_um", "unbalance_phase_deg", "runout1_um", "runout1_phase_deg",
+                  "runout2_um", "runout2_phase_deg", "runout3_um", "runout3_phase_deg"}
+#: what the repetitive-control speed sweep does not depend on (it sweeps the speed itself)
+_NOT_IN_SWEEP = {"speed_hz", "enable_at_s", "duration_s", "warmup_s", "unbalance_um", "unbalance_phase_deg",
+                 "runout1_um", "runout1_phase_deg", "runout2_um", "runout2_phase_deg", "runout3_um",
+                 "runout3_phase_deg"}
+_NOT_IN_LOOP = {"enable_at_s", "duration_s", "warmup_s", "unbalance_um", "unbalance_phase_deg", "runout1_um",
+                "runout1_phase_deg", "runout2_um", "runout2_phase_deg", "runout3_um", "runout3_phase_deg"}
+
+#: jobs per machine, in the order the worker runs them (fast first)
+JOBS = {"bearing": ("badge", "locus", "bands", "kg_range"), "table": ("table_badge",)}
+
+
+def cache_key(kind: str, values: Mapping[str, Any]) -> tuple:
+    """The values a job depends on (a result is reused while they are unchanged)."""
+    drop = {"badge": _NOT_IN_LOOP, "locus": _NOT_IN_PID_CG, "bands": _NOT_IN_SWEEP,
+            "kg_range": _NOT_IN_PID_CG | {"kg"}}.get(kind, set())
+    return (kind,) + tuple(sorted((k, v) for k, v in values.items() if k not in drop))
+
+
+# ------------------------------------------------------------------------------ the jobs
+def locus_model(v: Mapping[str, Any]) -> str:
+    """The sampled loop as the kernel runs it (with its computation delay, if any)."""
+    return "sampled_delay" if int(v.get("compute_delay_samples", 0)) else "sampled"
+
+
+def bearing_badge(v: Mapping[str, Any]) -> dict:
+    from maglev_core.analysis import stability_badge
+
+    return stability_badge(v)
+
+
+def bearing_locus(v: Mapping[str, Any]) -> dict:
+    """k_g root locus (PID + C_g, sampled as the kernel runs) and a picture of it."""
+    import numpy as np
+
+    from maglev_core.analysis import kg_root_locus
+
+    kg_now = float(v["kg"])
+    gains = np.unique(np.concatenate([np.linspace(0.0, max(1500.0, 1.2 * kg_now), 201), [kg_now]]))
+    loc = kg_root_locus(v, gains=gains, model=locus_model(v))
+    re, im = np.asarray(loc["poles_real"]), np.asarray(loc["poles_imag"])
+    stable = re.max(axis=1) <= 1e-9
+    loc["grid_stable"] = stable.tolist()
+    loc["current_stable"] = bool(max(p[0] for p in loc["current_poles"]) <= 1e-9)
+    loc["image"] = render_locus(np.asarray(loc["kg"]), re, im, stable, kg_now, loc["current_poles"])
+    return loc
+
+
+def bearing_kg_range(v: Mapping[str, Any]) -> dict:
+    """Stable range of k_g, sampled as the kernel runs (``ranges.kg_range``, bisected)."""
+    from maglev_core.analysis import ranges
+
+    model = locus_model(v)
+    vv = dict(v)
+    lo_hi = ranges.kg_range(vv, model)
+    if lo_hi is None:   # the current k_g is outside: search from a small positive gain
+        vv["kg"] = 1.0
+        lo_hi = ranges.kg_range(vv, model)
+    return {"model": model, "range": None if lo_hi is None else [max(0.0, lo_hi[0]), lo_hi[1]]}
+
+
+def bearing_bands(v: Mapping[str, Any]) -> dict:
+    from maglev_core.analysis import speed_sweep
+
+    s = speed_sweep.sweep(v)
+    return {"bands_hz": s["bands_hz"], "krc": float(v["krc"]), "enable_rc": bool(v["enable_rc"])}
+
+
+def table_badge(v: Mapping[str, Any]) -> dict:
+    """Per axis (z, roll, pitch): sampled closed-loop poles of the base-gain PID loop
+    (``analysis.table.sampled_poles``, as table/kernel.py runs it); level as the bearing badge."""
+    import numpy as np
+
+    from maglev_core.analysis import badge, loops, table
+
+    dt = 1.0 / v["sample_rate_hz"]
+    axes = {}
+    for j, axis in enumerate(table.AXES):
+        kp, ki, kd = table.gains(v, axis)
+        zp = table.sampled_poles(v, j, kp, ki, kd)
+        k = int(np.argmax(np.abs(zp)))
+        s = complex(loops.to_s_plane(zp[k:k + 1], dt)[0])
+        f_hz, growth = abs(s.imag) / (2 * math.pi), s.real
+        if abs(zp[k]) >= 1.0:
+            level, detail = "unstable", f"pole at {f_hz:.1f} Hz grows at {growth:.3g} 1/s (|z| = {abs(zp[k]):.5f})"
+        elif -growth < badge.SLOW_DECAY_PER_S:
+            level, detail = "marginal", f"slowest mode {f_hz:.1f} Hz decays at only {-growth:.3g} 1/s"
+        else:
+            level, detail = "stable", f"slowest mode {f_hz:.1f} Hz decays at {-growth:.3g} 1/s"
+        axes[axis] = {"level": level, "detail": detail, "worst_pole_hz": f_hz, "growth_per_s": growth,
+                      "gains": [kp, ki, kd]}
+    order = {"stable": 0, "marginal": 1, "unstable": 2}
+    return {"level": max((a["level"] for a in axes.values()), key=order.get), "axes": axes}
+
+
+RUNNERS = {"badge": bearing_badge, "locus": bearing_locus, "bands": bearing_bands, "kg_range": bearing_kg_range,
+           "table_badge": table_badge}
+
+
+def render_locus(kg, re, im, stable, kg_now: float, current_poles) -> Any:
+    """The locus as an RGB array (matplotlib, Agg): grey where stable, red where a pole is in
+    the right half plane, the poles at the current k_g as black crosses."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    fig, ax = plt.subplots(figsize=(4.0, 3.0), dpi=90)
+    try:
+        hz = 1 / (2 * math.pi)
+        for sel, colour, label in ((stable, "#868e96", "stable k_g"), (~stable, "#e03131", "unstable k_g")):
+            if sel.any():
+                ax.scatter(re[sel].ravel(), im[sel].ravel() * hz, s=3, c=colour, label=label, linewidths=0)
+        cp = np.asarray(current_poles)
+        ax.scatter(cp[:, 0], cp[:, 1] * hz, marker="x", s=40, c="k", label=f"k_g = {kg_now:g}", zorder=5)
+        ax.axvline(0.0, color="k", lw=0.6)
+        ax.set_xlim(-400, 250)
+        ax.set_ylim(-120, 120)
+        ax.set_xlabel("Re s [1/s]")
+        ax.set_ylabel("Im s / 2π [Hz]")
+        ax.set_title("k_g root locus (PID + C_g, sampled)", fontsize=9)
+        ax.legend(fontsize=7, loc="lower left", markerscale=2)
+        ax.tick_params(labelsize=7)
+        fig.tight_layout()
+        fig.canvas.draw()
+        return np.asarray(fig.canvas.buffer_rgba())[:, :, :3].copy()
+    finally:
+        plt.close(fig)
+
+
+def run_job(kind: str, values: Mapping[str, Any]) -> Any:
+    return RUNNERS[kind](values)
+
+
+# ------------------------------------------------------------------------------ the child
+def main() -> int:
+    """Serve jobs on stdin/stdout until stdin closes."""
+    proto_out = os.fdopen(os.dup(1), "wb")
+    os.dup2(2, 1)                       # stray prints go to stderr, never into the protocol
+    proto_in = sys.stdin.buffer
+    try:
+        os.nice(5)                      # the simulation (parent process) wins any contention
+    except OSError:
+        pass
+    import maglev_core.analysis  # noqa: F401 - the ~4 s import, here and once
+
+    pickle.dump(("ready", None, None, None), proto_out)
+    proto_out.flush()
+    while True:
+        try:
+            job_id, kind, values = pickle.load(proto_in)
+        except EOFError:
+            return 0
+        try:
+            reply = (job_id, kind, run_job(kind, values), None)
+        except Exception:  # noqa: BLE001 - reported in the page
+            reply = (job_id, kind, None, traceback.format_exc(limit=4))
+        pickle.dump(reply, proto_out)
+        proto_out.flush()
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,182 @@
+"""The "stability (linear analysis)" panels: badge, k_g root locus, RC speed bands and warning.
+
+Built once on the main thread inside the view's ``analysis_folder``; from then on only the
+sim thread calls :meth:`update` (from the view's publish), which reads the
+:class:`~app.analysis_worker.AnalysisWorker`'s newest results and writes the handles when
+their text changed. Every number shown is a field of a ``maglev_core.analysis`` result.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+import viser
+
+from .analysis_worker import AnalysisWorker, Result
+from .stability import cache_key
+
+_UNSET = object()
+ICON = {"stable": "🟩", "marginal": "🟨", "unstable": "🟥"}
+ANALYSING = "⏳ *analysing…* (linear analysis starting: python-control loads in a separate process)"
+
+
+def badge_line(res: dict) -> str:
+    return f"{ICON.get(res['level'], '')} **{res['level']}** — {res['detail']}"
+
+
+def in_bands(speed_hz: float, bands: list) -> bool:
+    return any(lo <= speed_hz <= hi for lo, hi in bands)
+
+
+def bands_text(bands: list) -> str:
+    if not bands:
+        return "no rotor speed (10–400 Hz)"
+    return ", ".join(f"{lo:.1f}–{hi:.1f} Hz" for lo, hi in bands)
+
+
+class _Panel:
+    def __init__(self, worker: AnalysisWorker, system: str):
+        self.worker, self.system = worker, system
+        self._written: dict[str, Any] = {}
+
+    def _set(self, handle: Any, attr: str, value: Any, tag: str) -> None:
+        """Write a handle only when the value changed (``is`` for arrays: results are new objects)."""
+        old = self._written.get(tag, _UNSET)
+        same = old is value if isinstance(value, np.ndarray) else (old is not _UNSET and old == value)
+        if not same:
+            setattr(handle, attr, value)
+            self._written[tag] = value
+
+    def _fresh(self, results: dict, kind: str, values: dict) -> Result | None:
+        r = results.get(kind)
+        return r if r is not None and r.values_key == cache_key(kind, values) else None
+
+
+class BearingStabilityPanel(_Panel):
+    def __init__(self, gui: viser.GuiApi, folder: Any, worker: AnalysisWorker, speed_handle: Any,
+                 speed_folder: Any):
+        super().__init__(worker, "bearing")
+        with folder:
+            self.badge = gui.add_markdown(ANALYSING)
+            self.locus_caption = gui.add_markdown("")
+            self.locus = gui.add_image(np.full((270, 360, 3), 250, np.uint8), format="png",
+                                       label="k_g root locus (× = poles at the current k_g)")
+        self.speed_handle = speed_handle
+        self._speed_hint = speed_handle.hint
+        with speed_folder:   # right below the speed slider
+            self.speed_line = gui.add_markdown("RC stable speeds: *analysing…*", order=speed_handle.order + 0.5)
+        self.warning = self.speed_line    # the same line turns into the warning
+
+    def update(self, values: dict) -> None:
+        results, busy = self.worker.snapshot(self.system)
+        self._badge(results, busy, values)
+        self._locus(results, values)
+        self._speed(results, values)
+
+    def _badge(self, results: dict, busy: bool, values: dict) -> None:
+        r = results.get("badge")
+        if self.worker.fatal:
+            text = f"🟥 linear analysis unavailable: {self.worker.fatal}"
+        elif r is None:
+            text = ANALYSING
+        elif r.error:
+            text = f"🟥 analysis error: `{r.error.strip().splitlines()[-1]}`"
+        else:
+            text = badge_line(r.data)
+            if r.values_key != cache_key("badge", values):
+                text += "  \n⏳ *updating for the new values…*"
+        speed = self._speed_state(results, values)
+        if speed is not None and speed[0]:
+            text = speed[1] + "\n\n" + text
+        self._set(self.badge, "content", "**Stability** (sampled loop as simulated, maglev_core.analysis)  \n"
+                  + text, "badge")
+
+    def _locus(self, results: dict, values: dict) -> None:
+        r = self._fresh(results, "locus", values) or results.get("locus")
+        if r is None or r.error or r.data is None:
+            return
+        d = r.data
+        self._set(self.locus, "image", d["image"], "locus_image")
+        rng = results.get("kg_range")
+        rng_ok = rng is not None and not rng.error and rng.values_key == cache_key("kg_range", values)
+        if rng_ok and rng.data["range"] is not None:
+            lo, hi = rng.data["range"]
+            stable_txt = f"stable for {lo:.0f} < k_g < {hi:.1f}"
+        elif d["unstable_from_kg"] is not None:
+            stable_txt = f"first unstable grid gain {d['unstable_from_kg']:.0f}"
+        else:
+            stable_txt = "no unstable gain on the grid"
+        kg = d["current_kg"]
+        where = "inside" if d["current_stable"] else "**outside**"
+        slow = max(d["current_poles"], key=lambda p: p[0])
+        text = (f"**k_g root locus** ({d['model']}, PID + C_g): {stable_txt} V/(A·s). "
+                f"Current k_g = {kg:g} is {where} the stable range; its slowest pole "
+                f"s = {slow[0]:.3g} {'+' if slow[1] >= 0 else '−'} j{abs(slow[1]):.3g} 1/s.")
+        if r.values_key != cache_key("locus", values):
+            text += " ⏳"
+        self._set(self.locus_caption, "content", text, "locus_caption")
+
+    def _speed_state(self, results: dict, values: dict) -> tuple[bool, str, str] | None:
+        """(warn?, warning text, band line) for the current speed, or None while unknown."""
+        r = self._fresh(results, "bands", values)
+        if r is None or r.error:
+            return None
+        bands = r.data["bands_hz"]
+        speed = float(values["speed_hz"])
+        rc_on = bool(values["enable_rc"])
+        line = (f"RC (k_rc = {r.data['krc']:g}) is stable for **{bands_text(bands)}**"
+                + ("" if rc_on else " (RC is off now)"))
+        warn = rc_on and not in_bands(speed, bands)
+        where = f"stable only for {bands_text(bands)}" if bands else \
+            "stable at no rotor speed with these gains (the loop without RC is not stable either)"
+        warning = (f"⚠️ **Warning: repetitive control is unstable at {speed:g} Hz** — {where}. "
+                   "The setting is applied; expect the current and the orbit to grow until the backup "
+                   "bearing catches the rotor.")
+        return warn, warning, line
+
+    def _speed(self, results: dict, values: dict) -> None:
+        s = self._speed_state(results, values)
+        if s is None:
+            r = results.get("bands")
+            text = "RC stable speeds: *analysing…*" if r is None or not r.error else \
+                f"RC speed sweep failed: `{r.error.strip().splitlines()[-1]}`"
+            hint = self._speed_hint
+        else:
+            warn, warning, line = s
+            text = warning if warn else line
+            hint = f"{self._speed_hint} {line.replace('**', '')}."
+        self._set(self.speed_line, "content", text, "speed_line")
+        self._set(self.speed_handle, "hint", hint, "speed_hint")
+
+    @property
+    def warning_shown(self) -> bool:
+        return self.speed_line.content.startswith("⚠️")
+
+
+class TableStabilityPanel(_Panel):
+    def __init__(self, gui: viser.GuiApi, folder: Any, worker: AnalysisWorker):
+        super().__init__(worker, "table")
+        with folder:
+            self.badge = gui.add_markdown(ANALYSING)
+
+    def update(self, values: dict) -> None:
+        results, busy = self.worker.snapshot(self.system)
+        r = results.get("table_badge")
+        if self.worker.fatal:
+            text = f"🟥 linear analysis unavailable: {self.worker.fatal}"
+        elif r is None:
+            text = ANALYSING
+        elif r.error:
+            text = f"🟥 analysis error: `{r.error.strip().splitlines()[-1]}`"
+        else:
+            names = {"z": "heave z", "roll": "roll b·α", "pitch": "pitch a·β"}
+            text = "\n".join(f"* {names[a]}: {badge_line(x)}" for a, x in r.data["axes"].items())
+            if r.values_key != cache_key("table_badge", values):
+                text += "\n\n⏳ *updating for the new values…*"
+        self._set(self.badge, "content", "**Stability per axis** (base-gain PID, sampled; the fuzzy tuner "
+                  "varies the gains around these)\n\n" + text, "badge")
+
+
+__all__ = ["BearingStabilityPanel", "TableStabilityPanel", "badge_line", "in_bands", "bands_text", "math"]

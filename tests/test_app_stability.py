@@ -1,0 +1,204 @@
+"""Dashboard stability panel (issue 5): badge, k_g root locus, RC speed bands and warning.
+
+The GUI is driven from Python (no browser) as in test_app_unit.py; the sim thread is ticked by
+hand, the analysis worker (thread + child process) runs for real. One dashboard is shared by
+the module (the child imports python-control once); each test starts from the paper values.
+"""
+
+from __future__ import annotations
+
+import os
+import socket
+import subprocess
+import sys
+import time
+
+import pytest
+
+viser = pytest.importorskip("viser")
+
+from app.dashboard import Dashboard  # noqa: E402
+from maglev_core.presets import load_preset  # noqa: E402
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.fixture(scope="module")
+def shared():
+    server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
+    d = Dashboard(server, preset="xu2017", start=False)
+    d.analysis.start()
+    assert d.analysis.ready.wait(60), "analysis process did not start"
+    yield d
+    d.stop()
+    server.stop()
+
+
+@pytest.fixture()
+def dash(shared):
+    d = shared
+    if d.sim.active != "bearing":
+        d.sim.command("system", "bearing")
+    d.sim.command("paper_values")
+    d.sim.command("run")
+    settle(d)
+    return d
+
+
+def settle(d: Dashboard, timeout: float = 30.0) -> None:
+    """Tick the sim (publishing) until the worker has analysed the newest values."""
+    d.sim.tick(0.01)
+    assert d.analysis.wait_idle(d.sim.active, timeout)
+    d.sim.tick(0.01)
+
+
+def panel(d: Dashboard):
+    return d.views["bearing"].stability
+
+
+def values(d: Dashboard) -> dict:
+    return dict(d.runs["bearing"].values)
+
+
+def test_slider_change_updates_the_badge_within_200_ms(dash):
+    view = dash.views["bearing"]
+    before = panel(dash).badge.content
+    assert "stable" in before and "ISO zone C" in before
+    view.controls.handles["kp"].value = 0.55
+    dash.sim.tick(0.01)                        # applies the request; the publish submits the values
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < 2.0:           # worker time: submit -> badge result stored
+        r = dash.analysis.snapshot("bearing")[0].get("badge")
+        if r is not None and dict(r.values_key[1:]).get("kp") == 0.55:
+            break
+        time.sleep(0.002)
+    seen = time.monotonic() - t0
+    latency = next(x[1] for x in reversed(dash.analysis.latencies) if x[0] == "badge")
+    assert latency < 0.2 and seen < 0.2, f"badge recomputed {latency * 1000:.0f} ms after the change"
+    dash.sim.tick(0.01)                        # the next publish writes it
+    from maglev_core.analysis import stability_badge
+
+    expected = stability_badge(values(dash))
+    assert expected["detail"] in panel(dash).badge.content
+    assert panel(dash).badge.content != before
+
+
+def test_unstable_kg_names_the_pole(dash):
+    dash.views["bearing"].controls.handles["kg"].value = 3000.0
+    settle(dash)
+    text = panel(dash).badge.content
+    assert "**unstable**" in text
+    assert "pole at 76.2 Hz grows at 172 1/s" in text
+
+
+def test_root_locus_marks_the_current_kg(dash):
+    from maglev_core.analysis import kg_root_locus
+
+    img_before = panel(dash).locus.image
+    assert "k_g = 500 is inside" in panel(dash).locus_caption.content
+    assert "0 < k_g < 914.1" in panel(dash).locus_caption.content     # sampled range, as docs/analysis.md
+    dash.views["bearing"].controls.handles["kg"].value = 1200.0
+    settle(dash)
+    cap = panel(dash).locus_caption.content
+    assert "k_g = 1200 is **outside**" in cap
+    r = dash.analysis.snapshot("bearing")[0]["locus"].data
+    ref = kg_root_locus(values(dash), model="sampled")
+    assert r["current_kg"] == 1200.0
+    assert sorted(map(tuple, r["current_poles"])) == pytest.approx(sorted(map(tuple, ref["current_poles"])))
+    assert panel(dash).locus.image is not img_before
+    assert panel(dash).locus.image.shape[2] == 3
+
+
+def test_speed_into_unstable_band_warns_and_is_applied(dash):
+    line = panel(dash).speed_line
+    assert "65.2–400.0 Hz" in line.content and not panel(dash).warning_shown
+    assert "65.2–400.0 Hz" in dash.views["bearing"].controls.handles["speed_hz"].hint
+    dash.views["bearing"].controls.handles["speed_hz"].value = 40.0
+    dash.sim.tick(0.01)
+    dash.sim.tick(0.01)      # bands are cached per gains (not per speed): the warning is immediate
+    assert panel(dash).warning_shown
+    assert "unstable at 40 Hz" in line.content and "65.2–400.0 Hz" in line.content
+    assert "Warning" in panel(dash).badge.content
+    assert dash.runs["bearing"].sim.values["speed_hz"] == 40.0       # applied all the same
+    settle(dash)
+    assert "**unstable**" in panel(dash).badge.content and "38.5 Hz" in panel(dash).badge.content
+    dash.views["bearing"].controls.handles["speed_hz"].value = 120.0
+    dash.sim.tick(0.01)
+    dash.sim.tick(0.01)
+    assert not panel(dash).warning_shown
+
+
+def test_simulation_keeps_running_while_the_analysis_works(dash):
+    """A k_rc change recomputes the speed sweep (~0.7 s): ticks of real wall time go on."""
+    dash.views["bearing"].controls.handles["krc"].value = 1.1
+    sim = dash.runs["bearing"].sim
+    t_sim0 = sim.t_s
+    frames0 = dash.sim.frames
+    durations = []
+    busy_seen = False
+    t_end = time.monotonic() + 30
+    dash.sim.tick(0.02)
+    while time.monotonic() < t_end:
+        t = time.monotonic()
+        dash.sim.tick(0.02)
+        durations.append(time.monotonic() - t)
+        busy_seen |= dash.analysis.snapshot("bearing")[1]
+        if dash.analysis.wait_idle("bearing", 0.0) and len(durations) > 10:
+            break
+        time.sleep(max(0.0, 0.02 - (time.monotonic() - t)))
+    assert busy_seen
+    assert dash.analysis.wait_idle("bearing", 0.0)
+    assert sim.t_s - t_sim0 == pytest.approx(0.02 * (len(durations) + 1), rel=0.05)
+    assert dash.sim.frames - frames0 == len(durations) + 1
+    # 0.02 s of simulation at 20 kHz is ~5 ms of kernel time; the GIL is never held by the analysis
+    assert max(durations) < 0.1, f"a tick took {max(durations) * 1000:.0f} ms"
+    assert dash.analysis._proc is not None and dash.analysis._proc.pid != os.getpid()
+
+
+def test_table_badge_per_axis(dash):
+    if "table" not in dash.runs:
+        pytest.skip("table model not available")
+    dash.controls.system.value = "table"
+    settle(dash)
+    view = dash.views["table"]
+    text = view.stability.badge.content
+    for axis in ("heave z", "roll b·α", "pitch a·β"):
+        assert axis in text
+    assert text.count("**stable**") == 3 and "3.2 Hz" in text
+    view.controls.handles["kp_z"].value = 12.0           # above the sampled K_p limit of heave (10.4)
+    settle(dash)
+    text = view.stability.badge.content
+    assert "heave z: 🟥 **unstable**" in text and text.count("**stable**") == 2
+    dash.sim.command("paper_values")
+    dash.controls.system.value = "bearing"
+    settle(dash)
+
+
+def test_startup_does_not_import_python_control():
+    code = ("import sys, viser, socket\n"
+            "from app.dashboard import Dashboard\n"
+            "s = socket.socket(); s.bind(('127.0.0.1', 0)); port = s.getsockname()[1]; s.close()\n"
+            "server = viser.ViserServer(host='127.0.0.1', port=port, verbose=False)\n"
+            "d = Dashboard(server, start=False)\n"
+            "d.sim.tick(0.01)\n"
+            "print('control' in sys.modules, 'maglev_core.analysis' in sys.modules)\n"
+            "print(d.views['bearing'].stability.badge.content)\n"
+            "d.stop(); server.stop()\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120,
+                         cwd=os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+    assert out.returncode == 0, out.stderr
+    lines = [x for x in out.stdout.splitlines() if x.strip() and not x.startswith(("╭", "│", "╰", "(viser)"))]
+    assert lines[0] == "False False"
+    assert "analysing" in out.stdout
+
+
+def test_preset_values_are_the_ones_analysed(dash):
+    """The hook fires after a reset/preset load too (values from the preset file)."""
+    dash.sim.command("preset", "xu2017")
+    settle(dash)
+    r = dash.analysis.snapshot("bearing")[0]["badge"]
+    assert dict(r.values_key[1:])["kg"] == load_preset("xu2017").values["kg"]
