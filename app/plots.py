@@ -155,8 +155,14 @@ class SpectrumPlot:
 
     def __init__(self, gui: viser.GuiApi, key: str, label: str, seconds: float, f_max_hz: float):
         self.key, self.seconds, self.f_max_hz = key, seconds, f_max_hz
+        # a current's spectrum in mA: uPlot labels log ticks with at most 3 decimals, so
+        # 1e-4 A would read "0"; 0.1 mA does not
+        self.gain = 1000.0 if key.endswith("_A") else 1.0
+        if self.gain != 1.0:
+            label = label.replace("[A]", "[mA]")
+        self.floor = 1e-3 if self.gain != 1.0 else 1e-6
         self.handle = gui.add_uplot(
-            data=(np.array([0.0, f_max_hz]), np.array([1e-6, 1e-6])),
+            data=(np.array([0.0, f_max_hz]), np.array([self.floor, self.floor])),
             series=(viser.uplot.Series(label="f [Hz]"), viser.uplot.Series(label=label, stroke="#d9480f", width=1.5)),
             title=f"Spectrum of {label} (last {seconds:g} s, Hann)",
             axes=_axes(),
@@ -175,7 +181,7 @@ class SpectrumPlot:
             return
         f, a = amplitude_spectrum(x[-n:], dt)
         keep = (f > 0) & (f <= self.f_max_hz)
-        self.handle.data = (f[keep], np.maximum(a[keep], 1e-6))
+        self.handle.data = (f[keep], np.maximum(self.gain * a[keep], self.floor))
 
 
 #: orbit scales (µm, half-width of the view): 1-2-5 steps
