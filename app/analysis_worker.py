@@ -1,13 +1,14 @@
 """Keeps the linear analysis of the current values up to date, off the simulation thread.
 
-:class:`AnalysisWorker` is a thread that owns one child process (``python -m app.stability``,
-where python-control is imported and every number is computed by ``maglev_core.analysis``).
+:class:`AnalysisWorker` runs two lanes, each a thread owning one child process
+(``python -m app.stability``, where python-control is imported and every number is computed by
+``maglev_core.analysis``): the *fast* lane (badge, k_g locus: tens of ms) and the *slow* lane
+(RC speed sweep, k_g range: about a second), so a gain change never waits behind a sweep.
 
 * :meth:`submit` (any thread: the views' analysis hooks, called by the sim thread) stores the
   newest values of a machine and wakes the worker. Only the newest request matters: older
   ones are dropped unread (coalescing).
-* The worker runs the machine's jobs (:data:`app.stability.JOBS`, fast first: badge, then the
-  k_g locus, the RC speed bands, the k_g range), each one once per set of values it depends on
+* Each lane runs its share of the machine's jobs (:data:`app.stability.JOBS`), each one once per set of values it depends on
   (results are cached, so a speed change does not recompute the k_g locus, and a gain change
   back to an earlier value is instant). Between jobs it checks for a newer request; a job
   that is already stale and still running after :data:`STALE_KILL_S` is abandoned (the child
@@ -51,36 +52,54 @@ class Result:
 
 @dataclass
 class MachineState:
-    request: dict | None = None          # newest values not yet fully analysed
+    values: dict | None = None            # newest values submitted
     request_t: float = 0.0
-    serial: int = 0                      # bumps on every submit
+    serial: int = 0                       # bumps on every submit
     results: dict = field(default_factory=dict)   # kind -> Result (newest, may be for older values)
-    busy_with: str | None = None
 
 
-class AnalysisWorker(threading.Thread):
+class AnalysisWorker:
+    """Two lanes (thread + child process each): ``fast`` for the badge and the locus (tens of
+    ms), ``slow`` for the speed sweep and the k_g range (~1 s), so a gain change never waits
+    behind a sweep."""
+
     def __init__(self):
-        super().__init__(name="maglev-analysis", daemon=True)
         self._lock = threading.Lock()
-        self._wake = threading.Event()
-        self._stop_event = threading.Event()
         self._machines: dict[str, MachineState] = {}
         self._cache: OrderedDict = OrderedDict()
-        self._proc: subprocess.Popen | None = None
-        self._ids = itertools.count(1)
-        self.ready = threading.Event()         # the child has imported the analysis
-        self.fatal: str | None = None
-        self.jobs_done = 0
         self.latencies: list[tuple[str, float]] = []   # (kind, submit -> result) seconds
+        self.lanes = [_Lane(self, "fast", FAST_JOBS), _Lane(self, "slow", None)]
+        self.ready = self.lanes[0].ready              # the fast child has imported the analysis
+
+    @property
+    def fatal(self) -> str | None:
+        return next((lane.fatal for lane in self.lanes if lane.fatal), None)
+
+    @property
+    def _proc(self) -> subprocess.Popen | None:
+        return self.lanes[0]._proc
+
+    @property
+    def jobs_done(self) -> int:
+        return sum(lane.jobs_done for lane in self.lanes)
+
+    def start(self) -> None:
+        for lane in self.lanes:
+            lane.start()
 
     # -- any thread ---------------------------------------------------------------------
     def submit(self, system: str, values: dict) -> None:
         with self._lock:
             m = self._machines.setdefault(system, MachineState())
-            m.request = dict(values)
+            m.values = dict(values)
             m.request_t = time.monotonic()
             m.serial += 1
-        self._wake.set()
+        for lane in self.lanes:
+            lane.wake.set()
+
+    def _busy(self, system: str) -> bool:
+        m = self._machines.get(system)
+        return m is not None and any(lane.owes(system, m) for lane in self.lanes)
 
     def snapshot(self, system: str) -> tuple[dict, bool]:
         """(kind -> Result, still working on newer values?)"""
@@ -88,88 +107,122 @@ class AnalysisWorker(threading.Thread):
             m = self._machines.get(system)
             if m is None:
                 return {}, False
-            return dict(m.results), m.request is not None
-
-    def stop(self, timeout: float = 2.0) -> None:
-        self._stop_event.set()
-        self._wake.set()
-        if self.is_alive() and threading.current_thread() is not self:
-            self.join(timeout)
-        self._kill()
+            return dict(m.results), self._busy(system)
 
     def wait_idle(self, system: str, timeout: float) -> bool:
         """Block until every job for the newest values of ``system`` is done (tests)."""
         end = time.monotonic() + timeout
         while True:
             with self._lock:
-                m = self._machines.get(system)
-                if m is not None and m.request is None and m.busy_with is None:
+                if system in self._machines and not self._busy(system):
                     return True
             if time.monotonic() >= end:
                 return False
             time.sleep(0.005)
 
-    # -- the worker thread -------------------------------------------------------------
+    def stop(self, timeout: float = 2.0) -> None:
+        for lane in self.lanes:
+            lane.stop_event.set()
+            lane.wake.set()
+        for lane in self.lanes:
+            if lane.is_alive() and threading.current_thread() is not lane:
+                lane.join(timeout)
+            lane._kill()
+
+
+FAST_JOBS = frozenset({"badge", "locus", "table_badge"})
+
+
+class _Lane(threading.Thread):
+    def __init__(self, owner: AnalysisWorker, name: str, kinds: frozenset | None):
+        super().__init__(name=f"maglev-analysis-{name}", daemon=True)
+        self.owner, self.kinds = owner, kinds
+        self.wake = threading.Event()
+        self.stop_event = threading.Event()
+        self.ready = threading.Event()
+        self.fatal: str | None = None
+        self.jobs_done = 0
+        self._done: dict[str, int] = {}      # machine -> serial fully handled by this lane
+        self._busy_serial: dict[str, int] = {}
+        self._proc: subprocess.Popen | None = None
+        self._ids = itertools.count(1)
+
+    def my_jobs(self, system: str) -> tuple[str, ...]:
+        return tuple(k for k in JOBS.get(system, ()) if (self.kinds is None and k not in FAST_JOBS)
+                     or (self.kinds is not None and k in self.kinds))
+
+    def owes(self, system: str, m: MachineState) -> bool:   # (owner's lock held)
+        return bool(self.my_jobs(system)) and self._done.get(system) != m.serial
+
     def run(self) -> None:
         try:
             self._spawn()
         except Exception as exc:  # noqa: BLE001 - shown in the page
             self.fatal = f"analysis process did not start: {exc}"
             return
-        while not self._stop_event.is_set():
-            self._wake.wait(0.5)
-            self._wake.clear()
-            while not self._stop_event.is_set() and self._work_once():
+        while not self.stop_event.is_set():
+            self.wake.wait(0.5)
+            self.wake.clear()
+            while not self.stop_event.is_set() and self._work_once():
                 pass
 
-    def _pending(self) -> tuple[str, MachineState, dict, int] | None:
-        with self._lock:
-            for name, m in self._machines.items():
-                if m.request is not None:
-                    return name, m, m.request, m.serial
-        return None
-
     def _work_once(self) -> bool:
-        """Run the next job of the newest request; False when nothing is pending."""
-        item = self._pending()
+        """Run this lane's jobs for the newest values of a machine; False when nothing is owed."""
+        o = self.owner
+        with o._lock:
+            item = next(((name, m, m.values, m.serial) for name, m in o._machines.items() if self.owes(name, m)), None)
         if item is None:
             return False
         system, m, values, serial = item
-        for kind in JOBS.get(system, ()):
+        for kind in self.my_jobs(system):
             key = cache_key(kind, values)
-            with self._lock:
+            with o._lock:
                 have = m.results.get(kind)
+                cached = o._cache.get(key)
             if have is not None and have.values_key == key:
                 continue
-            if key in self._cache:
-                res = self._cache[key]
-                self._cache.move_to_end(key)
-            else:
-                with self._lock:
-                    m.busy_with = kind
+            res = cached
+            if res is None:
+                self._yield_to_fast_lane(system)
                 res = self._run(kind, values, key, system, serial)
-                with self._lock:
-                    m.busy_with = None
                 if res is None:          # abandoned (stale) or the child died: start over
                     return True
-                self._cache[key] = res
-                while len(self._cache) > CACHE_SIZE:
-                    self._cache.popitem(last=False)
-            with self._lock:
+                if res.error is None:
+                    with o._lock:
+                        o._cache[key] = res
+                        while len(o._cache) > CACHE_SIZE:
+                            o._cache.popitem(last=False)
+            with o._lock:
                 m.results[kind] = res
-                self.latencies.append((kind, time.monotonic() - m.request_t))
-                del self.latencies[:-200]
+                o.latencies.append((kind, time.monotonic() - m.request_t))
+                del o.latencies[:-200]
                 if m.serial != serial:    # newer values arrived: restart with them
                     return True
-        with self._lock:
-            if m.serial == serial:
-                m.request = None
+        with o._lock:
+            self._done[system] = serial
         return True
+
+    def _yield_to_fast_lane(self, system: str, limit_s: float = 0.5) -> None:
+        """The slow lane starts a job only once the badge of the newest values is out (2 cores:
+        the sweep would otherwise halve the badge's CPU)."""
+        if self.kinds is not None:
+            return
+        fast = self.owner.lanes[0]
+        end = time.monotonic() + limit_s
+        while time.monotonic() < end and not self.stop_event.is_set():
+            with self.owner._lock:
+                m = self.owner._machines[system]
+                if not fast.owes(system, m) or fast.fatal:
+                    return
+            time.sleep(0.005)
 
     def _run(self, kind: str, values: dict, key: tuple, system: str, serial: int) -> Result | None:
         proc = self._proc
         if proc is None or proc.poll() is not None:
-            self._spawn()
+            try:
+                self._spawn()
+            except Exception as exc:  # noqa: BLE001
+                return Result(kind, None, f"analysis process did not start: {exc}", key, 0.0, time.monotonic())
             proc = self._proc
         job_id = next(self._ids)
         t0 = time.monotonic()
@@ -191,10 +244,10 @@ class AnalysisWorker(threading.Thread):
                     self.jobs_done += 1
                     return Result(kind, data, error, key, time.monotonic() - t0, time.monotonic())
                 continue
-            if self._stop_event.is_set():
+            if self.stop_event.is_set():
                 return None
-            with self._lock:
-                stale = self._machines[system].serial != serial
+            with self.owner._lock:
+                stale = self.owner._machines[system].serial != serial
             if stale and time.monotonic() - t0 > STALE_KILL_S:
                 self._kill()             # superseded and slow: restart the child
                 return None

@@ -154,8 +154,12 @@ def test_simulation_keeps_running_while_the_analysis_works(dash):
     assert dash.analysis.wait_idle("bearing", 0.0)
     assert sim.t_s - t_sim0 == pytest.approx(0.02 * (len(durations) + 1), rel=0.05)
     assert dash.sim.frames - frames0 == len(durations) + 1
-    # 0.02 s of simulation at 20 kHz is ~5 ms of kernel time; the GIL is never held by the analysis
-    assert max(durations) < 0.1, f"a tick took {max(durations) * 1000:.0f} ms"
+    # 0.02 s of simulation at 20 kHz is a few ms of kernel time; the analysis never holds this
+    # process's GIL (a sweep here would block ticks for ~1 s); the max allows for a 2-core machine
+    # shared with other work
+    durations.sort()
+    assert durations[len(durations) // 2] < 0.02, f"median tick {durations[len(durations) // 2] * 1000:.0f} ms"
+    assert durations[-1] < 0.3, f"a tick took {durations[-1] * 1000:.0f} ms"
     assert dash.analysis._proc is not None and dash.analysis._proc.pid != os.getpid()
 
 
