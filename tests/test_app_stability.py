@@ -206,3 +206,32 @@ def test_preset_values_are_the_ones_analysed(dash):
     settle(dash)
     r = dash.analysis.snapshot("bearing")[0]["badge"]
     assert dict(r.values_key[1:])["kg"] == load_preset("xu2017").values["kg"]
+
+
+CHROMIUM = "/usr/bin/chromium"
+ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
+        "--disable-component-update", "--disable-sync", "--no-first-run"]
+
+
+def test_badge_is_visible_in_a_real_browser():
+    playwright = pytest.importorskip("playwright.sync_api")
+    if not os.path.exists(CHROMIUM):
+        pytest.skip("no Debian chromium")
+    server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
+    d = Dashboard(server, preset="xu2017", start=True)
+    try:
+        with playwright.sync_playwright() as p:
+            browser = p.chromium.launch(executable_path=CHROMIUM, args=ARGS)
+            try:
+                page = browser.new_page(viewport={"width": 1400, "height": 900})
+                page.goto(f"http://127.0.0.1:{server.get_port()}/")
+                page.get_by_text("Maglev Lab").first.wait_for(timeout=15000)
+                badge = page.get_by_text("slowest mode 3.3 Hz decays at 31.8 1/s").first
+                badge.wait_for(state="visible", timeout=20000)
+                assert badge.is_visible()
+                assert page.get_by_text("65.2–400.0 Hz").first.is_visible()
+            finally:
+                browser.close()
+    finally:
+        d.stop()
+        server.stop()
