@@ -76,6 +76,7 @@ class SimThread(threading.Thread):
         self.error: str | None = None
         self._requests: queue.SimpleQueue = queue.SimpleQueue()
         self._stop_event = threading.Event()
+        self._wake = threading.Event()      # a request arrived: apply it now, not at the next frame
         self._debt_s = 0.0
         self._history: collections.deque = collections.deque(maxlen=int(3 * publish_hz))
         self.frames = 0
@@ -88,15 +89,19 @@ class SimThread(threading.Thread):
         run = self.runs[system]
         coerced = run.system.space.coerce(name, value)
         self._requests.put(("set", system, name, (coerced, time.monotonic())))
+        self._wake.set()
 
     def trigger(self, system: str, action: str) -> None:
         self._requests.put(("trigger", system, action, None))
+        self._wake.set()
 
     def command(self, kind: str, arg: Any = None) -> None:
         self._requests.put(("cmd", kind, arg, None))
+        self._wake.set()
 
     def stop(self, timeout: float = 1.0) -> None:
         self._stop_event.set()
+        self._wake.set()
         if self.is_alive() and threading.current_thread() is not self:
             self.join(timeout)
 
@@ -117,7 +122,11 @@ class SimThread(threading.Thread):
                     next_publish = max(next_publish + self.period, now + 0.2 * self.period)
             except Exception:  # noqa: BLE001 - shown to the user, never swallowed
                 self._fail(traceback.format_exc())
-            self._stop_event.wait(max(0.0, next_publish - time.monotonic()))
+            # sleep until the next frame, or until a request arrives: it is then applied at
+            # once and the simulation steps up to now (the frame still goes out on schedule),
+            # so a slider change is in the simulation ~half a frame earlier on average
+            self._wake.wait(max(0.0, next_publish - time.monotonic()))
+            self._wake.clear()
 
     def tick(self, wall_s: float) -> None:
         """One iteration as the loop does it, for ``wall_s`` of wall time (tests drive this
