@@ -227,7 +227,7 @@ def test_badge_is_visible_in_a_real_browser():
                 page.goto(f"http://127.0.0.1:{server.get_port()}/")
                 page.get_by_text("Maglev Lab").first.wait_for(timeout=15000)
                 badge = page.get_by_text("slowest mode 3.3 Hz decays at 31.8 1/s").first
-                badge.wait_for(state="visible", timeout=20000)
+                badge.wait_for(state="visible", timeout=60000)  # child start-up: python-control import
                 assert badge.is_visible()
                 assert page.get_by_text("65.2–400.0 Hz").first.is_visible()
             finally:
