@@ -202,3 +202,32 @@ def test_csv_export_button_downloads_the_recorded_traces(live, page):
     dt = dash.runs["bearing"].sim.dt_s
     assert abs((t[1] - t[0]) - dt) < 1e-9          # every sample, at the full rate
     assert all(b > a for a, b in zip(t, t[1:]))
+
+
+def _shown_time(pg) -> float:
+    text = pg.get_by_text(re.compile(r"· t = [0-9.]+ s ·")).first.text_content()
+    return float(re.search(r"t = ([0-9.]+) s", text).group(1))
+
+
+def test_tabs_share_one_run_late_joiner_gets_state_and_closing_leaks_nothing(live, browser, page):
+    server, dash = live
+    clients_before = len(server.get_clients())
+    extra = []
+    for _ in range(2):  # two more tabs join late
+        pg = browser.new_page(viewport={"width": 1000, "height": 700})
+        pg.goto(f"http://127.0.0.1:{server.get_port()}/")
+        pg.get_by_text(re.compile(r"· running ·")).first.wait_for(timeout=20000)
+        extra.append(pg)
+    assert wait_until(lambda: len(server.get_clients()) == clients_before + 2, timeout=10)
+    # a late joiner sees the run in progress, not a fresh one, and the same one as the first tab
+    assert _shown_time(extra[-1]) > 1.0
+    assert abs(_shown_time(extra[-1]) - _shown_time(page)) < 2.0
+    # a change from one tab reaches the shared run and every tab's controls
+    set_number(extra[0], "unbalance_um [µm]", 7.5)
+    assert wait_until(lambda: dash.runs["bearing"].sim.values["unbalance_um"] == 7.5)
+    assert wait_until(lambda: number_input(page, "unbalance_um [µm]").input_value() in ("7.5", "7.50"), timeout=10)
+    for pg in extra:
+        pg.close()
+    assert wait_until(lambda: len(server.get_clients()) == clients_before, timeout=10)
+    t0 = dash.runs["bearing"].sim.t_s
+    assert wait_until(lambda: dash.runs["bearing"].sim.t_s > t0 + 0.2, timeout=5)  # still running
