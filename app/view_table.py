@@ -18,13 +18,13 @@ from .panels import ParamControls, Requests, Tour, action_buttons
 from .plots import Series, TimePlot, TimePlotSpec
 from .scene_table import TableFrame, TableScene
 from .sim_thread import Run
-from .views import Tabs, ViewSettings, _fmt, group_folder
+from .views import AnalysisFeed, Tabs, ViewSettings, _fmt, group_folder
 
 RECOVERY_BAND_MM = 0.01     # as maglev_core.table.scenario
 PUSH_SHOWN_S = 0.6          # wall seconds the push arrow stays visible
 
 
-class TableView:
+class TableView(AnalysisFeed):
     name = "table"
 
     def __init__(self, server: viser.ViserServer, tabs: Tabs, run: Run, requests: Requests):
@@ -72,17 +72,7 @@ class TableView:
         """Per-axis stability badge in the analysis folder (main thread, before the sim starts)."""
         from .stability_panel import TableStabilityPanel
 
-        self.stability = TableStabilityPanel(self._gui, self.analysis_folder, worker)
-        self.analysis_hooks.append(lambda values: worker.submit(self.name, values))
-        self.analysis_folder.visible = self.controls.folders[0].visible
-
-    def _feed_analysis(self, run: Run) -> None:
-        if run.values != self._analysed:
-            self._analysed = dict(run.values)
-            for hook in self.analysis_hooks:
-                hook(dict(run.values))
-        if self.stability is not None:
-            self.stability.update(run.values)
+        self._attach_panel(TableStabilityPanel(self._gui, self.analysis_folder, worker), worker)
 
     def set_visible(self, visible: bool) -> None:
         self.scene.set_visible(visible)

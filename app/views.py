@@ -39,7 +39,35 @@ def _fmt(x: float, unit: str, digits: int = 3) -> str:
     return "–" if x is None or not math.isfinite(x) else f"{x:.{digits}g} {unit}"
 
 
-class BearingView:
+class AnalysisFeed:
+    """What both machine views share with the stability panel (issue 5): every value change
+    goes to the analysis worker, and the panel shows the newest results."""
+
+    name: str
+    controls: ParamControls
+    analysis_folder: Any
+    analysis_hooks: list[Callable[[dict], None]]
+    stability: Any
+    _analysed: dict | None
+
+    def _attach_panel(self, panel: Any, worker: Any) -> None:
+        """Main thread, before the sim thread starts."""
+        self.stability = panel
+        self.analysis_hooks.append(lambda values: worker.submit(self.name, values))
+        self.analysis_folder.visible = self.controls.folders[0].visible
+
+    def _feed_analysis(self, run: Run) -> None:
+        """Sim thread, every publish: new values (a slider, a preset, a reset) go to the
+        analysis hooks; the panel shows the newest results."""
+        if run.values != self._analysed:
+            self._analysed = dict(run.values)
+            for hook in self.analysis_hooks:
+                hook(dict(run.values))
+        if self.stability is not None:
+            self.stability.update(run.values)
+
+
+class BearingView(AnalysisFeed):
     name = "bearing"
     FIGURE_WINDOW_S = 0.05   # the CLI report's windows are 50 ms too
 
@@ -81,21 +109,9 @@ class BearingView:
         k_g root locus, RC speed bands below the speed slider; feed it every value change."""
         from .stability_panel import BearingStabilityPanel
 
-        self.stability = BearingStabilityPanel(self._gui, self.analysis_folder, worker,
-                                               self.controls.handles["speed_hz"],
-                                               group_folder(self.controls, "disturbance"))
-        self.analysis_hooks.append(lambda values: worker.submit(self.name, values))
-        self.analysis_folder.visible = self.controls.folders[0].visible
-
-    def _feed_analysis(self, run: Run) -> None:
-        """Sim thread, every publish: new values (a slider, a preset, a reset) go to the
-        analysis hooks; the panel shows the newest results."""
-        if run.values != self._analysed:
-            self._analysed = dict(run.values)
-            for hook in self.analysis_hooks:
-                hook(dict(run.values))
-        if self.stability is not None:
-            self.stability.update(run.values)
+        self._attach_panel(BearingStabilityPanel(self._gui, self.analysis_folder, worker,
+                                                 self.controls.handles["speed_hz"],
+                                                 group_folder(self.controls, "disturbance")), worker)
 
     def set_visible(self, visible: bool) -> None:
         self.scene.set_visible(visible)

@@ -225,7 +225,9 @@ def test_badge_is_visible_in_a_real_browser():
                 badge = page.get_by_text("slowest mode 3.3 Hz decays at 31.8 1/s").first
                 badge.wait_for(state="visible", timeout=60000)  # child start-up: python-control import
                 assert badge.is_visible()
-                assert page.get_by_text("65.2–400.0 Hz").first.is_visible()
+                bands = page.get_by_text("65.2–400.0 Hz").first   # the slow lane answers after the badge
+                bands.wait_for(state="visible", timeout=60000)
+                assert bands.is_visible()
             finally:
                 browser.close()
     finally:
