@@ -13,6 +13,7 @@ import subprocess
 import sys
 import time
 
+import numpy as np
 import pytest
 
 viser = pytest.importorskip("viser")
@@ -108,7 +109,8 @@ def test_root_locus_marks_the_current_kg(dash):
     r = dash.analysis.snapshot("bearing")[0]["locus"].data
     ref = kg_root_locus(values(dash), model="sampled")
     assert r["current_kg"] == 1200.0
-    assert sorted(map(tuple, r["current_poles"])) == pytest.approx(sorted(map(tuple, ref["current_poles"])))
+    np.testing.assert_allclose(np.array(sorted(map(tuple, r["current_poles"]))),
+                               np.array(sorted(map(tuple, ref["current_poles"]))), rtol=1e-9, atol=1e-9)
     assert panel(dash).locus.image is not img_before
     assert panel(dash).locus.image.shape[2] == 3
 
