@@ -1,26 +1,13 @@
-"""Start the Maglev Lab dashboard: ``python run_dashboard.py [--host H] [--port P] [--preset NAME]``."""
+"""Start the Maglev Lab dashboard: ``python run_dashboard.py [--host H] [--port P] [--preset NAME]``.
+
+The same as ``maglev dashboard``: the flags are defined once, in ``maglev_core/cli.py``.
+"""
 
 from __future__ import annotations
 
-import argparse
 import sys
 
-
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description="Maglev Lab dashboard (viser, in the browser)")
-    parser.add_argument("--host", default="127.0.0.1", help="bind address (default 127.0.0.1: this machine only)")
-    parser.add_argument("--port", type=int, default=8080, help="port (default 8080)")
-    parser.add_argument("--preset", default=None, help="preset to open (default xu2017; see `maglev presets`)")
-    args = parser.parse_args(argv)
-    from maglev_core.params import ParamError  # noqa: PLC0415
-
-    try:
-        from app.server import main as dashboard_main  # noqa: PLC0415
-        return dashboard_main(host=args.host, port=args.port, preset=args.preset)
-    except ParamError as exc:
-        print(f"run_dashboard: error: {exc}", file=sys.stderr)
-        return 2
-
+from maglev_core.cli import main
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(main(["dashboard", *sys.argv[1:]]))

@@ -194,7 +194,17 @@ def cmd_analyze(args) -> int:
     return _emit(preset, analyze(preset.system, values, plots_dir=args.plots), args.json)
 
 
+LOCAL_HOSTS = ("127.0.0.1", "localhost", "::1")
+
+
 def cmd_dashboard(args) -> int:
+    if not 1 <= args.port <= 65535:
+        raise UsageError(f"--port must be 1 … 65535, got {args.port}")
+    if args.preset is not None:
+        load_preset(args.preset)  # a bad name or file is reported before the server starts
+    if args.host not in LOCAL_HOSTS:
+        print(f"maglev: note: serving on {args.host}: other machines on that network can open the dashboard",
+              file=sys.stderr)
     from app.server import main as dashboard_main  # noqa: PLC0415 (keeps viser out of maglev_core)
 
     return dashboard_main(host=args.host, port=args.port, preset=args.preset)

@@ -67,6 +67,9 @@ def test_simulate_writes_csv(tmp_path, capsys):
     (["simulate", "xu2017", "--duration", "x"], "invalid float"),
     (["simulate", "xu2017", "--csv", "/nonexistent/dir/out.csv"], "cannot write"),
     (["frobnicate"], "invalid choice"),
+    (["dashboard", "--port", "99999"], "--port must be"),
+    (["dashboard", "--port", "x"], "invalid int"),
+    (["dashboard", "--preset", "nosuch"], "unknown preset"),
 ])
 def test_bad_input_is_one_line_exit_2(args, needle):
     code, out, err = run_cli(*args)
