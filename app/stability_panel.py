@@ -26,6 +26,13 @@ def badge_line(res: dict) -> str:
     return f"{ICON.get(res['level'], '')} **{res['level']}** — {res['detail']}"
 
 
+AXIS_NAMES = {"z": "heave z", "roll": "roll b·α", "pitch": "pitch a·β"}
+
+
+def per_axis_lines(data: dict) -> str:
+    return "\n".join(f"* {AXIS_NAMES[a]}: {badge_line(x)}" for a, x in data["axes"].items())
+
+
 def in_bands(speed_hz: float, bands: list) -> bool:
     return any(lo <= speed_hz <= hi for lo, hi in bands)
 
@@ -48,6 +55,20 @@ class _Panel:
         if not same:
             setattr(handle, attr, value)
             self._written[tag] = value
+
+    def _result_text(self, r: Result | None, kind: str, values: dict, render: Any) -> str:
+        """The text of a result: unavailable / analysing / error, or ``render(r.data)`` marked
+        as updating while it belongs to older values."""
+        if self.worker.fatal:
+            return f"🟥 linear analysis unavailable: {self.worker.fatal}"
+        if r is None:
+            return ANALYSING
+        if r.error:
+            return f"🟥 analysis error: `{r.error.strip().splitlines()[-1]}`"
+        text = render(r.data)
+        if r.values_key != cache_key(kind, values):
+            text += "\n\n⏳ *updating for the new values…*"
+        return text
 
     def _fresh(self, results: dict, kind: str, values: dict) -> Result | None:
         r = results.get(kind)
@@ -76,17 +97,7 @@ class BearingStabilityPanel(_Panel):
         self._speed(results, values)
 
     def _badge(self, results: dict, busy: bool, values: dict) -> None:
-        r = results.get("badge")
-        if self.worker.fatal:
-            text = f"🟥 linear analysis unavailable: {self.worker.fatal}"
-        elif r is None:
-            text = ANALYSING
-        elif r.error:
-            text = f"🟥 analysis error: `{r.error.strip().splitlines()[-1]}`"
-        else:
-            text = badge_line(r.data)
-            if r.values_key != cache_key("badge", values):
-                text += "  \n⏳ *updating for the new values…*"
+        text = self._result_text(results.get("badge"), "badge", values, badge_line)
         speed = self._speed_state(results, values)
         if speed is not None and speed[0]:
             text = speed[1] + "\n\n" + text
@@ -163,18 +174,7 @@ class TableStabilityPanel(_Panel):
 
     def update(self, values: dict) -> None:
         results, busy = self.worker.snapshot(self.system)
-        r = results.get("table_badge")
-        if self.worker.fatal:
-            text = f"🟥 linear analysis unavailable: {self.worker.fatal}"
-        elif r is None:
-            text = ANALYSING
-        elif r.error:
-            text = f"🟥 analysis error: `{r.error.strip().splitlines()[-1]}`"
-        else:
-            names = {"z": "heave z", "roll": "roll b·α", "pitch": "pitch a·β"}
-            text = "\n".join(f"* {names[a]}: {badge_line(x)}" for a, x in r.data["axes"].items())
-            if r.values_key != cache_key("table_badge", values):
-                text += "\n\n⏳ *updating for the new values…*"
+        text = self._result_text(results.get("table_badge"), "table_badge", values, per_axis_lines)
         self._set(self.badge, "content", "**Stability per axis** (base-gain PID, sampled; the fuzzy tuner "
                   "varies the gains around these)\n\n" + text, "badge")
 
