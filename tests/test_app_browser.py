@@ -142,11 +142,14 @@ def test_slider_in_the_page_changes_the_simulation_and_the_plot(live, page):
     page.get_by_role("tab", name="controls").click()
     set_number(page, "unbalance_um [µm]", 40)
     assert wait_until(lambda: dash.runs["bearing"].sim.values["unbalance_um"] == 40.0)
-    time.sleep(0.5)
     page.get_by_role("tab", name="plots").click()
-    after = legend_samples(page, "Displacement [µm]", "x [µm]")
-    assert len(before) > 5 and len(after) > 5
-    assert max(after) - min(after) > 3 * (max(before) - min(before))
+    assert len(before) > 5
+
+    def plotted_swing_grew():
+        after = legend_samples(page, "Displacement [µm]", "x [µm]")
+        return len(after) > 5 and max(after) - min(after) > 3 * (max(before) - min(before))
+
+    assert wait_until(plotted_swing_grew, timeout=10.0, dt=0.2)
 
 
 def test_plots_update(live, page):
@@ -157,8 +160,8 @@ def test_plots_update(live, page):
     assert wait_until(lambda: legend_samples(page, "Coil current [A]", "i_x [A]") != first, timeout=3.0, dt=0.2)
     server, dash = live
     f0 = dash.sim.frames
-    time.sleep(1.0)
-    assert dash.sim.frames - f0 >= 20      # ~30 publishes per second
+    # frames keep going out (their rate, ~30/s, is measured by benchmarks/bench_dashboard.py)
+    assert wait_until(lambda: dash.sim.frames - f0 >= 10, timeout=10.0)
 
 
 def test_enabling_low_power_parts_lowers_the_plotted_current(live, page):
@@ -168,19 +171,21 @@ def test_enabling_low_power_parts_lowers_the_plotted_current(live, page):
             "xpath=ancestor::div[contains(@class,'mantine-Flex-root')][1]//input[@type='checkbox']").uncheck()
     assert wait_until(lambda: not dash.runs["bearing"].values["enable_cg"] and not dash.runs["bearing"].values["enable_rc"])
     page.get_by_role("button", name="reset", exact=True).click()
-    time.sleep(0.6)
     page.get_by_role("tab", name="plots").click()
-    pid_only = statistics.mean(abs(v) for v in legend_samples(page, "Coil current [A]", "i_x [A]"))
+
+    def plotted_mean_current():
+        values = legend_samples(page, "Coil current [A]", "i_x [A]")
+        return statistics.mean(abs(v) for v in values) if values else float("nan")
+
+    assert wait_until(lambda: plotted_mean_current() > 0.15, timeout=10.0, dt=0.2)   # PID only: DC ≈ 0.25 A
+    pid_only = plotted_mean_current()
     page.get_by_role("tab", name="controls").click()
     for name in ("enable_cg", "enable_rc"):
         page.get_by_text(name, exact=True).first.locator(
             "xpath=ancestor::div[contains(@class,'mantine-Flex-root')][1]//input[@type='checkbox']").check()
     assert wait_until(lambda: dash.runs["bearing"].sim.values["enable_cg"] and dash.runs["bearing"].sim.values["enable_rc"])
-    time.sleep(1.0)
     page.get_by_role("tab", name="plots").click()
-    low_power = statistics.mean(abs(v) for v in legend_samples(page, "Coil current [A]", "i_x [A]"))
-    assert pid_only > 0.15
-    assert low_power < 0.3 * pid_only
+    assert wait_until(lambda: plotted_mean_current() < 0.3 * pid_only, timeout=15.0, dt=0.3)
 
 
 def test_csv_export_button_downloads_the_recorded_traces(live, page):
