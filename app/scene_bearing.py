@@ -40,8 +40,8 @@ class BearingScene:
     def __init__(self, server: viser.ViserServer, values: dict, root: str = "/bearing",
                  geom: BearingGeometry = BEARING):
         self.server, self.root, self.g = server, root, geom
-        self.clearance_um = float(values.get("clearance_um", 150.0))
-        self.current_full_scale_A = 0.25 * float(values.get("current_limit_A", 2.0))
+        self.clearance_um = float(values["clearance_um"])
+        self.current_full_scale_A = 0.25 * float(values["current_limit_A"])
         #: displacement gain that makes a real touchdown touch the drawn backup bearing
         self.default_exaggeration = geom.backup_gap / (self.clearance_um * 1e-6)
         self.exaggeration = self.default_exaggeration
@@ -56,11 +56,7 @@ class BearingScene:
 
     # -- construction -----------------------------------------------------------------
     def _add(self, name: str, mesh: trimesh.Trimesh, color, **kw) -> viser.MeshHandle:
-        full = f"{self.root}/{name}"
-        self.mesh_names.append(full)
-        return self.server.scene.add_mesh_simple(full, np.asarray(mesh.vertices, np.float32),
-                                                 np.asarray(mesh.faces, np.uint32), color=color,
-                                                 **{**scene_render.MESH_KW, **kw})
+        return scene_render.add_mesh(self.server, self.mesh_names, f"{self.root}/{name}", mesh, color, **kw)
 
     def _build(self) -> None:
         g = self.g

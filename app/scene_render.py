@@ -13,6 +13,8 @@ job for machined parts: one ambient and the default directional lights, no shado
 
 from __future__ import annotations
 
+import numpy as np
+import trimesh
 import viser
 
 
@@ -39,3 +41,11 @@ def quantized(current_A: float, full_scale_A: float) -> float:
     if full_scale_A <= 0:
         return 0.0
     return round(current_A / full_scale_A * COLOR_STEPS) / COLOR_STEPS * full_scale_A
+
+
+def add_mesh(server: viser.ViserServer, names: list[str], path: str, mesh: trimesh.Trimesh, color,
+             **kw) -> viser.MeshHandle:
+    """Add a trimesh mesh to the scene with the cheap material settings; record its path in ``names``."""
+    names.append(path)
+    return server.scene.add_mesh_simple(path, np.asarray(mesh.vertices, np.float32),
+                                        np.asarray(mesh.faces, np.uint32), color=color, **{**MESH_KW, **kw})

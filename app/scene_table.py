@@ -46,11 +46,7 @@ class TableScene:
         self._last: dict[str, object] = {}
 
     def _add(self, name: str, mesh: trimesh.Trimesh, color, **kw) -> viser.MeshHandle:
-        full = f"{self.root}/{name}"
-        self.mesh_names.append(full)
-        return self.server.scene.add_mesh_simple(full, np.asarray(mesh.vertices, np.float32),
-                                                 np.asarray(mesh.faces, np.uint32), color=color,
-                                                 **{**scene_render.MESH_KW, **kw})
+        return scene_render.add_mesh(self.server, self.mesh_names, f"{self.root}/{name}", mesh, color, **kw)
 
     def _build(self) -> None:
         g, a, b = self.g, self.a, self.b
