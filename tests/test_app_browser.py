@@ -20,6 +20,11 @@ from app.server import shutdown, start  # noqa: E402
 ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
         "--disable-component-update", "--disable-sync", "--no-first-run"]
 ARTIFACTS = Path(__file__).resolve().parents[1] / "artifacts"
+#: ceiling of every wait, in seconds: CI shares its cores with other work, so a condition is
+#: polled until it holds, and only a run that never gets there fails (a page load under software
+#: WebGL on a machine with both cores busy takes tens of seconds)
+CEILING_S = 90.0
+CEILING_MS = int(CEILING_S * 1000)
 
 
 def free_port() -> int:
@@ -47,9 +52,10 @@ def browser():
 def shared_page(live, browser):
     server, dash = live
     pg = browser.new_page(viewport={"width": 1400, "height": 1000})
+    pg.set_default_timeout(CEILING_MS)
     pg.goto(f"http://127.0.0.1:{server.get_port()}/")
-    pg.get_by_text("Maglev Lab").first.wait_for(timeout=15000)
-    pg.get_by_text(re.compile(r"· running ·")).first.wait_for(timeout=15000)
+    pg.get_by_text("Maglev Lab").first.wait_for(timeout=CEILING_MS)
+    pg.get_by_text(re.compile(r"· running ·")).first.wait_for(timeout=CEILING_MS)
     yield pg
     pg.close()
 
@@ -62,11 +68,11 @@ def page(live, shared_page):
     dash.sim.command("paper_values")
     assert wait_until(lambda: dash.runs["bearing"].sim.values == dash.reference_values("bearing"))
     shared_page.get_by_role("tab", name="controls").click()
-    time.sleep(0.3)
+    number_input(shared_page, "kp [V/V]").wait_for(state="visible", timeout=CEILING_MS)
     return shared_page
 
 
-def wait_until(cond, timeout=5.0, dt=0.05):
+def wait_until(cond, timeout=CEILING_S, dt=0.05):
     end = time.monotonic() + timeout
     while time.monotonic() < end:
         if cond():
@@ -123,7 +129,8 @@ def test_page_connects_and_the_scene_has_the_meshes(live, page):
     names = " ".join(dash.views["bearing"].scene.mesh_names)
     for part in ("stator", "coil_+X", "pm_ring", "rotor/shaft", "rotor/wheel", "sensor_x", "backup_bearing"):
         assert part in names
-    time.sleep(1.0)
+    f0 = dash.sim.frames      # a few frames drawn after the page is up, then the screenshot
+    assert wait_until(lambda: dash.sim.frames - f0 >= 30)
     ARTIFACTS.mkdir(exist_ok=True)
     shot = page.screenshot(path=str(ARTIFACTS / "dashboard_browser.png"))
     assert len(shot) > 20000     # a rendered page, not a blank one
@@ -149,7 +156,7 @@ def test_slider_in_the_page_changes_the_simulation_and_the_plot(live, page):
         after = legend_samples(page, "Displacement [µm]", "x [µm]")
         return len(after) > 5 and max(after) - min(after) > 3 * (max(before) - min(before))
 
-    assert wait_until(plotted_swing_grew, timeout=10.0, dt=0.2)
+    assert wait_until(plotted_swing_grew, timeout=CEILING_S, dt=0.2)
 
 
 def test_plots_update(live, page):
@@ -157,11 +164,11 @@ def test_plots_update(live, page):
     first = legend_samples(page, "Coil current [A]", "i_x [A]")
     assert len(first) > 40
     # new data keeps arriving (polled: a busy software-GL page may skip a beat)
-    assert wait_until(lambda: legend_samples(page, "Coil current [A]", "i_x [A]") != first, timeout=3.0, dt=0.2)
+    assert wait_until(lambda: legend_samples(page, "Coil current [A]", "i_x [A]") != first, timeout=CEILING_S, dt=0.2)
     server, dash = live
     f0 = dash.sim.frames
     # frames keep going out (their rate, ~30/s, is measured by benchmarks/bench_dashboard.py)
-    assert wait_until(lambda: dash.sim.frames - f0 >= 10, timeout=10.0)
+    assert wait_until(lambda: dash.sim.frames - f0 >= 10, timeout=CEILING_S)
 
 
 def test_enabling_low_power_parts_lowers_the_plotted_current(live, page):
@@ -177,7 +184,7 @@ def test_enabling_low_power_parts_lowers_the_plotted_current(live, page):
         values = legend_samples(page, "Coil current [A]", "i_x [A]")
         return statistics.mean(abs(v) for v in values) if values else float("nan")
 
-    assert wait_until(lambda: plotted_mean_current() > 0.15, timeout=10.0, dt=0.2)   # PID only: DC ≈ 0.25 A
+    assert wait_until(lambda: plotted_mean_current() > 0.15, timeout=CEILING_S, dt=0.2)   # PID only: DC ≈ 0.25 A
     pid_only = plotted_mean_current()
     page.get_by_role("tab", name="controls").click()
     for name in ("enable_cg", "enable_rc"):
@@ -185,7 +192,7 @@ def test_enabling_low_power_parts_lowers_the_plotted_current(live, page):
             "xpath=ancestor::div[contains(@class,'mantine-Flex-root')][1]//input[@type='checkbox']").check()
     assert wait_until(lambda: dash.runs["bearing"].sim.values["enable_cg"] and dash.runs["bearing"].sim.values["enable_rc"])
     page.get_by_role("tab", name="plots").click()
-    assert wait_until(lambda: plotted_mean_current() < 0.3 * pid_only, timeout=15.0, dt=0.3)
+    assert wait_until(lambda: plotted_mean_current() < 0.3 * pid_only, timeout=CEILING_S, dt=0.3)
 
 
 def test_csv_export_button_downloads_the_recorded_traces(live, page):
@@ -193,7 +200,7 @@ def test_csv_export_button_downloads_the_recorded_traces(live, page):
     button = page.get_by_role("button", name="download recorded traces (CSV)")
     if not button.is_visible():          # the "view" folder starts collapsed
         page.get_by_text("view", exact=True).first.click()
-    with page.expect_download(timeout=20000) as info:
+    with page.expect_download(timeout=CEILING_MS) as info:
         button.click()
     download = info.value
     assert download.suggested_filename.startswith("bearing_traces_t") and download.suggested_filename.endswith(".csv")
@@ -220,19 +227,21 @@ def test_tabs_share_one_run_late_joiner_gets_state_and_closing_leaks_nothing(liv
     extra = []
     for _ in range(2):  # two more tabs join late
         pg = browser.new_page(viewport={"width": 1000, "height": 700})
+        pg.set_default_timeout(CEILING_MS)
         pg.goto(f"http://127.0.0.1:{server.get_port()}/")
-        pg.get_by_text(re.compile(r"· running ·")).first.wait_for(timeout=20000)
+        pg.get_by_text(re.compile(r"· running ·")).first.wait_for(timeout=CEILING_MS)
         extra.append(pg)
-    assert wait_until(lambda: len(server.get_clients()) == clients_before + 2, timeout=10)
+    assert wait_until(lambda: len(server.get_clients()) == clients_before + 2, timeout=CEILING_S)
     # a late joiner sees the run in progress, not a fresh one, and the same one as the first tab
     assert _shown_time(extra[-1]) > 1.0
-    assert abs(_shown_time(extra[-1]) - _shown_time(page)) < 2.0
+    # (polled: a page busy with software WebGL may draw the newest status line a beat late)
+    assert wait_until(lambda: abs(_shown_time(extra[-1]) - _shown_time(page)) < 2.0, dt=0.2)
     # a change from one tab reaches the shared run and every tab's controls
     set_number(extra[0], "unbalance_um [µm]", 7.5)
     assert wait_until(lambda: dash.runs["bearing"].sim.values["unbalance_um"] == 7.5)
-    assert wait_until(lambda: number_input(page, "unbalance_um [µm]").input_value() in ("7.5", "7.50"), timeout=10)
+    assert wait_until(lambda: number_input(page, "unbalance_um [µm]").input_value() in ("7.5", "7.50"), timeout=CEILING_S)
     for pg in extra:
         pg.close()
-    assert wait_until(lambda: len(server.get_clients()) == clients_before, timeout=10)
+    assert wait_until(lambda: len(server.get_clients()) == clients_before, timeout=CEILING_S)
     t0 = dash.runs["bearing"].sim.t_s
-    assert wait_until(lambda: dash.runs["bearing"].sim.t_s > t0 + 0.2, timeout=5)  # still running
+    assert wait_until(lambda: dash.runs["bearing"].sim.t_s > t0 + 0.2, timeout=CEILING_S)  # still running

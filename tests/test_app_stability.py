@@ -33,7 +33,7 @@ def shared():
     server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
     d = Dashboard(server, preset="xu2017", start=False)
     d.analysis.start()
-    assert d.analysis.ready.wait(60), "analysis process did not start"
+    assert d.analysis.ready.wait(120), "analysis process did not start"
     yield d
     d.stop()
     server.stop()
@@ -50,7 +50,7 @@ def dash(shared):
     return d
 
 
-def settle(d: Dashboard, timeout: float = 30.0) -> None:
+def settle(d: Dashboard, timeout: float = 120.0) -> None:
     """Tick the sim (publishing) until the worker has analysed the newest values."""
     d.sim.tick(0.01)
     assert d.analysis.wait_idle(d.sim.active, timeout)
@@ -73,7 +73,7 @@ def test_slider_change_updates_the_badge(dash):
     view.controls.handles["kp"].value = 0.55
     dash.sim.tick(0.01)                        # applies the request; the publish submits the values
     t0 = time.monotonic()
-    while time.monotonic() - t0 < 30.0:          # worker: submit -> badge result stored
+    while time.monotonic() - t0 < 120.0:          # worker: submit -> badge result stored
         r = dash.analysis.snapshot("bearing")[0].get("badge")
         if r is not None and dict(r.values_key[1:]).get("kp") == 0.55:
             break
@@ -142,7 +142,7 @@ def test_simulation_keeps_running_while_the_analysis_works(dash):
     frames0 = dash.sim.frames
     durations = []
     busy_seen = False
-    t_end = time.monotonic() + 30
+    t_end = time.monotonic() + 120
     dash.sim.tick(0.02)
     while time.monotonic() < t_end:
         t = time.monotonic()
@@ -190,7 +190,7 @@ def test_startup_does_not_import_python_control():
             "print('control' in sys.modules, 'maglev_core.analysis' in sys.modules)\n"
             "print(d.views['bearing'].stability.badge.content)\n"
             "d.stop(); server.stop()\n")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120,
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300,
                          cwd=os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
     assert out.returncode == 0, out.stderr
     lines = [x for x in out.stdout.splitlines() if x.strip() and not x.startswith(("╭", "│", "╰", "(viser)"))]
@@ -223,12 +223,12 @@ def test_badge_is_visible_in_a_real_browser():
             try:
                 page = browser.new_page(viewport={"width": 1400, "height": 900})
                 page.goto(f"http://127.0.0.1:{server.get_port()}/")
-                page.get_by_text("Maglev Lab").first.wait_for(timeout=15000)
+                page.get_by_text("Maglev Lab").first.wait_for(timeout=90000)
                 badge = page.get_by_text("slowest mode 3.3 Hz decays at 31.8 1/s").first
-                badge.wait_for(state="visible", timeout=60000)  # child start-up: python-control import
+                badge.wait_for(state="visible", timeout=90000)  # child start-up: python-control import
                 assert badge.is_visible()
                 bands = page.get_by_text("65.2–400.0 Hz").first   # the slow lane answers after the badge
-                bands.wait_for(state="visible", timeout=60000)
+                bands.wait_for(state="visible", timeout=90000)
                 assert bands.is_visible()
             finally:
                 browser.close()

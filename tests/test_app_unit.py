@@ -133,7 +133,7 @@ def test_exception_in_sim_is_shown_and_server_keeps_serving(dash):
     assert dash.error.visible and "kernel exploded (test)" in dash.error.content
     assert dash.sim.error and not dash.sim.running
     port = dash.server.get_port()
-    assert urllib.request.urlopen(f"http://127.0.0.1:{port}/", timeout=5).status == 200
+    assert urllib.request.urlopen(f"http://127.0.0.1:{port}/", timeout=60).status == 200
     dash.sim.command("reset")           # a fresh simulator; the run can start again
     dash.sim.command("run")
     run_for(dash, 0.1)

@@ -11,7 +11,7 @@ from maglev_core.cli import main
 
 
 def run_cli(*args):
-    proc = subprocess.run([sys.executable, "-m", "maglev_core", *args], capture_output=True, text=True, timeout=120)
+    proc = subprocess.run([sys.executable, "-m", "maglev_core", *args], capture_output=True, text=True, timeout=300)
     return proc.returncode, proc.stdout, proc.stderr
 
 

@@ -35,7 +35,7 @@ def test_bad_values_are_one_line_exit_2(capsys, setting):
 
 def test_bad_value_in_a_real_process_has_no_traceback():
     proc = subprocess.run([sys.executable, "-m", "maglev_core", "simulate", "hu2009", "--set", "controller=foo"],
-                          capture_output=True, text=True, timeout=120)
+                          capture_output=True, text=True, timeout=300)
     assert proc.returncode == 2
     assert "Traceback" not in proc.stderr and proc.stderr.count("\n") == 1
     assert "controller" in proc.stderr
