@@ -17,6 +17,8 @@ from maglev_core.presets import load_preset, preset_names
 from maglev_core.systems import MODULES, get_system
 
 from .analysis_worker import AnalysisWorker
+from .labels import chip
+from .startup import PageHead, page_head
 from .panels import RunControls
 from .sim_thread import Run, SimThread
 from .views import BearingView, Tabs, ViewSettings
@@ -53,8 +55,10 @@ def available_systems() -> tuple[dict[str, Any], dict[str, str]]:
 
 class Dashboard:
     def __init__(self, server: viser.ViserServer, preset: str | None = None, start: bool = True,
-                 systems: dict[str, Any] | None = None):
+                 systems: dict[str, Any] | None = None, head: PageHead | None = None, present: bool = False):
         self.server = server
+        #: theme, title and status line: already on the page when the server started (startup.py)
+        self.head = head if head is not None else page_head(server, dark=present)
         if systems is None:
             systems, self.missing = available_systems()
         else:
@@ -64,6 +68,10 @@ class Dashboard:
             raise RuntimeError(f"preset {first.name}: machine {first.system!r} is not available "
                                f"({self.missing.get(first.system, 'unknown')})")
         self.presets = [n for n in preset_names() if self._system_of(n) in systems]
+        #: the preset list shows the active machine's presets only
+        self.presets_of = {name: [n for n in self.presets if self._system_of(n) == name] for name in systems}
+        self.preset_of = {name: REFERENCE[name] for name in systems}
+        self.preset_of[first.system] = first.name
         self.runs = {name: Run(system, dict(load_preset(REFERENCE[name]).values)) for name, system in systems.items()}
         self.runs[first.system].values = dict(first.values)
         # only the first machine's simulator now (its numba kernels load at start-up); the
@@ -74,15 +82,12 @@ class Dashboard:
 
         self.sim = SimThread(server, self.runs, first.system, self)
         gui = server.gui
-        server.gui.configure_theme(control_width="large", dark_mode=False, show_logo=False,
-                                   show_share_button=False)
-        server.gui.main_panel.dock_right()
-        gui.add_markdown("## Maglev Lab\nXu 2017 magnetic bearing · Hu 2009 maglev table — live simulation")
-        self.status = gui.add_markdown("starting …")
+        self.status = self.head.status
         self.error = gui.add_markdown("", visible=False)
         if self.missing:
             gui.add_markdown("Not available: " + "; ".join(f"{k} ({v})" for k, v in self.missing.items()))
-        self.controls = RunControls.build(gui, list(systems), first.system, self.presets, first.name, self.sim,
+        self.controls = RunControls.build(gui, list(systems), first.system, self.presets_of[first.system],
+                                          first.name, self.sim,
                                           exaggeration=20.0)
         tab_group = gui.add_tab_group()
         tabs = Tabs(tab_group.add_tab("controls"), tab_group.add_tab("plots"), tab_group.add_tab("tour"))
@@ -127,27 +132,35 @@ class Dashboard:
                 f"(set {self.sim.speed:g}×) · {1 / sim.dt_s / 1000:g} kHz")
         status = sim.status()
         if status.get("touchdown"):
-            line += ("\n\n🟥 **Touchdown**: the rotor/table hit its mechanical stop "
+            line += ("\n\n" + chip("red", "TOUCHDOWN") + " **Touchdown**: the rotor/table hit its mechanical stop "
                      f"({status.get('touchdown_samples', '?')} samples in contact). The run stays bounded "
                      "(contact model); change the gains back, or press **reset** / **reset to paper values**.")
         elif status.get("saturated"):
-            line += "\n\n🟧 amplifier current limit reached"
+            line += "\n\n" + chip("orange", "LIMIT") + " amplifier current limit reached"
         if run.pending_reset:
             line += f"\n\nApplies at the next **reset**: {', '.join(sorted(run.pending_reset))}"
         return line
 
     def show_values(self, run: Run) -> None:
         self.views[run.system.name].show_values(run)
+        name = run.system.name
+        if name == self.sim.active:
+            self.controls.show_presets(self.presets_of.get(name, self.presets), self.preset_of.get(name))
 
     def on_action(self, run: Run, action: str) -> None:
         view = self.views[run.system.name]
         if hasattr(view, "on_action"):
             view.on_action(run, action)
 
+    def building(self, name: str) -> None:
+        """Sim thread, before a machine's first simulator is built (sent before the build)."""
+        self.status.content = f"**{name}** · building the {name} simulator… (its compiled kernels load once)"
+
     def show_system(self, name: str) -> None:
         for n, view in self.views.items():
             view.set_visible(n == name)
         self.controls.system.value = name
+        self.controls.show_presets(self.presets_of.get(name, self.presets), self.preset_of.get(name))
         if name in self.views:
             self.controls.exaggeration.value = round(self.settings[name].exaggeration
                                                      or self.views[name].scene.default_exaggeration)
@@ -158,7 +171,7 @@ class Dashboard:
             self.error.visible = False
             return
         tail = "\n".join(text.strip().splitlines()[-12:])
-        self.error.content = ("🟥 **The simulation stopped with an error** (the server keeps running; "
+        self.error.content = (chip("red", "ERROR") + " **The simulation stopped with an error** (the server keeps running; "
                               "press **reset** to start again):\n\n```\n" + textwrap.dedent(tail) + "\n```")
         self.error.visible = True
 
@@ -178,7 +191,9 @@ class Dashboard:
 
     def load_preset(self, name: str) -> tuple[str, dict]:
         p = load_preset(name)
+        self.preset_of[p.system] = p.name
         return p.system, p.values
 
     def reference_values(self, system: str) -> dict:
+        self.preset_of[system] = REFERENCE[system]
         return load_preset(REFERENCE[system]).values

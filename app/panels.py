@@ -15,6 +15,8 @@ import viser
 
 from maglev_core.params import Param, ParamSpace
 
+from .labels import help_line
+
 #: Parameters of the headless scenario only; they mean nothing in a live run.
 SCENARIO_ONLY = frozenset({"duration_s"})
 
@@ -67,6 +69,7 @@ class ParamControls:
             with folder:
                 for p in shown:
                     self.handles[p.name] = self._add(gui, p, values[p.name])
+                    help_line(gui, p)   # the help, visible without hovering (labels.py)
 
     def _add(self, gui: viser.GuiApi, p: Param, value: Any):
         label, hint = p.label, hint_text(p)
@@ -145,6 +148,19 @@ class RunControls:
     exaggeration: Any
     window: Any
     export: Any
+    _muted: list = None  # type: ignore[assignment]  # [True] while the server rewrites the preset list
+
+    def show_presets(self, names: list[str], current: str | None) -> None:
+        """Offer ``names`` (the active machine's presets) with ``current`` selected, without
+        loading anything (a server-side change of a dropdown runs its callback too)."""
+        self._muted[0] = True
+        try:
+            if tuple(names) != tuple(self.preset.options):
+                self.preset.options = tuple(names)
+            if current in names:
+                self.preset.value = current
+        finally:
+            self._muted[0] = False
 
     @classmethod
     def build(cls, gui: viser.GuiApi, systems: list[str], system: str, presets: list[str], preset: str,
@@ -167,14 +183,15 @@ class RunControls:
             export = gui.add_button("download recorded traces (CSV)",
                                     hint="The last seconds of every channel, at the full sample rate.")
         sys_dd.on_update(lambda e: requests.command("system", sys_dd.value))
-        preset_dd.on_update(lambda e: requests.command("preset", preset_dd.value))
+        muted = [False]
+        preset_dd.on_update(lambda e: None if muted[0] else requests.command("preset", preset_dd.value))
         paper.on_click(lambda e: requests.command("paper_values"))
         buttons.on_click(lambda e: requests.command(buttons.value))
         speed.on_update(lambda e: requests.command("speed", speed_factor(speed.value)))
         exag.on_update(lambda e: requests.command("exaggeration", exag.value))
         window.on_update(lambda e: requests.command("window", window.value))
         export.on_click(lambda e: requests.command("export", e.client))
-        return cls(sys_dd, preset_dd, paper, buttons, buttons, buttons, speed, exag, window, export)
+        return cls(sys_dd, preset_dd, paper, buttons, buttons, buttons, speed, exag, window, export, muted)
 
 
 def action_buttons(gui: viser.GuiApi, system: str, actions: tuple[str, ...], requests: Requests,

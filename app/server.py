@@ -12,27 +12,35 @@ import signal
 import sys
 import threading
 import time
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Callable
 
 import viser
 
 from . import scene_render
+from .startup import page_head
 
 if TYPE_CHECKING:
     from .dashboard import Dashboard
 
 
-def start(host: str = "127.0.0.1", port: int = 8080, preset: str | None = None) -> tuple[viser.ViserServer, Dashboard]:
-    """Start server and dashboard without blocking (tests and the benchmark use this)."""
+def start(host: str = "127.0.0.1", port: int = 8080, preset: str | None = None, present: bool = False,
+          on_listening: Callable[[viser.ViserServer], None] | None = None) -> tuple[viser.ViserServer, Dashboard]:
+    """Start server and dashboard without blocking (tests and the benchmark use this).
+
+    ``on_listening`` is called as soon as the page shows the title and "starting the
+    simulator…" (``main`` prints the address then); ``present`` starts in presentation mode."""
     # The server listens first: a browser loads viser's page while the models, trimesh and
     # the numba kernels are imported (about 1.5 s of a warm start); the scene and the
     # controls reach it as they are built.
     server = viser.ViserServer(host=host, port=port, label="Maglev Lab", verbose=False)
     try:
+        head = page_head(server, dark=present)   # theme, title, "starting the simulator…" first
+        if on_listening is not None:
+            on_listening(server)
         scene_render.configure(server)     # cheap lighting: no environment map, no shadows
         from .dashboard import Dashboard  # noqa: PLC0415 - see above
 
-        dash = Dashboard(server, preset=preset)
+        dash = Dashboard(server, preset=preset, head=head, present=present)
     except BaseException:
         server.stop()
         raise
@@ -44,15 +52,20 @@ def shutdown(server: viser.ViserServer, dash: Dashboard) -> None:
     server.stop()
 
 
-def main(host: str = "127.0.0.1", port: int = 8080, preset: str | None = None, hard_exit: bool = True) -> int:
+def main(host: str = "127.0.0.1", port: int = 8080, preset: str | None = None, hard_exit: bool = True,
+         present: bool = False) -> int:
     """Serve until Ctrl-C. With ``hard_exit`` the process ends right after the clean shutdown
     (sim thread joined, server stopped): the interpreter's own teardown of viser's worker
     pool otherwise adds seconds."""
     t0 = time.perf_counter()
-    server, dash = start(host, port, preset)
-    url = f"http://{'127.0.0.1' if host in ('0.0.0.0', '') else host}:{server.get_port()}"
-    print(f"Maglev Lab dashboard: {url}   (ready in {time.perf_counter() - t0:.1f} s; Ctrl-C to stop)",
-          flush=True)
+
+    def listening(server: viser.ViserServer) -> None:
+        # the address as soon as the page shows the title and the starting state
+        url = f"http://{'127.0.0.1' if host in ('0.0.0.0', '') else host}:{server.get_port()}"
+        print(f"Maglev Lab dashboard: {url}   (Ctrl-C to stop)", flush=True)
+
+    server, dash = start(host, port, preset, present=present, on_listening=listening)
+    print(f"simulator ready in {time.perf_counter() - t0:.1f} s", flush=True)
     done = threading.Event()
     previous = signal.signal(signal.SIGTERM, lambda *_: done.set()) if threading.current_thread() is threading.main_thread() else None
     try:

@@ -77,6 +77,7 @@ class SimThread(threading.Thread):
         self._requests: queue.SimpleQueue = queue.SimpleQueue()
         self._stop_event = threading.Event()
         self._wake = threading.Event()      # a request arrived: apply it now, not at the next frame
+        self._build: str | None = None      # a machine whose first simulator is built after "building…" is sent
         self._debt_s = 0.0
         self._history: collections.deque = collections.deque(maxlen=int(3 * publish_hz))
         self.frames = 0
@@ -182,6 +183,10 @@ class SimThread(threading.Thread):
                         self.publisher.on_action(run, b)
                 else:
                     self._apply_command(a, b)
+            if self._build is not None:   # "building…" has gone out with the block above
+                name, self._build = self._build, None
+                with self.server.atomic():
+                    self._reset(self.runs[name])
 
     def _apply_set(self, system: str, name: str, value: Any) -> None:
         run = self.runs[system]
@@ -212,7 +217,8 @@ class SimThread(threading.Thread):
             if system in self.runs:
                 self._switch(system)
                 self.runs[system].values = dict(values)
-                self._reset(self.runs[system])
+                if self._build != system:   # else: built with these values right after "building…"
+                    self._reset(self.runs[system])
         elif kind == "paper_values":
             run.values = dict(self.publisher.reference_values(self.active))
             self._reset(run)
@@ -228,7 +234,12 @@ class SimThread(threading.Thread):
         self._debt_s = 0.0
         self.publisher.show_system(name)
         if self.runs[name].sim is None:
-            self._reset(self.runs[name])
+            building = getattr(self.publisher, "building", None)
+            if building is None:
+                self._reset(self.runs[name])
+            else:
+                building(name)
+                self._build = name
 
     def _reset(self, run: Run) -> None:
         self.error = None

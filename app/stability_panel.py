@@ -15,11 +15,14 @@ import numpy as np
 import viser
 
 from .analysis_worker import AnalysisWorker, Result
+from .labels import chip, square
 from .stability import cache_key
 
 _UNSET = object()
-ICON = {"stable": "🟩", "marginal": "🟨", "unstable": "🟥"}
-ANALYSING = "⏳ *analysing…* (linear analysis starting: python-control loads in a separate process)"
+WARN = chip("orange", "WARNING")
+#: status colours as HTML boxes (app/labels.py): emoji squares need an emoji font
+ICON = {"stable": square("green"), "marginal": square("yellow"), "unstable": square("red")}
+ANALYSING = "*analysing…* (linear analysis starting: python-control loads in a separate process)"
 
 
 def badge_line(res: dict) -> str:
@@ -60,14 +63,14 @@ class _Panel:
         """The text of a result: unavailable / analysing / error, or ``render(r.data)`` marked
         as updating while it belongs to older values."""
         if self.worker.fatal:
-            return f"🟥 linear analysis unavailable: {self.worker.fatal}"
+            return f"{chip('red', 'unavailable')} linear analysis unavailable: {self.worker.fatal}"
         if r is None:
             return ANALYSING
         if r.error:
-            return f"🟥 analysis error: `{r.error.strip().splitlines()[-1]}`"
+            return f"{chip('red', 'error')} analysis error: `{r.error.strip().splitlines()[-1]}`"
         text = render(r.data)
         if r.values_key != cache_key(kind, values):
-            text += "\n\n⏳ *updating for the new values…*"
+            text += "\n\n*updating for the new values…*"
         return text
 
     def _fresh(self, results: dict, kind: str, values: dict) -> Result | None:
@@ -126,7 +129,7 @@ class BearingStabilityPanel(_Panel):
                 f"Current k_g = {kg:g} is {where} the stable range; its slowest pole "
                 f"s = {slow[0]:.3g} {'+' if slow[1] >= 0 else '−'} j{abs(slow[1]):.3g} 1/s.")
         if r.values_key != cache_key("locus", values):
-            text += " ⏳"
+            text += " (updating…)"
         self._set(self.locus_caption, "content", text, "locus_caption")
 
     def _speed_state(self, results: dict, values: dict) -> tuple[bool, str, str] | None:
@@ -142,7 +145,7 @@ class BearingStabilityPanel(_Panel):
         warn = rc_on and not in_bands(speed, bands)
         where = f"stable only for {bands_text(bands)}" if bands else \
             "stable at no rotor speed with these gains (the loop without RC is not stable either)"
-        warning = (f"⚠️ **Warning: repetitive control is unstable at {speed:g} Hz** — {where}. "
+        warning = (f"{WARN} **Warning: repetitive control is unstable at {speed:g} Hz** — {where}. "
                    "The setting is applied; expect the current and the orbit to grow until the backup "
                    "bearing catches the rotor.")
         return warn, warning, line
@@ -163,7 +166,7 @@ class BearingStabilityPanel(_Panel):
 
     @property
     def warning_shown(self) -> bool:
-        return self.speed_line.content.startswith("⚠️")
+        return self.speed_line.content.startswith(WARN)
 
 
 class TableStabilityPanel(_Panel):

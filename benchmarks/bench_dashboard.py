@@ -31,6 +31,9 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from playwright.sync_api import sync_playwright  # noqa: E402
+from maglev_core.bearing.params import SPACE as _BEARING  # noqa: E402
+
+UNBALANCE_LABEL = _BEARING["unbalance_um"].label
 
 ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
         "--disable-component-update", "--disable-sync", "--no-first-run"]
@@ -129,7 +132,7 @@ def startup_time(browser, cache_dir: str) -> tuple[float, float, float]:
 
     def watch():   # the server prints its URL line once it listens
         for line in proc.stdout:
-            if b"ready in" in line and not t_listen:
+            if b"Maglev Lab dashboard:" in line and not t_listen:
                 t_listen.append(time.perf_counter() - t0)
 
     import threading
@@ -197,13 +200,13 @@ def main() -> int:
         for k in range(5):
             value = 2.0
             pg.get_by_role("tab", name="controls").click()
-            box = number_input(pg, "unbalance_um [µm]")
+            box = number_input(pg, UNBALANCE_LABEL)
             box.fill(str(value))
             pg.get_by_role("tab", name="plots").click()
             time.sleep(0.3)
             base = pg.evaluate(PP_JS, ["Displacement [µm]", "x [µm]"])
             pg.get_by_role("tab", name="controls").click()
-            box = number_input(pg, "unbalance_um [µm]")
+            box = number_input(pg, UNBALANCE_LABEL)
             box.fill(str(90.0 - k))
             pg.get_by_role("tab", name="plots").click()
             t0 = time.perf_counter()

@@ -64,6 +64,8 @@ def build_parser() -> argparse.ArgumentParser:
     d.add_argument("--host", default="127.0.0.1", help="bind address (default 127.0.0.1: this machine only)")
     d.add_argument("--port", type=int, default=8080)
     d.add_argument("--preset", default=None, help="preset to open (default: xu2017)")
+    d.add_argument("--present", action="store_true",
+                   help="presentation mode: large charts and text, dark theme (a toggle in the page too)")
     return parser
 
 
@@ -207,7 +209,7 @@ def cmd_dashboard(args) -> int:
               file=sys.stderr)
     from app.server import main as dashboard_main  # noqa: PLC0415 (keeps viser out of maglev_core)
 
-    return dashboard_main(host=args.host, port=args.port, preset=args.preset)
+    return dashboard_main(host=args.host, port=args.port, preset=args.preset, present=args.present)
 
 
 COMMANDS = {

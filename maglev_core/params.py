@@ -12,7 +12,7 @@ Units are part of the name (``speed_hz``, ``unbalance_um``) or stated in ``unit`
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, Iterable, Iterator, Mapping
 
 
@@ -46,6 +46,12 @@ class Param:
         Suggested slider step; ``None`` lets the GUI choose (range / 1000).
     log : bool
         True when the natural slider scale is logarithmic (gains spanning decades).
+    symbol : str
+        The paper's symbol (``"k_g"``, ``"ω_L"``); ``""`` when it has none.
+    words : str
+        A few plain words for people (``"current-integral feedback gain"``). The dashboard's
+        label is ``symbol · words [unit]`` (:attr:`label`). Each system fills both for every
+        parameter in one table beside its declarations (:meth:`ParamSpace.labelled`).
     """
 
     name: str
@@ -59,6 +65,8 @@ class Param:
     live: bool = True
     step: float | None = None
     log: bool = False
+    symbol: str = ""
+    words: str = ""
 
     def __post_init__(self) -> None:
         if self.kind not in ("float", "int", "bool", "choice"):
@@ -68,8 +76,12 @@ class Param:
 
     @property
     def label(self) -> str:
-        """Name with unit, for display: ``speed_hz [Hz]``."""
-        return f"{self.name} [{self.unit}]" if self.unit else self.name
+        """For people: symbol, words and the unit once, ``k_g · current-integral feedback gain
+        [V/(A·s)]``. Without declared words the name is spelled out (unit suffix dropped,
+        ``_`` → space), so a raw identifier never reaches the page."""
+        words = self.words or _spell(self.name, self.unit)
+        text = f"{self.symbol} · {words}" if self.symbol else words
+        return f"{text} [{self.unit}]" if self.unit else text
 
     def range_text(self) -> str:
         if self.kind == "bool":
@@ -120,6 +132,20 @@ class Param:
         return number
 
 
+_UNIT_SUFFIXES = ("_N_per_m", "_N_s_per_m", "_V_per_m", "_A_per_V", "_V_per_mm", "_rad_s", "_hz", "_kg_m2",
+                  "_kg", "_um", "_mm", "_deg", "_s", "_A", "_V", "_W", "_ohm", "_pct", "_cm2", "_V_per_ms",
+                  "_samples")
+
+
+def _spell(name: str, unit: str) -> str:
+    """``contact_stiffness_N_per_m`` → ``contact stiffness`` (the fallback label)."""
+    for suffix in sorted(_UNIT_SUFFIXES, key=len, reverse=True):
+        if name.endswith(suffix) and len(name) > len(suffix):
+            name = name[: -len(suffix)]
+            break
+    return name.replace("_", " ")
+
+
 def _fmt(x: float) -> str:
     if isinstance(x, float) and math.isinf(x):
         return "inf" if x > 0 else "-inf"
@@ -167,6 +193,16 @@ class ParamSpace:
 
     def coerce(self, name: str, value: Any) -> Any:
         return self[name].coerce(value)
+
+    def labelled(self, labels: Mapping[str, tuple[str, str]]) -> "ParamSpace":
+        """The same space with ``(symbol, words)`` filled in from ``labels``; a name that is
+        not a parameter is an error (a stale table must not pass silently)."""
+        unknown = [n for n in labels if n not in self._index]
+        if unknown:
+            raise ValueError(f"{self.system}: labels for unknown parameters {', '.join(unknown)}")
+        return ParamSpace(self.system, tuple(
+            replace(p, symbol=labels[p.name][0], words=labels[p.name][1]) if p.name in labels else p
+            for p in self.params))
 
     def coerce_all(self, values: Mapping[str, Any]) -> dict[str, Any]:
         """Validate a mapping of values; unknown names and bad values raise :class:`ParamError`."""

@@ -16,6 +16,12 @@ if not CHROMIUM.exists():  # pragma: no cover
     pytest.skip("needs /usr/bin/chromium", allow_module_level=True)
 
 from app.server import shutdown, start  # noqa: E402
+from maglev_core.bearing.params import SPACE as BEARING  # noqa: E402
+
+
+def L(name: str) -> str:
+    """The label the page shows for a bearing parameter (Param.label)."""
+    return BEARING[name].label
 
 ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
         "--disable-component-update", "--disable-sync", "--no-first-run"]
@@ -137,7 +143,7 @@ def test_page_connects_and_the_scene_has_the_meshes(live, page):
 
 
 def test_sliders_for_gains_speed_and_unbalance_exist(page):
-    for label in ("kp [V/V]", "ki [1/s]", "kd [s]", "kg [V/(A·s)]", "krc [V/A]", "speed_hz [Hz]", "unbalance_um [µm]"):
+    for label in map(L, ("kp", "ki", "kd", "kg", "krc", "speed_hz", "unbalance_um")):
         assert number_input(page, label).count() == 1, label
         assert page.get_by_text(label, exact=True).first.is_visible()
 
@@ -147,7 +153,7 @@ def test_slider_in_the_page_changes_the_simulation_and_the_plot(live, page):
     page.get_by_role("tab", name="plots").click()
     before = legend_samples(page, "Displacement [µm]", "x [µm]")
     page.get_by_role("tab", name="controls").click()
-    set_number(page, "unbalance_um [µm]", 40)
+    set_number(page, L("unbalance_um"), 40)
     assert wait_until(lambda: dash.runs["bearing"].sim.values["unbalance_um"] == 40.0)
     page.get_by_role("tab", name="plots").click()
     assert len(before) > 5
@@ -174,7 +180,7 @@ def test_plots_update(live, page):
 def test_enabling_low_power_parts_lowers_the_plotted_current(live, page):
     server, dash = live
     for name in ("enable_cg", "enable_rc"):
-        page.get_by_text(name, exact=True).first.locator(
+        page.get_by_text(L(name), exact=True).first.locator(
             "xpath=ancestor::div[contains(@class,'mantine-Flex-root')][1]//input[@type='checkbox']").uncheck()
     assert wait_until(lambda: not dash.runs["bearing"].values["enable_cg"] and not dash.runs["bearing"].values["enable_rc"])
     page.get_by_role("button", name="reset", exact=True).click()
@@ -188,7 +194,7 @@ def test_enabling_low_power_parts_lowers_the_plotted_current(live, page):
     pid_only = plotted_mean_current()
     page.get_by_role("tab", name="controls").click()
     for name in ("enable_cg", "enable_rc"):
-        page.get_by_text(name, exact=True).first.locator(
+        page.get_by_text(L(name), exact=True).first.locator(
             "xpath=ancestor::div[contains(@class,'mantine-Flex-root')][1]//input[@type='checkbox']").check()
     assert wait_until(lambda: dash.runs["bearing"].sim.values["enable_cg"] and dash.runs["bearing"].sim.values["enable_rc"])
     page.get_by_role("tab", name="plots").click()
@@ -237,9 +243,9 @@ def test_tabs_share_one_run_late_joiner_gets_state_and_closing_leaks_nothing(liv
     # (polled: a page busy with software WebGL may draw the newest status line a beat late)
     assert wait_until(lambda: abs(_shown_time(extra[-1]) - _shown_time(page)) < 2.0, dt=0.2)
     # a change from one tab reaches the shared run and every tab's controls
-    set_number(extra[0], "unbalance_um [µm]", 7.5)
+    set_number(extra[0], L("unbalance_um"), 7.5)
     assert wait_until(lambda: dash.runs["bearing"].sim.values["unbalance_um"] == 7.5)
-    assert wait_until(lambda: number_input(page, "unbalance_um [µm]").input_value() in ("7.5", "7.50"), timeout=CEILING_S)
+    assert wait_until(lambda: number_input(page, L("unbalance_um")).input_value() in ("7.5", "7.50"), timeout=CEILING_S)
     for pg in extra:
         pg.close()
     assert wait_until(lambda: len(server.get_clients()) == clients_before, timeout=CEILING_S)

@@ -19,6 +19,7 @@ import pytest
 viser = pytest.importorskip("viser")
 
 from app.dashboard import Dashboard  # noqa: E402
+from app.stability_panel import ICON  # noqa: E402
 from maglev_core.presets import load_preset  # noqa: E402
 
 
@@ -174,7 +175,7 @@ def test_table_badge_per_axis(dash):
     view.controls.handles["kp_z"].value = 12.0           # above the sampled K_p limit of heave (10.4)
     settle(dash)
     text = view.stability.badge.content
-    assert "heave z: 🟥 **unstable**" in text and text.count("**stable**") == 2
+    assert "heave z: " + ICON["unstable"] + " **unstable**" in text and text.count("**stable**") == 2
     dash.sim.command("paper_values")
     dash.controls.system.value = "bearing"
     settle(dash)

@@ -123,3 +123,58 @@ SPACE = ParamSpace("table", (
           "run before t = 0 at the initial set-point so the scenario starts settled", group=SIM, live=False),
     Param("duration_s", "s", 0.001, 600.0, "length of the headless scenario", group=SIM, live=False),
 ))
+
+_AXES = {"z": "heave z", "roll": "roll α", "pitch": "pitch β"}
+
+#: What people read on the dashboard: (the paper's symbol, a few plain words) per parameter;
+#: ``Param.label`` makes "K_p0 · heave z proportional gain [V/V]" of it.
+LABELS = {
+    "mass_kg": ("m", "table mass"),
+    "bias_upper_A": ("I_0", "upper-coil bias current"),
+    "bias_lower_A": ("", "lower-coil bias current"),
+    "turns": ("N", "coil turns"),
+    "pole_area_cm2": ("A", "pole area"),
+    "gap_mm": ("C_0", "nominal air gap"),
+    "a_mm": ("a", "half spacing of the pairs along x"),
+    "b_mm": ("b", "half spacing of the pairs along y"),
+    "J_roll_kg_m2": ("J_α", "roll inertia"),
+    "J_pitch_kg_m2": ("J_β", "pitch inertia"),
+    "amp_gain_A_per_V": ("", "amplifier gain"),
+    "amp_bandwidth_hz": ("", "amplifier bandwidth"),
+    "current_limit_A": ("", "control current limit"),
+    "sensor_gain_V_per_mm": ("", "sensor gain"),
+    "payload_kg": ("", "payload at the centre"),
+    "pair1_strength_pct": ("", "strength error of corner pair 1"),
+    "com_x_mm": ("", "centre-of-mass offset along x"),
+    "com_y_mm": ("", "centre-of-mass offset along y"),
+    "controller": ("", "controller"),
+    "decoupling": ("", "decoupling (z, α, β loops)"),
+    "pid_form": ("", "which terms see the set-point"),
+    "kd_filter_hz": ("", "derivative filter cut-off"),
+    **{f"k{t}_{axis}": (f"K_{t}0", f"{what} {term} gain")
+       for axis, what in _AXES.items()
+       for t, term in (("p", "proportional"), ("i", "integral"), ("d", "derivative"))},
+    "fuzzy_e_sign": ("E", "error sign convention"),
+    "fuzzy_e_range_V": ("E", "error domain ±"),
+    "fuzzy_ec_range_V_per_ms": ("E_C", "error-rate domain ±"),
+    "fuzzy_dkp_max": ("ΔK_p", "fuzzy proportional range ±"),
+    "fuzzy_dki_max": ("ΔK_i", "fuzzy integral range ±"),
+    "fuzzy_dkd_max": ("ΔK_d", "fuzzy derivative range ±"),
+    "fuzzy_output_scale": ("", "fuzzy output scale"),
+    "stop_gap_mm": ("", "smallest air gap (stops)"),
+    "contact_stiffness_N_per_m": ("", "stop contact stiffness"),
+    "contact_damping_N_s_per_m": ("", "stop contact damping"),
+    "coil_resistance_ohm": ("R", "coil resistance"),
+    "step_mm": ("", "set-point step"),
+    "step_time_s": ("", "time of the step"),
+    "push_force_N": ("", "push force"),
+    "push_duration_s": ("", "push length"),
+    "push_time_s": ("", "time of the push"),
+    "push_x_mm": ("", "push point x"),
+    "push_y_mm": ("", "push point y"),
+    "sample_rate_hz": ("", "controller sample rate"),
+    "substeps": ("", "integration steps per sample"),
+    "warmup_s": ("", "settling run before t = 0"),
+    "duration_s": ("", "scenario length"),
+}
+SPACE = SPACE.labelled(LABELS)

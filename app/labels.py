@@ -1,0 +1,55 @@
+"""What people read beside a control, and status colours that need no emoji font.
+
+The label of every input is :attr:`maglev_core.params.Param.label` ("k_g · current-integral
+feedback gain [V/(A·s)]"); :func:`help_line` puts the parameter's help sentence right under
+it, in small grey text, so nobody has to hover to learn what a control does.
+
+:func:`chip` is a coloured box drawn with HTML/CSS (viser's markdown renders raw HTML), so
+a red "touchdown" or a green "stable" shows on machines without an emoji font, where 🟥
+was an empty square.
+"""
+
+from __future__ import annotations
+
+import html
+
+import viser
+
+from maglev_core.params import Param
+
+#: status colours (background, text): readable on the light and on the dark theme
+COLORS = {
+    "red": ("#c92a2a", "#ffffff"),
+    "orange": ("#e8590c", "#ffffff"),
+    "yellow": ("#f59f00", "#1a1a1a"),
+    "green": ("#2b8a3e", "#ffffff"),
+    "grey": ("#868e96", "#ffffff"),
+    "blue": ("#1971c2", "#ffffff"),
+}
+
+HELP_STYLE = "font-size:0.82em;line-height:1.25;opacity:0.72;margin:-2px 0 8px 0"
+
+
+def chip(color: str, text: str) -> str:
+    """An inline coloured label (HTML) for markdown: ``chip("red", "touchdown")``."""
+    bg, fg = COLORS[color]
+    return (f'<span style="background:{bg};color:{fg};padding:1px 7px;border-radius:4px;'
+            f'font-weight:600">{html.escape(text)}</span>')
+
+
+def square(color: str) -> str:
+    """A small coloured square (HTML), where the page used an emoji square."""
+    bg, _ = COLORS[color]
+    return (f'<span style="display:inline-block;width:0.85em;height:0.85em;background:{bg};'
+            f'border-radius:2px;vertical-align:-0.1em"></span>')
+
+
+def help_text(p: Param) -> str:
+    unit = "" if not p.unit else f" Unit {p.unit}."
+    when = "" if p.live else " Applies at the next reset."
+    return f"{p.help[:1].upper()}{p.help[1:]}.{unit} Range {p.range_text()}.{when}".replace("..", ".")
+
+
+def help_line(gui: viser.GuiApi, p: Param):
+    """The help sentence of ``p`` as small text under its input (always visible)."""
+    return gui.add_html(f'<div style="{HELP_STYLE}">{html.escape(help_text(p))}</div>')
