@@ -74,7 +74,7 @@ def page(live, shared_page):
     dash.sim.command("paper_values")
     assert wait_until(lambda: dash.runs["bearing"].sim.values == dash.reference_values("bearing"))
     shared_page.get_by_role("tab", name="controls").click()
-    number_input(shared_page, "kp [V/V]").wait_for(state="visible", timeout=CEILING_MS)
+    number_input(shared_page, L("kp")).wait_for(state="visible", timeout=CEILING_MS)
     return shared_page
 
 
