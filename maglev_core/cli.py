@@ -5,6 +5,7 @@
 ``maglev simulate PRESET [--set N=V] [--duration S] [--csv FILE] [--json]``
 ``maglev analyze PRESET [--set N=V] [--json] [--plots DIR]``
 ``maglev dashboard [--host H] [--port P] [--preset NAME]``
+``maglev sweep PRESET --grid N=A:B:K …`` / ``maglev montecarlo PRESET --vary …`` (docs/sweeps.md)
 
 Every user error (unknown preset or parameter, bad value, broken preset file, unwritable
 output) is one line on stderr and exit code 2, never a traceback.
@@ -22,6 +23,7 @@ from typing import Any, Sequence
 
 from .params import ParamError, parse_assignments
 from .presets import PresetError, load_preset, preset_names
+from .sweep import cli as sweep_cli
 from .systems import get_system
 
 EXIT_USAGE = 2
@@ -59,6 +61,7 @@ def build_parser() -> argparse.ArgumentParser:
     a.add_argument("--set", action="append", default=[], metavar="NAME=VALUE")
     a.add_argument("--json", action="store_true")
     a.add_argument("--plots", type=Path, default=None, metavar="DIR", help="write PNG figures here")
+    sweep_cli.add_map_arguments(a)
 
     d = sub.add_parser("dashboard", help="start the browser dashboard")
     d.add_argument("--host", default="127.0.0.1", help="bind address (default 127.0.0.1: this machine only)")
@@ -66,6 +69,7 @@ def build_parser() -> argparse.ArgumentParser:
     d.add_argument("--preset", default=None, help="preset to open (default: xu2017)")
     d.add_argument("--present", action="store_true",
                    help="presentation mode: large charts and text, dark theme (a toggle in the page too)")
+    COMMANDS.update(sweep_cli.register(sub))  # sweep, montecarlo (maglev_core/sweep/)
     return parser
 
 
@@ -192,6 +196,8 @@ def cmd_simulate(args) -> int:
 def cmd_analyze(args) -> int:
     from .analysis import analyze  # noqa: PLC0415 (python-control import is slow; only here)
 
+    if args.map:
+        return sweep_cli.cmd_analyze_map(args)
     preset, system, values = resolve(args.preset, args.set)
     return _emit(preset, analyze(preset.system, values, plots_dir=args.plots), args.json)
 

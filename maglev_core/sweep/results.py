@@ -1,0 +1,203 @@
+"""Writing what a sweep found: points.csv, result.nc (xarray, netCDF via scipy), summary.json.
+
+Every output is written to a temporary file beside it and renamed into place, so a file is
+either the previous one or the new one, never half-written. Finished points are also
+appended to ``points.jsonl`` as they arrive (JSON keeps every float exactly); that journal is
+what ``--resume`` reads, and what is left if the process is killed outright.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+import os
+import tempfile
+from pathlib import Path
+from typing import Any, Iterable, Mapping, Sequence
+
+import numpy as np
+
+from ..params import ParamError
+
+JOURNAL = "points.jsonl"
+SPEC = "spec.json"
+SUMMARY = "summary.json"
+CSV_NAME = "points.csv"
+NC_NAME = "result.nc"
+
+
+def atomic_write(path: Path, data: bytes | str) -> None:
+    raw = data.encode("utf-8") if isinstance(data, str) else data
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(raw)
+        os.replace(tmp, path)
+    except BaseException:
+        with _suppress():
+            os.unlink(tmp)
+        raise
+
+
+class _suppress:
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        return exc[0] is not None and issubclass(exc[0], OSError)
+
+
+def json_text(obj: Any) -> str:
+    return json.dumps(_json_ready(obj), indent=1, allow_nan=False) + "\n"
+
+
+def _json_ready(obj: Any) -> Any:
+    if isinstance(obj, Mapping):
+        return {str(k): _json_ready(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_json_ready(v) for v in obj]
+    if hasattr(obj, "tolist"):
+        return _json_ready(obj.tolist())
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    return obj
+
+
+def prepare_dir(out: Path, resume: bool) -> None:
+    """Check (do not create) the output folder: a fresh sweep needs a new or empty folder."""
+    if out.exists() and not out.is_dir():
+        raise ParamError(f"--out {out}: exists and is not a folder")
+    if not resume and out.is_dir() and any(out.iterdir()):
+        raise ParamError(f"--out {out}: folder is not empty (continue it with --resume, or choose another)")
+    if resume and not (out / SPEC).is_file():
+        raise ParamError(f"--resume: {out} holds no sweep to continue (no {SPEC})")
+    parent = out.parent if not out.exists() else out
+    if not parent.exists():
+        raise ParamError(f"--out {out}: folder {parent} does not exist")
+    if not os.access(parent, os.W_OK):
+        raise ParamError(f"--out {out}: {parent} is not writable")
+
+
+def start_dir(out: Path, spec: Mapping[str, Any], resume: bool) -> dict[int, dict]:
+    """Create the folder and the spec (fresh), or check the spec and read the journal (resume)."""
+    if resume:
+        old = json.loads((out / SPEC).read_text(encoding="utf-8"))
+        if old != json.loads(json_text(spec)):
+            diff = sorted(k for k in set(old) | set(spec) if old.get(k) != json.loads(json_text(spec)).get(k))
+            raise ParamError(f"--resume: {out} holds a different study (differs in {', '.join(diff)})")
+        return read_journal(out / JOURNAL)
+    try:
+        out.mkdir(exist_ok=True)
+        atomic_write(out / SPEC, json_text(spec))
+    except OSError as exc:
+        raise ParamError(f"--out {out}: {exc.strerror}") from None
+    return {}
+
+
+def read_journal(path: Path) -> dict[int, dict]:
+    done: dict[int, dict] = {}
+    if not path.is_file():
+        return done
+    for line in path.read_text(encoding="utf-8").splitlines():
+        try:
+            rec = json.loads(line)
+        except json.JSONDecodeError:  # a line cut by a kill: that point runs again
+            continue
+        done[int(rec["i"])] = rec["r"]
+    return done
+
+
+class Journal:
+    def __init__(self, path: Path):
+        self._fh = path.open("a", encoding="utf-8")
+
+    def add(self, indices: Iterable[int], rows: Iterable[dict]) -> None:
+        self._fh.write("".join(json.dumps({"i": i, "r": r}) + "\n" for i, r in zip(indices, rows)))
+        self._fh.flush()
+
+    def close(self) -> None:
+        self._fh.close()
+
+
+def _cell(value: Any) -> str:
+    if value is None:
+        return ""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, float):
+        return "" if math.isnan(value) else repr(value)
+    return str(value)
+
+
+def columns_of(rows: Sequence[dict | None], first: Sequence[str]) -> list[str]:
+    """Result columns: ``first`` then every other path in order of appearance."""
+    cols = list(first)
+    seen = set(cols)
+    for r in rows:
+        if r:
+            for k in r:
+                if k not in seen:
+                    seen.add(k)
+                    cols.append(k)
+    return cols
+
+
+def csv_text(settings: Sequence[Mapping[str, Any]], param_cols: Sequence[str], rows: Sequence[dict | None],
+             result_cols: Sequence[str], index_cols: Mapping[str, Sequence[Any]] | None = None) -> str:
+    """One row per point: index, [extra index columns], parameters, done, results (floats exact)."""
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    extra = list(index_cols or {})
+    w.writerow(["index", *extra, *param_cols, "done", *result_cols])
+    for i, (s, r) in enumerate(zip(settings, rows)):
+        w.writerow([i, *[_cell(index_cols[c][i]) for c in extra], *[_cell(s.get(p)) for p in param_cols],
+                    _cell(r is not None), *[_cell(r.get(c) if r else None) for c in result_cols]])
+    return buf.getvalue()
+
+
+def numeric_column(rows: Sequence[dict | None], path: str) -> np.ndarray | None:
+    """Float array of one result path (bools as 0/1, missing as NaN); None if it is not numeric."""
+    out = np.full(len(rows), np.nan)
+    for i, r in enumerate(rows):
+        if r is None or r.get(path) is None:
+            continue
+        v = r[path]
+        if isinstance(v, str):
+            return None
+        out[i] = float(v)
+    return out
+
+
+def write_netcdf(path: Path, dims: Sequence[str], shape: Sequence[int], coords: Mapping[str, Any],
+                 rows: Sequence[dict | None], result_cols: Sequence[str], extra_vars: Mapping[str, Any],
+                 attrs: Mapping[str, Any]) -> None:
+    """The labelled N-D result (xarray Dataset) as netCDF 3, written by scipy."""
+    import xarray as xr
+
+    data = {}
+    for c in result_cols:
+        col = numeric_column(rows, c)
+        if col is not None:
+            data[c] = (tuple(dims), col.reshape(shape))
+    data["done"] = (tuple(dims), np.array([r is not None for r in rows], dtype=np.int8).reshape(shape))
+    data.update(extra_vars)
+    ds = xr.Dataset(data, coords=dict(coords), attrs={k: _attr(v) for k, v in attrs.items()})
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    os.close(fd)
+    try:
+        ds.to_netcdf(tmp, engine="scipy")
+        os.replace(tmp, path)
+    except BaseException:
+        with _suppress():
+            os.unlink(tmp)
+        raise
+
+
+def _attr(v: Any) -> Any:
+    if isinstance(v, bool):
+        return int(v)
+    if isinstance(v, (int, float, str)):
+        return v
+    return json.dumps(_json_ready(v))
