@@ -76,7 +76,7 @@ def bearing_locus(v: Mapping[str, Any]) -> dict:
 
 def bearing_kg_range(v: Mapping[str, Any]) -> dict:
     """Stable range of k_g, sampled as the kernel runs (``ranges.kg_range``, bisected)."""
-    from maglev_core.analysis import ranges
+    from maglev_core.analysis.bearing import ranges
 
     model = locus_model(v)
     vv = dict(v)
@@ -88,7 +88,7 @@ def bearing_kg_range(v: Mapping[str, Any]) -> dict:
 
 
 def bearing_bands(v: Mapping[str, Any]) -> dict:
-    from maglev_core.analysis import speed_sweep
+    from maglev_core.analysis.bearing import speed_sweep
 
     s = speed_sweep.sweep(v)
     return {"bands_hz": s["bands_hz"], "krc": float(v["krc"]), "enable_rc": bool(v["enable_rc"])}
@@ -96,10 +96,12 @@ def bearing_bands(v: Mapping[str, Any]) -> dict:
 
 def table_badge(v: Mapping[str, Any]) -> dict:
     """Per axis (z, roll, pitch): sampled closed-loop poles of the base-gain PID loop
-    (``analysis.table.sampled_poles``, as table/kernel.py runs it); level as the bearing badge."""
+    (``analysis.table.loops.sampled_poles``, as table/kernel.py runs it); level as the bearing badge."""
     import numpy as np
 
-    from maglev_core.analysis import badge, loops, table
+    from maglev_core.analysis.bearing import badge
+    from maglev_core.analysis.common import to_s_plane
+    from maglev_core.analysis.table import loops as table
 
     dt = 1.0 / v["sample_rate_hz"]
     axes = {}
@@ -107,7 +109,7 @@ def table_badge(v: Mapping[str, Any]) -> dict:
         kp, ki, kd = table.gains(v, axis)
         zp = table.sampled_poles(v, j, kp, ki, kd)
         k = int(np.argmax(np.abs(zp)))
-        s = complex(loops.to_s_plane(zp[k:k + 1], dt)[0])
+        s = complex(to_s_plane(zp[k:k + 1], dt)[0])
         f_hz, growth = abs(s.imag) / (2 * math.pi), s.real
         if abs(zp[k]) >= 1.0:
             level, detail = "unstable", f"pole at {f_hz:.1f} Hz grows at {growth:.3g} 1/s (|z| = {abs(zp[k]):.5f})"

@@ -10,7 +10,7 @@ import statistics
 import time
 
 from maglev_core.analysis import kg_root_locus, stability_badge
-from maglev_core.analysis.speed_sweep import sweep
+from maglev_core.analysis.bearing.speed_sweep import sweep
 from maglev_core.presets import load_preset
 
 

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from maglev_core.analysis import attenuation
+from maglev_core.analysis.bearing import attenuation
 from maglev_core.bearing import run_scenario
 
 

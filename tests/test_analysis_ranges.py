@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-from maglev_core.analysis import frequency, loops, ranges, root_locus, speed_sweep
+from maglev_core.analysis.bearing import frequency, loops, ranges, root_locus, speed_sweep
 from maglev_core.bearing import repetitive
 
 

@@ -8,7 +8,7 @@ limit the transient must die out, just outside it must grow to touchdown.
 import numpy as np
 import pytest
 
-from maglev_core.analysis import margins, ranges
+from maglev_core.analysis.bearing import margins, ranges
 from maglev_core.bearing import run_scenario
 
 INSIDE, OUTSIDE = 0.95, 1.05

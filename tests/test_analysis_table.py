@@ -4,7 +4,7 @@ import control
 import numpy as np
 import pytest
 
-from maglev_core.analysis import table
+from maglev_core.analysis.table import loops as table, report as table_report
 from maglev_core.presets import load_preset
 
 
@@ -27,7 +27,7 @@ def test_sampled_poles_match_python_control_feedback(hu2009, j):
 
 def test_heave_poles_near_the_documented_design(hu2009):
     """docs/table.md: heave placed at s² + 2·0.55·24·s + 24² (amplifier lag ignored there)."""
-    rep = table.axis_report(hu2009, 0)
+    rep = table_report.axis_report(hu2009, 0)
     slow = rep["poles_continuous"][0]
     assert slow["wn_rad_s"] == pytest.approx(24.0, rel=0.05)
     assert slow["zeta"] == pytest.approx(0.55, abs=0.05)
@@ -35,7 +35,7 @@ def test_heave_poles_near_the_documented_design(hu2009):
 
 
 def test_map_agrees_with_the_one_dimensional_ranges(hu2009):
-    rep = table.axis_report(hu2009, 0)
+    rep = table_report.axis_report(hu2009, 0)
     m = rep["map"]
     kp = np.asarray(m["kp"])
     kd0 = rep["gains"]["kd"]

@@ -3,30 +3,29 @@
 ``analyze(system, values, plots_dir=None) -> dict`` is what ``maglev analyze`` prints.
 For the dashboard (fast, < 100 ms each): :func:`stability_badge` and :func:`kg_root_locus`.
 
-Modules, one concept each:
+Packages and modules:
 
-``loops``        closed loops of the Xu 2017 bearing (continuous / sampled as the kernel runs)
-``frequency``    frequency responses of the loop's blocks, loop gain, current sensitivity
-``ranges``       stable ranges of k_g (Fig. 4: 0 … 934) and k_rc
-``root_locus``   k_g locus data
-``attenuation``  M_x (eq. 11) and the regeneration spectrum
-``margins``      gain/phase margins, sensitivity peak, ISO 14839-3 zone
-``speed_sweep``  rotor speeds at which the repetitive controller as set is stable
-``badge``        the dashboard's stability badge
-``table``        Hu 2009 table: per-axis poles, stable K_p/K_d map, margins
-``plots``        PNG figures (``--plots DIR``)
+``bearing/``     the Xu 2017 bearing (loops, frequency responses, ranges, locus, margins, badge, ...)
+``table/``       the Hu 2009 table (per-axis loops, K_p–K_d map, margins)
+``common``       helpers both use, written once (dB, margins of a loop response, ISO zone,
+                 stable gain interval, mode table)
+``figure``       saving PNG figures (``--plots DIR``)
 """
 
 from __future__ import annotations
 
+import importlib
 from pathlib import Path
 from typing import Any, Mapping
 
 from ..params import ParamError
-from .badge import stability_badge
-from .root_locus import kg_root_locus
+from .bearing.badge import stability_badge
+from .bearing.root_locus import kg_root_locus
 
 __all__ = ["analyze", "stability_badge", "kg_root_locus"]
+
+#: system name -> module (relative to this package) whose ``report(values, plots_dir)`` analyses it
+REPORTS = {"bearing": ".bearing.report", "table": ".table.report"}
 
 
 def analyze(system: str, values: Mapping[str, Any], plots_dir: Path | str | None = None) -> dict:
@@ -39,10 +38,6 @@ def analyze(system: str, values: Mapping[str, Any], plots_dir: Path | str | None
             plots_dir.mkdir(parents=True, exist_ok=True)
         except OSError as exc:
             raise ParamError(f"--plots: cannot create {plots_dir}: {exc.strerror}") from None
-    if system == "bearing":
-        from .bearing_report import report
-    elif system == "table":
-        from .table import report
-    else:
+    if system not in REPORTS:
         raise ParamError(f"no linear analysis for system {system!r}")
-    return report(dict(values), plots_dir)
+    return importlib.import_module(REPORTS[system], __name__).report(dict(values), plots_dir)

@@ -14,8 +14,8 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from ..bearing import repetitive
-from ..bearing.params import SPACE
+from ...bearing import repetitive
+from ...bearing.params import SPACE
 from . import frequency, loops, ranges
 
 

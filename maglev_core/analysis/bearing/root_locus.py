@@ -13,25 +13,13 @@ from typing import Any, Mapping
 
 import numpy as np
 
+from ..common import to_s_plane
 from . import loops
-
-MODELS = ("continuous", "continuous_filtered", "sampled", "sampled_delay")
-
-
-def _loop(v, model, kg):
-    if model == "continuous":
-        return loops.continuous_loop(v, True, loops.IDEAL, kg=kg)
-    if model == "continuous_filtered":
-        return loops.continuous_loop(v, True, loops.FILTERED, kg=kg)
-    if model in ("sampled", "sampled_delay"):
-        return loops.sampled_loop(v, True, False, delay=1 if model == "sampled_delay" else 0, kg=kg)
-    raise ValueError(f"unknown model {model!r} (known: {', '.join(MODELS)})")
-
 
 def affine_state_matrix(v: Mapping[str, Any], model: str = "continuous") -> tuple[np.ndarray, np.ndarray, float]:
     """(A₀, A₁, dt) with A(k_g) = A₀ + k_g·A₁ for the PID + C_g loop in ``model``."""
-    l1 = _loop(v, model, 1.0)
-    l2 = _loop(v, model, 2.0)
+    l1 = loops.model_loop(v, model, True, kg=1.0)
+    l2 = loops.model_loop(v, model, True, kg=2.0)
     a1 = np.asarray(l2.sys.A) - np.asarray(l1.sys.A)
     return np.asarray(l1.sys.A) - a1, a1, l1.dt
 
@@ -45,8 +33,8 @@ def kg_root_locus(v: Mapping[str, Any], gains: np.ndarray | None = None, model: 
     """
     gains = np.linspace(0.0, 1500.0, 201) if gains is None else np.asarray(gains, dtype=float)
     a0, a1, dt = affine_state_matrix(v, model)
-    poles = np.array([np.sort_complex(loops.to_s_plane(np.linalg.eigvals(a0 + g * a1), dt)) for g in gains])
-    cur = loops.to_s_plane(np.linalg.eigvals(a0 + float(v["kg"]) * a1), dt)
+    poles = np.array([np.sort_complex(to_s_plane(np.linalg.eigvals(a0 + g * a1), dt)) for g in gains])
+    cur = to_s_plane(np.linalg.eigvals(a0 + float(v["kg"]) * a1), dt)
     unstable = np.flatnonzero(poles.real.max(axis=1) > 1e-9)
     unstable = unstable[gains[unstable] > 0]
     return {

@@ -1,4 +1,4 @@
-"""The ``maglev analyze`` report of the Xu 2017 bearing (assembles the other modules)."""
+"""The ``maglev analyze`` report of the Xu 2017 bearing (assembles the other modules of this package)."""
 
 from __future__ import annotations
 
@@ -7,6 +7,7 @@ from typing import Any
 
 import numpy as np
 
+from ..common import mode_table, stable_interval
 from . import attenuation, loops, margins, ranges, root_locus, speed_sweep
 from .badge import stability_badge
 
@@ -22,13 +23,13 @@ def _poles(v: dict) -> dict:
         if not rc:
             for der in (loops.IDEAL, loops.FILTERED):
                 lp = loops.continuous_loop(v, cg, der)
-                entry[f"continuous_{der}"] = loops.mode_table(lp.poles())
+                entry[f"continuous_{der}"] = mode_table(lp.poles())
         lp = loops.sampled_loop(v, cg, rc)
         p = lp.poles()
         dc = None
         if rc:
             p, dc = loops.split_dc_mode(p, True)
-        entry["sampled"] = loops.mode_table(p, lp.dt, limit=MODES_LISTED)
+        entry["sampled"] = mode_table(p, lp.dt, limit=MODES_LISTED)
         entry["sampled_pole_count"] = int(lp.sys.nstates)
         if rc:
             entry["sampled_dc_mode"] = ("z = 1 (C_g and the repetitive internal model both integrate DC; "
@@ -51,7 +52,7 @@ def report(v: dict, plots_dir: Path | None) -> dict:
     rng = ranges.all_ranges(v)
     # k_g limit of the full loop (with repetitive control) for comparison with Fig. 4's loop
     if v["enable_rc"]:
-        rng["kg"]["sampled_with_rc"] = ranges.stable_interval(
+        rng["kg"]["sampled_with_rc"] = stable_interval(
             lambda k: loops.stability_abscissa(loops.sampled_loop(v, True, True, kg=k)),
             float(v["kg"]), ranges.kg_grid(v))
     sweep = speed_sweep.sweep(v)

@@ -17,7 +17,8 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from . import frequency, loops, margins
+from ..common import db, iso_zone, to_s_plane
+from . import frequency, loops
 
 #: a mode decaying slower than this (1/s, i.e. τ > 0.5 s) makes the badge "marginal"
 SLOW_DECAY_PER_S = 2.0
@@ -33,7 +34,7 @@ def stability_badge(v: Mapping[str, Any]) -> dict:
     if rc:
         poles, dc = loops.split_dc_mode(poles, True)
     j = int(np.argmax(np.abs(poles)))
-    s = complex(loops.to_s_plane(poles[j:j + 1], loop.dt)[0])
+    s = complex(to_s_plane(poles[j:j + 1], loop.dt)[0])
     f_hz, growth = abs(s.imag) / (2 * math.pi), s.real
     out = {"level": "stable", "detail": "", "worst_pole_hz": f_hz, "growth_per_s": growth,
            "sensitivity_peak_db": math.nan, "iso_zone": None}
@@ -49,8 +50,8 @@ def stability_badge(v: Mapping[str, Any]) -> dict:
     w = np.concatenate([np.geomspace(2 * math.pi * 1.0, w_nyq, 500), np.linspace(0.1 * w_nyq, w_nyq, 300)])
     comp = frequency.sampled(v, w)
     peak = float(np.max(np.abs(1.0 / (1.0 + comp.loop(cg, rc, float(v["krc"]))))))
-    peak_db = 20 * math.log10(peak)
-    out["sensitivity_peak_db"], out["iso_zone"] = peak_db, margins.iso_zone(peak_db)
+    peak_db = db(peak)
+    out["sensitivity_peak_db"], out["iso_zone"] = peak_db, iso_zone(peak_db)
     msgs = []
     if -growth < SLOW_DECAY_PER_S:
         msgs.append(f"slowest mode {f_hz:.1f} Hz decays at only {-growth:.3g} 1/s")

@@ -1,9 +1,6 @@
-"""PNG figures for ``maglev analyze PRESET --plots DIR`` (matplotlib, Agg backend).
-
-Bearing (Xu 2017): ``kg_root_locus.png`` (Fig. 4), ``mx_attenuation.png`` (|M_x|, eq. 11),
-``current_history.png`` (coil current of the scenario, in the style of Fig. 7).
-Table (Hu 2009): ``table_step_push.png`` (step and push responses, PID vs fuzzy PID, same
-base gains — compare with the paper's Fig. 6 and 7) and ``table_kp_kd_map.png``.
+"""PNG figures of the Xu 2017 bearing for ``maglev analyze PRESET --plots DIR`` (matplotlib, Agg):
+``kg_root_locus.png`` (Fig. 4), ``mx_attenuation.png`` (|M_x|, eq. 11), ``current_history.png``
+(coil current of the scenario, in the style of Fig. 7).
 """
 
 from __future__ import annotations
@@ -11,24 +8,10 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any, Mapping
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from ..params import ParamError  # noqa: E402
-from . import attenuation, ranges, root_locus  # noqa: E402
-
-
-def _save(fig, path: Path) -> str:
-    try:
-        fig.savefig(path, dpi=120)
-    except OSError as exc:
-        raise ParamError(f"--plots: cannot write {path}: {exc.strerror}") from None
-    finally:
-        plt.close(fig)
-    return str(path)
+from ..figure import plt, save as _save
+from . import attenuation, ranges, root_locus
 
 
 def kg_locus_figure(v: Mapping[str, Any], path: Path) -> str:
@@ -77,7 +60,7 @@ def mx_figure(v: Mapping[str, Any], path: Path) -> str:
 
 
 def current_history_figure(v: Mapping[str, Any], path: Path) -> str:
-    from ..bearing import run_scenario
+    from ...bearing import run_scenario
 
     tr, rep = run_scenario(dict(v))
     fig, ax = plt.subplots(figsize=(8, 3.5))
@@ -102,41 +85,3 @@ def bearing_plots(v: Mapping[str, Any], d: Path) -> dict:
         "mx_attenuation": mx_figure(v, d / "mx_attenuation.png"),
         "current_history": current_history_figure(v, d / "current_history.png"),
     }
-
-
-def table_plots(v: Mapping[str, Any], d: Path, axes: dict) -> dict:
-    from ..table import run_scenario
-
-    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4))
-    for ctrl, style in (("pid", "--"), ("fuzzy-pid", "-")):
-        tr, rep = run_scenario({**v, "controller": ctrl})
-        t = tr["t_s"]
-        st = rep["metrics"]["step"]
-        lab = f"{ctrl}: overshoot {st['overshoot_pct']:.1f} %, rise {st['rise_time_s']:.3f} s"
-        s1 = (t >= v["step_time_s"] - 0.05) & (t < v["push_time_s"])
-        a1.plot(t[s1], tr["z_um"][s1], style, lw=1, label=lab)
-        s2 = (t >= v["push_time_s"] - 0.05)
-        pu = rep["metrics"]["push"]
-        a2.plot(t[s2], tr["z_um"][s2], style, lw=1, label=f"{ctrl}: peak {pu['peak_mm']:.3f} mm")
-    a1.plot(t[s1], tr["ref_um"][s1], "k:", lw=0.8, label="set-point")
-    a1.set_title("step (lift-off), cf. Hu 2009 Fig. 4/6")
-    a2.set_title("push, cf. Hu 2009 Fig. 7")
-    for a in (a1, a2):
-        a.set_xlabel("t [s]")
-        a.set_ylabel("heave z [µm]")
-        a.grid(alpha=0.3)
-        a.legend(fontsize=7)
-    fig.tight_layout()
-    out = {"table_step_push": _save(fig, d / "table_step_push.png")}
-    fig, axs = plt.subplots(1, len(axes), figsize=(4 * len(axes), 3.6))
-    for a, (name, rep) in zip(np.atleast_1d(axs), axes.items()):
-        m = rep["map"]
-        a.imshow(np.asarray(m["stable"], dtype=float).T, origin="lower", aspect="auto", cmap="Greens",
-                 extent=[m["kp"][0], m["kp"][-1], m["kd"][0], m["kd"][-1]], vmin=0, vmax=1.3)
-        a.plot(rep["gains"]["kp"], rep["gains"]["kd"], "kx")
-        a.set_title(f"{name}: stable K_p-K_d (K_i = {m['ki']:g})", fontsize=9)
-        a.set_xlabel("K_p [V/V]")
-        a.set_ylabel("K_d [V·s/V]")
-    fig.tight_layout()
-    out["table_kp_kd_map"] = _save(fig, d / "table_kp_kd_map.png")
-    return out

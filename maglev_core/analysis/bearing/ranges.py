@@ -21,55 +21,19 @@ import math
 from typing import Any, Callable, Mapping
 
 import numpy as np
-from scipy.optimize import brentq
 
+from ..common import stable_interval
 from . import frequency, loops
 
 #: models in which each range is evaluated
-MODELS = ("continuous", "continuous_filtered", "sampled", "sampled_delay")
-
-
-def stable_interval(margin: Callable[[float], float], current: float, grid: np.ndarray,
-                    xtol: float = 1e-6) -> list[float] | None:
-    """Connected interval of gains with ``margin(g) < 0`` containing ``current``.
-
-    ``margin`` is negative when stable. The grid brackets the boundaries; brentq refines
-    them. If ``current`` is unstable, the stable interval nearest to it is returned; if no
-    grid point is stable, None. A boundary beyond the grid is reported as the grid's end.
-    """
-    grid = np.unique(np.append(np.asarray(grid, dtype=float), current))
-    vals = np.array([margin(g) for g in grid])
-    stable = vals < 0
-    if not stable.any():
-        return None
-    j = int(np.searchsorted(grid, current))
-    if not stable[j]:
-        idx = np.flatnonzero(stable)
-        j = int(idx[np.argmin(np.abs(grid[idx] - current))])
-    lo = j
-    while lo > 0 and stable[lo - 1]:
-        lo -= 1
-    hi = j
-    while hi < grid.size - 1 and stable[hi + 1]:
-        hi += 1
-    def edge(a: int, b: int) -> float:
-        return float(brentq(margin, grid[a], grid[b], xtol=xtol * max(1.0, abs(grid[b]))))
-    low = edge(lo - 1, lo) if lo > 0 else float(grid[0])
-    high = edge(hi, hi + 1) if hi < grid.size - 1 else float(grid[-1])
-    return [low, high]
+MODELS = tuple(loops.MODELS)
 
 
 # ------------------------------------------------------------------------------------ k_g
 def kg_margin(v: Mapping[str, Any], model: str) -> Callable[[float], float]:
     """Spectral abscissa of the PID + C_g loop as a function of k_g, in ``model``."""
-    if model == "continuous":
-        return lambda kg: loops.stability_abscissa(loops.continuous_loop(v, True, loops.IDEAL, kg=kg))
-    if model == "continuous_filtered":
-        return lambda kg: loops.stability_abscissa(loops.continuous_loop(v, True, loops.FILTERED, kg=kg))
-    if model in ("sampled", "sampled_delay"):
-        delay = 1 if model == "sampled_delay" else 0
-        return lambda kg: loops.stability_abscissa(loops.sampled_loop(v, True, False, delay=delay, kg=kg))
-    raise ValueError(f"unknown model {model!r}")
+    loops.model(model)
+    return lambda kg: loops.stability_abscissa(loops.model_loop(v, model, True, kg=kg))
 
 
 def kg_grid(v: Mapping[str, Any]) -> np.ndarray:
@@ -122,18 +86,13 @@ def krc_grid() -> np.ndarray:
 def krc_range(v: Mapping[str, Any], model: str = "sampled") -> list[float] | None:
     """Stable [low, high] of k_rc (V/A) at ``speed_hz``; None if the loop without RC is unstable."""
     cg = bool(v["enable_cg"])
-    if model in ("continuous", "continuous_filtered"):
-        der = loops.IDEAL if model == "continuous" else loops.FILTERED
-        if loops.stability_abscissa(loops.continuous_loop(v, cg, der)) >= 0:
-            return None
-        comp = frequency.continuous(v, frequency.dense_grid(v, False), derivative=der)
+    m = loops.model(model)
+    if loops.stability_abscissa(loops.model_loop(v, model, cg)) >= 0:
+        return None
+    if not m.sampled:
+        comp = frequency.continuous(v, frequency.dense_grid(v, False), derivative=m.derivative)
         return krc_range_frequency(comp, cg, float(v["krc"]))
-    if model in ("sampled", "sampled_delay"):
-        delay = 1 if model == "sampled_delay" else 0
-        if loops.stability_abscissa(loops.sampled_loop(v, cg, False, delay=delay)) >= 0:
-            return None
-        return stable_interval(krc_margin_sampled(v, delay), float(v["krc"]), krc_grid(), xtol=1e-5)
-    raise ValueError(f"unknown model {model!r}")
+    return stable_interval(krc_margin_sampled(v, m.delay), float(v["krc"]), krc_grid(), xtol=1e-5)
 
 
 def all_ranges(v: Mapping[str, Any]) -> dict:

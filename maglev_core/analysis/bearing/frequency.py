@@ -21,7 +21,7 @@ from typing import Any, Mapping
 import control
 import numpy as np
 
-from ..bearing import integral_feedback, pid, repetitive
+from ...bearing import integral_feedback, pid, repetitive
 from . import loops
 
 

@@ -21,17 +21,41 @@ closed-loop eigenvalues carry no spurious modes.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Any, Mapping
 
 import control
 import numpy as np
 
-from ..bearing import integral_feedback, pid, plant, repetitive
+from ...bearing import integral_feedback, pid, plant, repetitive
 
 #: derivative variants of the continuous PID
 IDEAL, FILTERED = "ideal", "filtered"
+
+
+@dataclass(frozen=True)
+class Model:
+    """One way of modelling the loop: continuous (with an ideal or filtered derivative) or
+    sampled as the kernel runs it (with 0 or 1 sample of computation delay)."""
+
+    sampled: bool
+    derivative: str = FILTERED
+    delay: int = 0
+
+
+#: the models in which ranges and loci are evaluated, by name
+MODELS = {
+    "continuous": Model(False, IDEAL),
+    "continuous_filtered": Model(False, FILTERED),
+    "sampled": Model(True, delay=0),
+    "sampled_delay": Model(True, delay=1),
+}
+
+
+def model(name: str) -> Model:
+    if name not in MODELS:
+        raise ValueError(f"unknown model {name!r} (known: {', '.join(MODELS)})")
+    return MODELS[name]
 
 
 @dataclass(frozen=True)
@@ -174,15 +198,6 @@ def sampled_loop(v: Mapping[str, Any], cg: bool, rc: bool, delay: int | None = N
 
 
 # ---------------------------------------------------------------------------- pole summaries
-def to_s_plane(poles: np.ndarray, dt: float) -> np.ndarray:
-    """Equivalent continuous poles s = ln(z)/h of sampled poles (identity for dt = 0)."""
-    poles = np.asarray(poles, dtype=complex)
-    if not dt:
-        return poles
-    with np.errstate(divide="ignore"):
-        return np.log(poles) / dt
-
-
 def split_dc_mode(poles: np.ndarray, sampled: bool, tol: float = 1e-7) -> tuple[np.ndarray, complex | None]:
     """Remove the structural DC eigenvalue (s = 0 / z = 1) of a loop with repetitive control.
 
@@ -212,23 +227,12 @@ def stability_abscissa(loop: Loop) -> float:
     return float(np.max(poles.real))
 
 
-def mode_table(poles: np.ndarray, dt: float = 0.0, limit: int | None = None) -> list[dict]:
-    """Modes (one per conjugate pair) sorted slowest-decaying first: pole, ζ, ω_n.
-
-    For sampled loops ``z`` is the pole itself and s = ln(z)/h gives ζ and ω_n.
-    """
-    poles = np.asarray(poles, dtype=complex)
-    s = to_s_plane(poles, dt)
-    rows = []
-    for p, sp in zip(poles, s):
-        if p.imag < -1e-12 * max(1.0, abs(p)):
-            continue
-        wn = abs(sp)
-        zeta = -sp.real / wn if wn > 0 and math.isfinite(wn) else (1.0 if sp.real <= 0 else -1.0)
-        row = {"s_real": float(sp.real), "s_imag": float(sp.imag),
-               "wn_rad_s": float(wn), "f_hz": float(abs(sp.imag) / (2 * math.pi)), "zeta": float(zeta)}
-        if dt:
-            row["z_abs"] = float(abs(p))
-        rows.append(row)
-    rows.sort(key=lambda r: -r["s_real"])
-    return rows[:limit] if limit else rows
+def model_loop(v: Mapping[str, Any], name: str, cg: bool, rc: bool = False, **kw) -> Loop:
+    """The closed loop in model ``name`` (:data:`MODELS`); ``kw`` as for the loop builders.
+    The continuous models have no repetitive part (see :mod:`.frequency`)."""
+    m = model(name)
+    if m.sampled:
+        return sampled_loop(v, cg, rc, delay=m.delay, **kw)
+    if rc:
+        raise ValueError("the continuous loop with repetitive control is not finite-dimensional")
+    return continuous_loop(v, cg, m.derivative, **kw)

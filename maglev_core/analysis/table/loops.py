@@ -1,4 +1,5 @@
-"""Linear analysis of the Hu 2009 table: per-axis poles, stable K_p–K_d map, margins.
+"""Linear loops of the Hu 2009 table, per axis: plant, PID (continuous and as the kernel samples it),
+closed-loop poles and the stable K_p–K_d map.
 
 Built on the table model (``maglev_core.table``): the decoupled plant of eq. 23–25 in loop
 coordinates (z, b·α, a·β) from ``decoupling.modal_plant`` with the pair stiffnesses of
@@ -20,17 +21,14 @@ the step/push figures compare it with fixed PID in simulation.
 from __future__ import annotations
 
 import math
-from pathlib import Path
 from typing import Any, Mapping
 
 import control
 import numpy as np
 
-from ..table.decoupling import modal_plant
-from ..table.force_law import linear_stiffness, pair_constant
-from ..table.simulator import pair_constants
-from .margins import from_loop_response
-from .loops import mode_table
+from ...table.decoupling import modal_plant
+from ...table.force_law import linear_stiffness
+from ...table.simulator import pair_constants
 
 AXES = ("z", "roll", "pitch")
 
@@ -65,7 +63,7 @@ def gains(v, axis: str) -> tuple[float, float, float]:
     return v[f"kp_{axis}"], v[f"ki_{axis}"], v[f"kd_{axis}"]
 
 
-def _char_parts(v, j, dt):
+def char_parts(v, j, dt):
     """Polynomials (den_P·den_C, num_P·P-part, num_P·I-part, num_P·D-part) over the common
     denominator (z − 1)(z − α): χ(z) = D0 + K_p·Np + K_i·Ni + K_d·Nd."""
     pd = control.sample_system(axis_plant(v, j), dt, method="zoh")
@@ -80,14 +78,14 @@ def _char_parts(v, j, dt):
             np.polymul(num_p, d_part))
 
 
-def _padd(*ps):
+def poly_add(*ps):
     n = max(len(p) for p in ps)
     return sum(np.pad(p, (n - len(p), 0)) for p in ps)
 
 
 def sampled_poles(v, j, kp, ki, kd) -> np.ndarray:
-    d0, np_, ni, nd = _char_parts(v, j, 1.0 / v["sample_rate_hz"])
-    return np.roots(_padd(d0, kp * np_, ki * ni, kd * nd))
+    d0, np_, ni, nd = char_parts(v, j, 1.0 / v["sample_rate_hz"])
+    return np.roots(poly_add(d0, kp * np_, ki * ni, kd * nd))
 
 
 def stable_map(v, j, n: int = 41, kp_max: float | None = None, kd_max: float | None = None) -> dict:
@@ -97,67 +95,10 @@ def stable_map(v, j, n: int = 41, kp_max: float | None = None, kd_max: float | N
     kd_max = 4.0 * kd0 if kd_max is None else kd_max
     kps = np.linspace(0.0, kp_max, n)
     kds = np.linspace(0.0, kd_max, n)
-    d0, np_, ni, nd = _char_parts(v, j, 1.0 / v["sample_rate_hz"])
+    d0, np_, ni, nd = char_parts(v, j, 1.0 / v["sample_rate_hz"])
     grid = np.zeros((n, n), dtype=bool)
     for a, kp in enumerate(kps):
         for b, kd in enumerate(kds):
-            grid[a, b] = np.max(np.abs(np.roots(_padd(d0, kp * np_, ki0 * ni, kd * nd)))) < 1.0
+            grid[a, b] = np.max(np.abs(np.roots(poly_add(d0, kp * np_, ki0 * ni, kd * nd)))) < 1.0
     return {"kp": kps.tolist(), "kd": kds.tolist(), "ki": ki0, "stable": grid.tolist(),
             "stable_fraction": float(grid.mean())}
-
-
-def _range_1d(f, base, hi) -> list[float] | None:
-    """Stable interval of one gain (others fixed) by grid + bisection on max |z| − 1."""
-    from .ranges import stable_interval
-
-    return stable_interval(f, base, np.linspace(0.0, hi, 81))
-
-
-def axis_report(v, j) -> dict:
-    axis = AXES[j]
-    kp, ki, kd = gains(v, axis)
-    dt = 1.0 / v["sample_rate_hz"]
-    p = axis_plant(v, j)
-    cl = control.feedback(p * pid_continuous(kp, ki, kd, v), 1)
-    cont_poles = control.poles(control.minreal(cl, verbose=False))
-    zp = sampled_poles(v, j, kp, ki, kd)
-    w = np.geomspace(2 * math.pi * 0.1, math.pi / dt, 3000)
-    pd = control.sample_system(p, dt, method="zoh")
-    parts = pid_sampled_parts(v, dt)
-    z = np.exp(1j * w * dt)
-    c = kp * parts[0](z) + ki * parts[1](z) + kd * parts[2](z)
-    loop = np.squeeze(pd(z)) * np.squeeze(c)
-    d0, np_, ni, nd = _char_parts(v, j, dt)
-    marg_fn = lambda kp_, kd_: float(np.max(np.abs(np.roots(_padd(d0, kp_ * np_, ki * ni, kd_ * nd)))) - 1.0)
-    return {
-        "plant": {"b": float(np.ravel(p.num[0][0])[-1]), "open_loop_poles": np.sort(control.poles(p).real).tolist()},
-        "gains": {"kp": kp, "ki": ki, "kd": kd},
-        "poles_continuous": mode_table(cont_poles),
-        "poles_sampled": mode_table(zp, dt),
-        "stable": bool(np.max(np.abs(zp)) < 1.0),
-        "margins": from_loop_response(w, loop, dt),
-        "kp_range_sampled": _range_1d(lambda g: marg_fn(g, kd), kp, 20.0),
-        "kd_range_sampled": _range_1d(lambda g: marg_fn(kp, g), kd, 0.1),
-        "map": stable_map(v, j),
-    }
-
-
-def report(v: dict, plots_dir: Path | None) -> dict:
-    axes = {axis: axis_report(v, j) for j, axis in enumerate(AXES)}
-    worst = min(axes.values(), key=lambda a: -a["margins"]["sensitivity_peak_db"])
-    out = {
-        "stable": all(a["stable"] for a in axes.values()),
-        "poles": {axis: a["poles_sampled"] for axis, a in axes.items()},
-        "axes": axes,
-        "margins": {k: worst["margins"][k] for k in ("gain_db", "gain_lower_db", "phase_deg",
-                                                     "sensitivity_peak_db", "iso_zone")},
-        "note": ("base gains; the fuzzy tuner (eq. 26-28) varies them and is nonlinear — compared in "
-                 "simulation (figures); decoupling assumed exact (identical pairs, centred CoM)"
-                 if not any(v[k] for k in ("pair1_strength_pct", "com_x_mm", "com_y_mm")) else
-                 "pair mismatch or CoM offset: only the diagonal of the coupled plant is analysed"),
-    }
-    if plots_dir is not None:
-        from . import plots
-
-        out["plots"] = plots.table_plots(v, plots_dir, axes)
-    return out

@@ -24,6 +24,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
+from ..common import db
 from . import frequency
 
 HARMONICS = (1, 2, 3, 4, 5)
@@ -40,16 +41,12 @@ def regeneration(comp: frequency.Components, cg: bool, krc: float) -> np.ndarray
     return np.abs((1.0 - krc * comp.cf * comp.si(cg)) * comp.fl)
 
 
-def _db(x: float) -> float:
-    return 20.0 * math.log10(x) if x > 0 else -math.inf
-
-
 def at_harmonics(v: Mapping[str, Any], sampled: bool, orders=HARMONICS) -> list[dict]:
     """|M_x| at 1×…5× the rotor speed (continuous model or the sampled loop)."""
     w = 2.0 * math.pi * v["speed_hz"] * np.asarray(orders, dtype=float)
     comp = frequency.sampled(v, w) if sampled else frequency.continuous(v, w)
     m = np.abs(mx(comp, bool(v["enable_cg"]), float(v["krc"])))
-    return [{"order": int(h), "f_hz": float(h * v["speed_hz"]), "abs": float(a), "db": _db(float(a))}
+    return [{"order": int(h), "f_hz": float(h * v["speed_hz"]), "abs": float(a), "db": db(float(a))}
             for h, a in zip(orders, m)]
 
 

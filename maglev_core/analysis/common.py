@@ -1,0 +1,125 @@
+"""Helpers both machines' analyses use, written once: decibels, margins of a loop response
+(with the ISO 14839-3 zone), a stable gain interval by grid + brentq, and mode tables.
+
+Margins: L is the loop gain where the loop is broken (the controller output), S = 1/(1 + L)
+the sensitivity there, as ISO 14839-3 measures it for magnetic bearings. Zones by the peak
+of |S|: A < 9.5 dB, B < 12 dB, C < 14 dB, D above. Both machines' rotors/tables have a
+negative stiffness, so the open loop is unstable and the loop only conditionally stable:
+there is an upper gain margin (the loop gain may grow by this much) and a lower one (it may
+shrink by this much). ``control.stability_margins`` on a frequency-response model
+(``control.frd``) finds all crossings; the upper margin is the smallest above 1, the lower
+the largest below 1.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Callable
+
+import control
+import numpy as np
+from scipy.optimize import brentq
+
+#: ISO 14839-3 zone limits on the sensitivity peak, dB
+ZONES = (("A", 9.5), ("B", 12.0), ("C", 14.0))
+
+
+def db(x: float) -> float:
+    """20·log10(x); +inf for x = inf, −inf for x ≤ 0 or NaN."""
+    return 20.0 * math.log10(x) if x > 0 and math.isfinite(x) else (math.inf if x == math.inf else -math.inf)
+
+
+def iso_zone(peak_db: float) -> str:
+    """ISO 14839-3 zone A–D of a sensitivity peak in dB."""
+    for name, limit in ZONES:
+        if peak_db < limit:
+            return name
+    return "D"
+
+
+def from_loop_response(w: np.ndarray, loop: np.ndarray, dt: float = 0.0) -> dict:
+    """Margins of a loop gain given as its frequency response ``loop`` on grid ``w`` (rad/s)."""
+    frd = control.frd(loop, w, dt=dt) if dt else control.frd(loop, w)
+    gm, pm, sm, wpc, wgc, wms = control.stability_margins(frd, returnall=True)
+    gm, pm, wpc, wgc = (np.atleast_1d(np.asarray(a, dtype=float)) for a in (gm, pm, wpc, wgc))
+    up = [(g, f) for g, f in zip(gm, wpc) if g > 1 and np.isfinite(g)]
+    lo = [(g, f) for g, f in zip(gm, wpc) if 0 < g < 1]
+    g_up, w_up = min(up) if up else (math.inf, math.nan)
+    g_lo, w_lo = max(lo) if lo else (0.0, math.nan)
+    pms = [(abs(p), p, f) for p, f in zip(pm, wgc) if np.isfinite(p)]
+    _, p_min, w_p = min(pms) if pms else (math.inf, math.inf, math.nan)
+    sens = np.abs(1.0 / (1.0 + loop))
+    j = int(np.argmax(sens))
+    peak_db = db(float(sens[j]))
+    return {
+        "gain_db": db(g_up),
+        "gain_f_hz": float(w_up / (2 * math.pi)),
+        "gain_lower_db": db(g_lo),
+        "gain_lower_f_hz": float(w_lo / (2 * math.pi)),
+        "phase_deg": float(p_min),
+        "phase_f_hz": float(w_p / (2 * math.pi)),
+        "sensitivity_peak_db": peak_db,
+        "sensitivity_peak_f_hz": float(w[j] / (2 * math.pi)),
+        "iso_zone": iso_zone(peak_db),
+    }
+
+
+def stable_interval(margin: Callable[[float], float], current: float, grid: np.ndarray,
+                    xtol: float = 1e-6) -> list[float] | None:
+    """Connected interval of gains with ``margin(g) < 0`` containing ``current``.
+
+    ``margin`` is negative when stable. The grid brackets the boundaries; brentq refines
+    them. If ``current`` is unstable, the stable interval nearest to it is returned; if no
+    grid point is stable, None. A boundary beyond the grid is reported as the grid's end.
+    """
+    grid = np.unique(np.append(np.asarray(grid, dtype=float), current))
+    vals = np.array([margin(g) for g in grid])
+    stable = vals < 0
+    if not stable.any():
+        return None
+    j = int(np.searchsorted(grid, current))
+    if not stable[j]:
+        idx = np.flatnonzero(stable)
+        j = int(idx[np.argmin(np.abs(grid[idx] - current))])
+    lo = j
+    while lo > 0 and stable[lo - 1]:
+        lo -= 1
+    hi = j
+    while hi < grid.size - 1 and stable[hi + 1]:
+        hi += 1
+    def edge(a: int, b: int) -> float:
+        return float(brentq(margin, grid[a], grid[b], xtol=xtol * max(1.0, abs(grid[b]))))
+    low = edge(lo - 1, lo) if lo > 0 else float(grid[0])
+    high = edge(hi, hi + 1) if hi < grid.size - 1 else float(grid[-1])
+    return [low, high]
+
+
+def to_s_plane(poles: np.ndarray, dt: float) -> np.ndarray:
+    """Equivalent continuous poles s = ln(z)/h of sampled poles (identity for dt = 0)."""
+    poles = np.asarray(poles, dtype=complex)
+    if not dt:
+        return poles
+    with np.errstate(divide="ignore"):
+        return np.log(poles) / dt
+
+
+def mode_table(poles: np.ndarray, dt: float = 0.0, limit: int | None = None) -> list[dict]:
+    """Modes (one per conjugate pair) sorted slowest-decaying first: pole, ζ, ω_n.
+
+    For sampled loops ``z`` is the pole itself and s = ln(z)/h gives ζ and ω_n.
+    """
+    poles = np.asarray(poles, dtype=complex)
+    s = to_s_plane(poles, dt)
+    rows = []
+    for p, sp in zip(poles, s):
+        if p.imag < -1e-12 * max(1.0, abs(p)):
+            continue
+        wn = abs(sp)
+        zeta = -sp.real / wn if wn > 0 and math.isfinite(wn) else (1.0 if sp.real <= 0 else -1.0)
+        row = {"s_real": float(sp.real), "s_imag": float(sp.imag),
+               "wn_rad_s": float(wn), "f_hz": float(abs(sp.imag) / (2 * math.pi)), "zeta": float(zeta)}
+        if dt:
+            row["z_abs"] = float(abs(p))
+        rows.append(row)
+    rows.sort(key=lambda r: -r["s_real"])
+    return rows[:limit] if limit else rows
