@@ -3,7 +3,7 @@
 A point's margin is the largest |z| − 1 over the closed-loop poles of the sampled loop as the
 kernel runs it (< 0: stable):
 
-* bearing — eigenvalues of ``analysis.loops.sampled_loop`` (the enabled low-power parts), the
+* bearing — eigenvalues of ``analysis.bearing.loops.sampled_loop`` (the enabled low-power parts), the
   structural DC mode of the repetitive loop removed as the analysis does; repetitive control
   on without C_g is unstable (its DC integration ramps), margin +inf;
 * table — roots of the three axis loops' characteristic polynomials
@@ -27,14 +27,14 @@ Arrays = list[np.ndarray]
 
 
 def _bearing_arrays(v: Mapping[str, Any]) -> tuple[Arrays, bool]:
-    from ..analysis import loops
+    from ..analysis.bearing import loops
 
     cg, rc = bool(v["enable_cg"]), bool(v["enable_rc"])
     return [np.asarray(loops.sampled_loop(v, cg, rc).sys.A, dtype=float)], rc
 
 
 def _bearing_margin(arrays: Arrays, v: Mapping[str, Any]) -> float:
-    from ..analysis import loops
+    from ..analysis.bearing import loops
 
     cg, rc = bool(v["enable_cg"]), bool(v["enable_rc"])
     if rc and not cg:
@@ -46,14 +46,14 @@ def _bearing_margin(arrays: Arrays, v: Mapping[str, Any]) -> float:
 
 
 def _table_arrays(v: Mapping[str, Any]) -> tuple[Arrays, bool]:
-    from ..analysis import table as T
+    from ..analysis.table import loops as T
 
     dt = 1.0 / v["sample_rate_hz"]
     out = []
     for j, axis in enumerate(T.AXES):
-        d0, np_, ni, nd = T._char_parts(v, j, dt)
+        d0, np_, ni, nd = T.char_parts(v, j, dt)
         kp, ki, kd = T.gains(v, axis)
-        out.append(np.asarray(T._padd(d0, kp * np_, ki * ni, kd * nd), dtype=float))
+        out.append(np.asarray(T.poly_add(d0, kp * np_, ki * ni, kd * nd), dtype=float))
     return out, False
 
 
