@@ -6,6 +6,8 @@ live figures alike, so that every place shows the same numbers.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 
@@ -64,6 +66,32 @@ def envelope_settling_time(t: np.ndarray, x: np.ndarray, t_start: float, period_
         return 0.0
     last = idx[-1]
     return round(float(tw[last] + period_s - t_start), 9)
+
+
+def envelope_growth_per_s(t: np.ndarray, x: np.ndarray, window_s: float, t_from: float | None = None) -> float:
+    """Growth rate (1/s) of the peak-to-peak envelope of ``x``: the least-squares slope of
+    ln(p-p) over consecutive windows of ``window_s`` from ``t_from`` (default: the second
+    half). Positive: the oscillation grows (e^(rate·t)); negative: it decays. NaN if fewer
+    than three windows fit."""
+    t = np.asarray(t, dtype=float)
+    x = np.asarray(x, dtype=float)
+    if t.size < 2:
+        return float("nan")
+    t0 = 0.5 * (t[0] + t[-1]) if t_from is None else t_from
+    edges = np.arange(t0, t[-1] + 1e-12, window_s)
+    if edges.size < 4:
+        return float("nan")
+    idx = np.searchsorted(t, edges)
+    tc, lp = [], []
+    for a, b in zip(idx[:-1], idx[1:]):
+        if b - a < 2:
+            continue
+        pp = float(np.ptp(x[a:b]))
+        tc.append(0.5 * (t[a] + t[b - 1]))
+        lp.append(math.log(max(pp, 1e-12)))
+    if len(tc) < 3:
+        return float("nan")
+    return float(np.polyfit(tc, lp, 1)[0])
 
 
 # --- step and disturbance responses (used by the table's scenario report) ------------------

@@ -158,6 +158,8 @@ class ParamSpace:
 
     system: str
     params: tuple[Param, ...]
+    #: the reference preset that gives every parameter a value (named in error hints)
+    reference: str = ""
     _index: dict[str, Param] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
@@ -178,8 +180,8 @@ class ParamSpace:
         try:
             return self._index[name]
         except KeyError:
-            raise ParamError(f"unknown parameter {name!r} for {self.system} "
-                             f"(see: maglev params {self.system})") from None
+            hint = f"maglev params {self.reference}" if self.reference else "maglev presets"
+            raise ParamError(f"unknown parameter {name!r} for {self.system} (see: {hint})") from None
 
     @property
     def names(self) -> tuple[str, ...]:

@@ -82,7 +82,7 @@ SPACE = ParamSpace("bearing", (
     Param("duration_s", "s", 0.001, 600.0, "length of the headless scenario", group=SIM, live=False),
     Param("warmup_s", "s", 0.0, 10.0,
           "PID-only run before t = 0 so the scenario starts at the PID-only steady state", group=SIM, live=False),
-))
+), reference="xu2017")
 
 #: What people read on the dashboard: (the paper's symbol, a few plain words) per parameter;
 #: ``Param.label`` makes "k_g · current-integral feedback gain [V/(A·s)]" of it.

@@ -32,19 +32,38 @@ def window_metrics(tr: Traces, t0: float, t1: float) -> dict[str, float]:
     }
 
 
-def is_stable(tr: Traces, touchdown: bool, saturated_at_end: bool) -> bool:
-    """No touchdown, no amplifier clipping in the last 50 ms, and a current that is not growing.
+#: an envelope growing faster than this (1/s) over the second half counts as growth
+GROWTH_TOL_PER_S = 0.5
 
-    Clipping at the end catches saturated limit cycles, whose peak-to-peak does not grow.
-    """
-    if touchdown or saturated_at_end:
-        return False
-    t_end = float(tr["t_s"][-1])
-    last = metrics.window(tr["t_s"], t_end - WINDOW_S, t_end + 1.0)
-    prev = metrics.window(tr["t_s"], t_end - 2 * WINDOW_S, t_end - WINDOW_S)
-    pp_last = metrics.peak_to_peak(tr["ix_A"][last])
-    pp_prev = metrics.peak_to_peak(tr["ix_A"][prev]) if prev.stop > prev.start else pp_last
-    return bool(pp_last <= 1.2 * pp_prev + 1e-3)
+
+def trend(tr: Traces, speed_hz: float, t_from: float) -> dict:
+    """The simulated trend after ``t_from``: growth rate of the displacement's and the coil
+    current's p-p envelope over the second half of the run (windows of one revolution, at
+    least 20 ms), and whether either grows."""
+    win = max(1.0 / speed_hz, 0.02)
+    t = tr["t_s"]
+    start = max(t_from, 0.5 * (float(t[0]) + float(t[-1])))
+    gx = metrics.envelope_growth_per_s(t, tr["x_um"], win, start)
+    gi = metrics.envelope_growth_per_s(t, tr["ix_A"], win, start)
+    rates = [g for g in (gx, gi) if math.isfinite(g)]
+    g = max(rates) if rates else math.nan
+    return {"envelope_growth_per_s": g, "growing": bool(math.isfinite(g) and g > GROWTH_TOL_PER_S)}
+
+
+def is_stable(verdict_level: str | None, touchdown: bool, saturated_at_end: bool, growing: bool) -> bool:
+    """The linear verdict of the loop as simulated is not "unstable", and the simulation agrees:
+    no touchdown, no amplifier clipping in the last 50 ms (a saturated limit cycle does not
+    grow), and an envelope that does not grow."""
+    return bool(verdict_level != "unstable" and not touchdown and not saturated_at_end and not growing)
+
+
+def loop_verdict(v: Mapping[str, Any]) -> dict:
+    """``maglev_core.analysis.verdict`` of the loop as switched at the end of the run."""
+    from ..analysis.verdict import verdict  # python-control is imported only when a report is made
+
+    r = verdict(v, forecast=False)
+    return {"level": r["level"], "reason": r["reason"], "loop": r["loop"], "expect": r["expect"],
+            "clearance": r["clearance"]["text"] if r["clearance"] else None}
 
 
 def run_scenario(values: Mapping[str, Any], duration_s: float | None = None) -> tuple[Traces, dict]:
@@ -61,8 +80,13 @@ def run_scenario(values: Mapping[str, Any], duration_s: float | None = None) -> 
     t_on = v["enable_at_s"]
     t_end = float(tr["t_s"][-1]) + sim.dt_s
     period = 1.0 / v["speed_hz"]
+    tnd = trend(tr, v["speed_hz"], t_on)
+    ver = loop_verdict(v)
     report: dict[str, Any] = {
-        "stable": is_stable(tr, status["touchdown"], status["saturated_samples"] > sat_head),
+        "stable": is_stable(ver["level"], status["touchdown"], status["saturated_samples"] > sat_head,
+                            tnd["growing"]),
+        "verdict": ver,
+        "trend": tnd,
         "touchdown": status["touchdown"],
         "saturated": status["saturated"],
         "duration_s": n * sim.dt_s,
@@ -74,10 +98,34 @@ def run_scenario(values: Mapping[str, Any], duration_s: float | None = None) -> 
     m["after"] = window_metrics(tr, t_end - WINDOW_S, t_end)
     if "before" in m:
         before, after = m["before"], m["after"]
-        m["pp_reduction_pct"] = 100.0 * (1.0 - after["pp_current_A"] / before["pp_current_A"]) \
-            if before["pp_current_A"] > 0 else math.nan
+        if status["touchdown"]:
+            m["pp_reduction_pct"] = None
+            m["pp_reduction_note"] = ("touched down: the rotor rests on the backup bearing, so the current "
+                                      "after is not the controller's achievement")
+        else:
+            m["pp_reduction_pct"] = 100.0 * (1.0 - after["pp_current_A"] / before["pp_current_A"]) \
+                if before["pp_current_A"] > 0 else math.nan
         m["power_saved_W"] = before["power_W"] - after["power_W"]
         m["settling_time_s"] = metrics.envelope_settling_time(tr["t_s"], tr["ix_A"], t_on, period)
     else:
         m["settling_time_s"] = math.nan
     return tr, report
+
+
+def simulated_outcome(values: Mapping[str, Any], duration_s: float = 1.0) -> dict:
+    """What the simulation does with the loop as switched, independent of any analysis: the
+    low-power parts switched on at t = 0 from the PID-only steady state, ``duration_s`` run.
+    ``{"outcome": "settles" | "grows" | "touches down", "touchdown_t_s", "envelope_growth_per_s"}``."""
+    v = dict(values, enable_at_s=0.0, warmup_s=min(float(values["warmup_s"]), 0.2))
+    sim = Simulator(v)
+    tr = sim.advance(int(round(duration_s / sim.dt_s)))
+    tnd = trend(tr, v["speed_hz"], 0.0)
+    hit = np.flatnonzero(tr["contact"] > 0)
+    if hit.size:
+        out = "touches down"
+    elif tnd["growing"]:
+        out = "grows"
+    else:
+        out = "settles"
+    return {"outcome": out, "touchdown_t_s": float(tr["t_s"][hit[0]]) if hit.size else None,
+            "envelope_growth_per_s": tnd["envelope_growth_per_s"]}

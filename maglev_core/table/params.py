@@ -122,7 +122,7 @@ SPACE = ParamSpace("table", (
     Param("warmup_s", "s", 0.0, 10.0,
           "run before t = 0 at the initial set-point so the scenario starts settled", group=SIM, live=False),
     Param("duration_s", "s", 0.001, 600.0, "length of the headless scenario", group=SIM, live=False),
-))
+), reference="hu2009")
 
 _AXES = {"z": "heave z", "roll": "roll α", "pitch": "pitch β"}
 

@@ -1,0 +1,82 @@
+"""Issue 8: the one verdict agrees with the simulation over the whole grid
+k_g ∈ {500, 950, 1200, 1500, 3000} × RC on/off × speed ∈ {20, 40, 150, 200, 400} Hz ×
+computation delay 0/1, and its argument-principle count agrees with the eigenvalues of the
+full state matrix wherever both run."""
+
+import numpy as np
+import pytest
+
+from maglev_core.analysis import verdict as V
+from maglev_core.analysis import verdict_grid as G
+from maglev_core.presets import load_preset
+
+
+@pytest.fixture(scope="module")
+def base():
+    return dict(load_preset("xu2017").values)
+
+
+def test_verdict_matches_simulation_in_every_cell(base):
+    bad = []
+    for key, v in G.cells(base):
+        ver, sim = G.run_cell(v)
+        if not G.agrees(ver["expect"], sim["outcome"]):
+            bad.append((key, ver["expect"], ver["reason"], sim))
+    assert not bad, bad
+
+
+@pytest.mark.parametrize("kg,rc,speed", [(kg, True, s) for kg in (500.0, 950.0, 1200.0, 1500.0)
+                                          for s in (150.0, 400.0)]
+                         + [(950.0, True, 40.0), (950.0, False, 200.0), (3000.0, True, 200.0)])
+def test_count_matches_eigenvalues(base, kg, rc, speed):
+    for delay in (0, 1):
+        v = dict(base, kg=kg, enable_rc=rc, speed_hz=speed, compute_delay_samples=delay)
+        lp = V.SampledLoop(v)
+        assert lp.count_outside(1.0) == V.full_eigenvalue_count(v)
+
+
+def test_slow_mode_count_matches_eigenvalues(base):
+    """The count on the circle r = e^(-σh) (modes decaying slower than σ) is exact too."""
+    from maglev_core.analysis import loops
+
+    for kg, speed in ((500.0, 200.0), (950.0, 150.0), (1200.0, 400.0)):
+        v = dict(base, kg=kg, speed_hz=speed)
+        lp = V.SampledLoop(v)
+        for sigma in (2.0, 20.0, 60.0):
+            r = float(np.exp(-sigma * lp.dt))
+            p = loops.sampled_loop(v, True, True).poles()
+            assert lp.count_outside(r) == int(np.sum(np.abs(p) > r)), (kg, speed, sigma)
+
+
+def test_located_pole_is_a_closed_loop_pole(base):
+    """The unstable pole named in the reason is one of the full loop's eigenvalues."""
+    from maglev_core.analysis import loops
+
+    v = dict(base, kg=3000.0, speed_hz=200.0)
+    ver = V.linear_verdict(v)
+    p = loops.sampled_loop(v, True, True).poles()
+    s = np.log(p) * v["sample_rate_hz"]
+    target = complex(ver["pole"]["growth_per_s"], 2 * np.pi * ver["pole"]["f_hz"])
+    assert np.min(np.abs(s - target)) < 0.5
+    assert ver["pole"]["growth_per_s"] == pytest.approx(float(s.real.max()), abs=0.5)
+
+
+def test_clearance_orbit_matches_simulation(base):
+    """The predicted radius (offset + orbit) bounds the simulated steady radius and is close to it."""
+    from maglev_core.bearing.simulator import Simulator
+
+    for speed in (150.0, 400.0):
+        v = dict(base, speed_hz=speed, enable_at_s=0.0, warmup_s=0.0)
+        c = V.clearance(v)
+        sim = Simulator(v)
+        sim.advance(int(1.5 / sim.dt_s))
+        tr = sim.advance(int(0.1 / sim.dt_s))
+        r = np.hypot(tr["x_um"], tr["y_um"])
+        assert r.max() <= c["total_um"] * 1.02
+        assert r.max() >= c["total_um"] - 2 * c["orbit_um"] - 1.0
+        assert abs(np.mean(r) - c["offset_um"]) < c["orbit_um"] + 1.0
+
+
+def test_rc_without_cg_is_unstable(base):
+    v = dict(base, enable_cg=False)
+    assert V.linear_verdict(v)["level"] == "unstable"
