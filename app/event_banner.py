@@ -1,0 +1,104 @@
+"""The touchdown and saturation banner: about the present, in seconds (issue 8).
+
+A simulator's status counts samples in contact with the backup bearing / stop
+(``touchdown_samples``) and samples with the amplifier at its current limit
+(``saturated_samples``) since the last reset. :class:`EpisodeTracker` turns such a counter,
+read at every status update, into episodes: *now* while the counter grows, then *past*
+("touched down for 0.03 s at t = 2.41 s, levitating again") until the run has been free of
+it for :data:`CLEAR_AFTER_S` simulated seconds, then nothing. Episodes that follow one
+another within that time are one episode (a rotor bouncing on the backup bearing).
+No viser here; the dashboard turns the text into its status line.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+#: a past episode is shown until the run has been free of it this long (simulated s)
+CLEAR_AFTER_S = 2.0
+
+
+@dataclass
+class Episode:
+    start_t_s: float
+    last_t_s: float
+    samples: int
+
+
+class EpisodeTracker:
+    """One counter (contact or saturation samples) → the present state, in seconds."""
+
+    def __init__(self, now_text: str, past_text: str, after_text: str, clear_after_s: float = CLEAR_AFTER_S):
+        self.now_text, self.past_text, self.after_text = now_text, past_text, after_text
+        self.clear_after_s = clear_after_s
+        self.reset()
+
+    def reset(self) -> None:
+        self._count: int | None = None
+        self._t: float | None = None
+        self.episode: Episode | None = None
+        self.active = False
+
+    def update(self, t_s: float, count: int | None, dt_s: float) -> None:
+        """The counter's value at simulated time ``t_s`` (sample period ``dt_s``)."""
+        if count is None:
+            return
+        if self._count is None or count < self._count or (self._t is not None and t_s < self._t):
+            # first reading, or the run was reset: start afresh
+            self._count, self._t, self.episode, self.active = count, t_s, None, False
+            if count > 0:
+                self.episode = Episode(t_s - count * dt_s, t_s, count)
+                self.active = True
+            return
+        grew = count - self._count
+        if grew > 0:
+            ep = self.episode
+            if ep is None or t_s - ep.last_t_s > self.clear_after_s:
+                # started at most `grew` samples ago, after the previous reading
+                self.episode = Episode(max(self._t, t_s - grew * dt_s), t_s, grew)
+            else:
+                ep.samples += grew
+                ep.last_t_s = t_s
+            self.active = True
+        else:
+            self.active = False
+            if self.episode is not None and t_s - self.episode.last_t_s > self.clear_after_s:
+                self.episode = None
+        self._count, self._t = count, t_s
+
+    def text(self, dt_s: float) -> str | None:
+        """The banner text, or None when there is nothing to say."""
+        ep = self.episode
+        if ep is None:
+            return None
+        secs = ep.samples * dt_s
+        if self.active:
+            return f"{self.now_text} (since t = {ep.start_t_s:.2f} s, {secs:.2f} s so far)"
+        return f"{self.past_text} for {secs:.2f} s at t = {ep.start_t_s:.2f} s, {self.after_text}"
+
+
+class EventBanner:
+    """Contact and saturation of one run, from its simulator's status counters."""
+
+    def __init__(self):
+        self.contact = EpisodeTracker("in contact with the backup bearing now", "touched down",
+                                      "levitating again")
+        self.saturation = EpisodeTracker("amplifier at its current limit now", "amplifier saturated",
+                                         "within its limit again")
+
+    def reset(self) -> None:
+        self.contact.reset()
+        self.saturation.reset()
+
+    def update(self, t_s: float, status: dict, dt_s: float) -> None:
+        self.contact.update(t_s, status.get("touchdown_samples"), dt_s)
+        self.saturation.update(t_s, status.get("saturated_samples"), dt_s)
+
+    def lines(self, dt_s: float) -> list[tuple[str, str]]:
+        """[(kind, text)] with kind "now" or "past", contact first."""
+        out = []
+        for tr in (self.contact, self.saturation):
+            t = tr.text(dt_s)
+            if t is not None:
+                out.append(("now" if tr.active else "past", t))
+        return out
