@@ -204,7 +204,7 @@ class ParamSpace:
             raise ValueError(f"{self.system}: labels for unknown parameters {', '.join(unknown)}")
         return ParamSpace(self.system, tuple(
             replace(p, symbol=labels[p.name][0], words=labels[p.name][1]) if p.name in labels else p
-            for p in self.params))
+            for p in self.params), reference=self.reference)
 
     def coerce_all(self, values: Mapping[str, Any]) -> dict[str, Any]:
         """Validate a mapping of values; unknown names and bad values raise :class:`ParamError`."""
