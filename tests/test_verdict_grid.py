@@ -6,8 +6,8 @@ full state matrix wherever both run."""
 import numpy as np
 import pytest
 
-from maglev_core.analysis import verdict as V
-from maglev_core.analysis import verdict_grid as G
+from maglev_core.analysis.bearing import verdict as V
+from maglev_core.analysis.bearing import verdict_grid as G
 from maglev_core.presets import load_preset
 
 
@@ -37,7 +37,7 @@ def test_count_matches_eigenvalues(base, kg, rc, speed):
 
 def test_slow_mode_count_matches_eigenvalues(base):
     """The count on the circle r = e^(-σh) (modes decaying slower than σ) is exact too."""
-    from maglev_core.analysis import loops
+    from maglev_core.analysis.bearing import loops
 
     for kg, speed in ((500.0, 200.0), (950.0, 150.0), (1200.0, 400.0)):
         v = dict(base, kg=kg, speed_hz=speed)
@@ -50,7 +50,7 @@ def test_slow_mode_count_matches_eigenvalues(base):
 
 def test_located_pole_is_a_closed_loop_pole(base):
     """The unstable pole named in the reason is one of the full loop's eigenvalues."""
-    from maglev_core.analysis import loops
+    from maglev_core.analysis.bearing import loops
 
     v = dict(base, kg=3000.0, speed_hz=200.0)
     ver = V.linear_verdict(v)
@@ -80,3 +80,21 @@ def test_clearance_orbit_matches_simulation(base):
 def test_rc_without_cg_is_unstable(base):
     v = dict(base, enable_cg=False)
     assert V.linear_verdict(v)["level"] == "unstable"
+
+
+def test_ranges_are_for_the_loop_as_switched(base):
+    """The k_g range and the RC speed band come from the same count as the verdict: with RC
+    on the k_g limit is the full loop's (1392, as `maglev analyze`'s sampled_with_rc), without
+    RC the PID + C_g loop's (914.1); the RC band at the paper's gains starts at 65.2 Hz."""
+    on = V.kg_range(base)["range"]
+    off = V.kg_range(dict(base, enable_rc=False))["range"]
+    assert on[0] == 0.0 and on[1] == pytest.approx(1392.2, abs=1.0)
+    assert off[1] == pytest.approx(914.1, abs=0.5)
+    bands = V.rc_speed_bands(base)["bands_hz"]
+    assert len(bands) == 1 and bands[0][0] == pytest.approx(65.2, abs=0.3) and bands[0][1] == 400.0
+    # k_g = 950 with RC: the loop without RC is unstable, with RC it is stable from 93 Hz
+    b950 = V.rc_speed_bands(dict(base, kg=950.0))["bands_hz"]
+    assert b950 and b950[0][0] == pytest.approx(93.3, abs=0.5)
+    for speed in (90.0, 100.0):
+        lv = V.linear_verdict(dict(base, kg=950.0, speed_hz=speed))
+        assert (lv["level"] != "unstable") == (speed > b950[0][0])

@@ -58,8 +58,8 @@ def is_stable(verdict_level: str | None, touchdown: bool, saturated_at_end: bool
 
 
 def loop_verdict(v: Mapping[str, Any]) -> dict:
-    """``maglev_core.analysis.verdict`` of the loop as switched at the end of the run."""
-    from ..analysis.verdict import verdict  # python-control is imported only when a report is made
+    """``maglev_core.analysis.bearing.verdict`` of the loop as switched at the end of the run."""
+    from ..analysis.bearing.verdict import verdict  # python-control is imported only when a report is made
 
     r = verdict(v, forecast=False)
     return {"level": r["level"], "reason": r["reason"], "loop": r["loop"], "expect": r["expect"],

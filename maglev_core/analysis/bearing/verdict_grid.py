@@ -1,9 +1,9 @@
 """The verdict-vs-simulation grid of issue 8, as a Markdown table (docs/analysis.md).
 
-    python -m maglev_core.analysis.verdict_grid      # prints the table (about 1 min)
+    python -m maglev_core.analysis.bearing.verdict_grid     # prints the table (about 1 min)
 
 Rows: k_g × RC on/off; columns: speed × computation delay. Each cell: the verdict's
-expectation (``maglev_core.analysis.verdict``) / what the simulation did
+expectation (``maglev_core.analysis.bearing.verdict``) / what the simulation did
 (``maglev_core.bearing.scenario.simulated_outcome``, 1 s from switch-on).
 tests/test_verdict_grid.py asserts that they agree in every cell.
 """
@@ -34,14 +34,14 @@ def short(expect: str) -> str:
 
 def run_cell(v: dict) -> tuple[dict, dict]:
     """(verdict, simulated outcome) of one cell."""
-    from ..bearing.scenario import simulated_outcome
+    from ...bearing.scenario import simulated_outcome
     from .verdict import verdict
 
     return verdict(v), simulated_outcome(v, SIM_S)
 
 
 def main() -> None:
-    from ..presets import load_preset
+    from ...presets import load_preset
 
     base = dict(load_preset("xu2017").values)
     rows: dict = {}

@@ -43,8 +43,9 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from ..bearing import integral_feedback, pid, plant, repetitive
-from . import loops, margins
+from ...bearing import integral_feedback, pid, plant, repetitive
+from ..common import iso_zone
+from . import loops
 
 #: a mode decaying slower than this (1/s, i.e. τ > 0.5 s) makes the verdict "marginal"
 SLOW_DECAY_PER_S = 2.0
@@ -52,6 +53,8 @@ SLOW_DECAY_PER_S = 2.0
 REFINE_ABOVE = 0.8
 #: phase step of z^-n allowed in the refined band
 PHASE_STEP = math.pi / 8
+#: the coarse grid of θ = ωh on (0, π]: log-spaced near DC (slow modes), linear above
+COARSE_TH = np.unique(np.concatenate([np.geomspace(1e-7, 0.05, 1500), np.linspace(0.0, math.pi, 1500)[1:]]))
 #: the orbit may use this share of the clearance before the verdict warns
 CLEARANCE_WARN = 0.8
 
@@ -61,6 +64,29 @@ def _tf_at(tf, z: np.ndarray) -> np.ndarray:
     num = np.asarray(tf.num[0][0], dtype=float)
     den = np.asarray(tf.den[0][0], dtype=float)
     return np.polyval(num, z) / np.polyval(den, z)
+
+
+_loop0_cache: dict = {}
+
+
+def _loop0_matrix(v: Mapping[str, Any], cg: bool, delay: int, kg: float) -> np.ndarray:
+    """State matrix of the sampled loop without RC (:func:`.loops.sampled_loop`, the kernel's
+    blocks). With C_g it is affine in k_g, A₀ + k_g·A₁ (:mod:`.root_locus`), so it is built
+    twice per set of the other values and cached: a k_g change costs one small eigvals."""
+    key = (cg, delay) + tuple(sorted((k, val) for k, val in v.items()
+                                     if k in ("kp", "ki", "kd", "kd_filter_hz", "sensor_gain_V_per_m") + _PLANT_KEYS))
+    hit = _loop0_cache.get(key)
+    if hit is None:
+        l1 = np.asarray(loops.sampled_loop(v, cg, False, delay=delay, kg=1.0).sys.A)
+        if cg:
+            l2 = np.asarray(loops.sampled_loop(v, cg, False, delay=delay, kg=2.0).sys.A)
+            hit = (2 * l1 - l2, l2 - l1)
+        else:
+            hit = (l1, np.zeros_like(l1))
+        if len(_loop0_cache) > 64:
+            _loop0_cache.clear()
+        _loop0_cache[key] = hit
+    return hit[0] + kg * hit[1]
 
 
 class _Modal:
@@ -98,6 +124,14 @@ def _plant(v: Mapping[str, Any]):
     return hit
 
 
+def effective_switches(v: Mapping[str, Any]) -> tuple[bool, bool]:
+    """(C_g, RC) as the kernel runs them once switched on: with the lift-off logic the RC runs
+    only together with C_g (``bearing/kernel.py``; alone its DC integration ramps)."""
+    cg = bool(v["enable_cg"])
+    rc = bool(v["enable_rc"]) and (cg or not bool(v.get("liftoff_logic", False)))
+    return cg, rc
+
+
 class SampledLoop:
     """Frequency-domain model of the loop as simulated, evaluable at any complex z."""
 
@@ -105,8 +139,9 @@ class SampledLoop:
                  kg: float | None = None, krc: float | None = None, speed_hz: float | None = None,
                  delay: int | None = None):
         self.v = v
-        self.cg = bool(v["enable_cg"]) if cg is None else bool(cg)
-        self.rc = bool(v["enable_rc"]) if rc is None else bool(rc)
+        cg_eff, rc_eff = effective_switches(v)
+        self.cg = cg_eff if cg is None else bool(cg)
+        self.rc = rc_eff if rc is None else bool(rc)
         self.kg = float(v["kg"]) if kg is None else float(kg)
         self.krc = float(v["krc"]) if krc is None else float(krc)
         self.speed_hz = float(v["speed_hz"]) if speed_hz is None else float(speed_hz)
@@ -119,34 +154,45 @@ class SampledLoop:
         self._cg = integral_feedback.transfer_function(self.kg, dt)
         self._fl = repetitive.lowpass_tf(v["omega_L_rad_s"], dt)
         self._cf = repetitive.lead_tf(v["amp_bandwidth_rad_s"], v["kop"], dt)
-        self.n_delay = repetitive.delay_samples(self.speed_hz, v["omega_L_rad_s"], dt)
+        self._coarse_cache = {}
+        self.set_speed(self.speed_hz)
         self.filter_poles = np.concatenate([np.roots(self._fl.den[0][0]), np.roots(self._cf.den[0][0])])
-        self._loop0 = loops.sampled_loop(v, self.cg, False, delay=self.delay, kg=self.kg)
-        self.poles0 = self._loop0.poles()
+        self.poles0 = np.linalg.eigvals(_loop0_matrix(v, self.cg, self.delay, self.kg))
         self.dc_zero = self.rc and (v["ki"] != 0 or (self.cg and self.kg != 0))
 
+    def set_speed(self, speed_hz: float) -> None:
+        """Retune the delay line to ``speed_hz`` (eq. 14, as the simulator does); nothing else
+        in the loop depends on the speed."""
+        self.speed_hz = float(speed_hz)
+        self.n_delay = repetitive.delay_samples(self.speed_hz, self.v["omega_L_rad_s"], self.dt)
+        self._grid = None
+
+    _coarse_cache: dict
+
     # -- responses at points z ------------------------------------------------------------
-    def blocks(self, z: np.ndarray) -> dict:
+    def static(self, z: np.ndarray) -> dict:
+        """The speed-independent blocks at points z (everything but the delay line D)."""
         z = np.asarray(z, dtype=complex)
         p = self._plant(z)
         zd = z ** (-self.delay)
-        n = math.floor(self.n_delay)
-        f = self.n_delay - n
-        return {"px": p[0, :, 0] * zd, "pi": p[1, :, 0] * zd, "pxf": p[0, :, 1], "pif": p[1, :, 1],
-                "ct": _tf_at(self._ct, z), "cg": _tf_at(self._cg, z) if self.cg else np.zeros_like(z),
-                "fl": _tf_at(self._fl, z), "cf": _tf_at(self._cf, z),
-                "d": ((1.0 - f) + f / z) * z ** (-n)}
-
-    @staticmethod
-    def l0(b: dict) -> np.ndarray:
-        return b["ks"] * b["ct"] * b["px"] - b["ct"] * b["cg"] * b["pi"]
-
-    def parts(self, z: np.ndarray) -> dict:
-        b = self.blocks(z)
-        b["ks"] = self.ks
-        b["l0"] = self.l0(b)
+        b = {"px": p[0, :, 0] * zd, "pi": p[1, :, 0] * zd, "pxf": p[0, :, 1], "pif": p[1, :, 1],
+             "ct": _tf_at(self._ct, z), "cg": _tf_at(self._cg, z) if self.cg else np.zeros_like(z),
+             "fl": _tf_at(self._fl, z), "cf": _tf_at(self._cf, z), "ks": self.ks}
+        b["l0"] = b["ks"] * b["ct"] * b["px"] - b["ct"] * b["cg"] * b["pi"]
         b["si"] = b["pi"] / (1.0 + b["l0"])
         b["g"] = 1.0 - self.krc * b["cf"] * b["si"]
+        return b
+
+    def delay_line(self, z: np.ndarray) -> np.ndarray:
+        """D(z) = ((1−f) + f·z⁻¹)·z⁻ⁿ of the kernel's interpolated delay, evaluated directly."""
+        n = math.floor(self.n_delay)
+        f = self.n_delay - n
+        return ((1.0 - f) + f / z) * z ** (-n)
+
+    def parts(self, z: np.ndarray) -> dict:
+        z = np.asarray(z, dtype=complex)
+        b = self.static(z)
+        b["d"] = self.delay_line(z)
         b["chi"] = 1.0 - b["fl"] * b["d"] * b["g"]
         return b
 
@@ -154,31 +200,51 @@ class SampledLoop:
         return self.parts(z)["chi"]
 
     # -- counting --------------------------------------------------------------------------
-    def grid(self, r: float = 1.0, n_coarse: int = 3000) -> np.ndarray:
-        """θ ∈ (0, π]: log-spaced near DC, linear above, refined where |F_L·D·G| ≥ 0.8 on the
-        unit circle (the band is narrower for r > 1, where |z⁻ⁿ| < 1; for the slightly smaller
-        r of the slow-mode test |z⁻ⁿ| ≤ e^(σ·n·h) ≈ 1.1, inside the 0.8 threshold's margin)."""
-        if getattr(self, "_grid", None) is not None:
+    def _coarse(self, r: float) -> tuple[np.ndarray, dict]:
+        """The coarse grid θ and the static blocks on |z| = r (cached: a speed change reuses them)."""
+        hit = self._coarse_cache.get(r)
+        if hit is None:
+            hit = (COARSE_TH, self.static(r * np.exp(1j * COARSE_TH)))
+            self._coarse_cache[r] = hit
+        return hit
+
+    def _extra(self) -> np.ndarray:
+        """Refinement of the coarse grid where |F_L·G| ≥ 0.8 (|D| ≤ 1 on the unit circle, so
+        |F_L·D·G| < 0.8 elsewhere, Re χ > 0 and the phase cannot wrap there): steps of π/8
+        of z⁻ⁿ. The band is narrower for r > 1 (|z⁻ⁿ| < 1); for the slightly smaller r of the
+        slow-mode test |z⁻ⁿ| ≤ e^(σ·n·h) ≈ 1.1, inside the threshold's margin."""
+        if self._grid is not None:
             return self._grid
-        th = np.unique(np.concatenate([np.geomspace(1e-7, 0.05, n_coarse // 2),
-                                       np.linspace(0.0, math.pi, n_coarse // 2)[1:]]))
-        if not self.rc:
-            return th
-        b = self.parts(np.exp(1j * th))
-        big = np.abs(b["fl"] * b["d"] * b["g"]) >= REFINE_ABOVE
+        th, b = self._coarse(1.0)
+        big = np.abs(b["fl"] * b["g"]) >= REFINE_ABOVE
         flag = big[:-1] | big[1:]
         step = PHASE_STEP / (self.n_delay + self.delay + 2)
         extra = [np.linspace(th[i], th[i + 1], int(math.ceil((th[i + 1] - th[i]) / step)) + 1)[1:-1]
                  for i in np.flatnonzero(flag) if th[i + 1] - th[i] > step]
-        self._grid = np.unique(np.concatenate([th] + extra)) if extra else th
+        self._grid = np.concatenate(extra) if extra else np.zeros(0)
         return self._grid
+
+    def grid(self, r: float = 1.0) -> np.ndarray:
+        """θ ∈ (0, π]: the coarse grid plus the refinement (sorted)."""
+        return np.sort(np.concatenate([COARSE_TH, self._extra()])) if self.rc else COARSE_TH
+
+    def chi_on_circle(self, r: float) -> tuple[np.ndarray, np.ndarray]:
+        """(θ, χ(r·e^{jθ})) on the grid, sorted by θ."""
+        th_c, bc = self._coarse(r)
+        th_e = self._extra()
+        be = self.static(r * np.exp(1j * th_e))
+        th = np.concatenate([th_c, th_e])
+        fl = np.concatenate([bc["fl"], be["fl"]])
+        g = np.concatenate([bc["g"], be["g"]])
+        chi = 1.0 - fl * self.delay_line(r * np.exp(1j * th)) * g
+        order = np.argsort(th, kind="stable")
+        return th[order], chi[order]
 
     def winding(self, r: float = 1.0) -> tuple[int, np.ndarray, np.ndarray]:
         """−(1/2π)·Δarg over the full circle |z| = r of χ (× z/(z−1) on the unit circle when
         the DC zero is structural). Returns (count, θ grid, χ on it)."""
-        th = self.grid(r)
+        th, chi = self.chi_on_circle(r)
         z = r * np.exp(1j * th)
-        chi = self.chi(z)
         f = chi * z / (z - 1.0) if (self.dc_zero and r == 1.0) else chi
         ph = np.unwrap(np.angle(f))
         return int(round(-(ph[-1] - ph[0]) / math.pi)), th, chi
@@ -201,29 +267,31 @@ class SampledLoop:
         return out
 
     def locate(self, th: np.ndarray, chi: np.ndarray, r: float, outside: float, k: int = 12) -> complex | None:
-        """Newton from the grid's deepest minima of |χ|; the root of largest |z| beyond ``outside``."""
+        """Newton (all starts at once) from the grid's deepest minima of |χ|; the converged
+        root of largest |z| beyond ``outside`` (the structural DC zero excluded)."""
         a = np.abs(chi)
-        idx = [i for i in range(1, a.size - 1) if a[i] <= a[i - 1] and a[i] <= a[i + 1]]
-        idx = sorted(idx, key=lambda i: a[i])[:k]
-        best = None
-        for i in idx:
-            z = complex(r * np.exp(1j * th[i]))
-            converged = False
+        loc = np.flatnonzero((a[1:-1] <= a[:-2]) & (a[1:-1] <= a[2:])) + 1
+        loc = loc[np.argsort(a[loc])][:k]
+        if loc.size == 0:
+            return None
+        z = r * np.exp(1j * th[loc])
+        done = np.zeros(z.size, bool)
+        with np.errstate(all="ignore"):
             for _ in range(50):
-                h = 1e-7 * max(1.0, abs(z))
-                f0, f1 = self._char(np.array([z, z + h]))
-                if not (np.isfinite(f0) and np.isfinite(f1)) or f1 == f0:
+                h = 1e-7 * np.maximum(1.0, np.abs(z))
+                f = self._char(np.concatenate([z, z + h]))
+                f0, f1 = f[:z.size], f[z.size:]
+                dz = np.where(done, 0.0, f0 * h / (f1 - f0))
+                dz[~np.isfinite(dz)] = 0.0
+                z = z - dz
+                done |= np.abs(dz) < 1e-12
+                if done.all():
                     break
-                dz = f0 * h / (f1 - f0)
-                z -= dz
-                if abs(dz) < 1e-12:
-                    converged = True
-                    break
-            if not converged or abs(z - 1.0) < 1e-7 or abs(z) <= outside:
-                continue
-            if best is None or abs(z) > abs(best):
-                best = complex(z.real, abs(z.imag))
-        return best
+        ok = done & np.isfinite(z) & (np.abs(z - 1.0) > 1e-7) & (np.abs(z) > outside)
+        if not ok.any():
+            return None
+        best = z[ok][int(np.argmax(np.abs(z[ok])))]
+        return complex(best.real, abs(best.imag))
 
 
 def _pole_words(z: complex, dt: float) -> tuple[float, float]:
@@ -257,9 +325,9 @@ def linear_verdict(v: Mapping[str, Any], **override) -> dict:
         n0 = int(np.sum(np.abs(lp.poles0) > 1.0))
         z = None
         if lp.rc:
-            th = lp.grid()
             for r in (1.0005, 1.004, 1.012):   # |z| = e^(growth·h): about 10, 80, 240 1/s at 20 kHz
-                zr = lp.locate(th, lp.chi(r * np.exp(1j * th)), r, 1.0)
+                th, chi = lp.chi_on_circle(r)
+                zr = lp.locate(th, chi, r, 1.0)
                 if zr is not None and (z is None or abs(zr) > abs(z)):
                     z = zr
         if z is None and n0:
@@ -275,6 +343,8 @@ def linear_verdict(v: Mapping[str, Any], **override) -> dict:
         out["level"] = "unstable"
         out["reason"] = "repetitive control without C_g integrates the gravity current: DC ramps"
         return out
+    if bool(v["enable_rc"]) and not lp.rc and override.get("rc") is None:
+        out["note"] = "RC is held off while C_g is off (the lift-off logic): alone it would ramp against gravity"
     # slowest mode: decaying slower than SLOW_DECAY_PER_S?
     r_slow = math.exp(-SLOW_DECAY_PER_S * dt)
     n_slow = lp.count_outside(r_slow) - (1 if lp.dc_zero else 0)
@@ -295,7 +365,7 @@ def linear_verdict(v: Mapping[str, Any], **override) -> dict:
         sens = np.abs(1.0 / (1.0 + loop))
     sens = sens[np.isfinite(sens)]
     peak_db = 20 * math.log10(float(np.max(sens)))
-    out["sensitivity_peak_db"], out["iso_zone"] = peak_db, margins.iso_zone(peak_db)
+    out["sensitivity_peak_db"], out["iso_zone"] = peak_db, iso_zone(peak_db)
     msgs = []
     if n_slow > 0:
         msgs.append(f"{n_slow} mode{'s' if n_slow > 1 else ''} decay slower than {SLOW_DECAY_PER_S:g} 1/s"
@@ -340,6 +410,82 @@ def verdict(v: Mapping[str, Any], forecast: bool = True, **override) -> dict:
         if out["clearance"]["warn"]:
             out["warning"] = out["clearance"]["text"]
     return out
+
+
+def rc_speed_bands(v: Mapping[str, Any], step_hz: float = 5.0, tol_hz: float = 0.25) -> dict:
+    """Rotor speeds (the speed_hz range) at which the loop as set, *with RC on*, is stable:
+    the same count as :func:`linear_verdict`, with the delay retuned per speed. Band edges
+    bisected to ``tol_hz``. ``{"bands_hz": [[lo, hi], ...], "krc"}``."""
+    from ...bearing.params import SPACE
+
+    p = SPACE["speed_hz"]
+    lp = SampledLoop(v, rc=True, cg=bool(v["enable_cg"]))
+    if not lp.cg:
+        return {"bands_hz": [], "krc": lp.krc, "why": "RC without C_g ramps against gravity at every speed"}
+
+    def ok(speed: float) -> bool:
+        lp.set_speed(speed)
+        return lp.count_outside(1.0) == 0
+
+    speeds = np.arange(p.low, p.high + 1e-9, step_hz)
+    flags = [ok(s) for s in speeds]
+    bands, j = [], 0
+    while j < len(speeds):
+        if not flags[j]:
+            j += 1
+            continue
+        k = j
+        while k + 1 < len(speeds) and flags[k + 1]:
+            k += 1
+        lo = speeds[j] if j == 0 else _edge(ok, speeds[j - 1], speeds[j], tol_hz)
+        hi = speeds[k] if k == len(speeds) - 1 else _edge(ok, speeds[k + 1], speeds[k], tol_hz)
+        bands.append([float(lo), float(hi)])
+        j = k + 1
+    return {"bands_hz": bands, "krc": lp.krc}
+
+
+def _edge(ok, bad: float, good: float, tol: float) -> float:
+    while abs(good - bad) > tol:
+        mid = 0.5 * (good + bad)
+        if ok(mid):
+            good = mid
+        else:
+            bad = mid
+    return float(good)
+
+
+def kg_range(v: Mapping[str, Any], kg_max: float = 5000.0) -> dict:
+    """Stable interval of k_g containing the current one (or the nearest) for the loop as
+    switched, by the verdict's count; edges bisected. ``{"range": [lo, hi] | None, "loop"}``."""
+    from scipy.optimize import brentq
+
+    def bad(kg: float) -> float:
+        return SampledLoop(v, kg=kg).count_outside(1.0) - 0.5
+
+    grid = np.unique(np.concatenate([[1.0], np.linspace(50.0, kg_max, 34), [float(v["kg"])]]))
+    vals = np.array([bad(g) for g in grid])
+    stable = vals < 0
+    lp = SampledLoop(v)
+    name = "PID + C_g" + (" + RC" if lp.rc else "")
+    if not stable.any():
+        return {"range": None, "loop": name}
+    j = int(np.searchsorted(grid, float(v["kg"])))
+    if not stable[j]:
+        idx = np.flatnonzero(stable)
+        j = int(idx[np.argmin(np.abs(grid[idx] - float(v["kg"])))])
+    lo = j
+    while lo > 0 and stable[lo - 1]:
+        lo -= 1
+    hi = j
+    while hi < grid.size - 1 and stable[hi + 1]:
+        hi += 1
+
+    def edge(a, b):  # the count is a step function: bisect it
+        return float(brentq(bad, grid[a], grid[b], xtol=0.05))
+
+    low = 0.0 if lo == 0 else edge(lo - 1, lo)
+    high = float(grid[-1]) if hi == grid.size - 1 else edge(hi, hi + 1)
+    return {"range": [low, high], "loop": name}
 
 
 def full_eigenvalue_count(v: Mapping[str, Any], **override) -> int:
@@ -419,7 +565,7 @@ def switch_on_forecast(v: Mapping[str, Any], duration_s: float = 0.3) -> dict:
     the enabled low-power parts switched on at t = 0, for ``duration_s``. Returns the peak
     radius, whether it touched down and the text for the warning. A simulation, not a
     linear estimate: the transient's peak depends on the clamps and the contact."""
-    from ..bearing.simulator import Simulator
+    from ...bearing.simulator import Simulator
 
     vv = dict(v, enable_at_s=0.0, warmup_s=min(float(v["warmup_s"]), 0.2))
     sim = Simulator(vv)
