@@ -91,7 +91,7 @@ def test_internal_model_state_space_matches_its_transfer_function():
 def test_krc_sampled_eigenvalues_agree_with_argument_principle(xu2017, delay):
     eig = ranges.krc_range(xu2017, "sampled_delay" if delay else "sampled")
     comp = frequency.sampled(xu2017, frequency.dense_grid(xu2017, True), delay=delay)
-    arg = ranges.krc_range_frequency(comp, True, xu2017["krc"])
+    arg = ranges.krc_range_frequency(comp, frozenset({"cg", "rc"}), xu2017["krc"])
     assert eig[0] < 0 < xu2017["krc"] < eig[1]
     assert arg[1] == pytest.approx(eig[1], rel=0.01)
     assert arg[0] == pytest.approx(eig[0], rel=0.05)
@@ -107,6 +107,6 @@ def test_speed_sweep_agrees_with_eigenvalues(xu2017):
     res = speed_sweep.sweep(xu2017, speeds_hz=np.arange(40.0, 241.0, 20.0))
     for speed, flag in zip(res["speeds_hz"], res["stable"]):
         if speed in (40.0, 100.0, 200.0):
-            eig = loops.stability_abscissa(loops.sampled_loop(xu2017, True, True, speed_hz=speed))
+            eig = loops.stability_abscissa(loops.sampled_loop(xu2017, frozenset({"cg", "rc"}), speed_hz=speed))
             assert flag == (eig < 0), speed
     assert any(lo <= 200.0 <= hi for lo, hi in res["bands_hz"])

@@ -44,7 +44,7 @@ def test_slow_mode_count_matches_eigenvalues(base):
         lp = V.SampledLoop(v)
         for sigma in (2.0, 20.0, 60.0):
             r = float(np.exp(-sigma * lp.dt))
-            p = loops.sampled_loop(v, True, True).poles()
+            p = loops.sampled_loop(v, frozenset({"cg", "rc"})).poles()
             assert lp.count_outside(r) == int(np.sum(np.abs(p) > r)), (kg, speed, sigma)
 
 
@@ -54,7 +54,7 @@ def test_located_pole_is_a_closed_loop_pole(base):
 
     v = dict(base, kg=3000.0, speed_hz=200.0)
     ver = V.linear_verdict(v)
-    p = loops.sampled_loop(v, True, True).poles()
+    p = loops.sampled_loop(v, frozenset({"cg", "rc"})).poles()
     s = np.log(p) * v["sample_rate_hz"]
     target = complex(ver["pole"]["growth_per_s"], 2 * np.pi * ver["pole"]["f_hz"])
     assert np.min(np.abs(s - target)) < 0.5

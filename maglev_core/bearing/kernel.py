@@ -24,25 +24,34 @@ import math
 import numpy as np
 from numba import njit
 
+from ..layout import ensure_current
 from . import integral_feedback, pid, repetitive
+from .chain import LAYOUT
 
-# ---- coefficient vector layout (float64) ---------------------------------------------
-(AD, BD) = (0, 9)                     # Ad (3x3 row-major), Bd (3x2 row-major)
-KS, KW, ILIM, FGRAV, DT = 15, 16, 17, 18, 19
-KP, KI_DT, KD_DT, ALPHA = 20, 21, 22, 23
-KG_DT = 24
-KRC, FL_A, FL_B, CF_B0, CF_B1, CF_A1, NDELAY = 25, 26, 27, 28, 29, 30, 31
-DTHETA, F_UNB_C, F_UNB_S = 32, 33, 34  # m·ε·Ω²·(cos, sin)(χ + Ωh/2)
-RO_C, RO_S = 35, 38                   # x_ri·cos(α_ri), x_ri·sin(α_ri), i = 1..3 (m)
-CG_ON, RC_ON, T_ENABLE, DELAY1, U_MAX = 41, 42, 43, 44, 45
-CLEAR, KC, CC, M, MU = 46, 47, 48, 49, 50
-N_COEF = 51
-
-# ---- state vector layout: per axis (X at 0, Y at AXIS) and global ------------------------
-X, V, I, PI, PD, EPREV, GI, RP, RD, CFX, CFY, UPREV = range(12)
-AXIS = 12
-T, THETA, WIDX, N_TOUCH, N_SAT, ACTIVE_CG, ACTIVE_RC = range(24, 31)
-N_STATE = 31
+# ---- indices, all derived from the declared chain (chain.py); numba folds them as constants
+L = LAYOUT
+_c, _s, _g = L.coef, L.state, L.glob
+DT, T_ENABLE, T = _c("clock", "dt"), _c("clock", "t_enable"), _g("clock", "t")
+AD, BD, FGRAV = _c("plant", "ad"), _c("plant", "bd"), _c("plant", "fgrav")
+X, V, I = _s("plant", "x"), _s("plant", "v"), _s("plant", "i")
+DTHETA, F_UNB_C, F_UNB_S = _c("disturbance", "dtheta"), _c("disturbance", "f_unb_c"), _c("disturbance", "f_unb_s")
+RO_C, RO_S, THETA = _c("disturbance", "ro_c"), _c("disturbance", "ro_s"), _g("disturbance", "theta")
+CLEAR, KC, CC, M, MU = (_c("contact", n) for n in ("clear", "kc", "cc", "m", "mu"))
+N_TOUCH = _g("contact", "n_touch")
+KS = _c("sensor", "ks")
+KG_DT, CG_ON, GI, ACTIVE_CG = _c("cg", "kg_dt"), _c("cg", "on"), _s("cg", "gi"), _g("cg", "active")
+KP, KI_DT, KD_DT, ALPHA = (_c("pid", n) for n in ("kp", "ki_dt", "kd_dt", "alpha"))
+PI, PD, EPREV = _s("pid", "integral"), _s("pid", "deriv"), _s("pid", "e_prev")
+KRC, FL_A, FL_B, CF_B0, CF_B1, CF_A1, NDELAY = (_c("rc", n) for n in ("krc", "fl_a", "fl_b", "cf_b0", "cf_b1",
+                                                                     "cf_a1", "ndelay"))
+RC_ON, ACTIVE_RC, WIDX = _c("rc", "on"), _g("rc", "active"), _g("rc", "widx")
+RP, RD, CFX, CFY = (_s("rc", n) for n in ("p", "d", "lead_x", "lead_y"))
+DELAY1, UPREV = _c("delay", "one"), _s("delay", "u_prev")
+KW, ILIM, U_MAX, N_SAT = _c("amplifier", "kw"), _c("amplifier", "ilim"), _c("amplifier", "u_max"), _g("amplifier", "n_sat")
+AXIS = L.stride
+N_COEF, N_STATE = L.n_coef, L.n_state
+#: compiled into :func:`run` and returned by it: detects a cached kernel built for another layout
+LAYOUT_KEY = float(L.key())
 
 #: trace columns written by :func:`run`
 COLUMNS = ("t_s", "x_um", "y_um", "ix_A", "iy_A", "ux_V", "uy_V", "contact")
@@ -50,7 +59,8 @@ COLUMNS = ("t_s", "x_um", "y_um", "ix_A", "iy_A", "ux_V", "uy_V", "contact")
 
 @njit(cache=True, nogil=True)
 def run(n_steps, co, st, buf, out):
-    """Advance ``n_steps`` samples in place; write one row of :data:`COLUMNS` per sample."""
+    """Advance ``n_steps`` samples in place; write one row of :data:`COLUMNS` per sample.
+    Returns :data:`LAYOUT_KEY` (see :func:`ready`)."""
     dt = co[DT]
     umax = co[U_MAX]
     size = buf.shape[1]
@@ -62,10 +72,12 @@ def run(n_steps, co, st, buf, out):
         on = t >= co[T_ENABLE]
         cg_on = on and co[CG_ON] > 0.5
         rc_on = on and co[RC_ON] > 0.5
-        # a block switched off forgets its state, so switching it on again starts clean
+        # ---- switch hooks (chain.py declares each block's on_switch_off / on_switch_on)
+        # C_g, on_switch_off = reset: it forgets its state, so switching on again starts clean
         if st[ACTIVE_CG] > 0.5 and not cg_on:
             st[GI] = 0.0
             st[AXIS + GI] = 0.0
+        # RC, on_switch_off = reset (state and delay line)
         if st[ACTIVE_RC] > 0.5 and not rc_on:
             for a in range(2):
                 b = a * AXIS
@@ -78,7 +90,7 @@ def run(n_steps, co, st, buf, out):
         st[ACTIVE_CG] = 1.0 if cg_on else 0.0
         st[ACTIVE_RC] = 1.0 if rc_on else 0.0
 
-        # backup-bearing contact (radial), from the state at t
+        # ---- backup-bearing contact (radial), from the state at t (touchdown hooks: every block runs)
         xg = st[X]
         yg = st[AXIS + X]
         r2 = xg * xg + yg * yg
@@ -172,7 +184,7 @@ def run(n_steps, co, st, buf, out):
             theta -= 2.0 * math.pi
         st[THETA] = theta
     st_out[:] = st
-    return n_steps
+    return LAYOUT_KEY
 
 
 def new_state() -> np.ndarray:
@@ -181,3 +193,16 @@ def new_state() -> np.ndarray:
 
 def new_coefficients() -> np.ndarray:
     return np.zeros(N_COEF)
+
+
+_checked = False
+
+
+def ready() -> None:
+    """Make sure the compiled :func:`run` was built for :data:`LAYOUT` (numba's cache does not
+    notice a change of the index constants in chain.py); recompiles a stale cached kernel."""
+    global _checked
+    if not _checked:
+        ensure_current(run, int(LAYOUT_KEY), 0, new_coefficients(), new_state(), np.zeros((2, 1)),
+                       np.zeros((0, len(COLUMNS))))
+        _checked = True

@@ -15,60 +15,14 @@ import numpy as np
 
 from ..simulator import Channel, Traces
 from ..simulator import Simulator as SimulatorBase
+from . import chain
 from . import kernel as K
-from . import pid, plant, power, repetitive
+from . import plant, power, repetitive
 from .params import SPACE
 
-#: controller states are clamped to this many times the voltage that saturates the amplifier
-U_MAX_FACTOR = 10.0
-#: numerical-stability caps of the held contact force: k·h²/m and c·h/m
-CONTACT_KH2_M = 0.25
-CONTACT_CH_M = 0.5
-
-
 def coefficients(v: Mapping[str, Any]) -> np.ndarray:
-    """Kernel coefficient vector for parameter values ``v`` (see kernel.py for the layout)."""
-    dt = 1.0 / v["sample_rate_hz"]
-    co = K.new_coefficients()
-    ad, bd = plant.discretize(v, dt)
-    co[K.AD:K.AD + 9] = ad.ravel()
-    co[K.BD:K.BD + 6] = bd.ravel()
-    co[K.KS] = v["sensor_gain_V_per_m"]
-    co[K.KW] = v["amp_gain_A_per_V"]
-    co[K.ILIM] = v["current_limit_A"]
-    co[K.FGRAV] = plant.gravity_force_N(v)
-    co[K.DT] = dt
-    co[K.KP], co[K.KI_DT], co[K.KD_DT], co[K.ALPHA] = pid.coefficients(
-        v["kp"], v["ki"], v["kd"], v["kd_filter_hz"], dt)
-    co[K.KG_DT] = v["kg"] * dt
-    co[K.KRC] = v["krc"]
-    co[K.FL_A], co[K.FL_B] = repetitive.lowpass_coefficients(v["omega_L_rad_s"], dt)
-    co[K.CF_B0], co[K.CF_B1], co[K.CF_A1] = repetitive.lead_coefficients(
-        v["amp_bandwidth_rad_s"], v["kop"], dt)
-    co[K.NDELAY] = repetitive.delay_samples(v["speed_hz"], v["omega_L_rad_s"], dt)
-    w = 2.0 * math.pi * v["speed_hz"]
-    co[K.DTHETA] = w * dt
-    f_unb = v["mass_kg"] * v["unbalance_um"] * 1e-6 * w * w
-    chi = math.radians(v["unbalance_phase_deg"]) + 0.5 * w * dt
-    co[K.F_UNB_C], co[K.F_UNB_S] = f_unb * math.cos(chi), f_unb * math.sin(chi)
-    for h in range(3):
-        amp = v[f"runout{h + 1}_um"] * 1e-6
-        ph = math.radians(v[f"runout{h + 1}_phase_deg"])
-        co[K.RO_C + h], co[K.RO_S + h] = amp * math.cos(ph), amp * math.sin(ph)
-    co[K.CG_ON] = float(v["enable_cg"])
-    co[K.RC_ON] = float(v["enable_rc"])
-    co[K.T_ENABLE] = v["enable_at_s"]
-    co[K.DELAY1] = float(v["compute_delay_samples"])
-    co[K.U_MAX] = U_MAX_FACTOR * v["current_limit_A"] / v["amp_gain_A_per_V"]
-    co[K.CLEAR] = v["clearance_um"] * 1e-6
-    # the contact force is held over a sample; soften it where the sample period is too long
-    # for it to stay numerically stable (k·h²/m and c·h/m well below 1)
-    m = v["mass_kg"]
-    co[K.KC] = min(v["contact_stiffness_N_per_m"], CONTACT_KH2_M * m / dt**2)
-    co[K.CC] = min(v["contact_damping_N_s_per_m"], CONTACT_CH_M * m / dt)
-    co[K.M] = v["mass_kg"]
-    co[K.MU] = v["contact_friction"]
-    return co
+    """Kernel coefficient vector for parameter values ``v`` (every block's, see chain.py)."""
+    return chain.coefficients(v)
 
 
 def pid_steady_state(v: Mapping[str, Any]) -> np.ndarray:
@@ -104,6 +58,7 @@ class Simulator(SimulatorBase):
     )
 
     def _reset(self) -> None:
+        K.ready()
         v = self._values
         self._co = coefficients(v)
         self._dt = 1.0 / v["sample_rate_hz"]

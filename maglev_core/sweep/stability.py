@@ -28,19 +28,21 @@ Arrays = list[np.ndarray]
 
 def _bearing_arrays(v: Mapping[str, Any]) -> tuple[Arrays, bool]:
     from ..analysis.bearing import loops
+    from ..bearing import chain
 
-    cg, rc = bool(v["enable_cg"]), bool(v["enable_rc"])
-    return [np.asarray(loops.sampled_loop(v, cg, rc).sys.A, dtype=float)], rc
+    enabled = chain.enabled(v)
+    return [np.asarray(loops.sampled_loop(v, enabled).sys.A, dtype=float)], "rc" in enabled
 
 
 def _bearing_margin(arrays: Arrays, v: Mapping[str, Any]) -> float:
     from ..analysis.bearing import loops
+    from ..bearing import chain
 
-    cg, rc = bool(v["enable_cg"]), bool(v["enable_rc"])
-    if rc and not cg:
+    enabled = chain.enabled(v)
+    if "rc" in enabled and "cg" not in enabled:
         return math.inf
     poles = np.linalg.eigvals(arrays[0])
-    if rc:
+    if "rc" in enabled:
         poles, _ = loops.split_dc_mode(poles, True)
     return float(np.max(np.abs(poles)) - 1.0) if poles.size else -1.0
 

@@ -24,28 +24,29 @@ from typing import Any, Mapping
 
 import numpy as np
 
+from ...bearing import chain
 from ..common import db
 from . import frequency
 
 HARMONICS = (1, 2, 3, 4, 5)
 
 
-def mx(comp: frequency.Components, cg: bool, krc: float) -> np.ndarray:
+def mx(comp: frequency.Components, enabled: frozenset, krc: float) -> np.ndarray:
     """M_x (eq. 11) on the grid of ``comp``."""
     fd = comp.fl * comp.d
-    return (1.0 - fd) / comp.rc_characteristic(cg, krc)
+    return (1.0 - fd) / comp.rc_characteristic(enabled, krc)
 
 
-def regeneration(comp: frequency.Components, cg: bool, krc: float) -> np.ndarray:
+def regeneration(comp: frequency.Components, enabled: frozenset, krc: float) -> np.ndarray:
     """ρ(ω) = |(1 − k_rc·C_f·S_i)·F_L| on the grid of ``comp``."""
-    return np.abs((1.0 - krc * comp.cf * comp.si(cg)) * comp.fl)
+    return np.abs((1.0 - comp.rc_return(enabled, krc)) * comp.fl)
 
 
 def at_harmonics(v: Mapping[str, Any], sampled: bool, orders=HARMONICS) -> list[dict]:
     """|M_x| at 1×…5× the rotor speed (continuous model or the sampled loop)."""
     w = 2.0 * math.pi * v["speed_hz"] * np.asarray(orders, dtype=float)
     comp = frequency.sampled(v, w) if sampled else frequency.continuous(v, w)
-    m = np.abs(mx(comp, bool(v["enable_cg"]), float(v["krc"])))
+    m = np.abs(mx(comp, chain.enabled(v), float(v["krc"])))
     return [{"order": int(h), "f_hz": float(h * v["speed_hz"]), "abs": float(a), "db": db(float(a))}
             for h, a in zip(orders, m)]
 
@@ -55,14 +56,14 @@ def curve(v: Mapping[str, Any], sampled: bool, f_max_hz: float | None = None, n:
     f_max_hz = 5.5 * v["speed_hz"] if f_max_hz is None else f_max_hz
     f = np.linspace(f_max_hz / n, f_max_hz, n)
     comp = frequency.sampled(v, 2 * np.pi * f) if sampled else frequency.continuous(v, 2 * np.pi * f)
-    return {"f_hz": f, "mx_abs": np.abs(mx(comp, bool(v["enable_cg"]), float(v["krc"])))}
+    return {"f_hz": f, "mx_abs": np.abs(mx(comp, chain.enabled(v), float(v["krc"])))}
 
 
 def regeneration_test(v: Mapping[str, Any], sampled: bool, f_min_hz: float = 1.0) -> dict:
     """Peak of ρ(ω) over f ≥ ``f_min_hz`` and the verdict ρ < 1 (sufficient for stability)."""
     w = frequency.dense_grid(v, sampled, w_min=2 * math.pi * f_min_hz)
     comp = frequency.sampled(v, w) if sampled else frequency.continuous(v, w)
-    rho = regeneration(comp, bool(v["enable_cg"]), float(v["krc"]))
+    rho = regeneration(comp, chain.enabled(v), float(v["krc"]))
     j = int(np.argmax(rho))
     ok = bool(rho[j] < 1.0)
     return {

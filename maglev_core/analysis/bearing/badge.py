@@ -17,6 +17,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
+from ...bearing import chain
 from ..common import db, iso_zone, to_s_plane
 from . import frequency, loops
 
@@ -27,8 +28,9 @@ SLOW_DECAY_PER_S = 2.0
 def stability_badge(v: Mapping[str, Any]) -> dict:
     """``{"level": "stable|marginal|unstable", "detail": str, "worst_pole_hz", "growth_per_s",
     "sensitivity_peak_db", "iso_zone"}`` for the current values."""
-    cg, rc = bool(v["enable_cg"]), bool(v["enable_rc"])
-    loop = loops.sampled_loop(v, cg, rc)
+    enabled = chain.enabled(v)
+    cg, rc = "cg" in enabled, "rc" in enabled
+    loop = loops.sampled_loop(v, enabled)
     poles = loop.poles()
     dc = None
     if rc:
@@ -49,7 +51,7 @@ def stability_badge(v: Mapping[str, Any]) -> dict:
     w_nyq = math.pi * v["sample_rate_hz"]
     w = np.concatenate([np.geomspace(2 * math.pi * 1.0, w_nyq, 500), np.linspace(0.1 * w_nyq, w_nyq, 300)])
     comp = frequency.sampled(v, w)
-    peak = float(np.max(np.abs(1.0 / (1.0 + comp.loop(cg, rc, float(v["krc"]))))))
+    peak = float(np.max(np.abs(1.0 / (1.0 + comp.loop(enabled, float(v["krc"]))))))
     peak_db = db(peak)
     out["sensitivity_peak_db"], out["iso_zone"] = peak_db, iso_zone(peak_db)
     msgs = []

@@ -4,9 +4,12 @@ All responses are evaluated on a grid of angular frequencies ω (rad/s): at s = 
 continuous model, at z = e^(jωh) for the sampled one. The loop is broken at the amplifier
 input u (the controller output, where ISO 14839-3 measures the sensitivity)::
 
-    L0  = k_s·C_t·P_x − C_t·C_g·P_i                 PID (+ C_g), no repetitive part
-    L   = L0 + k_rc·C_f·R·P_i,  R = F_L·D/(1 − F_L·D)   with the plug-in repetitive controller
+    L0  = N·(k_s·C_t·P_x − C_t·C_g·P_i)             PID (+ C_g), no repetitive part
+    L   = L0 + k_rc·N·C_f·R·P_i,  R = F_L·D/(1 − F_L·D) with the plug-in repetitive controller
     S_i = P_i/(1 + L0)                              i per volt injected at u (the RC's plant)
+
+N is the product of the enabled series blocks on u (chain.py; none today: N = 1). Every
+function takes the ``enabled`` set of switchable blocks (``chain.enabled(values)``).
 
 where P_x, P_i are x/u and i/u of the plant (with the amplifier G_w), D the delay
 e^(−T_p·s) (eq. 14) or the kernel's fractional, interpolated delay line. The continuous
@@ -15,13 +18,13 @@ delay is evaluated exactly (no Padé approximation).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, Mapping
 
 import control
 import numpy as np
 
-from ...bearing import integral_feedback, pid, repetitive
+from ...bearing import chain, integral_feedback, pid, repetitive
 from . import loops
 
 
@@ -40,6 +43,18 @@ def _tf_response(tf: control.TransferFunction, pts: np.ndarray) -> np.ndarray:
     return np.polyval(num, pts) / np.polyval(den, pts)
 
 
+def _response(sys, pts: np.ndarray) -> np.ndarray:
+    """Frequency response of a SISO transfer function or state space at ``pts``."""
+    if isinstance(sys, control.TransferFunction):
+        return _tf_response(sys, pts)
+    return _ss_response(control.ss(sys), pts)[0]
+
+
+def _post_blocks():
+    """Controller blocks in series on u after the PID (their product multiplies the loop gain)."""
+    return [b for b in chain.CONTROLLER if b.signal == ("u", "u") and b.combine == "series"]
+
+
 @dataclass
 class Components:
     """Responses of every block on one frequency grid ``w`` (rad/s)."""
@@ -55,32 +70,51 @@ class Components:
     ks: float
     sampled: bool
     dt: float = 0.0      # sample period (0: continuous)
+    post: dict = field(default_factory=dict)   # block name -> response of a series block on u
 
-    def l0(self, cg: bool = True) -> np.ndarray:
-        """Loop gain at u without repetitive control."""
-        out = self.ks * self.ct * self.px
-        if cg:
-            out = out - self.ct * self.cg * self.pi
+    def series(self, enabled: frozenset) -> np.ndarray | None:
+        """Product of the enabled series blocks on u (None when there are none)."""
+        out = None
+        for name, r in self.post.items():
+            if name in enabled:
+                out = r if out is None else out * r
         return out
 
-    def si(self, cg: bool = True) -> np.ndarray:
+    def l0(self, enabled: frozenset) -> np.ndarray:
+        """Loop gain at u without repetitive control."""
+        out = self.ks * self.ct * self.px
+        if "cg" in enabled:
+            out = out - self.ct * self.cg * self.pi
+        n = self.series(enabled)
+        return out if n is None else n * out
+
+    def si(self, enabled: frozenset) -> np.ndarray:
         """S_i = P_i/(1 + L0): current per volt injected at the amplifier input."""
-        return self.pi / (1.0 + self.l0(cg))
+        return self.pi / (1.0 + self.l0(enabled))
 
     def internal_model(self) -> np.ndarray:
         fd = self.fl * self.d
         return fd / (1.0 - fd)
 
-    def loop(self, cg: bool, rc: bool, krc: float) -> np.ndarray:
+    def rc_path(self, enabled: frozenset, krc: float) -> np.ndarray:
+        """k_rc·N·C_f (N: the series blocks on u): the repetitive path's gain after R."""
+        n = self.series(enabled)
+        return krc * self.cf if n is None else krc * n * self.cf
+
+    def loop(self, enabled: frozenset, krc: float) -> np.ndarray:
         """Full loop gain L at u."""
-        out = self.l0(cg)
-        if rc:
-            out = out + krc * self.cf * self.internal_model() * self.pi
+        out = self.l0(enabled)
+        if "rc" in enabled:
+            out = out + self.rc_path(enabled, krc) * self.internal_model() * self.pi
         return out
 
-    def rc_characteristic(self, cg: bool, krc: float) -> np.ndarray:
-        """χ = 1 − F_L·D·(1 − k_rc·C_f·S_i): its zeros are the poles of the repetitive loop."""
-        return 1.0 - self.fl * self.d * (1.0 - krc * self.cf * self.si(cg))
+    def rc_return(self, enabled: frozenset, krc: float) -> np.ndarray:
+        """k_rc·N·C_f·S_i: what the repetitive path gets back through the rest of the loop."""
+        return self.rc_path(enabled, krc) * self.si(enabled)
+
+    def rc_characteristic(self, enabled: frozenset, krc: float) -> np.ndarray:
+        """χ = 1 − F_L·D·(1 − k_rc·N·C_f·S_i): its zeros are the poles of the repetitive loop."""
+        return 1.0 - self.fl * self.d * (1.0 - self.rc_return(enabled, krc))
 
 
 def continuous(v: Mapping[str, Any], w: np.ndarray, derivative: str = loops.FILTERED,
@@ -97,7 +131,10 @@ def continuous(v: Mapping[str, Any], w: np.ndarray, derivative: str = loops.FILT
     fl = _tf_response(repetitive.continuous_lowpass_tf(v["omega_L_rad_s"]), s)
     cf = _tf_response(repetitive.continuous_lead_tf(v["amp_bandwidth_rad_s"], v["kop"]), s)
     tp = repetitive.delay_seconds_continuous(speed_hz, v["omega_L_rad_s"])
-    return Components(w, p[0], p[1], ct, cgr, fl, cf, np.exp(-s * tp), v["sensor_gain_V_per_m"], False)
+    vs = {**v, "speed_hz": speed_hz}
+    post = {b.name: _response(b.continuous_tf(vs), s) for b in _post_blocks()}
+    return Components(w, p[0], p[1], ct, cgr, fl, cf, np.exp(-s * tp), v["sensor_gain_V_per_m"], False,
+                      post=post)
 
 
 def sampled(v: Mapping[str, Any], w: np.ndarray, delay: int | None = None, kg: float | None = None,
@@ -116,7 +153,20 @@ def sampled(v: Mapping[str, Any], w: np.ndarray, delay: int | None = None, kg: f
     cf = _tf_response(repetitive.lead_tf(v["amp_bandwidth_rad_s"], v["kop"], dt), z)
     n_delay = repetitive.delay_samples(speed_hz, v["omega_L_rad_s"], dt)
     d = repetitive.delay_response(n_delay, w, dt)
-    return Components(w, p[0], p[1], ct, cgr, fl, cf, d, v["sensor_gain_V_per_m"], True, dt)
+    comp = Components(w, p[0], p[1], ct, cgr, fl, cf, d, v["sensor_gain_V_per_m"], True, dt)
+    retune(comp, v, speed_hz, delay_too=False)
+    return comp
+
+
+def retune(comp: Components, v: Mapping[str, Any], speed_hz: float, delay_too: bool = True) -> None:
+    """Move a sampled ``comp`` to another rotor speed: the repetitive delay (eq. 14) and the
+    series blocks on u (a notch may track the speed) are recomputed, nothing else."""
+    dt = comp.dt
+    if delay_too:
+        comp.d = repetitive.delay_response(repetitive.delay_samples(speed_hz, v["omega_L_rad_s"], dt), comp.w, dt)
+    z = np.exp(1j * comp.w * dt)
+    vs = {**v, "speed_hz": speed_hz}
+    comp.post = {b.name: _response(b.sampled_tf(vs, dt), z) for b in _post_blocks()}
 
 
 def dense_grid(v: Mapping[str, Any], sampled_loop: bool, w_min: float = 0.5,

@@ -27,7 +27,7 @@ from typing import Any, Mapping
 import control
 import numpy as np
 
-from ...bearing import integral_feedback, pid, plant, repetitive
+from ...bearing import chain, integral_feedback, pid, plant
 
 #: derivative variants of the continuous PID
 IDEAL, FILTERED = "ideal", "filtered"
@@ -60,13 +60,16 @@ def model(name: str) -> Model:
 
 @dataclass(frozen=True)
 class Loop:
-    """A closed loop: its python-control system and what it contains."""
+    """A closed loop: its python-control system and the switchable blocks it contains."""
 
     sys: control.StateSpace
-    cg: bool
-    rc: bool
+    enabled: frozenset
     sampled: bool
     delay: int = 0
+
+    @property
+    def rc(self) -> bool:
+        return "rc" in self.enabled
 
     @property
     def dt(self) -> float:
@@ -131,70 +134,97 @@ def plant_sampled(v: Mapping[str, Any], dt: float, delay: int = 0) -> control.St
 
 
 # ---------------------------------------------------------------------------- controllers
-def _rc_path(v, dt, krc, speed_hz) -> control.StateSpace:
-    """i → k_rc·C_f·R(−i), sampled exactly as the kernel (internal model, then lead)."""
-    r = repetitive.internal_model_ss(speed_hz, v["omega_L_rad_s"], dt)
-    cf = _ss(repetitive.lead_tf(v["amp_bandwidth_rad_s"], v["kop"], dt))
-    return _gain(-krc, dt) * cf * r
+def _with(v: Mapping[str, Any], **overrides) -> Mapping[str, Any]:
+    """``v`` with the overrides that are not None (gains swept by ranges, loci and sweeps)."""
+    over = {k: x for k, x in overrides.items() if x is not None}
+    return {**v, **over} if over else v
 
 
-def controller_sampled(v: Mapping[str, Any], dt: float, cg: bool, rc: bool,
+def fold(enabled: frozenset, leaf, dt) -> control.StateSpace:
+    """The controller [x, i] → u, folded over ``chain.CONTROLLER`` in order.
+
+    ``leaf(block)`` is the block's linear system. An ``"add"`` block adds its output to its
+    signal (a switched-off one adds 0), a ``"series"`` block replaces its output signal by
+    itself applied to its input signal (a switched-off one is skipped: identity).
+    """
+    terms: dict[str, dict[str, control.StateSpace]] = {}
+    systems: dict[str, control.StateSpace] = {}
+    for b in chain.CONTROLLER:
+        src, out = b.signal
+        on = b.switch is None or b.name in enabled
+        if b.combine == "add" and out in systems:
+            if on:
+                systems[out] = systems[out] + _stack_inputs(
+                    [leaf(b) if n == src else _gain(0.0, dt) for n in chain.INPUTS], dt)
+        elif b.combine == "add":
+            terms.setdefault(out, {})[src] = leaf(b) if on else _gain(0.0, dt)
+        elif b.combine == "series" and on:
+            x = systems[src] if src in systems else _stack_inputs(
+                [terms.get(src, {}).get(n, _gain(0.0, dt)) for n in chain.INPUTS], dt)
+            systems[out] = _ss(leaf(b)) * x
+    return systems["u"]
+
+
+def controller_sampled(v: Mapping[str, Any], dt: float, enabled: frozenset,
                        kg: float | None = None, krc: float | None = None,
                        speed_hz: float | None = None) -> control.StateSpace:
     """Sampled controller [x, i] → u exactly as ``bearing.kernel`` runs it (linear part)."""
-    kg = v["kg"] if kg is None else kg
-    krc = v["krc"] if krc is None else krc
-    speed_hz = v["speed_hz"] if speed_hz is None else speed_hz
-    ks = v["sensor_gain_V_per_m"]
-    ct = _ss(pid.transfer_function(v["kp"], v["ki"], v["kd"], v["kd_filter_hz"], dt))
-    ei = _ss(integral_feedback.transfer_function(kg, dt)) if cg else _gain(0.0, dt)
-    e = _stack_inputs([_gain(-ks, dt), ei], dt)               # e = −k_s·x + C_g(i)
-    k = ct * e
-    if rc:
-        k = k + _stack_inputs([_gain(0.0, dt), _rc_path(v, dt, krc, speed_hz)], dt)
+    vv = _with(v, kg=kg, krc=krc, speed_hz=speed_hz)
+    return fold(enabled, lambda b: _ss(b.sampled_tf(vv, dt)), dt)
+
+
+def _post(v: Mapping[str, Any], enabled: frozenset, k: control.StateSpace, dt) -> control.StateSpace:
+    """Apply the enabled series blocks that act on u after the PID (e.g. a notch) to ``k``."""
+    for b in chain.CONTROLLER:
+        if b.signal == ("u", "u") and b.combine == "series" and (b.switch is None or b.name in enabled):
+            k = _ss(b.sampled_tf(v, dt) if dt else b.continuous_tf(v)) * k
     return k
 
 
-def controller_continuous(v: Mapping[str, Any], cg: bool, derivative: str = FILTERED,
+def controller_continuous(v: Mapping[str, Any], enabled: frozenset, derivative: str = FILTERED,
                           kg: float | None = None) -> control.StateSpace:
-    """Continuous controller (no repetitive part). Inputs [x, i] (filtered) or [x, i, ẋ] (ideal)."""
-    kg = v["kg"] if kg is None else kg
-    ks = v["sensor_gain_V_per_m"]
+    """Continuous controller (no repetitive part: ``"rc"`` in ``enabled`` is ignored).
+    Inputs [x, i] (filtered derivative) or [x, i, ẋ] (ideal derivative)."""
+    vv = _with(v, kg=kg)
+    enabled = frozenset(enabled) - {"rc"}
     if derivative == FILTERED:
-        ct = _ss(pid.continuous_transfer_function(v["kp"], v["ki"], v["kd"], v["kd_filter_hz"]))
-        ei = _ss(integral_feedback.continuous_transfer_function(kg)) if cg else _gain(0.0, 0)
-        return ct * _stack_inputs([_gain(-ks, 0), ei], 0)
+        return fold(enabled, lambda b: _ss(b.continuous_tf(vv)), 0)
     if derivative != IDEAL:
         raise ValueError(f"derivative must be {IDEAL!r} or {FILTERED!r}")
     # C_t = (k_p + k_I/s) + k_D·s ; the k_D·s·e term is k_D·ė with ė = −k_s·ẋ + k_g·i
+    cg = "cg" in enabled
+    kg = vv["kg"]
+    ks = v["sensor_gain_V_per_m"]
     pi = _ss(pid.continuous_transfer_function(v["kp"], v["ki"], 0.0))
     ei = _ss(integral_feedback.continuous_transfer_function(kg)) if cg else _gain(0.0, 0)
     e = _stack_inputs([_gain(-ks, 0), ei, _gain(0.0, 0)], 0)
     de = _stack_inputs([_gain(0.0, 0), _gain(v["kd"] * (kg if cg else 0.0), 0),
                         _gain(-v["kd"] * ks, 0)], 0)
-    return pi * e + de
+    return _post(vv, enabled, pi * e + de, 0)
 
 
 # ---------------------------------------------------------------------------- closed loops
-def continuous_loop(v: Mapping[str, Any], cg: bool, derivative: str = FILTERED,
+def continuous_loop(v: Mapping[str, Any], enabled: frozenset, derivative: str = FILTERED,
                     kg: float | None = None, amp_scale: float = 1.0) -> Loop:
-    """Continuous closed loop PID (+ C_g); ``amp_scale`` multiplies the loop gain at u."""
+    """Continuous closed loop of the ``enabled`` blocks but the repetitive one (whose delay
+    is not finite-dimensional); ``amp_scale`` multiplies the loop gain at u."""
+    enabled = frozenset(enabled) - {"rc"}
     p = plant_continuous(v, with_velocity=(derivative == IDEAL))
-    k = controller_continuous(v, cg, derivative, kg)
+    k = controller_continuous(v, enabled, derivative, kg)
     cl = control.feedback(p * amp_scale, k, sign=1)
-    return Loop(cl, cg=cg, rc=False, sampled=False)
+    return Loop(cl, enabled, sampled=False)
 
 
-def sampled_loop(v: Mapping[str, Any], cg: bool, rc: bool, delay: int | None = None,
+def sampled_loop(v: Mapping[str, Any], enabled: frozenset, delay: int | None = None,
                  kg: float | None = None, krc: float | None = None, speed_hz: float | None = None,
                  dt: float | None = None, amp_scale: float = 1.0) -> Loop:
     """Sampled closed loop as the kernel runs it (``delay`` defaults to compute_delay_samples)."""
     dt = 1.0 / v["sample_rate_hz"] if dt is None else dt
     delay = int(v["compute_delay_samples"]) if delay is None else int(delay)
     p = plant_sampled(v, dt, delay)
-    k = controller_sampled(v, dt, cg, rc, kg, krc, speed_hz)
+    k = controller_sampled(v, dt, frozenset(enabled), kg, krc, speed_hz)
     cl = control.feedback(p * amp_scale, k, sign=1)
-    return Loop(cl, cg=cg, rc=rc, sampled=True, delay=delay)
+    return Loop(cl, frozenset(enabled), sampled=True, delay=delay)
 
 
 # ---------------------------------------------------------------------------- pole summaries
@@ -227,12 +257,11 @@ def stability_abscissa(loop: Loop) -> float:
     return float(np.max(poles.real))
 
 
-def model_loop(v: Mapping[str, Any], name: str, cg: bool, rc: bool = False, **kw) -> Loop:
-    """The closed loop in model ``name`` (:data:`MODELS`); ``kw`` as for the loop builders.
-    The continuous models have no repetitive part (see :mod:`.frequency`)."""
+def model_loop(v: Mapping[str, Any], name: str, enabled: frozenset, **kw) -> Loop:
+    """The closed loop of the ``enabled`` blocks in model ``name`` (:data:`MODELS`); ``kw`` as
+    for the loop builders. The continuous models leave the repetitive part out (see
+    :mod:`.frequency`)."""
     m = model(name)
     if m.sampled:
-        return sampled_loop(v, cg, rc, delay=m.delay, **kw)
-    if rc:
-        raise ValueError("the continuous loop with repetitive control is not finite-dimensional")
-    return continuous_loop(v, cg, m.derivative, **kw)
+        return sampled_loop(v, enabled, delay=m.delay, **kw)
+    return continuous_loop(v, enabled, m.derivative, **kw)

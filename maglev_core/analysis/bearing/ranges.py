@@ -22,6 +22,7 @@ from typing import Any, Callable, Mapping
 
 import numpy as np
 
+from ...bearing import chain
 from ..common import stable_interval
 from . import frequency, loops
 
@@ -33,7 +34,8 @@ MODELS = tuple(loops.MODELS)
 def kg_margin(v: Mapping[str, Any], model: str) -> Callable[[float], float]:
     """Spectral abscissa of the PID + C_g loop as a function of k_g, in ``model``."""
     loops.model(model)
-    return lambda kg: loops.stability_abscissa(loops.model_loop(v, model, True, kg=kg))
+    enabled = chain.enabled(v, on=("cg",), off=("rc",))
+    return lambda kg: loops.stability_abscissa(loops.model_loop(v, model, enabled, kg=kg))
 
 
 def kg_grid(v: Mapping[str, Any]) -> np.ndarray:
@@ -48,12 +50,12 @@ def kg_range(v: Mapping[str, Any], model: str = "continuous") -> list[float] | N
 # ------------------------------------------------------------------------------------ k_rc
 def krc_margin_sampled(v: Mapping[str, Any], delay: int, speed_hz: float | None = None) -> Callable[[float], float]:
     """max |z| − 1 of the sampled loop with repetitive control (DC mode excluded) vs k_rc."""
-    cg = bool(v["enable_cg"])
+    enabled = chain.enabled(v, on=("rc",))
     return lambda k: loops.stability_abscissa(
-        loops.sampled_loop(v, cg, True, delay=delay, krc=k, speed_hz=speed_hz))
+        loops.sampled_loop(v, enabled, delay=delay, krc=k, speed_hz=speed_hz))
 
 
-def unstable_count(comp: frequency.Components, cg: bool, krc: float) -> int:
+def unstable_count(comp: frequency.Components, enabled: frozenset, krc: float) -> int:
     """Zeros of χ in the right half plane (continuous) / outside the unit circle (sampled).
 
     Argument principle on χ̃ = χ·(s + a)/s (continuous) or χ·z/(z − 1) (sampled), which
@@ -61,7 +63,7 @@ def unstable_count(comp: frequency.Components, cg: bool, krc: float) -> int:
     those of S_i, F_L, C_f (stable when the loop without repetitive control is) and, sampled,
     z = 0. Over ω ∈ [0, ∞) (or [0, π/h]) the count is −Δarg/π by conjugate symmetry.
     """
-    chi = comp.rc_characteristic(cg, krc)
+    chi = comp.rc_characteristic(enabled, krc)
     if comp.sampled:
         z = np.exp(1j * comp.w * comp.dt)
         chi = chi * z / (z - 1.0)
@@ -72,11 +74,11 @@ def unstable_count(comp: frequency.Components, cg: bool, krc: float) -> int:
     return int(round(-(phase[-1] - phase[0]) / math.pi))
 
 
-def krc_range_frequency(comp: frequency.Components, cg: bool, current: float,
+def krc_range_frequency(comp: frequency.Components, enabled: frozenset, current: float,
                         grid: np.ndarray | None = None) -> list[float] | None:
     """Stable [low, high] of k_rc by the argument principle (edges bisected)."""
     grid = krc_grid() if grid is None else grid
-    return stable_interval(lambda k: unstable_count(comp, cg, k) - 0.5, current, grid, xtol=1e-4)
+    return stable_interval(lambda k: unstable_count(comp, enabled, k) - 0.5, current, grid, xtol=1e-4)
 
 
 def krc_grid() -> np.ndarray:
@@ -85,13 +87,12 @@ def krc_grid() -> np.ndarray:
 
 def krc_range(v: Mapping[str, Any], model: str = "sampled") -> list[float] | None:
     """Stable [low, high] of k_rc (V/A) at ``speed_hz``; None if the loop without RC is unstable."""
-    cg = bool(v["enable_cg"])
     m = loops.model(model)
-    if loops.stability_abscissa(loops.model_loop(v, model, cg)) >= 0:
+    if loops.stability_abscissa(loops.model_loop(v, model, chain.enabled(v, off=("rc",)))) >= 0:
         return None
     if not m.sampled:
         comp = frequency.continuous(v, frequency.dense_grid(v, False), derivative=m.derivative)
-        return krc_range_frequency(comp, cg, float(v["krc"]))
+        return krc_range_frequency(comp, chain.enabled(v, on=("rc",)), float(v["krc"]))
     return stable_interval(krc_margin_sampled(v, m.delay), float(v["krc"]), krc_grid(), xtol=1e-5)
 
 

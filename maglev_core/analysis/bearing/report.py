@@ -7,6 +7,7 @@ from typing import Any
 
 import numpy as np
 
+from ...bearing import chain
 from ..common import mode_table, stable_interval
 from . import attenuation, loops, margins, ranges, root_locus, speed_sweep
 from .badge import stability_badge
@@ -17,14 +18,16 @@ MODES_LISTED = 12
 
 def _poles(v: dict) -> dict:
     out: dict[str, Any] = {}
-    configs = {"pid": (False, False), "pid_cg": (True, False), "pid_cg_rc": (True, True)}
-    for name, (cg, rc) in configs.items():
+    configs = {"pid": chain.enabled(v, off=("cg", "rc")), "pid_cg": chain.enabled(v, on=("cg",), off=("rc",)),
+               "pid_cg_rc": chain.enabled(v, on=("cg", "rc"))}
+    for name, enabled in configs.items():
         entry: dict[str, Any] = {}
+        rc = "rc" in enabled
         if not rc:
             for der in (loops.IDEAL, loops.FILTERED):
-                lp = loops.continuous_loop(v, cg, der)
+                lp = loops.continuous_loop(v, enabled, der)
                 entry[f"continuous_{der}"] = mode_table(lp.poles())
-        lp = loops.sampled_loop(v, cg, rc)
+        lp = loops.sampled_loop(v, enabled)
         p = lp.poles()
         dc = None
         if rc:
@@ -42,10 +45,10 @@ def _poles(v: dict) -> dict:
 
 
 def _stable(v: dict) -> bool:
-    cg, rc = bool(v["enable_cg"]), bool(v["enable_rc"])
-    if rc and not cg:
+    enabled = chain.enabled(v)
+    if "rc" in enabled and "cg" not in enabled:
         return False
-    return loops.stability_abscissa(loops.sampled_loop(v, cg, rc)) < 0
+    return loops.stability_abscissa(loops.sampled_loop(v, enabled)) < 0
 
 
 def report(v: dict, plots_dir: Path | None) -> dict:
@@ -53,7 +56,7 @@ def report(v: dict, plots_dir: Path | None) -> dict:
     # k_g limit of the full loop (with repetitive control) for comparison with Fig. 4's loop
     if v["enable_rc"]:
         rng["kg"]["sampled_with_rc"] = stable_interval(
-            lambda k: loops.stability_abscissa(loops.sampled_loop(v, True, True, kg=k)),
+            lambda k: loops.stability_abscissa(loops.sampled_loop(v, chain.enabled(v, on=("cg", "rc")), kg=k)),
             float(v["kg"]), ranges.kg_grid(v))
     sweep = speed_sweep.sweep(v)
     out: dict[str, Any] = {
@@ -66,7 +69,7 @@ def report(v: dict, plots_dir: Path | None) -> dict:
                                                    if rng["kg"]["continuous"] else None)},
         "margins": margins.margins(v, sampled=True),
         "margins_continuous": margins.margins(v, sampled=False),
-        "margins_without_rc": margins.margins(v, sampled=True, rc=False),
+        "margins_without_rc": margins.margins(v, sampled=True, enabled=chain.enabled(v, off=("rc",))),
         "attenuation": {
             "mx_at_harmonics_continuous": attenuation.at_harmonics(v, sampled=False),
             "mx_at_harmonics_sampled": attenuation.at_harmonics(v, sampled=True),

@@ -13,13 +13,16 @@ from typing import Any, Mapping
 
 import numpy as np
 
+from ...bearing import chain
 from ..common import to_s_plane
 from . import loops
 
 def affine_state_matrix(v: Mapping[str, Any], model: str = "continuous") -> tuple[np.ndarray, np.ndarray, float]:
-    """(A₀, A₁, dt) with A(k_g) = A₀ + k_g·A₁ for the PID + C_g loop in ``model``."""
-    l1 = loops.model_loop(v, model, True, kg=1.0)
-    l2 = loops.model_loop(v, model, True, kg=2.0)
+    """(A₀, A₁, dt) with A(k_g) = A₀ + k_g·A₁ for the PID + C_g loop (other blocks as configured,
+    no repetitive part) in ``model``."""
+    enabled = chain.enabled(v, on=("cg",), off=("rc",))
+    l1 = loops.model_loop(v, model, enabled, kg=1.0)
+    l2 = loops.model_loop(v, model, enabled, kg=2.0)
     a1 = np.asarray(l2.sys.A) - np.asarray(l1.sys.A)
     return np.asarray(l1.sys.A) - a1, a1, l1.dt
 

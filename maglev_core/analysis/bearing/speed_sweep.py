@@ -14,7 +14,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from ...bearing import repetitive
+from ...bearing import chain
 from ...bearing.params import SPACE
 from . import frequency, loops, ranges
 
@@ -28,19 +28,17 @@ def sweep(v: Mapping[str, Any], speeds_hz: np.ndarray | None = None, tol_hz: flo
     """
     p = SPACE["speed_hz"]
     speeds = np.arange(p.low, p.high + 1e-9, 5.0) if speeds_hz is None else np.asarray(speeds_hz, float)
-    cg = bool(v["enable_cg"])
+    enabled = chain.enabled(v, on=("rc",))
     krc = float(v["krc"])
     delay = int(v["compute_delay_samples"]) if delay is None else int(delay)
-    dt = 1.0 / v["sample_rate_hz"]
-    if loops.stability_abscissa(loops.sampled_loop(v, cg, False, delay=delay)) >= 0:
+    if loops.stability_abscissa(loops.sampled_loop(v, enabled - {"rc"}, delay=delay)) >= 0:
         return {"bands_hz": [], "speeds_hz": speeds.tolist(), "stable": [False] * len(speeds)}
     w = frequency.dense_grid(v, True, speed_hz=float(speeds.min()), per_harmonic=48)
     comp = frequency.sampled(v, w, delay=delay)
 
     def ok(speed: float) -> bool:
-        n = repetitive.delay_samples(speed, v["omega_L_rad_s"], dt)
-        comp.d = repetitive.delay_response(n, w, dt)
-        return ranges.unstable_count(comp, cg, krc) == 0
+        frequency.retune(comp, v, speed)
+        return ranges.unstable_count(comp, enabled, krc) == 0
 
     flags = [ok(s) for s in speeds]
     bands = []

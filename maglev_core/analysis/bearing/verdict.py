@@ -69,6 +69,12 @@ def _tf_at(tf, z: np.ndarray) -> np.ndarray:
 _loop0_cache: dict = {}
 
 
+def _on(cg: bool, rc: bool) -> frozenset:
+    """The enabled set of :mod:`.loops` for these switches (this module's own frequency model
+    has C_g and RC only, so the other switchable blocks of bearing/chain.py stay out)."""
+    return frozenset(name for name, on in (("cg", cg), ("rc", rc)) if on)
+
+
 def _loop0_matrix(v: Mapping[str, Any], cg: bool, delay: int, kg: float) -> np.ndarray:
     """State matrix of the sampled loop without RC (:func:`.loops.sampled_loop`, the kernel's
     blocks). With C_g it is affine in k_g, A₀ + k_g·A₁ (:mod:`.root_locus`), so it is built
@@ -77,9 +83,9 @@ def _loop0_matrix(v: Mapping[str, Any], cg: bool, delay: int, kg: float) -> np.n
                                      if k in ("kp", "ki", "kd", "kd_filter_hz", "sensor_gain_V_per_m") + _PLANT_KEYS))
     hit = _loop0_cache.get(key)
     if hit is None:
-        l1 = np.asarray(loops.sampled_loop(v, cg, False, delay=delay, kg=1.0).sys.A)
+        l1 = np.asarray(loops.sampled_loop(v, _on(cg, False), delay=delay, kg=1.0).sys.A)
         if cg:
-            l2 = np.asarray(loops.sampled_loop(v, cg, False, delay=delay, kg=2.0).sys.A)
+            l2 = np.asarray(loops.sampled_loop(v, _on(cg, False), delay=delay, kg=2.0).sys.A)
             hit = (2 * l1 - l2, l2 - l1)
         else:
             hit = (l1, np.zeros_like(l1))
@@ -492,7 +498,7 @@ def full_eigenvalue_count(v: Mapping[str, Any], **override) -> int:
     """Reference for tests: poles outside the unit circle from the full state matrix
     (:func:`.loops.sampled_loop`, DC mode excluded). Cost grows as n³ with the delay line."""
     lp = SampledLoop(v, **override)
-    full = loops.sampled_loop(v, lp.cg, lp.rc, delay=lp.delay, kg=lp.kg, krc=lp.krc, speed_hz=lp.speed_hz)
+    full = loops.sampled_loop(v, _on(lp.cg, lp.rc), delay=lp.delay, kg=lp.kg, krc=lp.krc, speed_hz=lp.speed_hz)
     p = full.poles()
     if lp.rc:
         p, _ = loops.split_dc_mode(p, True)
