@@ -13,7 +13,8 @@ One call advances ``n`` controller samples. Per sample:
 4. mechanics: eq. 1 per pair (force_law.pair_force), corner stops as spring–dampers, gravity,
    the push pulse, M·q̈ = Jᵀ·F + Q; semi-implicit Euler over ``substeps`` substeps.
 
-State and coefficients are flat float64 arrays; the index constants below name their slots.
+State and coefficients are flat float64 arrays; the index constants below, derived from
+chain.py's declared blocks, name their slots.
 Every sample writes one row of ``out`` (columns OUT_*). Non-finite states cannot arise from
 bounded gains, but a guard puts the table back on its stops and sets the ``diverged`` flag if
 they ever do, so no NaN or inf ever leaves the kernel.
@@ -24,65 +25,38 @@ from __future__ import annotations
 import numba
 import numpy as np
 
+from ..layout import ensure_current
+from .chain import LAYOUT
 from .force_law import pair_force
 from .fuzzy_pid import gains as fuzzy_gains
 
-# --- state ------------------------------------------------------------------------------------
-S_Q = 0            # 3: z (m), α (rad), β (rad)
-S_V = 3            # 3: their rates
-S_I = 6            # 4: amplifier output (control) currents, A
-S_T = 10           # time of the next sample, s
-S_REF = 11         # heave set-point, m
-S_PUSH_LEFT = 12   # remaining push duration, s
-S_INT = 13         # 4: integrator outputs, V
-S_XD = 17          # 4: previous derivative input (w_d·r − y), V
-S_D = 21           # 4: filtered derivative, V/s
-S_EP = 25          # 4: previous error, V
-S_EC = 29          # 4: filtered error rate E_C, V/s
-S_TOUCH = 33       # latched: a stop was touched
-S_SAT = 34         # latched: an amplifier hit its current limit
-S_DIVERGED = 35    # latched: the non-finite guard fired
-S_KP = 36          # 3: effective K_p, K_i, K_d of loop 0 (heave or corner 1) at the last sample
-S_TOUCH_SAMPLES = 39  # number of samples with a stop touched
-N_STATE = 40
+# --- state and coefficients: every index derived from the declared chain (chain.py) -------------
+L = LAYOUT
+_c, _g = L.coef, L.glob
+S_Q, S_V, S_DIVERGED = _g("mechanics", "q"), _g("mechanics", "v"), _g("mechanics", "diverged")   # 3, 3: z, α, β
+S_I, S_SAT = _g("amplifier", "i"), _g("amplifier", "sat")   # 4: amplifier output (control) currents, A
+S_T, S_REF, S_PUSH_LEFT = _g("clock", "t"), _g("setpoint", "ref"), _g("push", "left")
+S_INT, S_XD, S_D, S_EP, S_EC = (_g("pid", n) for n in ("int", "xd", "d", "ep", "ec"))   # 4 loops each
+S_KP = _g("pid", "k_eff")          # 3: effective K_p, K_i, K_d of loop 0 at the last sample
+S_TOUCH, S_TOUCH_SAMPLES = _g("stops", "touch"), _g("stops", "touch_samples")
+N_STATE = L.n_state
 
-# --- coefficients -------------------------------------------------------------------------------
-C_DT = 0
-C_NSUB = 1
-C_AMP_A = 2        # ZOH of the amplifier lag per substep: i <- A·i + B·i*
-C_AMP_B = 3
-C_KAMP = 4
-C_ILIM = 5
-C_KS = 6           # sensor gain, V/m
-C_KQ = 7           # 4: k/4 of eq. 1 per pair (mismatch included)
-C_BU = 11
-C_BL = 12
-C_GAP = 13
-C_GMIN = 14
-C_ZSTOP = 15       # largest |z_k| before a stop touches
-C_KC = 16
-C_CC = 17
-C_MINV = 18        # 9: inverse mass matrix, row major
-C_QG = 27          # 3: gravity generalised force
-C_XK = 30          # 4: corner x, m
-C_YK = 34          # 4: corner y, m
-C_DEC = 38         # 1 = decoupling on
-C_FUZZY = 39       # 1 = fuzzy tuner on
-C_WP = 40          # set-point weight of P
-C_WD = 41          # set-point weight of D
-C_GAIN = 42        # 9: (K_p, K_i, K_d) of z, roll, pitch
-C_DALPHA = 51      # derivative filter: d <- DALPHA·d + DBETA·Δx
-C_DBETA = 52
-C_FE = 53          # E quantisation, 1/V
-C_FEC = 54         # E_C quantisation, 1/(V/s)
-C_DK = 55          # 3: ΔK_p, ΔK_i, ΔK_d domains after scaling
-C_PUSHF = 58       # push force, N
-C_PUSHQ = 59       # 3: generalised force per newton of push
-C_R = 62           # coil resistance, Ω
-C_VMAX = 63        # guard on the heave rate, m/s
-C_WMAX = 64        # guard on the roll and pitch rates, rad/s
-C_IMAX = 65        # bound on each integrator output, V
-N_COEF = 66
+C_DT, C_NSUB = _c("clock", "dt"), _c("clock", "nsub")
+C_AMP_A, C_AMP_B, C_KAMP, C_ILIM = (_c("amplifier", n) for n in ("amp_a", "amp_b", "kamp", "ilim"))
+C_KS = _c("sensor", "ks")          # sensor gain, V/m
+C_KQ, C_BU, C_BL, C_GAP, C_GMIN = (_c("magnets", n) for n in ("kq", "bu", "bl", "gap", "gmin"))
+C_ZSTOP, C_KC, C_CC = _c("stops", "zstop"), _c("stops", "kc"), _c("stops", "cc")
+C_MINV, C_QG, C_VMAX, C_WMAX = (_c("mechanics", n) for n in ("minv", "qg", "vmax", "wmax"))
+C_XK, C_YK = _c("geometry", "xk"), _c("geometry", "yk")
+C_DEC = _c("decoupling", "on")
+C_WP, C_WD = _c("setpoint", "wp"), _c("setpoint", "wd")
+C_GAIN, C_DALPHA, C_DBETA, C_IMAX = (_c("pid", n) for n in ("gain", "dalpha", "dbeta", "imax"))
+C_FUZZY, C_FE, C_FEC, C_DK = (_c("fuzzy", n) for n in ("on", "fe", "fec", "dk"))
+C_PUSHF, C_PUSHQ = _c("push", "force"), _c("push", "q")
+C_R = _c("power", "r")
+N_COEF = L.n_coef
+#: compiled into :func:`step` and returned by it: detects a cached kernel built for another layout
+LAYOUT_KEY = float(L.key())
 
 # --- output columns --------------------------------------------------------------------------------
 OUT_T = 0
@@ -109,7 +83,8 @@ def _ftz(x):
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
 def step(state, coef, rules, n, out):
-    """Advance ``n`` samples in place; write one row per sample into ``out[:n]``."""
+    """Advance ``n`` samples in place; write one row per sample into ``out[:n]``. Returns
+    :data:`LAYOUT_KEY` (see :func:`ready`)."""
     dt = coef[C_DT]
     nsub = int(coef[C_NSUB])
     hs = dt / nsub
@@ -322,3 +297,18 @@ def step(state, coef, rules, n, out):
             flags += 4.0
         out[s, OUT_FLAGS] = flags
         state[S_T] = t + dt
+    return LAYOUT_KEY
+
+
+_checked = False
+
+
+def ready() -> None:
+    """Make sure the compiled :func:`step` was built for :data:`LAYOUT` (numba's cache does not
+    notice a change of the index constants in chain.py); recompiles a stale cached kernel."""
+    global _checked
+    if not _checked:
+        from .fuzzy_pid import RULES
+
+        ensure_current(step, int(LAYOUT_KEY), np.zeros(N_STATE), np.zeros(N_COEF), RULES, 0, np.zeros((0, N_OUT)))
+        _checked = True

@@ -1,7 +1,7 @@
 """Simulator of the Hu 2009 maglev table: parameter values -> kernel coefficients -> traces.
 
-``build_coefs`` turns a values dict into the kernel's flat coefficient array (the amplifier lag
-is discretised by ZOH with scipy). ``TableSimulator`` holds the state, starts it at the static
+``build_coefs`` turns a values dict into the kernel's flat coefficient array, block by block
+as chain.py declares them. ``TableSimulator`` holds the state, starts it at the static
 equilibrium of the initial set-point (eq. 1 solved for the currents; integrators preloaded),
 settles it for ``warmup_s``, and then advances in chunks. Actions: ``step`` toggles the
 set-point between −step_mm and the nominal gap (the lift-off of Fig. 4); ``push`` starts the
@@ -10,21 +10,18 @@ downward force pulse.
 
 from __future__ import annotations
 
-import math
 from typing import Any, Mapping
 
 import numpy as np
-from scipy.signal import cont2discrete
 
 from ..simulator import Channel, Simulator, Traces
+from . import chain
 from . import kernel as K
 from .decoupling import IN
 from .force_law import linear_stiffness, pair_constant, pair_force
 from .fuzzy_pid import RULES
-from .geometry import corners, gravity_load, kinematics, mass_matrix, point_load
+from .geometry import kinematics
 from .params import SPACE
-
-SET_POINT_WEIGHTS = {"pid": (1.0, 1.0), "pi-d": (1.0, 0.0), "i-pd": (0.0, 0.0)}
 
 CHANNELS = (
     Channel("t_s", "time [s]"),
@@ -42,13 +39,6 @@ _COLUMNS = (K.OUT_T, K.OUT_Z, K.OUT_ROLL, K.OUT_PITCH, *range(K.OUT_GAP, K.OUT_G
             *range(K.OUT_I, K.OUT_I + 4), K.OUT_POWER, K.OUT_REF, K.OUT_KP, K.OUT_FLAGS)
 
 
-def pair_constants(v: Mapping[str, Any]) -> np.ndarray:
-    """k/4 of eq. 1 for the four pairs, pair 1 scaled by its strength error."""
-    kq = np.full(4, pair_constant(v["pole_area_cm2"], v["turns"]))
-    kq[0] *= 1.0 + v["pair1_strength_pct"] / 100.0
-    return kq
-
-
 def lumped_stiffness(v: Mapping[str, Any]) -> tuple[float, float]:
     """Whole-table k_i (N/A) and k_x (N/m) at the nominal gap: four identical pairs (section 4)."""
     k_i, k_x = linear_stiffness(pair_constant(v["pole_area_cm2"], v["turns"]),
@@ -56,65 +46,9 @@ def lumped_stiffness(v: Mapping[str, Any]) -> tuple[float, float]:
     return 4.0 * k_i, 4.0 * k_x
 
 
-def substeps_needed(v: Mapping[str, Any], M: np.ndarray, dt: float) -> int:
-    """``substeps``, raised so that a corner on its stop is resolved (ω_c·h ≤ 0.3, c·h/m ≤ 0.3).
-
-    ω_c² = k_c/m_k with m_k the table's effective mass at the stiffest corner, 1/(J_k·M⁻¹·J_kᵀ).
-    """
-    J = kinematics(v["a_mm"] * 1e-3, v["b_mm"] * 1e-3)
-    inv_m = float(np.max(np.einsum("ki,ij,kj->k", J, np.linalg.inv(M), J)))
-    w_c = math.sqrt(v["contact_stiffness_N_per_m"] * inv_m)
-    damp = v["contact_damping_N_s_per_m"] * inv_m
-    return max(int(v["substeps"]), math.ceil(dt * w_c / 0.3), math.ceil(dt * damp / 0.3))
-
-
 def build_coefs(v: Mapping[str, Any]) -> np.ndarray:
-    c = np.zeros(K.N_COEF)
-    dt = 1.0 / v["sample_rate_hz"]
-    a, b = v["a_mm"] * 1e-3, v["b_mm"] * 1e-3
-    dx, dy = v["com_x_mm"] * 1e-3, v["com_y_mm"] * 1e-3
-    M = mass_matrix(v["mass_kg"], v["J_roll_kg_m2"], v["J_pitch_kg_m2"], dx, dy, v["payload_kg"])
-    nsub = substeps_needed(v, M, dt)
-    c[K.C_DT] = dt
-    c[K.C_NSUB] = nsub
-    tau = 1.0 / (2.0 * math.pi * v["amp_bandwidth_hz"])
-    ad, bd, _, _, _ = cont2discrete((np.array([[-1.0 / tau]]), np.array([[1.0 / tau]]),
-                                     np.array([[1.0]]), np.array([[0.0]])), dt / nsub, method="zoh")
-    c[K.C_AMP_A], c[K.C_AMP_B] = ad[0, 0], bd[0, 0]
-    c[K.C_KAMP] = v["amp_gain_A_per_V"]
-    c[K.C_ILIM] = v["current_limit_A"]
-    c[K.C_KS] = v["sensor_gain_V_per_mm"] * 1e3
-    c[K.C_KQ:K.C_KQ + 4] = pair_constants(v)
-    c[K.C_BU], c[K.C_BL] = v["bias_upper_A"], v["bias_lower_A"]
-    gap, stop = v["gap_mm"] * 1e-3, min(v["stop_gap_mm"], 0.95 * v["gap_mm"]) * 1e-3
-    c[K.C_GAP] = gap
-    c[K.C_GMIN] = 0.2 * stop
-    c[K.C_ZSTOP] = gap - stop
-    c[K.C_KC] = v["contact_stiffness_N_per_m"]
-    c[K.C_CC] = v["contact_damping_N_s_per_m"]
-    c[K.C_MINV:K.C_MINV + 9] = np.linalg.inv(M).ravel()
-    c[K.C_QG:K.C_QG + 3] = gravity_load(v["mass_kg"], dx, dy, v["payload_kg"])
-    xk, yk = corners(a, b)
-    c[K.C_XK:K.C_XK + 4], c[K.C_YK:K.C_YK + 4] = xk, yk
-    c[K.C_DEC] = 1.0 if v["decoupling"] else 0.0
-    c[K.C_FUZZY] = 1.0 if v["controller"] == "fuzzy-pid" else 0.0
-    c[K.C_WP], c[K.C_WD] = SET_POINT_WEIGHTS[v["pid_form"]]
-    for n, axis in enumerate(("z", "roll", "pitch")):
-        c[K.C_GAIN + 3 * n:K.C_GAIN + 3 * n + 3] = v[f"kp_{axis}"], v[f"ki_{axis}"], v[f"kd_{axis}"]
-    tau_d = 1.0 / (2.0 * math.pi * v["kd_filter_hz"])
-    c[K.C_DALPHA], c[K.C_DBETA] = tau_d / (tau_d + dt), 1.0 / (tau_d + dt)
-    sign = -1.0 if v["fuzzy_e_sign"] == "y-r" else 1.0          # the kernel's e is r - y
-    c[K.C_FE] = sign * 3.0 / v["fuzzy_e_range_V"]                 # Table 1: factor 1 for ±3 V
-    c[K.C_FEC] = sign * 3.0 / (v["fuzzy_ec_range_V_per_ms"] * 1e3)  # Table 1: factor 3 for ±1 V/ms
-    scale = v["fuzzy_output_scale"]
-    c[K.C_DK:K.C_DK + 3] = (scale * v["fuzzy_dkp_max"], scale * v["fuzzy_dki_max"], scale * v["fuzzy_dkd_max"])
-    c[K.C_PUSHF] = v["push_force_N"]
-    c[K.C_PUSHQ:K.C_PUSHQ + 3] = point_load(v["push_x_mm"] * 1e-3, v["push_y_mm"] * 1e-3)
-    c[K.C_R] = v["coil_resistance_ohm"]
-    c[K.C_VMAX] = 10.0
-    c[K.C_WMAX] = 10.0 / min(a, b)
-    c[K.C_IMAX] = 2.0 * v["current_limit_A"] / v["amp_gain_A_per_V"]
-    return c
+    """Kernel coefficient vector (every block's, see chain.py)."""
+    return chain.coefficients(v)
 
 
 def equilibrium_drive(v: Mapping[str, Any], coef: np.ndarray, z_ref: float) -> np.ndarray:
@@ -176,6 +110,7 @@ class TableSimulator(Simulator):
         }
 
     def _reset(self) -> None:
+        K.ready()
         v = self._values
         self._coef = build_coefs(v)
         self._state = s = np.zeros(K.N_STATE)

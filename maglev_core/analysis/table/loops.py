@@ -28,7 +28,7 @@ import numpy as np
 
 from ...table.decoupling import modal_plant
 from ...table.force_law import linear_stiffness
-from ...table.simulator import pair_constants
+from ...table.chain import pair_constants
 
 AXES = ("z", "roll", "pitch")
 
