@@ -129,8 +129,8 @@ class DaskBackend:
             settings: Sequence[Sequence[Mapping[str, Any]]], duration_s) -> Iterator[tuple[int, list]]:
         from distributed import as_completed
 
-        base_f = self.client.scatter(dict(base), broadcast=True)
-        futures = [self.client.submit(fn, system, base_f, list(s), duration_s, pure=False) for s in settings]
+        base = dict(base)  # small: sent with each batch (scatter would split a dict into futures)
+        futures = [self.client.submit(fn, system, base, list(s), duration_s, pure=False) for s in settings]
         index = {f.key: j for j, f in enumerate(futures)}
         self._futures = futures
         for fut, result in as_completed(futures, with_results=True):

@@ -27,11 +27,14 @@ def draw(path: Path, names: Sequence[str], labels: Sequence[str], x: np.ndarray,
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(7.2, 5.6), dpi=110)
-    shown = np.where(np.isfinite(value), value, np.nan)
+    fig, ax = plt.subplots(figsize=(7.2, 6.2), dpi=110)
+    # colour where the simulation is stable (a touchdown's figures would swamp the scale); grey elsewhere
+    ok = np.isfinite(value) & (stable > 0.5) if value_label != "stable" else np.isfinite(value)
+    shown = np.where(ok, value, np.nan)
+    ax.set_facecolor("0.75")
     if np.any(np.isfinite(shown)):
         mesh = ax.pcolormesh(_edges(x), _edges(y), shown.T, shading="flat", cmap="viridis")
-        fig.colorbar(mesh, ax=ax, label=value_label)
+        fig.colorbar(mesh, ax=ax, label=value_label + (" (stable points)" if value_label != "stable" else ""))
     xx, yy = np.meshgrid(x, y, indexing="ij")
     bad = (stable < 0.5) & np.isfinite(stable)
     td = (touchdown > 0.5) & np.isfinite(touchdown)
@@ -60,7 +63,8 @@ def draw(path: Path, names: Sequence[str], labels: Sequence[str], x: np.ndarray,
         handles.append(Line2D([], [], color="orange", lw=2))
         names_.append("linear stability boundary (max |z| = 1)")
     if handles:
-        ax.legend(handles, names_, loc="upper right", fontsize=7, framealpha=0.8)
+        ax.legend(handles, names_, loc="upper center", bbox_to_anchor=(0.5, -0.11), ncol=2, fontsize=7,
+                  frameon=False)
     fig.tight_layout()
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".png")
     os.close(fd)

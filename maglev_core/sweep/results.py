@@ -50,19 +50,9 @@ class _suppress:
 
 
 def json_text(obj: Any) -> str:
-    return json.dumps(_json_ready(obj), indent=1, allow_nan=False) + "\n"
+    from ..cli import json_ready  # late: the CLI imports this package
 
-
-def _json_ready(obj: Any) -> Any:
-    if isinstance(obj, Mapping):
-        return {str(k): _json_ready(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_json_ready(v) for v in obj]
-    if hasattr(obj, "tolist"):
-        return _json_ready(obj.tolist())
-    if isinstance(obj, float) and not math.isfinite(obj):
-        return None
-    return obj
+    return json.dumps(json_ready(obj), indent=1, allow_nan=False) + "\n"
 
 
 def prepare_dir(out: Path, resume: bool) -> None:
@@ -200,4 +190,4 @@ def _attr(v: Any) -> Any:
         return int(v)
     if isinstance(v, (int, float, str)):
         return v
-    return json.dumps(_json_ready(v))
+    return json_text(v)
