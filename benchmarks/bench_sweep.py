@@ -35,7 +35,7 @@ from maglev_core.sweep import engine  # noqa: E402
 from maglev_core.sweep.backends import DaskBackend, LocalBackend, start_local_cluster  # noqa: E402
 from maglev_core.sweep.runner import execute  # noqa: E402
 
-N_POINTS = 400
+N_POINTS = 120
 N_PROCS = 4
 REPEAT = 3
 
@@ -55,7 +55,7 @@ def engine_rate(backend, values) -> float:
     engine.warm_up("bearing", values)
     backend.prepare("bearing", {**values, **pts[0]}, None)
     try:
-        execute(engine.run_batch, backend, "bearing", values, pts[:40], None, desc="warm")  # both workers busy once
+        execute(engine.run_batch, backend, "bearing", values, pts[:12], None, desc="warm")  # both workers busy once
         out = execute(engine.run_batch, backend, "bearing", values, pts, None, desc="bench")
     finally:
         backend.close()

@@ -151,7 +151,7 @@ def cmd_sweep(args) -> int:
                  "grid": [[a.name, list(a.values)] for a in axes], "duration_s": args.duration,
                  "metrics": list(args.metric)}
     shape = [len(a.values) for a in axes]
-    after = (lambda backend, outcome: _linear_map(backend, preset.system, values, settings, shape)) \
+    after = (lambda backend, outcome: _linear_map(backend, preset.system, values, settings, shape, outcome.rows)) \
         if len(axes) == 2 else None
     out, outcome, columns, linear = _run_study(args, "sweep", preset, system, values, settings,
                                                args.metric, spec_dict, after,
@@ -182,10 +182,19 @@ def _row_groups(shape: Sequence[int]) -> list[list[int]]:
     return [list(range(i, i + n_last)) for i in range(0, total, n_last)]
 
 
-def _linear_map(backend, system: str, values, settings, shape) -> dict | None:
-    """The linear stability margin at every grid point, on the sweep's own workers."""
+def _linear_map(backend, system: str, values, settings, shape, rows=None) -> dict | None:
+    """The linear stability margin at every grid point, on the sweep's own workers.
+
+    The bearing's report already carries issue 8's verdict of the loop as simulated
+    (``verdict.level``): then the stable/unstable side is read from it (margin ∓0.5, the same
+    as :mod:`.stability` gives), at no cost."""
     from .runner import execute
 
+    t0 = time.perf_counter()
+    if rows is not None and all(r is not None and "verdict.level" in r for r in rows):
+        margin = np.array([0.5 if r["verdict.level"] == "unstable" else -0.5 for r in rows])
+        lin_rows = [{"linear.margin": float(m), "linear.stable": bool(m < 0)} for m in margin]
+        return {"margin": margin.reshape(shape), "rows": lin_rows, "elapsed_s": time.perf_counter() - t0}
     outcome = execute(engine.map_batch, backend, system, values, settings, None, desc="linear map",
                       groups=_row_groups(shape))
     if not outcome.complete:

@@ -1,19 +1,19 @@
-"""Linear stability margins over a grid, from the analysis's own loops (``maglev analyze --map``).
+"""Linear stability over a grid, from the analysis's own loops (``maglev analyze --map``).
 
-A point's margin is the largest |z| − 1 over the closed-loop poles of the sampled loop as the
-kernel runs it (< 0: stable):
+A point's *margin* is negative when the sampled closed loop, exactly as the kernel runs it,
+is stable:
 
-* bearing — eigenvalues of ``analysis.bearing.loops.sampled_loop`` (the enabled low-power parts), the
-  structural DC mode of the repetitive loop removed as the analysis does; repetitive control
-  on without C_g is unstable (its DC integration ramps), margin +inf;
-* table — roots of the three axis loops' characteristic polynomials
-  (``analysis.table.sampled_poles``) at the base gains (the fuzzy tuner's base point).
-
-Speed: building a loop with python-control costs ~60 ms, its eigenvalues ~2 ms. Along a run
-of points that differ in one parameter only, the loop's matrices are usually affine in that
-parameter (a gain), so they are built at two values, checked at a third, and interpolated
-exactly for the rest; where the check fails (e.g. the speed changes the delay length) every
-point is built. Hand-written because no library does this reuse.
+* bearing — issue 8's exact count of closed-loop poles outside the unit circle
+  (``analysis.bearing.verdict.SampledLoop.count_outside``: eigenvalues of the loop without
+  RC plus the argument principle for the RC part, so its cost does not grow with the delay
+  line); repetitive control without C_g (as it runs, ``effective_switches``) is unstable;
+  margin = (number of unstable poles) − 0.5, so the boundary (margin 0) lies between a
+  stable and an unstable grid point;
+* table — max |z| − 1 over the roots of the three axis loops' characteristic polynomials
+  (``analysis.table.loops``) at the base gains (the fuzzy tuner's base point). These are
+  affine in the axis gains: along a row in which one gain changes they are built at two
+  values, checked at a third (to 1e-9) and interpolated for the rest (a python-control build
+  is ≈ 20 ms a point, the roots microseconds); where the check fails every point is built.
 """
 
 from __future__ import annotations
@@ -27,24 +27,16 @@ Arrays = list[np.ndarray]
 
 
 def _bearing_arrays(v: Mapping[str, Any]) -> tuple[Arrays, bool]:
-    from ..analysis.bearing import loops
-    from ..bearing import chain
-
-    enabled = chain.enabled(v)
-    return [np.asarray(loops.sampled_loop(v, enabled).sys.A, dtype=float)], "rc" in enabled
+    return [], False  # the verdict builds (and caches) its own blocks
 
 
 def _bearing_margin(arrays: Arrays, v: Mapping[str, Any]) -> float:
-    from ..analysis.bearing import loops
-    from ..bearing import chain
+    from ..analysis.bearing.verdict import SampledLoop, effective_switches
 
-    enabled = chain.enabled(v)
-    if "rc" in enabled and "cg" not in enabled:
+    cg, rc = effective_switches(v)
+    if rc and not cg:
         return math.inf
-    poles = np.linalg.eigvals(arrays[0])
-    if "rc" in enabled:
-        poles, _ = loops.split_dc_mode(poles, True)
-    return float(np.max(np.abs(poles)) - 1.0) if poles.size else -1.0
+    return float(SampledLoop(v).count_outside(1.0)) - 0.5
 
 
 def _table_arrays(v: Mapping[str, Any]) -> tuple[Arrays, bool]:
@@ -90,7 +82,7 @@ def margins(system: str, base: Mapping[str, Any], settings: Sequence[Mapping[str
     """Margins of ``base`` updated by each setting (see the module docstring for the reuse)."""
     build, evaluate = SYSTEMS[system]
     points = [{**base, **s} for s in settings]
-    name = _varying(settings) if len(settings) >= 4 else None
+    name = _varying(settings) if len(settings) >= 4 and system == "table" else None
     if name is not None:
         xs = [float(p[name]) for p in points]
         lo, hi = min(xs), max(xs)
