@@ -21,6 +21,7 @@ from .labels import chip
 from .startup import PageHead, page_head
 from .panels import RunControls
 from .sim_thread import Run, SimThread
+from .validation import ClientValueGuard
 from .views import BearingView, Tabs, ViewSettings
 
 #: the paper's values of each machine ("reset to paper values")
@@ -67,11 +68,21 @@ class Dashboard:
         if first.system not in systems:
             raise RuntimeError(f"preset {first.name}: machine {first.system!r} is not available "
                                f"({self.missing.get(first.system, 'unknown')})")
-        self.presets = [n for n in preset_names() if self._system_of(n) in systems]
+        #: the presets a client may load: the shipped ones, and a file named on the command line
+        #: (label -> what load_preset reads); any other name a client sends is refused
+        self.preset_sources = {n: n for n in preset_names() if self._system_of(n) in systems}
+        first_label = first.name
+        if preset is not None and str(preset).endswith(".toml"):
+            first_label = str(preset)
+            self.preset_sources[first_label] = str(preset)
+        self.presets = list(self.preset_sources)
         #: the preset list shows the active machine's presets only
         self.presets_of = {name: [n for n in self.presets if self._system_of(n) == name] for name in systems}
         self.preset_of = {name: REFERENCE[name] for name in systems}
-        self.preset_of[first.system] = first.name
+        self.preset_of[first.system] = first_label
+        #: every value a client sends is checked here before viser or the simulation sees it
+        self.guard = ClientValueGuard(server)
+        server.gui.value_guard = self.guard   # type: ignore[attr-defined] - read by ParamControls
         self.runs = {name: Run(system, dict(load_preset(REFERENCE[name]).values)) for name, system in systems.items()}
         self.runs[first.system].values = dict(first.values)
         # only the first machine's simulator now (its numba kernels load at start-up); the
@@ -87,7 +98,7 @@ class Dashboard:
         if self.missing:
             gui.add_markdown("Not available: " + "; ".join(f"{k} ({v})" for k, v in self.missing.items()))
         self.controls = RunControls.build(gui, list(systems), first.system, self.presets_of[first.system],
-                                          first.name, self.sim,
+                                          first_label, self.sim,
                                           exaggeration=20.0)
         tab_group = gui.add_tab_group()
         tabs = Tabs(tab_group.add_tab("controls"), tab_group.add_tab("plots"), tab_group.add_tab("tour"))
@@ -189,9 +200,13 @@ class Dashboard:
         target = client if client is not None else self.server
         target.send_file_download(filename, content, save_immediately=True)
 
-    def load_preset(self, name: str) -> tuple[str, dict]:
-        p = load_preset(name)
-        self.preset_of[p.system] = p.name
+    def load_preset(self, name: str) -> tuple[str | None, dict]:
+        """A preset offered in the dropdown; anything else loads nothing."""
+        source = self.preset_sources.get(name)
+        if source is None:
+            return None, {}
+        p = load_preset(source)
+        self.preset_of[p.system] = name
         return p.system, p.values
 
     def reference_values(self, system: str) -> dict:

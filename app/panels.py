@@ -16,6 +16,7 @@ import viser
 from maglev_core.params import Param, ParamSpace
 
 from .labels import help_line
+from . import number_input
 
 #: Parameters of the headless scenario only; they mean nothing in a live run.
 SCENARIO_ONLY = frozenset({"duration_s"})
@@ -55,9 +56,11 @@ class ParamControls:
     """One input per parameter, in folders by group. ``handles[name]`` is the input."""
 
     def __init__(self, gui: viser.GuiApi, space: ParamSpace, values: dict, requests: Requests,
-                 expand: tuple[str, ...] = ()):
+                 expand: tuple[str, ...] = (), guard: Any = None):
         self.space = space
         self.handles: dict[str, Any] = {}
+        self.text_numbers: set[str] = set()   # inputs that are text parsed on the server
+        self._guard = guard if guard is not None else getattr(gui, "value_guard", None)
         self.folders: list[Any] = []
         self._requests = requests
         for group, params in space.groups().items():
@@ -77,13 +80,14 @@ class ParamControls:
             h = gui.add_checkbox(label, bool(value), hint=hint)
         elif p.kind == "choice":
             h = gui.add_dropdown(label, p.choices, initial_value=str(value), hint=hint)
-        elif p.log or not (math.isfinite(p.low) and math.isfinite(p.high)):
-            h = gui.add_number(label, value, min=p.low if math.isfinite(p.low) else None,
-                               max=p.high if math.isfinite(p.high) else None, hint=hint)
         elif p.kind == "int":
             h = gui.add_slider(label, int(p.low), int(p.high), 1, int(value), hint=hint)
-        else:
-            h = gui.add_slider(label, float(p.low), float(p.high), float(nice_step(p)), float(value), hint=hint)
+        else:   # typed text, parsed on the server (a slider's number box mangles 6.2e-4)
+            h = number_input.add_number_text(gui, label, value, hint)
+            self.text_numbers.add(p.name)
+
+        if self._guard is not None:
+            self._guard.check(h, number_input.param_check(p), typed=p.name in self.text_numbers)
 
         @h.on_update
         def _(event, name=p.name, handle=h) -> None:
@@ -95,7 +99,10 @@ class ParamControls:
         """Bring every input to ``values`` (sim thread, after a preset or a reset)."""
         for name, h in self.handles.items():
             v = values[name]
-            h.value = bool(v) if isinstance(v, bool) else (str(v) if isinstance(v, str) else v)
+            if name in self.text_numbers:
+                h.value = number_input.shown(v)
+            else:
+                h.value = bool(v) if isinstance(v, bool) else (str(v) if isinstance(v, str) else v)
 
     def set_visible(self, visible: bool) -> None:
         for f in self.folders:

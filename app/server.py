@@ -16,23 +16,43 @@ from typing import TYPE_CHECKING, Callable
 
 import viser
 
-from . import scene_render
+from . import origin_guard, scene_render
+from .binding import BindError, choose_port
 from .startup import page_head
 
 if TYPE_CHECKING:
     from .dashboard import Dashboard
 
 
+def open_server(host: str = "127.0.0.1", port: int = 8080, allow_origins: tuple[str, ...] = (),
+                next_free_port: bool = False) -> viser.ViserServer:
+    """A viser server on exactly ``host:port`` (see :mod:`app.binding`), behind the Origin and
+    Host checks of :mod:`app.origin_guard`. Raises :class:`BindError` (one line)."""
+    policy = origin_guard.OriginPolicy(bind_host=host, allow_origins=tuple(allow_origins))
+    chosen = choose_port(host, port, next_free_port)
+    with origin_guard.guarded(policy, host, chosen):
+        server = viser.ViserServer(host=host, port=chosen, label="Maglev Lab", verbose=False)
+    server.origin_policy = policy   # type: ignore[attr-defined] - tests read what was refused
+    if chosen != 0 and server.get_port() != chosen:   # taken between the check and viser's bind
+        got = server.get_port()
+        server.stop()
+        raise BindError(f"port {chosen} on {host} became busy while starting (viser moved to {got})")
+    return server
+
+
 def start(host: str = "127.0.0.1", port: int = 8080, preset: str | None = None, present: bool = False,
-          on_listening: Callable[[viser.ViserServer], None] | None = None) -> tuple[viser.ViserServer, Dashboard]:
+          on_listening: Callable[[viser.ViserServer], None] | None = None,
+          allow_origins: tuple[str, ...] = (), next_free_port: bool = False,
+          ) -> tuple[viser.ViserServer, Dashboard]:
     """Start server and dashboard without blocking (tests and the benchmark use this).
 
     ``on_listening`` is called as soon as the page shows the title and "starting the
-    simulator…" (``main`` prints the address then); ``present`` starts in presentation mode."""
+    simulator…" (``main`` prints the address then); ``present`` starts in presentation mode.
+    A busy port or an address not on this machine raises :class:`BindError` (one line)."""
     # The server listens first: a browser loads viser's page while the models, trimesh and
     # the numba kernels are imported (about 1.5 s of a warm start); the scene and the
     # controls reach it as they are built.
-    server = viser.ViserServer(host=host, port=port, label="Maglev Lab", verbose=False)
+    server = open_server(host, port, allow_origins, next_free_port)
     try:
         head = page_head(server, dark=present)   # theme, title, "starting the simulator…" first
         if on_listening is not None:
@@ -50,10 +70,13 @@ def start(host: str = "127.0.0.1", port: int = 8080, preset: str | None = None, 
 def shutdown(server: viser.ViserServer, dash: Dashboard) -> None:
     dash.stop()
     server.stop()
+    policy = getattr(server, "origin_policy", None)
+    if policy is not None:
+        origin_guard.forget(policy)
 
 
 def main(host: str = "127.0.0.1", port: int = 8080, preset: str | None = None, hard_exit: bool = True,
-         present: bool = False) -> int:
+         present: bool = False, allow_origins: tuple[str, ...] = (), next_free_port: bool = False) -> int:
     """Serve until Ctrl-C. With ``hard_exit`` the process ends right after the clean shutdown
     (sim thread joined, server stopped): the interpreter's own teardown of viser's worker
     pool otherwise adds seconds."""
@@ -64,7 +87,8 @@ def main(host: str = "127.0.0.1", port: int = 8080, preset: str | None = None, h
         url = f"http://{'127.0.0.1' if host in ('0.0.0.0', '') else host}:{server.get_port()}"
         print(f"Maglev Lab dashboard: {url}   (Ctrl-C to stop)", flush=True)
 
-    server, dash = start(host, port, preset, present=present, on_listening=listening)
+    server, dash = start(host, port, preset, present=present, on_listening=listening,
+                         allow_origins=allow_origins, next_free_port=next_free_port)
     print(f"simulator ready in {time.perf_counter() - t0:.1f} s", flush=True)
     done = threading.Event()
     previous = signal.signal(signal.SIGTERM, lambda *_: done.set()) if threading.current_thread() is threading.main_thread() else None
@@ -83,3 +107,16 @@ def main(host: str = "127.0.0.1", port: int = 8080, preset: str | None = None, h
         sys.stdout.flush()
         os._exit(0)
     return 0
+
+
+def serve_cli(args, usage_error: type[Exception]) -> int:
+    """``maglev dashboard``: flags checked, every start-up failure one line (``usage_error``)."""
+    try:
+        allow = tuple(origin_guard.normalise_origin(o) for o in args.allow_origin)
+    except ValueError as exc:
+        raise usage_error(str(exc)) from None
+    try:
+        return main(host=args.host, port=args.port, preset=args.preset, present=args.present, allow_origins=allow,
+                    next_free_port=args.next_free_port)
+    except BindError as exc:
+        raise usage_error(str(exc)) from None

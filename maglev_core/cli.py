@@ -65,7 +65,10 @@ def build_parser() -> argparse.ArgumentParser:
 
     d = sub.add_parser("dashboard", help="start the browser dashboard")
     d.add_argument("--host", default="127.0.0.1", help="bind address (default 127.0.0.1: this machine only)")
-    d.add_argument("--port", type=int, default=8080)
+    d.add_argument("--port", type=int, default=8080, help="0: any free port; a busy port is an error")
+    d.add_argument("--next-free-port", action="store_true", help="if --port is busy, serve on the next free one")
+    d.add_argument("--allow-origin", action="append", default=[], metavar="URL",
+                   help="also accept pages from this origin, e.g. http://myhost:8080 (a reverse proxy)")
     d.add_argument("--preset", default=None, help="preset to open (default: xu2017)")
     d.add_argument("--present", action="store_true",
                    help="presentation mode: large charts and text, dark theme (a toggle in the page too)")
@@ -206,16 +209,16 @@ LOCAL_HOSTS = ("127.0.0.1", "localhost", "::1")
 
 
 def cmd_dashboard(args) -> int:
-    if not 1 <= args.port <= 65535:
-        raise UsageError(f"--port must be 1 … 65535, got {args.port}")
+    if not 0 <= args.port <= 65535:
+        raise UsageError(f"--port must be 0 … 65535, got {args.port}")
     if args.preset is not None:
         load_preset(args.preset)  # a bad name or file is reported before the server starts
     if args.host not in LOCAL_HOSTS:
         print(f"maglev: note: serving on {args.host}: other machines on that network can open the dashboard",
               file=sys.stderr)
-    from app.server import main as dashboard_main  # noqa: PLC0415 (keeps viser out of maglev_core)
+    from app.server import serve_cli  # noqa: PLC0415 (keeps viser out of maglev_core)
 
-    return dashboard_main(host=args.host, port=args.port, preset=args.preset, present=args.present)
+    return serve_cli(args, UsageError)
 
 
 COMMANDS = {

@@ -15,6 +15,8 @@ import math
 from dataclasses import dataclass, field, replace
 from typing import Any, Iterable, Iterator, Mapping
 
+from .numbers import NumberError, parse_number
+
 
 class ParamError(ValueError):
     """A parameter name or value is not acceptable. The message is one line, for users."""
@@ -113,10 +115,18 @@ class Param:
             return text
         if isinstance(value, bool):
             raise ParamError(f"{self.name}: expected a number, got {value!r}")
-        try:
-            number = float(value)
-        except (TypeError, ValueError):
-            raise ParamError(f"{self.name}: expected a number, got {value!r}") from None
+        if isinstance(value, str):   # typed text: ASCII decimal only (maglev_core.numbers)
+            try:
+                number = parse_number(value)
+            except NumberError as exc:
+                raise ParamError(f"{self.name}: {exc}") from None
+        elif isinstance(value, (int, float)) or hasattr(value, "__float__") and not hasattr(value, "__len__"):
+            try:
+                number = float(value)
+            except (TypeError, ValueError, OverflowError):
+                raise ParamError(f"{self.name}: expected a number, got {type(value).__name__}") from None
+        else:
+            raise ParamError(f"{self.name}: expected a number, got {type(value).__name__}")
         if not math.isfinite(number):
             raise ParamError(f"{self.name}: expected a finite number, got {value!r}")
         if self.kind == "int":

@@ -90,7 +90,7 @@ def wait_until(cond, timeout=CEILING_S, dt=0.05):
 def number_input(pg, label: str):
     lab = pg.get_by_text(label, exact=True).first
     return lab.locator("xpath=ancestor::div[contains(@class,'mantine-Flex-root')][1]"
-                       "//input[contains(@class,'NumberInput-input')]")
+                       "//input[contains(@class,'TextInput-input') or contains(@class,'NumberInput-input')]")
 
 
 def set_number(pg, label: str, value: float) -> None:
@@ -251,3 +251,24 @@ def test_tabs_share_one_run_late_joiner_gets_state_and_closing_leaks_nothing(liv
     assert wait_until(lambda: len(server.get_clients()) == clients_before, timeout=CEILING_S)
     t0 = dash.runs["bearing"].sim.t_s
     assert wait_until(lambda: dash.runs["bearing"].sim.t_s > t0 + 0.2, timeout=CEILING_S)  # still running
+
+
+def test_typed_numbers_parse_like_people_type_and_refusals_show_in_the_page(live, page):
+    """Issue 10: a number input reads ``6.2e-4`` exactly (typed key by key, as a person does);
+    ``1,5`` is refused with a message in the page and the input shows the value in use again."""
+    server, dash = live
+    kd = number_input(page, "kd [s]")
+    kd.click()
+    kd.press("Control+a")
+    kd.press_sequentially("5e-4", delay=80)
+    assert wait_until(lambda: dash.runs["bearing"].sim.values["kd"] == 0.0005)
+    kd.press("Control+a")
+    kd.press_sequentially("6.2e-4", delay=80)
+    assert wait_until(lambda: dash.runs["bearing"].sim.values["kd"] == 0.00062)
+    kp = number_input(page, "kp [V/V]")
+    kp.click()
+    kp.press("Control+a")
+    kp.press_sequentially("1,5", delay=80)
+    page.get_by_text(re.compile("decimal point, not a comma")).first.wait_for(state="visible")
+    assert wait_until(lambda: kp.input_value() == "0.4")
+    assert dash.runs["bearing"].sim.values["kp"] == 0.4

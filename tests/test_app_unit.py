@@ -55,7 +55,9 @@ def test_controls_are_derived_from_the_parameter_space(dash):
         if p.kind == "float" and hasattr(h, "min"):
             assert (h.min, h.max) == (p.low, p.high)
     for name in ("kp", "ki", "kd", "kg", "krc", "speed_hz", "unbalance_um"):
-        assert type(handles[name]).__name__ == "GuiSliderHandle"
+        # typed numbers, parsed on the server (app/number_input.py): exactly what was typed
+        assert type(handles[name]).__name__ == "GuiTextHandle"
+        assert float(handles[name].value) == dash.runs["bearing"].values[name]
     assert type(handles["enable_cg"]).__name__ == "GuiCheckboxHandle"
 
 
@@ -105,7 +107,7 @@ def test_reset_to_paper_values_restores_the_preset(dash):
     run_for(dash, 0.05)
     dash.sim.command("paper_values")
     run_for(dash, 0.05)
-    assert h.value == pytest.approx(0.4)
+    assert float(h.value) == pytest.approx(0.4)
     assert dash.runs["bearing"].sim.values["kp"] == pytest.approx(0.4)
 
 

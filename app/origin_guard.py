@@ -1,0 +1,215 @@
+"""Origin and Host checks on every HTTP request and websocket handshake of the dashboard.
+
+Without them any web page the user visits could open ``ws://127.0.0.1:<port>``, receive the
+whole state and drive the simulation (a browser sends the page's ``Origin`` but does not stop
+the connection), and a DNS-rebinding page could even load the dashboard under its own name
+(``Host: evil.example``). Accepted are only the names the server itself serves:
+
+* ``Host``: the address the connection arrived on, ``localhost``, ``127.0.0.1``, ``[::1]``
+  (each with the bound port), and the host:port of any ``--allow-origin``;
+* ``Origin`` (when the client sends one; a browser always does): ``http://`` + one of those
+  hosts, or exactly an ``--allow-origin`` value. Requests without ``Origin`` come from
+  programs on this machine or the page's own navigation, not from another site's script.
+
+Anything else gets ``403 Forbidden`` before the handshake completes, so no state is sent.
+The same hook bounds the size of one client message (:attr:`OriginPolicy.max_message_bytes`).
+
+How it hooks into viser (it has no option for this): viser 1.x builds its websocket server
+in a nested function of ``viser.infra.WebsockServer._background_worker`` by calling
+``websockets.asyncio.server.serve(..., process_request=<its static file server>)``. The
+narrowest point is that one call: :func:`install` wraps ``websockets.asyncio.server.serve``
+once per process, and for a server constructed inside :func:`guarded` (matched by the host
+and port it asks for) it chains :meth:`OriginPolicy.check` before viser's own
+``process_request``, which websockets calls for the page, its assets and the websocket
+upgrade alike. Other servers are left exactly as viser makes them.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import http
+import ipaddress
+import threading
+from dataclasses import dataclass, field
+from typing import Any, Callable, Iterator
+from urllib.parse import urlsplit
+
+import websockets.asyncio.server
+from websockets.datastructures import Headers
+from websockets.http11 import Response
+
+LOOPBACK_NAMES = ("localhost", "127.0.0.1", "[::1]")
+
+
+def _host_port(netloc: str, default_port: int | None) -> tuple[str, int | None] | None:
+    """``'Example:80'`` -> ``('example', 80)``; IPv6 stays bracketed; None when malformed."""
+    netloc = netloc.strip().lower()
+    if not netloc or any(c in netloc for c in "/@?# \t"):
+        return None
+    if netloc.startswith("["):
+        end = netloc.find("]")
+        if end < 0:
+            return None
+        host, rest = netloc[:end + 1], netloc[end + 1:]
+        if rest and not rest.startswith(":"):
+            return None
+        port_text = rest[1:] if rest else ""
+    else:
+        host, _, port_text = netloc.partition(":")
+    if port_text:
+        if not (port_text.isascii() and port_text.isdigit()) or len(port_text) > 5:
+            return None
+        return host, int(port_text)
+    return host, default_port
+
+
+def _bracket(ip: str) -> str:
+    try:
+        return f"[{ip}]" if isinstance(ipaddress.ip_address(ip), ipaddress.IPv6Address) else ip
+    except ValueError:
+        return ip.lower()
+
+
+def normalise_origin(text: str) -> str:
+    """An ``--allow-origin`` value as a browser sends it: ``scheme://host[:port]``, lower case."""
+    parts = urlsplit(text.strip())
+    if parts.scheme not in ("http", "https") or not parts.netloc or parts.path not in ("", "/") \
+            or parts.query or parts.fragment or parts.username is not None:
+        raise ValueError(f"--allow-origin must look like http://host:port, got {text!r}")
+    hp = _host_port(parts.netloc, None)
+    if hp is None:
+        raise ValueError(f"--allow-origin must look like http://host:port, got {text!r}")
+    host, port = hp
+    return f"{parts.scheme}://{host}" + (f":{port}" if port is not None else "")
+
+
+@dataclass
+class OriginPolicy:
+    """Which ``Host`` and ``Origin`` values the server accepts (see the module docstring)."""
+
+    bind_host: str = "127.0.0.1"
+    allow_origins: tuple[str, ...] = ()
+    refused: list[tuple[str, str]] = field(default_factory=list)   # (why, value), newest last
+    #: largest message a client may send (viser allows 50 MB; this page's clients send a few
+    #: hundred bytes per GUI change). A larger one ends that connection (close code 1009)
+    #: as soon as its frame header arrives, before its payload is buffered.
+    max_message_bytes: int = 1 << 20
+
+    def __post_init__(self) -> None:
+        self.allow_origins = tuple(normalise_origin(o) for o in self.allow_origins)
+
+    def _own_hosts(self, local_ip: str) -> set[str]:
+        hosts = set(LOOPBACK_NAMES) | {_bracket(local_ip)}
+        if self.bind_host not in ("", "0.0.0.0", "::"):
+            hosts.add(_bracket(self.bind_host))
+        return hosts
+
+    def _extra(self) -> set[tuple[str, int | None]]:
+        out = set()
+        for o in self.allow_origins:
+            scheme, _, netloc = o.partition("://")
+            hp = _host_port(netloc, 443 if scheme == "https" else 80)
+            if hp is not None:
+                out.add(hp)
+        return out
+
+    def refusal(self, headers: Any, local_address: tuple) -> str | None:
+        """Why a request with these headers, arriving on ``local_address``, is refused (None: accepted)."""
+        local_ip, local_port = str(local_address[0]), int(local_address[1])
+        own = self._own_hosts(local_ip)
+        extra = self._extra()
+        host_values = headers.get_all("Host") if hasattr(headers, "get_all") else [headers.get("Host")]
+        if len(host_values) != 1 or not host_values[0]:
+            return "missing or repeated Host header"
+        hp = _host_port(host_values[0], 80)
+        if hp is None or not ((hp[0] in own and hp[1] == local_port) or hp in extra):
+            return f"Host {host_values[0]!r} is not a name of this server"
+        origins = headers.get_all("Origin") if hasattr(headers, "get_all") else [headers.get("Origin")]
+        origins = [o for o in origins if o is not None]
+        if not origins:
+            return None
+        if len(origins) > 1:
+            return "repeated Origin header"
+        origin = origins[0].strip().lower()
+        if origin in self.allow_origins:
+            return None
+        scheme, sep, netloc = origin.partition("://")
+        hp = _host_port(netloc, 80) if sep and scheme == "http" else None
+        if hp is None or hp[0] not in own or hp[1] != local_port:
+            return f"Origin {origins[0]!r} is not this server (use --allow-origin to add it)"
+        return None
+
+    def check(self, connection: Any, request: Any) -> Response | None:
+        """``process_request`` hook: a 403 response for a foreign Host or Origin, else None."""
+        why = self.refusal(request.headers, connection.local_address)
+        if why is None:
+            return None
+        self.refused.append((why, request.path))
+        del self.refused[:-100]
+        body = f"403 Forbidden: {why}\n".encode()
+        return Response(http.HTTPStatus.FORBIDDEN, "Forbidden",
+                        Headers([("Content-Type", "text/plain; charset=utf-8"),
+                                 ("Content-Length", str(len(body))), ("Connection", "close")]), body)
+
+
+_lock = threading.Lock()
+_original_serve: Callable[..., Any] | None = None
+#: policies of servers being constructed, by the (host, port) they asked for
+_pending: dict[tuple[str, int], OriginPolicy] = {}
+#: policy of each started server, by its websocket handler (viser retries other ports with it)
+_by_handler: dict[Any, OriginPolicy] = {}
+
+
+def _chain(policy: OriginPolicy, inner: Callable | None) -> Callable:
+    def process_request(connection: Any, request: Any):
+        refused = policy.check(connection, request)
+        if refused is not None:
+            return refused
+        return inner(connection, request) if inner is not None else None
+    return process_request
+
+
+def install() -> None:
+    """Wrap ``websockets.asyncio.server.serve`` (once per process; see the module docstring)."""
+    global _original_serve
+    with _lock:
+        if _original_serve is not None:
+            return
+        original = websockets.asyncio.server.serve
+
+        def serve(handler: Any, host: Any = None, port: Any = None, *args: Any,
+                  process_request: Callable | None = None, **kwargs: Any):
+            with _lock:
+                policy = _by_handler.get(handler) or _pending.pop((str(host), int(port or 0)), None)
+                if policy is not None:
+                    _by_handler[handler] = policy
+            if policy is not None:
+                process_request = _chain(policy, process_request)
+                kwargs["max_size"] = policy.max_message_bytes
+            return original(handler, host, port, *args, process_request=process_request, **kwargs)
+
+        _original_serve = original
+        websockets.asyncio.server.serve = serve
+
+
+@contextlib.contextmanager
+def guarded(policy: OriginPolicy, host: str, port: int) -> Iterator[None]:
+    """Construct the ``ViserServer(host=host, port=port)`` inside this block to put ``policy``
+    in front of it (viser starts its websocket server on its own thread before the
+    constructor returns)."""
+    install()
+    key = (str(host), int(port))
+    with _lock:
+        _pending[key] = policy
+    try:
+        yield
+    finally:
+        with _lock:
+            _pending.pop(key, None)
+
+
+def forget(policy: OriginPolicy) -> None:
+    """Drop a stopped server's entry."""
+    with _lock:
+        for h in [h for h, p in _by_handler.items() if p is policy]:
+            del _by_handler[h]
