@@ -21,6 +21,9 @@ import sys
 from pathlib import Path
 from typing import Any, Sequence
 
+from . import budget
+from .atomic import OutputError, atomic_write, check_writable
+from .numbers import NumberError, parse_number
 from .params import ParamError, parse_assignments
 from .presets import PresetError, load_preset, preset_names
 from .sweep import cli as sweep_cli
@@ -31,6 +34,22 @@ EXIT_USAGE = 2
 
 class UsageError(Exception):
     """Raised for any user error; main() prints it as one line and exits with code 2."""
+
+
+def number_arg(text: str) -> float:
+    """argparse type: an ASCII decimal number (maglev_core.numbers), one-line error otherwise."""
+    try:
+        return parse_number(text)
+    except NumberError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+
+
+def port_arg(text: str) -> int:
+    """argparse type: an ASCII whole number (``int()`` would also read ``８０``)."""
+    value = number_arg(text)
+    if value != int(value) or not text.strip().lstrip("+").isdigit():
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}")
+    return int(value)
 
 
 class _Parser(argparse.ArgumentParser):
@@ -52,9 +71,12 @@ def build_parser() -> argparse.ArgumentParser:
     s = sub.add_parser("simulate", help="run a preset's scenario headless")
     s.add_argument("preset", help="preset name (see `maglev presets`) or path to a .toml file")
     s.add_argument("--set", action="append", default=[], metavar="NAME=VALUE", help="override a parameter")
-    s.add_argument("--duration", type=float, default=None, metavar="S", help="simulated time, s")
+    s.add_argument("--duration", type=number_arg, default=None, metavar="S", help="simulated time, s")
     s.add_argument("--csv", type=Path, default=None, metavar="FILE", help="write the traces as CSV")
     s.add_argument("--json", action="store_true", help="print one JSON object instead of a summary")
+    s.add_argument("--max-memory", type=number_arg, default=None, metavar="GB",
+                   help=f"refuse runs estimated to need more (default {budget.DEFAULT_CEILING_GB:g} GB "
+                        "or $MAGLEV_MAX_MEMORY_GB)")
 
     a = sub.add_parser("analyze", help="linear analysis (python-control) of a preset")
     a.add_argument("preset")
@@ -65,7 +87,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     d = sub.add_parser("dashboard", help="start the browser dashboard")
     d.add_argument("--host", default="127.0.0.1", help="bind address (default 127.0.0.1: this machine only)")
-    d.add_argument("--port", type=int, default=8080, help="0: any free port; a busy port is an error")
+    d.add_argument("--port", type=port_arg, default=8080, help="0: any free port; a busy port is an error")
     d.add_argument("--next-free-port", action="store_true", help="if --port is busy, serve on the next free one")
     d.add_argument("--allow-origin", action="append", default=[], metavar="URL",
                    help="also accept pages from this origin, e.g. http://myhost:8080 (a reverse proxy)")
@@ -111,16 +133,17 @@ def _summary_lines(obj: Any, indent: str = "") -> list[str]:
 
 
 def write_csv(path: Path, traces: dict) -> None:
+    """All traces as CSV, written atomically (maglev_core.atomic): the complete file or none."""
     names = list(traces)
     columns = [traces[n] for n in names]
     try:
-        with path.open("w", newline="", encoding="utf-8") as fh:
+        with atomic_write(path, "w", newline="", encoding="utf-8") as fh:
             writer = csv.writer(fh)
             writer.writerow(names)
             for row in zip(*columns):
                 writer.writerow([f"{v:.9g}" for v in row])
-    except OSError as exc:
-        raise UsageError(f"cannot write {path}: {exc.strerror}") from None
+    except OutputError as exc:
+        raise UsageError(str(exc)) from None
 
 
 def cmd_presets(args) -> int:
@@ -188,8 +211,9 @@ def cmd_simulate(args) -> int:
     preset, system, values = resolve(args.preset, args.set)
     if args.duration is not None and not (math.isfinite(args.duration) and 0 < args.duration <= 600):
         raise UsageError(f"--duration must be a number of seconds in (0, 600], got {args.duration}")
-    if args.csv is not None and not args.csv.parent.exists():
-        raise UsageError(f"cannot write {args.csv}: folder {args.csv.parent} does not exist")
+    if args.csv is not None:
+        check_writable(args.csv)          # before the run, not after it
+    budget.check(system, values, args.duration, args.max_memory)
     traces, report = system.run_scenario(values, args.duration)
     if args.csv is not None:
         write_csv(args.csv, traces)
@@ -211,12 +235,19 @@ LOCAL_HOSTS = ("127.0.0.1", "localhost", "::1")
 def cmd_dashboard(args) -> int:
     if not 0 <= args.port <= 65535:
         raise UsageError(f"--port must be 0 … 65535, got {args.port}")
+    # the address first (socket only, no viser): a busy port or foreign address is one line at once
+    from app.binding import BindError, choose_port  # noqa: PLC0415 (keeps viser out of maglev_core)
+
+    try:
+        choose_port(args.host, args.port, args.next_free_port)
+    except BindError as exc:
+        raise UsageError(str(exc)) from None
     if args.preset is not None:
         load_preset(args.preset)  # a bad name or file is reported before the server starts
     if args.host not in LOCAL_HOSTS:
         print(f"maglev: note: serving on {args.host}: other machines on that network can open the dashboard",
               file=sys.stderr)
-    from app.server import serve_cli  # noqa: PLC0415 (keeps viser out of maglev_core)
+    from app.server import serve_cli  # noqa: PLC0415
 
     return serve_cli(args, UsageError)
 
@@ -234,10 +265,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         args = build_parser().parse_args(argv)
         return COMMANDS[args.command](args)
-    except (UsageError, ParamError, PresetError) as exc:
+    except (UsageError, ParamError, PresetError, OutputError, budget.BudgetError) as exc:
         print(f"maglev: error: {exc}", file=sys.stderr)
         return EXIT_USAGE
-    except KeyboardInterrupt:
+    except KeyboardInterrupt:   # output files are atomic: nothing half-written is left
+        print("maglev: interrupted (no partial output written)", file=sys.stderr)
         return 130
 
 

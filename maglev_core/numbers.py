@@ -29,6 +29,8 @@ def parse_number(text: str) -> float:
     s = text.strip()
     if len(s) > MAX_NUMBER_CHARS:
         raise NumberError(f"expected a number, got {len(s)} characters")
+    if s.lower().lstrip("+-") in ("nan", "inf", "infinity"):
+        raise NumberError(f"expected a finite number, got {s!r}")
     if not _NUMBER.fullmatch(s):
         shown = s if s.isprintable() else s.encode("unicode_escape").decode("ascii")
         hint = " (use a decimal point, not a comma)" if "," in s else ""

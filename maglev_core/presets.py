@@ -50,28 +50,62 @@ def load_preset(name_or_path: str | Path, directory: Path | None = None) -> Pres
     return _load(name_or_path, directory or PRESET_DIR, seen=())
 
 
+#: limits on what a preset may be (each was a traceback before): name length, file size,
+#: the depth of a base chain, and nesting inside the TOML (tomllib recurses)
+MAX_NAME_CHARS = 240
+MAX_FILE_BYTES = 1 << 20
+MAX_BASE_DEPTH = 16
+
+
+def _shown(text: str) -> str:
+    return repr(text if len(text) <= 60 else text[:57] + "...")
+
+
 def _load(name_or_path: str | Path, directory: Path, seen: tuple[str, ...]) -> Preset:
     from .systems import get_system  # late: systems import the models
 
     text = str(name_or_path)
+    if len(text) > MAX_NAME_CHARS or "\0" in text:
+        raise PresetError(f"preset name or path {_shown(text)} is too long ({len(text)} characters, "
+                          f"at most {MAX_NAME_CHARS})" if len(text) > MAX_NAME_CHARS else "preset name contains a NUL character")
     path = Path(text) if text.endswith(".toml") else directory / f"{text}.toml"
     name = path.stem
     if name in seen:
         raise PresetError(f"preset {name}: base chain loops ({' -> '.join(seen + (name,))})")
-    if not path.is_file():
-        known = ", ".join(preset_names(directory)) or "none"
-        raise PresetError(f"unknown preset {text!r} (known: {known})")
+    if len(seen) >= MAX_BASE_DEPTH:
+        raise PresetError(f"preset {seen[0]}: base chain deeper than {MAX_BASE_DEPTH} presets")
     try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
+        if path.is_dir():
+            raise PresetError(f"preset {_shown(text)} is a folder, not a .toml file")
+        if not path.is_file():
+            known = ", ".join(preset_names(directory)) or "none"
+            raise PresetError(f"unknown preset {_shown(text)} (known: {known})")
+        if path.stat().st_size > MAX_FILE_BYTES:
+            raise PresetError(f"preset {path.name}: larger than {MAX_FILE_BYTES // 1024} KiB; not a preset")
+        raw = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise PresetError(f"preset {_shown(text)}: cannot read ({exc.strerror or exc})") from None
+    except UnicodeDecodeError:
+        raise PresetError(f"preset {path.name}: not UTF-8 text") from None
+    try:
+        data = tomllib.loads(raw)
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-        raise PresetError(f"preset {path.name}: not valid TOML ({exc})") from None
+        raise PresetError(f"preset {path.name}: not valid TOML ({str(exc).splitlines()[0]})") from None
+    except RecursionError:
+        raise PresetError(f"preset {path.name}: nested too deeply to be a preset") from None
     unknown_keys = set(data) - {"system", "description", "base", "params"}
     if unknown_keys:
         raise PresetError(f"preset {path.name}: unknown top-level key(s) {', '.join(sorted(unknown_keys))}")
     params = data.get("params", {})
     if not isinstance(params, dict):
         raise PresetError(f"preset {path.name}: [params] must be a table of NAME = VALUE")
-    description = str(data.get("description", "")).strip()
+    description = data.get("description", "")
+    if not isinstance(description, str):
+        raise PresetError(f"preset {path.name}: description must be text in quotes")
+    description = description.strip()
+    for key in ("system", "base"):
+        if key in data and not isinstance(data[key], str):
+            raise PresetError(f"preset {path.name}: {key} must be a name in quotes")
 
     if "base" in data:
         base_name = str(data["base"])

@@ -257,7 +257,7 @@ def test_typed_numbers_parse_like_people_type_and_refusals_show_in_the_page(live
     """Issue 10: a number input reads ``6.2e-4`` exactly (typed key by key, as a person does);
     ``1,5`` is refused with a message in the page and the input shows the value in use again."""
     server, dash = live
-    kd = number_input(page, "kd [s]")
+    kd = number_input(page, L("kd"))
     kd.click()
     kd.press("Control+a")
     kd.press_sequentially("5e-4", delay=80)
@@ -265,7 +265,7 @@ def test_typed_numbers_parse_like_people_type_and_refusals_show_in_the_page(live
     kd.press("Control+a")
     kd.press_sequentially("6.2e-4", delay=80)
     assert wait_until(lambda: dash.runs["bearing"].sim.values["kd"] == 0.00062)
-    kp = number_input(page, "kp [V/V]")
+    kp = number_input(page, L("kp"))
     kp.click()
     kp.press("Control+a")
     kp.press_sequentially("1,5", delay=80)

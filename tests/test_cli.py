@@ -64,11 +64,11 @@ def test_simulate_writes_csv(tmp_path, capsys):
     (["simulate", "xu2017", "--set", "kp"], "NAME=VALUE"),
     (["simulate", "xu2017", "--set", "enable_rc=maybe"], "true or false"),
     (["simulate", "xu2017", "--duration", "-1"], "--duration"),
-    (["simulate", "xu2017", "--duration", "x"], "invalid float"),
+    (["simulate", "xu2017", "--duration", "x"], "expected a number"),
     (["simulate", "xu2017", "--csv", "/nonexistent/dir/out.csv"], "cannot write"),
     (["frobnicate"], "invalid choice"),
     (["dashboard", "--port", "99999"], "--port must be"),
-    (["dashboard", "--port", "x"], "invalid int"),
+    (["dashboard", "--port", "x"], "expected a number"),
     (["dashboard", "--preset", "nosuch"], "unknown preset"),
 ])
 def test_bad_input_is_one_line_exit_2(args, needle):
