@@ -36,6 +36,23 @@ from .stability import JOBS, cache_key
 
 STALE_KILL_S = 3.0       # abandon a superseded job that has run this long
 CACHE_SIZE = 64
+#: the watchdog: how often each lane checks its child (idle or mid-job), so a dead (SIGKILL,
+#: crash) or stopped (SIGSTOP) child is replaced within this plus the kill, well inside 2 s
+WATCH_S = 0.25
+#: a job that has not answered after this long means a hung child (the slowest real job,
+#: the RC speed sweep, takes ~1 s, several under heavy load): it is killed and restarted
+HANG_S = {"fast": 30.0, "slow": 90.0}
+SPAWN_TIMEOUT_S = 120.0  # a child that has not imported the analysis by then is hung
+
+
+def _stopped(pid: int) -> bool:
+    """True when the process is stopped (SIGSTOP / SIGTSTP: state T or t in /proc)."""
+    try:
+        with open(f"/proc/{pid}/stat", "rb") as fh:
+            stat = fh.read()
+    except OSError:
+        return False
+    return stat[stat.rfind(b")") + 2:][:1] in (b"T", b"t")
 
 
 @dataclass
@@ -74,6 +91,15 @@ class AnalysisWorker:
     @property
     def fatal(self) -> str | None:
         return next((lane.fatal for lane in self.lanes if lane.fatal), None)
+
+    @property
+    def restarting(self) -> str | None:
+        """Why a child is being replaced right now (the page says "analysis restarting")."""
+        return next((lane.restarting for lane in self.lanes if lane.restarting), None)
+
+    @property
+    def restarts(self) -> int:
+        return sum(lane.restarts for lane in self.lanes)
 
     @property
     def _proc(self) -> subprocess.Popen | None:
@@ -141,6 +167,8 @@ class _Lane(threading.Thread):
         self.stop_event = threading.Event()
         self.ready = threading.Event()
         self.fatal: str | None = None
+        self.restarting: str | None = None
+        self.restarts = 0
         self.jobs_done = 0
         self._done: dict[str, int] = {}      # machine -> serial fully handled by this lane
         self._busy_serial: dict[str, int] = {}
@@ -161,10 +189,45 @@ class _Lane(threading.Thread):
             self.fatal = f"analysis process did not start: {exc}"
             return
         while not self.stop_event.is_set():
-            self.wake.wait(0.5)
+            self.wake.wait(WATCH_S)
             self.wake.clear()
+            self._watch()
             while not self.stop_event.is_set() and self._work_once():
-                pass
+                self._watch()
+
+    # -- the watchdog ---------------------------------------------------------------------
+    def _health(self) -> str | None:
+        """Why the child cannot serve (None: it can)."""
+        proc = self._proc
+        if proc is None:
+            return "its process was not running"
+        if proc.poll() is not None:
+            return f"its process ended (exit code {proc.returncode})"
+        if _stopped(proc.pid):
+            return "its process was stopped"
+        return None
+
+    def _watch(self) -> None:
+        why = self._health()
+        if why is None or self.stop_event.is_set():
+            return
+        self.restarting = why
+        self.restarts += 1
+        try:
+            self._spawn()
+        except Exception as exc:  # noqa: BLE001 - shown in the page
+            self.fatal = f"analysis process did not restart: {exc}"
+            return
+        finally:
+            with self.owner._lock:   # recompute this lane's share for the current values
+                self._done.clear()
+                for m in self.owner._machines.values():
+                    for kind in [k for k, r in m.results.items() if r.error and k in self._kinds_of(m)]:
+                        del m.results[kind]
+        self.restarting = None
+
+    def _kinds_of(self, m: MachineState) -> set:
+        return {k for name, mm in self.owner._machines.items() if mm is m for k in self.my_jobs(name)}
 
     def _work_once(self) -> bool:
         """Run this lane's jobs for the newest values of a machine; False when nothing is owed."""
@@ -217,13 +280,9 @@ class _Lane(threading.Thread):
             time.sleep(0.005)
 
     def _run(self, kind: str, values: dict, key: tuple, system: str, serial: int) -> Result | None:
+        if self._health() is not None:
+            return None              # the watchdog replaces the child first
         proc = self._proc
-        if proc is None or proc.poll() is not None:
-            try:
-                self._spawn()
-            except Exception as exc:  # noqa: BLE001
-                return Result(kind, None, f"analysis process did not start: {exc}", key, 0.0, time.monotonic())
-            proc = self._proc
         job_id = next(self._ids)
         t0 = time.monotonic()
         try:
@@ -238,13 +297,17 @@ class _Lane(threading.Thread):
                 try:
                     got_id, got_kind, data, error = pickle.load(proc.stdout)
                 except (EOFError, pickle.UnpicklingError, OSError):
-                    self._kill()
-                    return Result(kind, None, "the analysis process ended", key, 0.0, time.monotonic())
+                    return None          # it died mid-job: the watchdog restarts it, the job reruns
                 if got_id == job_id:
                     self.jobs_done += 1
                     return Result(kind, data, error, key, time.monotonic() - t0, time.monotonic())
                 continue
             if self.stop_event.is_set():
+                return None
+            if self._health() is not None:
+                return None              # dead or stopped mid-job: the watchdog takes over
+            if time.monotonic() - t0 > HANG_S["fast" if self.kinds is not None else "slow"]:
+                self._kill()             # alive but not answering: hung
                 return None
             with self.owner._lock:
                 stale = self.owner._machines[system].serial != serial
@@ -260,6 +323,10 @@ class _Lane(threading.Thread):
         env["PYTHONPATH"] = root + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
         self._proc = subprocess.Popen([sys.executable, "-m", "app.stability"], stdin=subprocess.PIPE,
                                       stdout=subprocess.PIPE, cwd=root, env=env)
+        r, _, _ = select.select([self._proc.stdout], [], [], SPAWN_TIMEOUT_S)
+        if not r:
+            self._kill()
+            raise RuntimeError(f"no answer within {SPAWN_TIMEOUT_S:g} s")
         tag = pickle.load(self._proc.stdout)     # blocks this thread only, until the import is done
         if tag[0] != "ready":
             raise RuntimeError(f"unexpected first message {tag!r}")

@@ -70,10 +70,14 @@ class TraceBuffer:
 
     def to_csv(self) -> bytes:
         """Everything held, as CSV with a header of channel names (units in the names)."""
-        traces = self.latest()
-        names = list(traces)
-        out = io.StringIO()
-        out.write(",".join(names) + "\n")
-        if names:
-            np.savetxt(out, np.column_stack([traces[k] for k in names]), delimiter=",", fmt="%.9g")
-        return out.getvalue().encode("utf-8")
+        return traces_csv(self.latest())
+
+
+def traces_csv(traces: Traces) -> bytes:
+    """Traces as CSV with a header of channel names (units in the names)."""
+    names = list(traces)
+    out = io.StringIO()
+    out.write(",".join(names) + "\n")
+    if names:
+        np.savetxt(out, np.column_stack([traces[k] for k in names]), delimiter=",", fmt="%.9g")
+    return out.getvalue().encode("utf-8")

@@ -21,6 +21,7 @@ from .labels import chip
 from .startup import PageHead, page_head
 from .panels import RunControls
 from .sim_thread import Run, SimThread
+from .export import CsvExporter
 from .validation import ClientValueGuard
 from .views import BearingView, Tabs, ViewSettings
 
@@ -89,7 +90,7 @@ class Dashboard:
         # other one is built when it is first shown (SimThread._switch): a faster start
         self.runs[first.system].rebuild()
         self.settings = {name: ViewSettings(window_s=DEFAULT_WINDOW_S.get(name, 0.2)) for name in systems}
-        self.last_export: tuple[str, bytes] | None = None
+        self.exporter = CsvExporter(server)
 
         self.sim = SimThread(server, self.runs, first.system, self)
         gui = server.gui
@@ -126,6 +127,7 @@ class Dashboard:
     def stop(self) -> None:
         self.sim.stop()
         self.analysis.stop()
+        self.exporter.stop()
 
     # -- Publisher (sim thread) -------------------------------------------------------------
     def publish(self, run: Run, stats: dict) -> None:
@@ -194,11 +196,15 @@ class Dashboard:
             s.window_s = float(value)
 
     def export(self, client: Any, run: Run) -> None:
+        """Sim thread: a snapshot of the recording; app/export.py formats and sends it."""
         filename = f"{run.system.name}_traces_t{run.sim.t_s:.2f}s.csv"
-        content = run.buffer.to_csv()
-        self.last_export = (filename, content)
-        target = client if client is not None else self.server
-        target.send_file_download(filename, content, save_immediately=True)
+        why = self.exporter.request(client, filename, run.buffer.latest())
+        if why is not None and client is not None:
+            client.add_notification("CSV export not started", why, auto_close_seconds=8.0, color="yellow")
+
+    @property
+    def last_export(self) -> tuple[str, bytes] | None:
+        return self.exporter.last_export
 
     def load_preset(self, name: str) -> tuple[str | None, dict]:
         """A preset offered in the dropdown; anything else loads nothing."""

@@ -64,6 +64,9 @@ class _Panel:
         as updating while it belongs to older values."""
         if self.worker.fatal:
             return f"{chip('red', 'unavailable')} linear analysis unavailable: {self.worker.fatal}"
+        restarting = getattr(self.worker, "restarting", None)
+        if restarting:   # the watchdog is replacing a dead or stopped child (analysis_worker)
+            return f"{chip('orange', 'analysis restarting')} {restarting}; the result follows in a few seconds"
         if r is None:
             return ANALYSING
         if r.error:

@@ -32,7 +32,7 @@ from viser import _messages
 #: longest string a client may send as a value (a preset name, a typed number)
 MAX_TEXT_CHARS = 256
 #: a typed number is taken when the typing pauses this long
-TYPING_PAUSE_S = 0.6
+TYPING_PAUSE_S = 1.0
 
 Check = Callable[[Any], "str | None"]   # value -> reason for refusing it, or None
 

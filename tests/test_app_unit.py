@@ -146,6 +146,7 @@ def test_csv_export_of_recorded_traces(dash):
     run_for(dash, 0.1)
     dash.sim.command("export", None)
     dash.sim.tick(0.0)
+    assert dash.exporter.wait_idle(120)       # formatted off the sim thread (app/export.py)
     name, content = dash.last_export
     lines = content.decode().splitlines()
     assert name.startswith("bearing_traces") and name.endswith(".csv")

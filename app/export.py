@@ -1,0 +1,71 @@
+"""CSV export off the simulation thread, rate-limited per client.
+
+Formatting the recorded traces as CSV (10.9 MB for 5 s of every channel at 20 kHz) took
+3.0–3.4 s and ran on the sim thread, which dropped to 0.80× real time while any client could
+repeat it. Now the sim thread only takes a snapshot of the buffer (copies, under the buffer's
+lock: milliseconds) and hands it to :class:`CsvExporter`'s one worker thread, which formats
+and sends it. One export runs at a time; a client may start one every
+:data:`MIN_INTERVAL_S`; a refused request gets a message in that tab.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from concurrent.futures import Future, ThreadPoolExecutor
+from typing import Any
+
+from .buffer import traces_csv
+
+MIN_INTERVAL_S = 5.0
+
+
+class CsvExporter:
+    def __init__(self, server: Any, min_interval_s: float = MIN_INTERVAL_S):
+        self.server = server
+        self.min_interval_s = min_interval_s
+        self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="maglev-export")
+        self._lock = threading.Lock()
+        self._last: dict[Any, float] = {}
+        self._running: Future | None = None
+        self.last_export: tuple[str, bytes] | None = None
+        self.exports = 0
+        self.refused = 0
+
+    def request(self, client: Any, filename: str, traces: dict) -> str | None:
+        """Queue one export of ``traces`` (a snapshot) for ``client`` (None: every tab).
+        Returns why it is refused, or None."""
+        key = getattr(client, "client_id", None)
+        now = time.monotonic()
+        with self._lock:
+            if self._running is not None and not self._running.done():
+                self.refused += 1
+                return "an export is being prepared; try again in a moment"
+            last = self._last.get(key)
+            if last is not None and now - last < self.min_interval_s:
+                self.refused += 1
+                return f"one export every {self.min_interval_s:g} s per tab; try again in {self.min_interval_s - (now - last):.0f} s"
+            self._last[key] = now
+            self._running = self._pool.submit(self._work, client, filename, traces)
+        return None
+
+    def _work(self, client: Any, filename: str, traces: dict) -> None:
+        content = traces_csv(traces)
+        self.last_export = (filename, content)
+        self.exports += 1
+        target = client if client is not None else self.server
+        target.send_file_download(filename, content, save_immediately=True)
+
+    def wait_idle(self, timeout: float) -> bool:
+        with self._lock:
+            fut = self._running
+        if fut is None:
+            return True
+        try:
+            fut.result(timeout)
+        except TimeoutError:
+            return False
+        return True
+
+    def stop(self) -> None:
+        self._pool.shutdown(wait=False, cancel_futures=True)

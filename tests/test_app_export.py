@@ -1,0 +1,72 @@
+"""CSV export (issue 10): the sim thread only snapshots; formatting and sending happen on the
+exporter's thread; one export at a time and one per tab every few seconds."""
+
+from __future__ import annotations
+
+import threading
+
+import pytest
+
+viser = pytest.importorskip("viser")
+
+import app.export as export  # noqa: E402
+from app.dashboard import Dashboard  # noqa: E402
+
+CEILING_S = 120.0
+
+
+@pytest.fixture()
+def dash():
+    server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+    d = Dashboard(server, preset="xu2017", start=False)
+    yield d
+    d.stop()
+    server.stop()
+
+
+def test_sim_thread_keeps_stepping_while_an_export_is_formatted(dash, monkeypatch):
+    release = threading.Event()
+    seen = {}
+    real = export.traces_csv
+
+    def slow_csv(traces):
+        seen["thread"] = threading.current_thread().name
+        assert release.wait(CEILING_S)
+        return real(traces)
+
+    monkeypatch.setattr(export, "traces_csv", slow_csv)
+    for _ in range(4):
+        dash.sim.tick(0.05)
+    n = len(dash.runs["bearing"].buffer)
+    dash.sim.command("export", None)
+    t0 = dash.runs["bearing"].sim.t_s
+    for _ in range(10):                      # formatting is blocked: the sim thread is not
+        dash.sim.tick(0.05)
+    assert dash.runs["bearing"].sim.t_s == pytest.approx(t0 + 0.5, abs=1e-3)
+    release.set()
+    assert dash.exporter.wait_idle(CEILING_S)
+    assert seen["thread"].startswith("maglev-export")
+    name, content = dash.last_export
+    assert len(content.decode().splitlines()) - 1 == n     # the snapshot taken at the request
+
+
+def test_exports_are_rate_limited_per_client(dash):
+    ex = export.CsvExporter(dash.server, min_interval_s=3600.0)
+    traces = dash.runs["bearing"].buffer.latest()
+
+    class FakeClient:
+        def __init__(self, cid):
+            self.client_id = cid
+            self.files = []
+
+        def send_file_download(self, name, content, save_immediately=True):
+            self.files.append(name)
+
+    a, b = FakeClient(1), FakeClient(2)
+    assert ex.request(a, "a.csv", traces) is None
+    assert ex.wait_idle(CEILING_S)
+    assert "per tab" in ex.request(a, "a.csv", traces)          # the same tab again: refused
+    assert ex.request(b, "b.csv", traces) is None               # another tab: allowed
+    assert ex.wait_idle(CEILING_S)
+    assert a.files == ["a.csv"] and b.files == ["b.csv"] and ex.refused == 1
+    ex.stop()
