@@ -8,6 +8,7 @@ import statistics
 import time
 from pathlib import Path
 
+import polling
 import pytest
 
 sync_api = pytest.importorskip("playwright.sync_api")
@@ -79,12 +80,7 @@ def page(live, shared_page):
 
 
 def wait_until(cond, timeout=CEILING_S, dt=0.05):
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        if cond():
-            return True
-        time.sleep(dt)
-    return cond()
+    return polling.wait_until(cond, timeout, dt)
 
 
 def number_input(pg, label: str):

@@ -17,23 +17,17 @@ import pytest
 import zstandard
 
 viser = pytest.importorskip("viser")
+
+from polling import CEILING_S, wait_until  # noqa: E402
 from websockets.exceptions import InvalidStatus  # noqa: E402
 from websockets.sync.client import connect  # noqa: E402
 
 from app.origin_guard import OriginPolicy, normalise_origin  # noqa: E402
 from app.server import open_server, shutdown, start  # noqa: E402
 
-CEILING_S = 120.0
 PROTOCOL = f"viser-v{viser.__version__}"
 
 
-def wait_until(cond, timeout=CEILING_S, dt=0.02):
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        if cond():
-            return True
-        time.sleep(dt)
-    return cond()
 
 
 @pytest.fixture(scope="module")

@@ -12,18 +12,12 @@ import pytest
 
 viser = pytest.importorskip("viser")
 
+from polling import CEILING_S, wait_until  # noqa: E402
+
 from app.dashboard import Dashboard  # noqa: E402
 
-CEILING_S = 180.0
 
 
-def wait_until(cond, timeout=CEILING_S, dt=0.01):
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        if cond():
-            return True
-        time.sleep(dt)
-    return cond()
 
 
 @pytest.fixture(scope="module")
