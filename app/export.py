@@ -15,9 +15,28 @@ import time
 from concurrent.futures import Future, ThreadPoolExecutor
 from typing import Any
 
-from .buffer import traces_csv
+import io
+
+import numpy as np
 
 MIN_INTERVAL_S = 5.0
+#: formatting holds the GIL; in slices of this many rows with a short pause between them,
+#: the sim thread (which needs the GIL between its numba steps) never waits long for it
+CHUNK_ROWS = 500
+PAUSE_S = 0.002
+
+
+def traces_csv(traces: dict, chunk_rows: int = CHUNK_ROWS, pause_s: float = PAUSE_S) -> bytes:
+    """The same CSV as :meth:`app.buffer.TraceBuffer.to_csv`, formatted in slices."""
+    names = list(traces)
+    out = io.StringIO()
+    out.write(",".join(names) + "\n")
+    if names:
+        table = np.column_stack([traces[k] for k in names])
+        for i in range(0, len(table), chunk_rows):
+            np.savetxt(out, table[i:i + chunk_rows], delimiter=",", fmt="%.9g")
+            time.sleep(pause_s)
+    return out.getvalue().encode("utf-8")
 
 
 class CsvExporter:
