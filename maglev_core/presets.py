@@ -113,9 +113,12 @@ def _load(name_or_path: str | Path, directory: Path, seen: tuple[str, ...]) -> P
         base_dir = path.parent if (path.parent / f"{base_name}.toml").is_file() else PRESET_DIR
         base = _load(base_name, base_dir, seen + (name,))
         system_name = str(data.get("system", base.system))
-        if system_name != base.system:
+        if system_name != base.system and base.system not in _base_systems(system_name):
             raise PresetError(f"preset {path.name}: system {system_name!r} differs from its base's {base.system!r}")
         values = dict(base.values)
+        if system_name != base.system:  # e.g. a rotor on a bearing base: keep what the rotor declares
+            space = get_system(system_name).space
+            values = {k: val for k, val in values.items() if k in space}
     else:
         if "system" not in data:
             raise PresetError(f"preset {path.name}: needs 'system = ...' or 'base = ...'")
@@ -132,3 +135,13 @@ def _load(name_or_path: str | Path, directory: Path, seen: tuple[str, ...]) -> P
         msg = str(exc)
         raise PresetError(msg if msg.startswith("preset ") else f"preset {path.name}: {msg}") from None
     return Preset(name=name, system=system_name, description=description, values=values, path=path)
+
+
+def _base_systems(system_name: str) -> tuple[str, ...]:
+    """Other systems whose presets may serve as this system's base (its SPACE contains theirs)."""
+    from .systems import get_system
+
+    try:
+        return tuple(getattr(get_system(system_name).module, "BASE_SYSTEMS", ()))
+    except KeyError:
+        return ()

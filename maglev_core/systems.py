@@ -21,6 +21,7 @@ from types import ModuleType
 MODULES = {
     "bearing": "maglev_core.bearing",
     "table": "maglev_core.table",
+    "rotor": "maglev_core.rotor",
 }
 
 

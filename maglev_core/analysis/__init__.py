@@ -7,6 +7,7 @@ Packages and modules:
 
 ``bearing/``     the Xu 2017 bearing (loops, frequency responses, ranges, locus, margins, badge, ...)
 ``table/``       the Hu 2009 table (per-axis loops, K_p–K_d map, margins)
+``rotor/``       the whole Xu 2017 rotor (4-DOF closed loop, Campbell diagram, 1× response)
 ``common``       helpers both use, written once (dB, margins of a loop response, ISO zone,
                  stable gain interval, mode table)
 ``figure``       saving PNG figures (``--plots DIR``)
@@ -25,7 +26,7 @@ from .bearing.root_locus import kg_root_locus
 __all__ = ["analyze", "stability_badge", "kg_root_locus"]
 
 #: system name -> module (relative to this package) whose ``report(values, plots_dir)`` analyses it
-REPORTS = {"bearing": ".bearing.report", "table": ".table.report"}
+REPORTS = {"bearing": ".bearing.report", "table": ".table.report", "rotor": ".rotor"}
 
 
 def analyze(system: str, values: Mapping[str, Any], plots_dir: Path | str | None = None) -> dict:

@@ -1,0 +1,17 @@
+"""The whole Xu 2017 rotor: two radial bearings A and B, 4 DOF, gyroscopics (docs/rotor.md).
+
+Modules: ``params`` (the bearing's declarations plus the rotor's), ``inertia`` (J_p, J_t
+from the drawn geometry with trimesh), ``model`` (4-DOF plant with J_p·Ω coupling),
+``cross_feedback`` (gyroscopic compensation), ``rc_tuning`` (closed-form fractional delay),
+``kernel`` (the sampled loop, reusing ``bearing.pid``, ``bearing.integral_feedback`` and
+``bearing.repetitive``), ``simulator``, ``scenario`` (steady as xu2017, or run-up).
+"""
+
+from .params import SPACE
+from .scenario import run_scenario
+from .simulator import Simulator
+
+#: a rotor preset may take a bearing preset (xu2017) as its base: the rotor's SPACE contains the bearing's
+BASE_SYSTEMS = ("bearing",)
+
+__all__ = ["SPACE", "Simulator", "run_scenario", "BASE_SYSTEMS"]

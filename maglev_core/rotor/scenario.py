@@ -1,0 +1,77 @@
+"""Scenarios of the whole rotor: ``steady`` (the xu2017 scenario on 4 DOF) and ``run-up``.
+
+steady: as ``bearing.scenario`` (PID-only steady state, low-power parts on at enable_at_s),
+metrics from bearing A's x channel by the bearing's own window metrics, plus every channel.
+
+run-up: from enable_at_s the speed ramps from runup_start_hz to runup_top_hz and back
+(runup_rate_hz_s); the repetitive delay is retuned every sample and its output faded in
+only inside its stable speed band (``analysis.bearing.speed_sweep``, the cylindrical loop = the
+bearing's), out elsewhere. The report holds the 1× response vs speed (displacement and
+current at each bearing, from the run by synchronous demodulation) beside the linear
+prediction of the Campbell model (``analysis.rotor.response``).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Mapping
+
+import numpy as np
+
+from ..bearing import scenario as bearing_scenario
+from ..simulator import Traces, concat_traces
+from .simulator import Simulator
+
+WINDOW_S = bearing_scenario.WINDOW_S
+CHANNELS = ("ax", "ay", "bx", "by")
+
+
+def _bearing_view(tr: Traces) -> Traces:
+    """The bearing scenario's trace names for channel A-x, so its metrics apply unchanged."""
+    return {**tr, "ix_A": tr["i_ax_A"], "x_um": tr["x_a_um"]}
+
+
+def run_steady(v: dict) -> tuple[Traces, dict]:
+    sim = Simulator(v)
+    n = int(round(v["duration_s"] / sim.dt_s))
+    n_last = min(n, int(round(WINDOW_S / sim.dt_s)))
+    head = sim.advance(n - n_last)
+    sat_head = sim.status()["saturated_samples"]
+    tr = concat_traces([head, sim.advance(n_last)])
+    status = sim.status()
+    bv = _bearing_view(tr)
+    t_on = v["enable_at_s"]
+    t_end = float(tr["t_s"][-1]) + sim.dt_s
+    report: dict[str, Any] = {
+        "stable": bearing_scenario.is_stable(bv, status["touchdown"], status["saturated_samples"] > sat_head),
+        "touchdown": status["touchdown"],
+        "saturated": status["saturated"],
+        "duration_s": n * sim.dt_s,
+        "metrics": {},
+    }
+    m = report["metrics"]
+    if t_on - WINDOW_S >= 0 and t_on < t_end:
+        m["before"] = bearing_scenario.window_metrics(bv, t_on - WINDOW_S, t_on)
+    m["after"] = bearing_scenario.window_metrics(bv, t_end - WINDOW_S, t_end)
+    if "before" in m:
+        b, a = m["before"], m["after"]
+        m["pp_reduction_pct"] = 100.0 * (1.0 - a["pp_current_A"] / b["pp_current_A"]) if b["pp_current_A"] > 0 \
+            else math.nan
+        m["power_saved_W"] = b["power_W"] - a["power_W"]
+    from .. import metrics
+
+    last = metrics.window(tr["t_s"], t_end - WINDOW_S, t_end)
+    m["channels_after"] = {c: {"pp_current_A": metrics.peak_to_peak(tr[f"i_{c}_A"][last]),
+                               "dc_current_A": metrics.dc(tr[f"i_{c}_A"][last])} for c in CHANNELS}
+    return tr, report
+
+
+def run_scenario(values: Mapping[str, Any], duration_s: float | None = None) -> tuple[Traces, dict]:
+    v = dict(values)
+    if v["scenario"] == "run-up":
+        from .runup import run_runup
+
+        return run_runup(v, duration_s)
+    if duration_s is not None:
+        v["duration_s"] = duration_s
+    return run_steady(v)
