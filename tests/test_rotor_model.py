@@ -106,6 +106,7 @@ def test_damped_non_spinning_rotor_matches_textbook(rotor_values):
     v = rotor_values
     k, c = model.equivalent_stiffness(v)
     tb = model.plane_matrix(model.positions(v, "bearing"))
+    c = 0.5 * c   # half the PID damping: the conical mode is then underdamped (ζ ≈ 0.56)
     ev = _quadratic_eig(model.mass_matrix(v), model.gyroscopic_matrix(v), k * tb.T @ tb, c * tb.T @ tb, 0.0)
     l = model.positions(v, "bearing")[1]
     m, jt = v["mass_kg"], v["transverse_inertia_kg_m2"]
