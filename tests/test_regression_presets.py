@@ -33,6 +33,7 @@ SHORT = {
     "hu2009": {"duration_s": 0.16, "push_time_s": 0.1},
     "hu2009-pid": {"duration_s": 0.16, "push_time_s": 0.1},
     "hu2009-mismatch": {"duration_s": 0.16, "push_time_s": 0.1},
+    "xu2017-rotor": {"duration_s": 0.14},                # recorded when it was added (issue 12)
 }
 
 

@@ -40,6 +40,7 @@ def test_special_case_equals_xu2017_traces(rotor_values, bearing_values):
         for r_name in r_names:
             np.testing.assert_allclose(tr[r_name], tb[b_name], rtol=0, atol=1e-9, err_msg=r_name)
     assert rr["metrics"]["after"] == pytest.approx(rb["metrics"]["after"], rel=1e-9, abs=1e-12)
+    assert rr["metrics"]["settling_time_s"] == rb["metrics"]["settling_time_s"]
 
 
 def test_rotor_preset_reproduces_paper_current_figures(rotor_values):

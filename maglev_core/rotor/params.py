@@ -61,6 +61,32 @@ ROTOR_PARAMS = (
           group=LOW_POWER),
 )
 
-SPACE = ParamSpace("rotor", tuple(BEARING_SPACE) + ROTOR_PARAMS)
+SPACE = ParamSpace("rotor", tuple(BEARING_SPACE) + ROTOR_PARAMS, reference="xu2017-rotor")
 
 __all__ = ["SPACE", "ROTOR_PARAMS", "SIM"]
+
+#: (the symbol, a few plain words) per rotor parameter, as ``bearing.params.LABELS``
+LABELS = {
+    "polar_inertia_kg_m2": ("J_p", "polar moment of inertia"),
+    "transverse_inertia_kg_m2": ("J_t", "transverse moment of inertia"),
+    "bearing_a_z_m": ("z_A", "bearing A position"),
+    "bearing_b_z_m": ("z_B", "bearing B position"),
+    "sensor_a_z_m": ("z_sA", "sensor A position"),
+    "sensor_b_z_m": ("z_sB", "sensor B position"),
+    "backup_a_z_m": ("", "backup bearing A position"),
+    "backup_b_z_m": ("", "backup bearing B position"),
+    "couple_unbalance_urad": ("τ", "couple unbalance (principal-axis tilt)"),
+    "couple_unbalance_phase_deg": ("", "couple unbalance phase"),
+    "runout_b_scale": ("", "sensor B runout, relative to A"),
+    "runout_b_phase_deg": ("", "sensor B runout turned by"),
+    "gimbal_rate_deg_s": ("ω_g", "CMG gimbal rate"),
+    "enable_cross": ("", "gyroscopic cross-feedback on"),
+    "cross_velocity_gain": ("c_v", "velocity cross-feedback (fraction of J_p)"),
+    "cross_disp_gain_Nm_s_per_rad": ("k_d", "displacement cross-feedback"),
+    "scenario": ("", "scenario"),
+    "runup_start_hz": ("", "run-up start speed"),
+    "runup_top_hz": ("", "run-up top speed"),
+    "runup_rate_hz_s": ("", "run-up ramp rate"),
+    "rc_fade_s": ("", "repetitive output fade time"),
+}
+SPACE = SPACE.labelled(LABELS)

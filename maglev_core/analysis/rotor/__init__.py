@@ -7,8 +7,6 @@ unbalance/runout response; ``plots`` the Campbell figure.
 
 from __future__ import annotations
 
-import math
-import time
 from pathlib import Path
 
 import numpy as np
@@ -24,16 +22,14 @@ def _set_speed_stability(v: dict) -> dict:
     z = np.linalg.eigvals(loop.a)
     if bool(v["enable_rc"]):
         # one structural DC mode per channel's repetitive loop (see analysis.bearing.loops.split_dc_mode)
-        z = np.sort_complex(z)[np.argsort(np.abs(np.sort_complex(z) - 1.0))][4:] if z.size > 4 else z
-        z = np.concatenate([z, np.linalg.eigvals(loop.a)[:0]])
+        z = z[np.argsort(np.abs(z - 1.0))][4:]
     return {"stable": bool(np.max(np.abs(z)) < 1.0), "max_abs_z": float(np.max(np.abs(z))),
             "states": int(loop.a.shape[0])}
 
 
 def report(v: dict, plots_dir: Path | None) -> dict:
-    t0 = time.perf_counter()
     camp = campbell.campbell(v)
-    t_camp = time.perf_counter() - t0
+    at_speed = _set_speed_stability(v)
     boundaries = {}
     for name, cg, cross in (("pid", False, False), ("pid_cg", True, False),
                             ("pid_cross", False, True), ("pid_cg_cross", True, True)):
@@ -42,8 +38,8 @@ def report(v: dict, plots_dir: Path | None) -> dict:
     k, c = model.equivalent_stiffness(v)
     za, zb = model.positions(v, "bearing")
     out = {
-        "stable": _set_speed_stability(v)["stable"],
-        "at_set_speed": _set_speed_stability(v),
+        "stable": at_speed["stable"],
+        "at_set_speed": at_speed,
         "inertia": {"polar_kg_m2": v["polar_inertia_kg_m2"], "transverse_kg_m2": v["transverse_inertia_kg_m2"],
                     "ratio_jp_jt": v["polar_inertia_kg_m2"] / v["transverse_inertia_kg_m2"]},
         "equivalent_bearing": {"stiffness_N_per_m": k, "damping_N_s_per_m": c,
@@ -53,7 +49,6 @@ def report(v: dict, plots_dir: Path | None) -> dict:
         "rc_stable_bands_hz": speed_sweep.sweep(v)["bands_hz"] if bool(v["enable_rc"]) else [],
         "gimbal_bearing_load_N": model.gimbal_bearing_load_N(v),
         "campbell": camp,
-        "campbell_time_s": t_camp,
     }
     if plots_dir is not None:
         from .plots import campbell_figure
