@@ -16,7 +16,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from ..bearing import kernel as BK
-from ..bearing import repetitive
+from ..bearing import chain, repetitive
 from ..bearing import simulator as bearing_simulator
 from ..simulator import Channel, Traces
 from ..simulator import Simulator as SimulatorBase
@@ -70,8 +70,8 @@ def coefficients(v: Mapping[str, Any]) -> np.ndarray:
         meff = effective_mass_kg(v, z)
         co[K.MEFF_A + j] = meff
     meff = min(co[K.MEFF_A], co[K.MEFF_B])
-    co[K.KC] = min(v["contact_stiffness_N_per_m"], bearing_simulator.CONTACT_KH2_M * meff / dt**2)
-    co[K.CC] = min(v["contact_damping_N_s_per_m"], bearing_simulator.CONTACT_CH_M * meff / dt)
+    co[K.KC] = min(v["contact_stiffness_N_per_m"], chain.CONTACT_KH2_M * meff / dt**2)
+    co[K.CC] = min(v["contact_damping_N_s_per_m"], chain.CONTACT_CH_M * meff / dt)
     # runout: sensor A the bearing's pattern, sensor B scaled and turned
     for j, (scale, turn) in enumerate(((1.0, 0.0), (v["runout_b_scale"], math.radians(v["runout_b_phase_deg"])))):
         base = K.RO_A + 6 * j

@@ -3,8 +3,9 @@
 Plant: ``rotor.model.discretize`` at the speed (12 states), input i_cmd = k_w·u per channel
 (optionally one sample later), outputs the four sensor-plane displacements and the four
 currents. Controller: four copies of the bearing's per-channel sampled controller
-(``analysis.bearing.loops.controller_sampled``: PID, C_g, repetitive + C_f, the very blocks the
-kernel runs) on [displacement, current] of their channel, plus the cross-feedback block
+(``analysis.bearing.loops.controller_sampled`` folded over the bearing's chain
+(``bearing.chain``): PID, C_g, repetitive + C_f, the very blocks the kernel runs) on
+[displacement, current] of their channel, plus the cross-feedback block
 (``rotor.cross_feedback``; its filtered rate realised as its difference equation, scaled by Ω).
 Assembled with NumPy (block matrices), because the Campbell diagram needs it at many speeds.
 """
@@ -17,7 +18,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from ...bearing import pid
+from ...bearing import chain, pid
 from ...rotor import cross_feedback, model
 from ..bearing import loops
 
@@ -33,7 +34,8 @@ class RotorLoop:
 
 
 def _channel_controller(v: Mapping[str, Any], dt: float, rc: bool, speed_hz: float):
-    k = loops.controller_sampled(v, dt, bool(v["enable_cg"]), rc, speed_hz=max(speed_hz, 10.0))
+    enabled = chain.enabled(v, on=("rc",) if rc else (), off=() if rc else ("rc",))
+    k = loops.controller_sampled(v, dt, enabled, speed_hz=max(speed_hz, 10.0))
     return (np.atleast_2d(k.A), np.atleast_2d(k.B), np.atleast_2d(k.C), np.atleast_2d(k.D))
 
 
