@@ -1,7 +1,8 @@
 """Speed of the analysis the dashboard recomputes on every slider change (target: < 200 ms).
 
 Prints the median and worst time of ``stability_badge`` and ``kg_root_locus`` for xu2017,
-and of the RC speed sweep (cached by the dashboard). Run: ``python benchmarks/bench_analysis.py``.
+and of the RC speed sweep (cached by the dashboard), and the whole rotor's Campbell diagram
+(31 speeds × all modes, xu2017-rotor; target for the dashboard ≤ 0.5 s). Run: ``python benchmarks/bench_analysis.py``.
 """
 
 from __future__ import annotations
@@ -30,6 +31,10 @@ def main() -> None:
                              ("speed_sweep.sweep", sweep, 3)):
         med, worst = measure(fn, v, repeat)
         print(f"{name:<18} median {1e3 * med:7.1f} ms   worst {1e3 * worst:7.1f} ms")
+    from maglev_core.analysis.rotor.campbell import campbell
+
+    med, worst = measure(campbell, load_preset("xu2017-rotor").values, 5)
+    print(f"{'rotor campbell':<18} median {1e3 * med:7.1f} ms   worst {1e3 * worst:7.1f} ms  (31 speeds, target 500 ms)")
 
 
 if __name__ == "__main__":

@@ -65,8 +65,36 @@ def main() -> None:
     rtf_pc = pc_s / t_pc
     print(f"  python-control forced_response (linear PID loop, {loop.nstates} states/axis): {rtf_pc:.1f}x real time")
     print(f"  speed-up of Simulator.advance over python-control: {rtf_sim / rtf_pc:.0f}x")
+    rotor_whole(sim_s=5.0)
     print(f"targets: >= 500x real time -> {'met' if rtf_sim >= 500 else 'NOT met'}; "
           f">= 100x python-control -> {'met' if rtf_sim / rtf_pc >= 100 else 'NOT met'}")
+
+
+def rotor_whole(sim_s: float) -> None:
+    """xu2017-rotor: 4 DOF, four channels, every block on (C_g, RC, cross-feedback, gimbal rate)."""
+    from maglev_core.presets import load_preset
+    from maglev_core.rotor import Simulator as RotorSimulator
+    from maglev_core.rotor import kernel as rk
+
+    v = dict(load_preset("xu2017-rotor").values, enable_cross=True, gimbal_rate_deg_s=1.0, enable_at_s=0.0)
+    fs = v["sample_rate_hz"]
+    sim = RotorSimulator(v)
+    sim.advance(100)
+    n = int(sim_s * fs)
+    out = np.empty((n, len(rk.COLUMNS)))
+    st, co, buf, grid = sim._st.copy(), sim._co.copy(), sim._buf.copy(), sim._grid_rows
+    t_kernel = timings_best(lambda: rk.run(n, co, st.copy(), buf.copy(), grid, out))
+    chunk = int(0.1 * fs)
+
+    def advance_all():
+        for _ in range(int(sim_s / 0.1)):
+            sim.advance(chunk)
+
+    t_sim = timings_best(advance_all)
+    print(f"xu2017-rotor, 4 DOF, four channels, all blocks on, {fs / 1000:g} kHz, one core:")
+    print(f"  numba kernel alone     : {sim_s / t_kernel:8.0f}x real time  ({1e9 * t_kernel / n:.0f} ns/sample)")
+    print(f"  Simulator.advance 0.1 s: {sim_s / t_sim:8.0f}x real time  ({1e9 * t_sim / n:.0f} ns/sample)"
+          f"  target >= 400x -> {'met' if sim_s / t_sim >= 400 else 'NOT met'}")
 
 
 if __name__ == "__main__":

@@ -89,6 +89,17 @@ def _contact(dx, dy, vx, vy, clear, kc, cc, mu, meff, dt):
 
 
 @njit(cache=True, nogil=True)
+def _unbalance_phasors(co, w, dt):
+    """m·ε·Ω²·e^{j(χ+Ωh/2)} and (J_t−J_p)·τ·Ω²·e^{j(phase+Ωh/2)} as (re, im, re, im)."""
+    half = 0.5 * w * dt
+    w2 = w * w
+    fu = co[UNB_ME] * w2
+    mu_ = co[CPL] * w2
+    return (fu * math.cos(co[UNB_PH] + half), fu * math.sin(co[UNB_PH] + half),
+            mu_ * math.cos(co[CPL_PH] + half), mu_ * math.sin(co[CPL_PH] + half))
+
+
+@njit(cache=True, nogil=True)
 def run(n_steps, co, st, buf, grid, out):
     """Advance ``n_steps`` samples in place; one row of :data:`COLUMNS` per sample.
 
@@ -107,6 +118,7 @@ def run(n_steps, co, st, buf, grid, out):
     n_grid = grid.shape[0]
     speed = co[SPEED]
     ndelay = co[NDELAY]
+    fuc = fus = muc = mus = 0.0
     for k in range(n_steps):
         t = st[T]
         theta = st[THETA]
@@ -178,19 +190,11 @@ def run(n_steps, co, st, buf, grid, out):
         s2 = 2.0 * s1 * c1
         c3 = c2 * c1 - s2 * s1
         s3 = s2 * c1 + c2 * s1
-        # static and couple unbalance at mid-step, gimbal moment (scales with Ω)
-        half = 0.5 * w * dt
-        w2 = w * w
-        ang = co[UNB_PH] + half
-        fu = co[UNB_ME] * w2
-        fuc = fu * math.cos(ang)
-        fus = fu * math.sin(ang)
+        # static and couple unbalance at mid-step (phasors recomputed only while the speed ramps)
+        if ramp or k == 0:
+            fuc, fus, muc, mus = _unbalance_phasors(co, w, dt)
         fux = c1 * fuc - s1 * fus
         fuy = s1 * fuc + c1 * fus
-        ang = co[CPL_PH] + half
-        mu_ = co[CPL] * w2
-        muc = mu_ * math.cos(ang)
-        mus = mu_ * math.sin(ang)
         mux = c1 * muc - s1 * mus
         muy = s1 * muc + c1 * mus
         mg = co[GIMBAL_PER_W] * w if ramp else co[GIMBAL_M]

@@ -51,7 +51,18 @@ def report(v: dict, plots_dir: Path | None) -> dict:
         "campbell": camp,
     }
     if plots_dir is not None:
-        from .plots import campbell_figure
+        from .plots import campbell_figure, runup_figure
 
         out["plots"] = {"campbell": campbell_figure(v, camp, plots_dir / "campbell.png")}
+        cross_on = dict(v, enable_cross=True)
+        out["plots"]["campbell_cross"] = campbell_figure(cross_on, campbell.campbell(cross_on),
+                                                         plots_dir / "campbell_cross_feedback.png")
+        no_cross = dict(v, enable_cross=False)
+        out["plots"]["campbell_no_cross"] = campbell_figure(no_cross, campbell.campbell(no_cross),
+                                                            plots_dir / "campbell_no_cross_feedback.png")
+        if v["scenario"] == "run-up":     # the run-up's 1× response beside the prediction (simulates)
+            from ...rotor.runup import run_runup
+
+            _, run = run_runup(dict(v))
+            out["plots"]["runup"] = runup_figure(run, plots_dir / "runup_1x.png")
     return out

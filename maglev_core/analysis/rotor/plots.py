@@ -41,3 +41,34 @@ def campbell_figure(v, camp: dict, path: Path) -> str:
     ax.set_title(title + "\n(marker size ∝ lightly damped; black = unstable; shaded = unstable speeds)", fontsize=9)
     ax.legend(fontsize=8, loc="upper left")
     return _save(fig, path)
+
+
+def runup_figure(report: dict, path: Path) -> str:
+    """1× displacement at bearing A (x) and B (y) vs speed: the run-up's (up and down) and the linear prediction."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    m, p = report["response"]["measured"], report["response"]["predicted"]
+    n = len(p["speed_hz"])
+    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(7.5, 6.0), sharex=True)
+    for c, color in (("ax", "tab:blue"), ("by", "tab:red")):
+        label = f"bearing {c[0].upper()}, {c[1]}"
+        ax1.plot(m["speed_hz"][:n], m[f"{c}_um"][:n], "o", color=color, ms=3, label=f"{label}: run-up")
+        ax1.plot(m["speed_hz"][n:], m[f"{c}_um"][n:], "s", mfc="none", color=color, ms=3, label=f"{label}: coast-down")
+        ax1.plot(p["speed_hz"], p[f"{c}_um"], "-", color=color, lw=1, label=f"{label}: linear prediction")
+        ax2.plot(m["speed_hz"][:n], m[f"i_{c}_A"][:n], "o", color=color, ms=3)
+        ax2.plot(m["speed_hz"][n:], m[f"i_{c}_A"][n:], "s", mfc="none", color=color, ms=3)
+        ax2.plot(p["speed_hz"], p[f"i_{c}_A"], "-", color=color, lw=1)
+    lo, hi = report["metrics"]["rc_band_hz"]
+    for ax in (ax1, ax2):
+        if lo < hi and lo == lo:
+            ax.axvspan(lo, min(hi, max(p["speed_hz"] + [lo])), color="tab:green", alpha=0.08, lw=0)
+        ax.set_yscale("log")
+    ax1.set_ylabel("1× displacement [µm]")
+    ax2.set_ylabel("1× coil current [A]")
+    ax2.set_xlabel("rotor speed [Hz] (green: repetitive control faded in)")
+    ax1.legend(fontsize=7, ncol=2)
+    ax1.set_title("Run-up / coast-down: 1× response, simulated vs the closed-loop prediction", fontsize=9)
+    return _save(fig, path)
