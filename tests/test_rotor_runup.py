@@ -40,8 +40,8 @@ def test_rc_fades_in_only_inside_its_band(run):
 
 
 def test_one_x_response_follows_the_linear_prediction(run):
-    """Above 170 Hz (past the transient of the switch-on) the demodulated 1× displacement at both
-    bearings equals the closed-loop prediction within 15 % while ramping at 400 Hz/s. The 1×
+    """Above 250 Hz (past the transients of the switch-on and fade-in) the 1× displacement at both
+    bearings equals the closed-loop prediction within 10 % while ramping at 400 Hz/s. The 1×
     current is not compared: the repetitive controller has not converged at that ramp rate
     (docs/rotor.md)."""
     v, tr, rep = run
@@ -49,9 +49,9 @@ def test_one_x_response_follows_the_linear_prediction(run):
     n = len(p["speed_hz"])
     checked = 0
     for k in range(n):
-        if p["speed_hz"][k] < 170.0:
+        if p["speed_hz"][k] < 250.0:
             continue
         for c in ("ax", "by"):
-            assert m[f"{c}_um"][k] == pytest.approx(p[f"{c}_um"][k], rel=0.15), (c, m["speed_hz"][k])
+            assert m[f"{c}_um"][k] == pytest.approx(p[f"{c}_um"][k], rel=0.10), (c, m["speed_hz"][k])
             checked += 1
-    assert checked > 20
+    assert checked > 15
