@@ -52,9 +52,10 @@ def _classify(v: Mapping[str, Any], vec: np.ndarray) -> tuple[str, str, float]:
     return shape, whirl, share
 
 
-def modes_at(v: Mapping[str, Any], speed_hz: float, cross: bool | None = None) -> dict:
-    """Rotor modes and the stability of the loop at one speed."""
-    loop = closed_loop.build(v, speed_hz, rc=False, cross=cross)
+def modes_at(v: Mapping[str, Any], speed_hz: float, cross: bool | None = None, controller=None) -> dict:
+    """Rotor modes and the stability of the loop at one speed (``controller``: prebuilt,
+    see ``closed_loop.channel_controller``)."""
+    loop = closed_loop.build(v, speed_hz, rc=False, cross=cross, controller=controller)
     z, vecs = np.linalg.eig(loop.a)
     nz = np.abs(z) > 1e-12                 # z = 0: pure delays (s = −∞), not modes
     s = np.full(z.shape, -np.inf, dtype=complex)
@@ -76,7 +77,8 @@ def modes_at(v: Mapping[str, Any], speed_hz: float, cross: bool | None = None) -
 def campbell(v: Mapping[str, Any], speeds_hz=None, cross: bool | None = None) -> dict:
     """Modes at every speed, the unstable stretches and the excitation lines (1×, 2×, 3×)."""
     speeds = SPEEDS_HZ if speeds_hz is None else np.asarray(speeds_hz, dtype=float)
-    rows = [modes_at(v, float(sp), cross) for sp in speeds]
+    ctrl = closed_loop.channel_controller(v, False, 0.0)     # speed-independent without RC
+    rows = [modes_at(v, float(sp), cross, ctrl) for sp in speeds]
     stretches = []
     for r in rows:
         if not r["stable"]:

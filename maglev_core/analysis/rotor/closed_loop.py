@@ -82,9 +82,16 @@ def _cross_block(v: Mapping[str, Any], dt: float, speed_hz: float):
     return a, b, cm, d
 
 
+def channel_controller(v: Mapping[str, Any], rc: bool, speed_hz: float):
+    """(A, B, C, D) of one channel's sampled controller; without the repetitive part it does
+    not depend on the speed, so callers sweeping the speed build it once."""
+    return _channel_controller(v, 1.0 / v["sample_rate_hz"], rc, speed_hz)
+
+
 def build(v: Mapping[str, Any], speed_hz: float | None = None, rc: bool | None = None,
-          cross: bool | None = None) -> RotorLoop:
-    """Closed loop at ``speed_hz`` (default the set speed) with the blocks as switched."""
+          cross: bool | None = None, controller=None) -> RotorLoop:
+    """Closed loop at ``speed_hz`` (default the set speed) with the blocks as switched
+    (``controller``: a prebuilt :func:`channel_controller` for these values)."""
     speed_hz = float(v["speed_hz"] if speed_hz is None else speed_hz)
     rc = bool(v["enable_rc"]) if rc is None else rc
     cross = bool(v["enable_cross"]) if cross is None else cross
@@ -94,7 +101,7 @@ def build(v: Mapping[str, Any], speed_hz: float | None = None, rc: bool | None =
     ts = model.plane_matrix(model.positions(v, "sensor"))
     cy_s = np.hstack([ts, np.zeros((4, 8))])                 # sensor-plane displacement
     cy_i = np.hstack([np.zeros((4, 8)), np.eye(4)])          # currents
-    ka, kb, kc, kd = _channel_controller(v, dt, rc, speed_hz)
+    ka, kb, kc, kd = _channel_controller(v, dt, rc, speed_hz) if controller is None else controller
     nk = ka.shape[0]
     # controller over the plant outputs [s (4), i (4)] → u (4)
     Ac = np.kron(np.eye(4), ka)
