@@ -3,7 +3,7 @@
 Per sample and axis the kernel runs (Fig. 2, 3, 5 of Xu 2017)::
 
     x ──[sensor]── e = −k_s·(x + x_r) ──(+ [cg] C_g(i))──[pid] C_t── u ──(+ [rc] −k_rc·C_f·R(i))
-      ──[delay]── [amplifier] i_cmd = clip(k_w·u) ──[plant] ZOH (x, v, i)
+      ──[notch] N(u)──[delay]── [amplifier] i_cmd = clip(k_w·u) ──[plant] ZOH (x, v, i)
 
 Controller blocks say how they are wired with ``signal = (input, output)`` and ``combine``:
 ``"add"`` adds the block's output to the signal ``output`` (sensor and C_g build the error e,
@@ -25,8 +25,8 @@ from typing import Any, Iterable, Mapping
 
 import numpy as np
 
-from ..layout import RESET, RUN, Block, Layout
-from . import integral_feedback, pid, plant, repetitive
+from ..layout import BUMPLESS, RESET, RUN, Block, Layout
+from . import integral_feedback, notch, pid, plant, repetitive
 
 #: controller states are clamped to this many times the voltage that saturates the amplifier
 U_MAX_FACTOR = 10.0
@@ -131,6 +131,12 @@ RC = Block("rc", params=("krc", "omega_L_rad_s", "amp_bandwidth_rad_s", "kop", "
            coefficients=_rc, sampled_tf=_rc_sampled, continuous_tf=None,   # e^(−T_p·s): frequency domain only
            signal=("i", "u"), combine="add", label="RC", on_switch_off=RESET, on_switch_on=RUN,
            doc="plug-in repetitive control k_rc·C_f·R(−i) (Fig. 5, eq. 9-14), delay line in a buffer")
+NOTCH = Block("notch", params=("notch_hz", "notch_track_order", "notch_width_hz", "notch_depth_db", "speed_hz"),
+              state=("s1", "s2"), global_state=("mix",), coefs=("b0", "b1", "b2", "a1", "a2", "fade"),
+              switch="enable_notch", coefficients=notch.coefficients, sampled_tf=notch.sampled_tf,
+              continuous_tf=notch.continuous_tf, signal=("u", "u"), combine="series", label="notch",
+              on_switch_off=BUMPLESS, on_switch_on=BUMPLESS,
+              doc="notch on the controller output, centre fixed or k × speed (notch.py)")
 DELAY = Block("delay", params=("compute_delay_samples",), state=("u_prev",), coefs=("one",),
               coefficients=lambda v, dt: (float(v["compute_delay_samples"]),),
               doc="0 or 1 sample of computation delay on u (in the analysis: part of the sampled plant)")
@@ -139,7 +145,7 @@ AMPLIFIER = Block("amplifier", params=("amp_gain_A_per_V", "current_limit_A"), g
                   doc="i_cmd = clip(k_w·u, ±current_limit); controller states clamp at ±u_max")
 
 #: every block, in the kernel's order
-BLOCKS = (CLOCK, PLANT, DISTURBANCE, CONTACT, SENSOR, CG, PID, RC, DELAY, AMPLIFIER)
+BLOCKS = (CLOCK, PLANT, DISTURBANCE, CONTACT, SENSOR, CG, PID, RC, NOTCH, DELAY, AMPLIFIER)
 #: the controller blocks the linear analysis folds over (those with a transfer function role)
 CONTROLLER = tuple(b for b in BLOCKS if b.signal is not None)
 #: the kernel layout: two axes (X, Y) of per-axis state

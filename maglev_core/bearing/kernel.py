@@ -3,8 +3,9 @@
 Each sample k, for X and Y:
 
 1. sensor: y = k_s·(x + x_r(θ)); coil current measured exactly;
-2. controller (as the DSP runs it): C_g integrator → PID → repetitive internal model and
-   C_f lead, each active only when switched on and t ≥ enable time;
+2. controller (as the DSP runs it, blocks of chain.py): C_g integrator → PID → repetitive
+   internal model and C_f lead, each active only when switched on and t ≥ enable time →
+   notch (when switched on, fading in/out);
 3. amplifier command i_cmd = clip(k_w·u, ±current_limit) — applied now, or one sample
    later with a computation delay;
 4. plant: exact ZOH step of (x, v, i) with the force F = gravity + unbalance (evaluated at
@@ -25,7 +26,7 @@ import numpy as np
 from numba import njit
 
 from ..layout import ensure_current
-from . import integral_feedback, pid, repetitive
+from . import integral_feedback, notch, pid, repetitive
 from .chain import LAYOUT
 
 # ---- indices, all derived from the declared chain (chain.py); numba folds them as constants
@@ -46,6 +47,9 @@ KRC, FL_A, FL_B, CF_B0, CF_B1, CF_A1, NDELAY = (_c("rc", n) for n in ("krc", "fl
                                                                      "cf_a1", "ndelay"))
 RC_ON, ACTIVE_RC, WIDX = _c("rc", "on"), _g("rc", "active"), _g("rc", "widx")
 RP, RD, CFX, CFY = (_s("rc", n) for n in ("p", "d", "lead_x", "lead_y"))
+NB0, NB1, NB2, NA1, NA2, NFADE = (_c("notch", n) for n in ("b0", "b1", "b2", "a1", "a2", "fade"))
+NOTCH_ON, ACTIVE_NOTCH, NMIX = _c("notch", "on"), _g("notch", "active"), _g("notch", "mix")
+NS1, NS2 = _s("notch", "s1"), _s("notch", "s2")
 DELAY1, UPREV = _c("delay", "one"), _s("delay", "u_prev")
 KW, ILIM, U_MAX, N_SAT = _c("amplifier", "kw"), _c("amplifier", "ilim"), _c("amplifier", "u_max"), _g("amplifier", "n_sat")
 AXIS = L.stride
@@ -89,6 +93,19 @@ def run(n_steps, co, st, buf, out):
                     buf[a, j] = 0.0
         st[ACTIVE_CG] = 1.0 if cg_on else 0.0
         st[ACTIVE_RC] = 1.0 if rc_on else 0.0
+        # notch, on_switch_on / on_switch_off = bumpless: a fresh start begins at the steady
+        # state of its input, and the output fades between u and N(u) (mix ramps 0 <-> 1)
+        mix = st[NMIX]
+        notch_start = False
+        if co[NOTCH_ON] > 0.5:
+            notch_start = mix <= 0.0
+            mix = min(1.0, mix + co[NFADE])
+            st[NMIX] = mix
+            st[ACTIVE_NOTCH] = 1.0
+        elif mix > 0.0:
+            mix = max(0.0, mix - co[NFADE])
+            st[NMIX] = mix
+            st[ACTIVE_NOTCH] = 0.0
 
         # ---- backup-bearing contact (radial), from the state at t (touchdown hooks: every block runs)
         xg = st[X]
@@ -161,6 +178,12 @@ def run(n_steps, co, st, buf, out):
                 st[b + CFX] = x_lead
                 st[b + CFY] = y_lead
                 u += y_lead
+            if mix > 0.0:
+                if notch_start:
+                    st[b + NS1], st[b + NS2] = notch.steady_state(u, co[NB0], co[NB1], co[NB2], co[NA1], co[NA2])
+                y_n, st[b + NS1], st[b + NS2] = notch.step(u, st[b + NS1], st[b + NS2],
+                                                          co[NB0], co[NB1], co[NB2], co[NA1], co[NA2])
+                u += mix * (y_n - u)
             if co[DELAY1] > 0.5:
                 u, st[b + UPREV] = st[b + UPREV], u
             icmd = co[KW] * u

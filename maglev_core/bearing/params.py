@@ -11,6 +11,7 @@ from ..params import Param, ParamSpace
 PLANT = "rotor & bearing"
 PID = "PID"
 LOW_POWER = "low-power control"
+NOTCH = "notch filter"
 DISTURBANCE = "disturbance"
 LIMITS = "limits & touchdown"
 POWER = "power model"
@@ -47,6 +48,15 @@ SPACE = ParamSpace("bearing", (
           "cut-off ω_L of the low-pass F_L(s) inside the delay loop (eq. 9, Table 1)", group=LOW_POWER),
     Param("kop", "", 0.01, 1.0, "pole factor k_op of the phase lead C_f(s) (eq. 10; the paper: 0.1)",
           group=LOW_POWER),
+    # --- notch on the controller output (bearing/notch.py; not in the paper) ---------------------
+    Param("enable_notch", "", kind="bool", group=NOTCH,
+          help="notch filter on the controller output (bumpless on/off, fades over 20 ms)"),
+    Param("notch_hz", "Hz", 10.0, 5000.0, "centre frequency of the notch when it does not track the speed",
+          group=NOTCH, step=1.0),
+    Param("notch_track_order", "", 0.0, 10.0,
+          "0: centre at notch_hz; k > 0: centre at k × speed_hz (follows the rotor)", group=NOTCH, step=1.0),
+    Param("notch_width_hz", "Hz", 1.0, 2000.0, "width B of the notch, ζ_p = B/(2·f₀)", group=NOTCH, step=1.0),
+    Param("notch_depth_db", "dB", 0.0, 80.0, "attenuation of the notch at its centre", group=NOTCH, step=0.5),
     # --- disturbance, eq. 1 and 3 ---------------------------------------------------------------
     Param("speed_hz", "Hz", 10.0, 400.0, "rotor speed Ω/2π (Table 1: 200 Hz)", group=DISTURBANCE, step=0.5),
     Param("unbalance_um", "µm", 0.0, 100.0,
@@ -104,6 +114,11 @@ LABELS = {
     "krc": ("k_rc", "repetitive control gain"),
     "omega_L_rad_s": ("ω_L", "repetitive-loop low-pass cut-off"),
     "kop": ("k_op", "phase-lead pole factor"),
+    "enable_notch": ("N", "notch filter on"),
+    "notch_hz": ("f₀", "notch centre (fixed)"),
+    "notch_track_order": ("", "notch centre as a multiple of the speed (0: fixed)"),
+    "notch_width_hz": ("B", "notch width"),
+    "notch_depth_db": ("", "notch depth at its centre"),
     "speed_hz": ("Ω/2π", "rotor speed"),
     "unbalance_um": ("ε", "unbalance (mass-centre offset)"),
     "unbalance_phase_deg": ("χ", "unbalance phase"),
