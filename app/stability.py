@@ -23,26 +23,24 @@ import sys
 import traceback
 from typing import Any, Mapping
 
-#: bearing parameters that do not enter the PID + C_g loop (k_g locus and k_g range)
-_NOT_IN_PID_CG = {"krc", "enable_rc", "enable_cg", "omega_L_rad_s", "kop", "enable_at_s", "duration_s", "warmup_s",
-                  "speed_hz", "unbalance_um", "unbalance_phase_deg", "runout1_um", "runout1_phase_deg",
-                  "runout2_um", "runout2_phase_deg", "runout3_um", "runout3_phase_deg"}
-#: what the repetitive-control speed sweep does not depend on (it sweeps the speed itself)
-_NOT_IN_SWEEP = {"speed_hz", "enable_at_s", "duration_s", "warmup_s", "unbalance_um", "unbalance_phase_deg",
-                 "runout1_um", "runout1_phase_deg", "runout2_um", "runout2_phase_deg", "runout3_um",
-                 "runout3_phase_deg"}
-_NOT_IN_LOOP = {"enable_at_s", "duration_s", "warmup_s", "unbalance_um", "unbalance_phase_deg", "runout1_um",
-                "runout1_phase_deg", "runout2_um", "runout2_phase_deg", "runout3_um", "runout3_phase_deg"}
-
 #: jobs per machine, in the order the worker runs them (fast first)
 JOBS = {"bearing": ("badge", "locus", "bands", "kg_range"), "table": ("table_badge",)}
 
 
+def _depends_on(kind: str) -> frozenset | None:
+    """Names of the Params a bearing job reads, from the blocks chain.py declares (None: all)."""
+    from maglev_core.bearing import chain
+
+    return {"badge": chain.linear_params(),
+            "locus": chain.linear_params(without_blocks=("rc",)),          # PID + C_g (Fig. 4) loop
+            "bands": chain.linear_params(without_params=("speed_hz",)),    # sweeps the speed itself
+            "kg_range": chain.linear_params(without_blocks=("rc",), without_params=("kg",))}.get(kind)
+
+
 def cache_key(kind: str, values: Mapping[str, Any]) -> tuple:
     """The values a job depends on (a result is reused while they are unchanged)."""
-    drop = {"badge": _NOT_IN_LOOP, "locus": _NOT_IN_PID_CG, "bands": _NOT_IN_SWEEP,
-            "kg_range": _NOT_IN_PID_CG | {"kg"}}.get(kind, set())
-    return (kind,) + tuple(sorted((k, v) for k, v in values.items() if k not in drop))
+    keep = _depends_on(kind)
+    return (kind,) + tuple(sorted((k, v) for k, v in values.items() if keep is None or k in keep))
 
 
 # ------------------------------------------------------------------------------ the jobs
@@ -95,32 +93,9 @@ def bearing_bands(v: Mapping[str, Any]) -> dict:
 
 
 def table_badge(v: Mapping[str, Any]) -> dict:
-    """Per axis (z, roll, pitch): sampled closed-loop poles of the base-gain PID loop
-    (``analysis.table.loops.sampled_poles``, as table/kernel.py runs it); level as the bearing badge."""
-    import numpy as np
+    from maglev_core.analysis.table.badge import table_badge as badge
 
-    from maglev_core.analysis.bearing import badge
-    from maglev_core.analysis.common import to_s_plane
-    from maglev_core.analysis.table import loops as table
-
-    dt = 1.0 / v["sample_rate_hz"]
-    axes = {}
-    for j, axis in enumerate(table.AXES):
-        kp, ki, kd = table.gains(v, axis)
-        zp = table.sampled_poles(v, j, kp, ki, kd)
-        k = int(np.argmax(np.abs(zp)))
-        s = complex(to_s_plane(zp[k:k + 1], dt)[0])
-        f_hz, growth = abs(s.imag) / (2 * math.pi), s.real
-        if abs(zp[k]) >= 1.0:
-            level, detail = "unstable", f"pole at {f_hz:.1f} Hz grows at {growth:.3g} 1/s (|z| = {abs(zp[k]):.5f})"
-        elif -growth < badge.SLOW_DECAY_PER_S:
-            level, detail = "marginal", f"slowest mode {f_hz:.1f} Hz decays at only {-growth:.3g} 1/s"
-        else:
-            level, detail = "stable", f"slowest mode {f_hz:.1f} Hz decays at {-growth:.3g} 1/s"
-        axes[axis] = {"level": level, "detail": detail, "worst_pole_hz": f_hz, "growth_per_s": growth,
-                      "gains": [kp, ki, kd]}
-    order = {"stable": 0, "marginal": 1, "unstable": 2}
-    return {"level": max((a["level"] for a in axes.values()), key=order.get), "axes": axes}
+    return badge(v)
 
 
 RUNNERS = {"badge": bearing_badge, "locus": bearing_locus, "bands": bearing_bands, "kg_range": bearing_kg_range,

@@ -14,6 +14,8 @@ from typing import Any
 import numpy as np
 import viser
 
+from maglev_core.bearing.params import SPACE as BEARING_SPACE
+
 from .analysis_worker import AnalysisWorker, Result
 from .labels import chip, square
 from .stability import cache_key
@@ -42,7 +44,8 @@ def in_bands(speed_hz: float, bands: list) -> bool:
 
 def bands_text(bands: list) -> str:
     if not bands:
-        return "no rotor speed (10–400 Hz)"
+        speed = BEARING_SPACE["speed_hz"]
+        return f"no rotor speed ({speed.low:g}–{speed.high:g} Hz)"
     return ", ".join(f"{lo:.1f}–{hi:.1f} Hz" for lo, hi in bands)
 
 

@@ -12,6 +12,8 @@ import viser
 
 from maglev_core import metrics
 from maglev_core.table import SPACE  # noqa: F401 - import fails (and the view is left out) without the model
+from maglev_core.table import params as table_params
+from maglev_core.table.scenario import RECOVERY_BAND_MM
 
 from . import tours
 from .panels import ParamControls, Requests, Tour, action_buttons
@@ -20,7 +22,6 @@ from .scene_table import TableFrame, TableScene
 from .sim_thread import Run
 from .views import AnalysisFeed, Tabs, ViewSettings, _fmt, group_folder
 
-RECOVERY_BAND_MM = 0.01     # as maglev_core.table.scenario
 PUSH_SHOWN_S = 0.6          # wall seconds the push arrow stays visible
 
 
@@ -41,7 +42,7 @@ class TableView(AnalysisFeed):
                                           expand=("controller", "gains: heave z", "mismatch & payload"))
             self.analysis_folder = gui.add_folder(
                 "stability (linear analysis) ", expand_by_default=True, visible=False,
-                order=group_folder(self.controls, "gains: pitch β").order + 0.5)
+                order=group_folder(self.controls, table_params.GAINS_P).order + 0.5)
         with tabs.plots:
             self.figures = gui.add_markdown("*press step or push*")
             available = {c.name for c in run.system.Simulator.channels}

@@ -14,6 +14,7 @@ import numpy as np
 import viser
 
 from maglev_core import metrics
+from maglev_core.bearing import params as P
 
 from . import tours
 from .panels import SCENARIO_ONLY, ParamControls, Requests, Tour, action_buttons
@@ -78,11 +79,11 @@ class BearingView(AnalysisFeed):
         self.analysis_hooks: list[Callable[[dict], None]] = []   # issue 5: stability badge / root locus
         with tabs.controls:
             self.controls = ParamControls(gui, run.system.space, values, requests,
-                                          expand=("PID", "low-power control", "disturbance"))
+                                          expand=(P.PID, P.LOW_POWER, P.DISTURBANCE))
             #: the linear analysis (issue 5), right after the gains (filled by attach_analysis)
             self.analysis_folder = gui.add_folder(
                 "stability (linear analysis)", expand_by_default=True, visible=False,
-                order=group_folder(self.controls, "low-power control").order + 0.5)
+                order=group_folder(self.controls, P.LOW_POWER).order + 0.5)
         with tabs.plots:
             self.figures = gui.add_markdown("*waiting for data*")
             available = {c.name for c in run.system.Simulator.channels} | {"t_s"}
@@ -111,7 +112,7 @@ class BearingView(AnalysisFeed):
 
         self._attach_panel(BearingStabilityPanel(self._gui, self.analysis_folder, worker,
                                                  self.controls.handles["speed_hz"],
-                                                 group_folder(self.controls, "disturbance")), worker)
+                                                 group_folder(self.controls, P.DISTURBANCE)), worker)
 
     def set_visible(self, visible: bool) -> None:
         self.scene.set_visible(visible)

@@ -163,6 +163,21 @@ def enabled(v: Mapping[str, Any], on: Iterable[str] = (), off: Iterable[str] = (
     return frozenset(b.name for b in BLOCKS if b.switch and (b.name in on or (bool(v[b.switch]) and b.name not in off)))
 
 
+#: blocks outside the linear loop the analysis models (time base, disturbance, backup bearing)
+NOT_LINEAR = ("clock", "disturbance", "contact")
+
+
+def linear_params(without_blocks: Iterable[str] = (), without_params: Iterable[str] = ()) -> frozenset[str]:
+    """Params the linear analysis of the loop reads: those of every block in it (and switches),
+    the sample rate, minus ``without_*`` (the dashboard's analysis cache keys)."""
+    skip = set(NOT_LINEAR) | set(without_blocks)
+    names = {"sample_rate_hz"}
+    for b in BLOCKS:
+        if b.name not in skip:
+            names.update(b.params + ((b.switch,) if b.switch else ()))
+    return frozenset(names - set(without_params))
+
+
 def coefficients(v: Mapping[str, Any]) -> np.ndarray:
     """Kernel coefficient vector for parameter values ``v`` (layout: :data:`LAYOUT`)."""
     return LAYOUT.coefficients(v, 1.0 / v["sample_rate_hz"])
