@@ -86,7 +86,7 @@ class BearingView(AnalysisFeed):
                 order=group_folder(self.controls, P.LOW_POWER).order + 0.5)
         with tabs.plots:
             self.figures = gui.add_markdown("*waiting for data*")
-            available = {c.name for c in run.system.Simulator.channels} | {"t_s"}
+            available = {c.name for c in run.system.Simulator.channels}
             self.time_plots = [
                 TimePlot(gui, TimePlotSpec("Coil current [A]", (Series("ix_A", "i_x [A]", "#1971c2"),
                                                                 Series("iy_A", "i_y [A]", "#e8590c"))), available),

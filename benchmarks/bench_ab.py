@@ -43,8 +43,12 @@ else:
     sim.advance(100)
     n = int(seconds / sim.dt_s)
     out = np.empty((n, K.N_OUT))
-    def once():
-        K.step(sim._state.copy(), sim._coef, RULES, n, out)
+    if hasattr(K, "run"):                  # names since issue 9; older trees: step(state, coef, rules, n, out)
+        def once():
+            K.run(n, sim._co, sim._st.copy(), RULES, out)
+    else:
+        def once():
+            K.step(sim._state.copy(), sim._coef, RULES, n, out)
 once()
 print(n, flush=True)
 for line in sys.stdin:

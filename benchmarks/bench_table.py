@@ -38,10 +38,10 @@ def main() -> None:
         sim = Simulator({**base, "controller": controller})
         n = int(sim_s / sim.dt_s)
         out = np.empty((n, K.N_OUT))
-        K.step(sim._state, sim._coef, RULES, 10, out)          # warm-up (already compiled/loaded)
+        K.run(10, sim._co, sim._st, RULES, out)          # warm-up (already compiled/loaded)
 
         def kernel_only():
-            K.step(sim._state, sim._coef, RULES, n, out)
+            K.run(n, sim._co, sim._st, RULES, out)
 
         chunk = int(round(0.1 / sim.dt_s))
 

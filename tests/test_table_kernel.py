@@ -6,7 +6,7 @@ import pytest
 from maglev_core.presets import load_preset
 from maglev_core.table import kernel as K
 from maglev_core.table.fuzzy_pid import RULES
-from maglev_core.table.simulator import TableSimulator, build_coefs
+from maglev_core.table.simulator import Simulator, coefficients
 
 
 @pytest.fixture(scope="module")
@@ -20,23 +20,23 @@ def base():
     {"pid_form": "pid", "com_x_mm": 5.0, "payload_kg": 0.5},
 ])
 def test_compiled_equals_python_reference(base, over):
-    sim = TableSimulator({**base, **over, "warmup_s": 0.0})
+    sim = Simulator({**base, **over, "warmup_s": 0.0})
     sim.trigger("step")
     sim.trigger("push")
     sim.advance(0)                                   # apply the actions
-    s0 = sim._state.copy()
+    s0 = sim._st.copy()
     n = 300
     out_c, out_p = np.zeros((n, K.N_OUT)), np.zeros((n, K.N_OUT))
     s_c, s_p = s0.copy(), s0.copy()
-    K.step(s_c, sim._coef, RULES, n, out_c)
-    K.step.py_func(s_p, sim._coef, RULES, n, out_p)
+    K.run(n, sim._co, s_c, RULES, out_c)
+    K.run.py_func(n, sim._co, s_p, RULES, out_p)
     assert np.allclose(out_c, out_p, rtol=1e-9, atol=1e-12)
     assert np.allclose(s_c, s_p, rtol=1e-9, atol=1e-15)
     assert np.ptp(out_c[:, K.OUT_Z]) > 1.0          # the table moved (µm): the comparison is not trivial
 
 
 def test_zoh_of_the_amplifier_lag(base):
-    c = build_coefs(base)
+    c = coefficients(base)
     h = c[K.C_DT] / c[K.C_NSUB]
     tau = 1 / (2 * np.pi * base["amp_bandwidth_hz"])
     assert c[K.C_AMP_A] == pytest.approx(np.exp(-h / tau), rel=1e-12)
@@ -50,7 +50,7 @@ def test_zoh_of_the_amplifier_lag(base):
     {"kd_z": 0.0, "kp_z": 0.1, "decoupling": False, "sample_rate_hz": 500.0},
 ])
 def test_bounded_and_finite_for_any_gains(base, over):
-    sim = TableSimulator({**base, **over, "warmup_s": 0.0})
+    sim = Simulator({**base, **over, "warmup_s": 0.0})
     sim.trigger("step")
     tr = sim.advance(3000)
     for k, x in tr.items():
@@ -63,7 +63,7 @@ def test_bounded_and_finite_for_any_gains(base, over):
 
 
 def test_no_touchdown_and_level_at_the_paper_values(base):
-    sim = TableSimulator(base)
+    sim = Simulator(base)
     tr = sim.advance(2000)
     assert not sim.status()["touchdown"]
     assert np.max(np.abs(tr["roll_mrad"])) < 1e-9 and np.max(np.abs(tr["pitch_mrad"])) < 1e-9

@@ -46,6 +46,7 @@ class Simulator(SimulatorBase):
 
     space = SPACE
     channels = (
+        Channel("t_s", "time [s]"),
         Channel("x_um", "displacement x [µm]"),
         Channel("y_um", "displacement y [µm]"),
         Channel("ix_A", "coil current x [A]"),

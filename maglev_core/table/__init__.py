@@ -6,6 +6,6 @@ interpretation: docs/table.md.
 
 from .params import SPACE
 from .scenario import run_scenario
-from .simulator import TableSimulator as Simulator
+from .simulator import Simulator
 
 __all__ = ["SPACE", "Simulator", "run_scenario"]

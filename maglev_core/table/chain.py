@@ -157,11 +157,8 @@ MECHANICS = Block("mechanics", params=("mass_kg", "J_roll_kg_m2", "J_pitch_kg_m2
                                        "payload_kg", "a_mm", "b_mm"),
                   global_state=("q[3]", "v[3]", "diverged"), coefs=("minv[9]", "qg[3]", "vmax", "wmax"),
                   coefficients=_mechanics, doc="M·q̈ = Jᵀ·F + Q, semi-implicit Euler; non-finite guard")
-POWER = Block("power", params=("coil_resistance_ohm",), coefs=("r",),
-              coefficients=lambda v, dt: (v["coil_resistance_ohm"],), doc="coil copper loss (computed in the kernel)")
 
-BLOCKS = (CLOCK, SENSOR, GEOMETRY, SETPOINT, DECOUPLING, PID, FUZZY, AMPLIFIER, MAGNETS, STOPS, PUSH, MECHANICS,
-          POWER)
+BLOCKS = (CLOCK, SENSOR, GEOMETRY, SETPOINT, DECOUPLING, PID, FUZZY, AMPLIFIER, MAGNETS, STOPS, PUSH, MECHANICS)
 CONTROLLER = tuple(b for b in BLOCKS if b.signal is not None)
 LAYOUT = Layout(BLOCKS, channels=1)
 

@@ -1,4 +1,4 @@
-"""The sampled simulation loop of the maglev table (numba; ``step.py_func`` is the Python reference).
+"""The sampled simulation loop of the maglev table (numba; ``run.py_func`` is the Python reference).
 
 One call advances ``n`` controller samples. Per sample:
 
@@ -53,9 +53,8 @@ C_WP, C_WD = _c("setpoint", "wp"), _c("setpoint", "wd")
 C_GAIN, C_DALPHA, C_DBETA, C_IMAX = (_c("pid", n) for n in ("gain", "dalpha", "dbeta", "imax"))
 C_FUZZY, C_FE, C_FEC, C_DK = (_c("fuzzy", n) for n in ("on", "fe", "fec", "dk"))
 C_PUSHF, C_PUSHQ = _c("push", "force"), _c("push", "q")
-C_R = _c("power", "r")
 N_COEF = L.n_coef
-#: compiled into :func:`step` and returned by it: detects a cached kernel built for another layout
+#: compiled into :func:`run` and returned by it: detects a cached kernel built for another layout
 LAYOUT_KEY = float(L.key())
 
 # --- output columns --------------------------------------------------------------------------------
@@ -65,11 +64,10 @@ OUT_ROLL = 2       # mrad
 OUT_PITCH = 3      # mrad
 OUT_GAP = 4        # 4: upper air gap per corner, mm
 OUT_I = 8          # 4: control current per pair, A
-OUT_POWER = 12     # W
-OUT_REF = 13       # µm
-OUT_KP = 14        # effective K_p of loop 0
-OUT_FLAGS = 15     # bit 0: touching now, bit 1: saturated now, bit 2: diverged
-N_OUT = 16
+OUT_REF = 12       # µm
+OUT_KP = 13        # effective K_p of loop 0
+OUT_FLAGS = 14     # bit 0: touching now, bit 1: saturated now, bit 2: diverged
+N_OUT = 15
 
 
 TINY = 1e-150
@@ -82,7 +80,7 @@ def _ftz(x):
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
-def step(state, coef, rules, n, out):
+def run(n, coef, state, rules, out):
     """Advance ``n`` samples in place; write one row per sample into ``out[:n]``. Returns
     :data:`LAYOUT_KEY` (see :func:`ready`)."""
     dt = coef[C_DT]
@@ -193,18 +191,11 @@ def step(state, coef, rules, n, out):
         out[s, OUT_Z] = state[S_Q] * 1e6
         out[s, OUT_ROLL] = state[S_Q + 1] * 1e3
         out[s, OUT_PITCH] = state[S_Q + 2] * 1e3
-        power = 0.0
         touching = False
         for k in range(4):
             zc = y4[k] / ks
             out[s, OUT_GAP + k] = (coef[C_GAP] - zc) * 1e3
             out[s, OUT_I + k] = state[S_I + k]
-            iu = coef[C_BU] + state[S_I + k]
-            il = coef[C_BL] - state[S_I + k]
-            iu = iu if iu > 0.0 else 0.0
-            il = il if il > 0.0 else 0.0
-            power += coef[C_R] * (iu * iu + il * il)
-        out[s, OUT_POWER] = power
         out[s, OUT_REF] = state[S_REF] * 1e6
         out[s, OUT_KP] = state[S_KP]
         # 3.-4. amplifiers and mechanics over the sample --------------------------------------
@@ -304,11 +295,11 @@ _checked = False
 
 
 def ready() -> None:
-    """Make sure the compiled :func:`step` was built for :data:`LAYOUT` (numba's cache does not
+    """Make sure the compiled :func:`run` was built for :data:`LAYOUT` (numba's cache does not
     notice a change of the index constants in chain.py); recompiles a stale cached kernel."""
     global _checked
     if not _checked:
         from .fuzzy_pid import RULES
 
-        ensure_current(step, int(LAYOUT_KEY), np.zeros(N_STATE), np.zeros(N_COEF), RULES, 0, np.zeros((0, N_OUT)))
+        ensure_current(run, int(LAYOUT_KEY), 0, np.zeros(N_COEF), np.zeros(N_STATE), RULES, np.zeros((0, N_OUT)))
         _checked = True

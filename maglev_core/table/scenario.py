@@ -22,7 +22,7 @@ import numpy as np
 
 from .. import metrics
 from ..simulator import concat_traces
-from .simulator import TableSimulator, lumped_stiffness
+from .simulator import Simulator, lumped_stiffness
 
 RECOVERY_BAND_MM = 0.01
 TAIL_S = 0.1
@@ -32,7 +32,7 @@ STABLE_ERR_MM = 0.05
 
 def simulate(values: Mapping[str, Any], duration_s: float | None = None):
     """Run the timeline; returns (simulator, traces)."""
-    sim = TableSimulator(values)
+    sim = Simulator(values)
     v = sim.values
     end = float(duration_s if duration_s is not None else v["duration_s"])
     events = sorted([(v["step_time_s"], "step"), (v["push_time_s"], "push")])
@@ -45,7 +45,7 @@ def simulate(values: Mapping[str, Any], duration_s: float | None = None):
     return sim, concat_traces([c for c in chunks if c["t_s"].size] or chunks[-1:])
 
 
-def _samples_until(sim: TableSimulator, t: float) -> int:
+def _samples_until(sim: Simulator, t: float) -> int:
     return max(0, int(round((t - sim.t_s) / sim.dt_s)))
 
 
@@ -62,7 +62,7 @@ def _axis_block(t, x, t0, t1, unit: str, lever_m: float, step_mm: float) -> dict
     return block
 
 
-def report(sim: TableSimulator, tr: dict[str, np.ndarray]) -> dict[str, Any]:
+def report(sim: Simulator, tr: dict[str, np.ndarray]) -> dict[str, Any]:
     v = sim.values
     t = tr["t_s"]
     z_mm, ref_mm = tr["z_um"] * 1e-3, tr["ref_um"] * 1e-3

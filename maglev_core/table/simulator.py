@@ -1,6 +1,6 @@
 """Simulator of the Hu 2009 maglev table: parameter values -> kernel coefficients -> traces.
 
-``build_coefs`` turns a values dict into the kernel's flat coefficient array, block by block
+``coefficients`` turns a values dict into the kernel's flat coefficient array, block by block
 as chain.py declares them. ``TableSimulator`` holds the state, starts it at the static
 equilibrium of the initial set-point (eq. 1 solved for the currents; integrators preloaded),
 settles it for ``warmup_s``, and then advances in chunks. Actions: ``step`` toggles the
@@ -14,9 +14,11 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from ..simulator import Channel, Simulator, Traces
+from ..simulator import Channel, Traces
+from ..simulator import Simulator as SimulatorBase
 from . import chain
 from . import kernel as K
+from . import power
 from .decoupling import IN
 from .force_law import linear_stiffness, pair_constant, pair_force
 from .fuzzy_pid import RULES
@@ -35,8 +37,10 @@ CHANNELS = (
     Channel("kp_eff_V_per_V", "effective K_p of loop 1 [V/V]"),
     Channel("flags", "bit 0 touching, bit 1 current-limited, bit 2 diverged"),
 )
+#: the channels the kernel writes (power_W is computed from the currents afterwards, power.py)
+KERNEL_CHANNELS = tuple(c for c in CHANNELS if c.name != "power_W")
 _COLUMNS = (K.OUT_T, K.OUT_Z, K.OUT_ROLL, K.OUT_PITCH, *range(K.OUT_GAP, K.OUT_GAP + 4),
-            *range(K.OUT_I, K.OUT_I + 4), K.OUT_POWER, K.OUT_REF, K.OUT_KP, K.OUT_FLAGS)
+            *range(K.OUT_I, K.OUT_I + 4), K.OUT_REF, K.OUT_KP, K.OUT_FLAGS)
 
 
 def lumped_stiffness(v: Mapping[str, Any]) -> tuple[float, float]:
@@ -46,7 +50,7 @@ def lumped_stiffness(v: Mapping[str, Any]) -> tuple[float, float]:
     return 4.0 * k_i, 4.0 * k_x
 
 
-def build_coefs(v: Mapping[str, Any]) -> np.ndarray:
+def coefficients(v: Mapping[str, Any]) -> np.ndarray:
     """Kernel coefficient vector (every block's, see chain.py)."""
     return chain.coefficients(v)
 
@@ -84,7 +88,7 @@ def equilibrium_drive(v: Mapping[str, Any], coef: np.ndarray, z_ref: float) -> n
     return np.clip(u, -limit, limit) if np.all(np.isfinite(u)) else np.zeros(3)
 
 
-class TableSimulator(Simulator):
+class Simulator(SimulatorBase):
     """Sampled simulation of the table (see module docstring and kernel.py)."""
 
     space = SPACE
@@ -93,27 +97,27 @@ class TableSimulator(Simulator):
 
     @property
     def t_s(self) -> float:
-        return float(self._state[K.S_T])
+        return float(self._st[K.S_T])
 
     @property
     def dt_s(self) -> float:
-        return float(self._coef[K.C_DT])
+        return float(self._co[K.C_DT])
 
     def status(self) -> dict[str, Any]:
-        s = self._state
+        s = self._st
         return {
             "touchdown": bool(s[K.S_TOUCH] > 0.5),
             "saturated": bool(s[K.S_SAT] > 0.5),
             "diverged": bool(s[K.S_DIVERGED] > 0.5),
             "touchdown_samples": int(s[K.S_TOUCH_SAMPLES]),
-            "lifted": bool(self._state[K.S_REF] == 0.0),
+            "lifted": bool(self._st[K.S_REF] == 0.0),
         }
 
     def _reset(self) -> None:
         K.ready()
         v = self._values
-        self._coef = build_coefs(v)
-        self._state = s = np.zeros(K.N_STATE)
+        self._co = coefficients(v)
+        self._st = s = np.zeros(K.N_STATE)
         z0 = -v["step_mm"] * 1e-3
         self._seed(z0)
         n_warm = int(round(v["warmup_s"] * v["sample_rate_hz"]))
@@ -124,7 +128,7 @@ class TableSimulator(Simulator):
 
     def _seed(self, z_ref: float) -> None:
         """Put the table at rest, level, at ``z_ref``, with currents and integrators in equilibrium."""
-        v, c, s = self._values, self._coef, self._state
+        v, c, s = self._values, self._co, self._st
         s[K.S_REF] = z_ref
         s[K.S_Q:K.S_Q + 3] = (z_ref, 0.0, 0.0)
         u = equilibrium_drive(v, c, z_ref)
@@ -144,10 +148,10 @@ class TableSimulator(Simulator):
         s[K.S_EP:K.S_EP + 4] = r - y
 
     def _apply(self, old: Mapping[str, Any], changed: Mapping[str, Any]) -> None:
-        self._coef = build_coefs(self._values)
+        self._co = coefficients(self._values)
 
     def _do_action(self, action: str) -> None:
-        s = self._state
+        s = self._st
         if action == "step":
             s[K.S_REF] = 0.0 if s[K.S_REF] != 0.0 else -self._values["step_mm"] * 1e-3
         elif action == "push":
@@ -155,9 +159,11 @@ class TableSimulator(Simulator):
 
     def _run(self, n: int) -> np.ndarray:
         out = np.empty((n, K.N_OUT))
-        K.step(self._state, self._coef, RULES, n, out)
+        K.run(n, self._co, self._st, RULES, out)
         return out
 
     def _advance(self, n_steps: int) -> Traces:
         out = self._run(max(0, n_steps))
-        return {ch.name: out[:, col].copy() for ch, col in zip(CHANNELS, _COLUMNS)}
+        traces = {ch.name: out[:, col].copy() for ch, col in zip(KERNEL_CHANNELS, _COLUMNS)}
+        traces["power_W"] = power.power_W([traces[f"i{k}_A"] for k in range(1, 5)], self._values)
+        return {ch.name: traces[ch.name] for ch in CHANNELS}
