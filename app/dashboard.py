@@ -107,8 +107,7 @@ class Dashboard:
         #: linear analysis (issue 5) in its own thread + process; python-control is imported there
         self.analysis = AnalysisWorker()
         for view in self.views.values():
-            if hasattr(view, "attach_analysis"):
-                view.attach_analysis(self.analysis)
+            view.attach_analysis(self.analysis)
         self.controls.exaggeration.value = round(self.views[first.system].scene.default_exaggeration)
         server.initial_camera.position = (0.22, -0.30, 0.20)
         server.initial_camera.look_at = (0.0, 0.0, 0.0)
@@ -161,9 +160,7 @@ class Dashboard:
             self.controls.show_presets(self.presets_of.get(name, self.presets), self.preset_of.get(name))
 
     def on_action(self, run: Run, action: str) -> None:
-        view = self.views[run.system.name]
-        if hasattr(view, "on_action"):
-            view.on_action(run, action)
+        self.views[run.system.name].on_action(run, action)
 
     def building(self, name: str) -> None:
         """Sim thread, before a machine's first simulator is built (sent before the build)."""

@@ -17,7 +17,7 @@ import threading
 import time
 import traceback
 from dataclasses import dataclass, field
-from typing import Any, Protocol
+from typing import Any, NamedTuple, Protocol
 
 import numpy as np
 
@@ -29,6 +29,22 @@ from .buffer import TraceBuffer
 PUBLISH_HZ = 30.0
 RECORD_S = 5.0          # seconds of every channel kept for the plots and the CSV
 MAX_BURST_S = 0.25      # never simulate more than this much wall time in one tick (no spiral)
+
+
+#: run commands the sim thread carries out, and the view settings it passes to the views
+COMMANDS = ("run", "pause", "reset", "speed", "system", "preset", "paper_values", "export")
+VIEW_SETTINGS = ("exaggeration", "window")
+
+
+class Request(NamedTuple):
+    """One queued request: ``op`` "set" (Param ``kind`` of ``system`` to ``value``), "trigger"
+    (action ``kind``) or "cmd" (command or view setting ``kind`` with ``value``)."""
+
+    op: str
+    system: str | None = None
+    kind: str = ""
+    value: Any = None
+    stamp: float | None = None
 
 
 @dataclass
@@ -89,15 +105,19 @@ class SimThread(threading.Thread):
     def set_param(self, system: str, name: str, value: Any) -> None:
         run = self.runs[system]
         coerced = run.system.space.coerce(name, value)
-        self._requests.put(("set", system, name, (coerced, time.monotonic())))
+        self._requests.put(Request("set", system, name, coerced, time.monotonic()))
         self._wake.set()
 
     def trigger(self, system: str, action: str) -> None:
-        self._requests.put(("trigger", system, action, None))
+        self._requests.put(Request("trigger", system, action))
         self._wake.set()
 
     def command(self, kind: str, arg: Any = None) -> None:
-        self._requests.put(("cmd", kind, arg, None))
+        """Queue a run command (:data:`COMMANDS`) or a view setting (:data:`VIEW_SETTINGS`);
+        anything else is an error here, in the caller's thread."""
+        if kind not in COMMANDS and kind not in VIEW_SETTINGS:
+            raise ValueError(f"unknown request {kind!r} (known: {', '.join(COMMANDS + VIEW_SETTINGS)})")
+        self._requests.put(Request("cmd", kind=kind, value=arg))
         self._wake.set()
 
     def stop(self, timeout: float = 1.0) -> None:
@@ -169,20 +189,20 @@ class SimThread(threading.Thread):
     def _drain(self) -> None:
         while True:
             try:
-                kind, a, b, c = self._requests.get_nowait()
+                r = self._requests.get_nowait()
             except queue.Empty:
                 return
             with self.server.atomic():
-                if kind == "set":
-                    self._apply_set(a, b, c[0])
-                    self._set_stamp = c[1]
-                elif kind == "trigger":
-                    run = self.runs[a]
-                    if run.sim is not None and a == self.active:
-                        run.sim.trigger(b)
-                        self.publisher.on_action(run, b)
+                if r.op == "set":
+                    self._apply_set(r.system, r.kind, r.value)
+                    self._set_stamp = r.stamp
+                elif r.op == "trigger":
+                    run = self.runs[r.system]
+                    if run.sim is not None and r.system == self.active:
+                        run.sim.trigger(r.kind)
+                        self.publisher.on_action(run, r.kind)
                 else:
-                    self._apply_command(a, b)
+                    self._apply_command(r.kind, r.value)
             if self._build is not None:   # "building…" has gone out with the block above
                 name, self._build = self._build, None
                 with self.server.atomic():
@@ -224,8 +244,10 @@ class SimThread(threading.Thread):
             self._reset(run)
         elif kind == "export":
             self.publisher.export(arg, run)
-        else:
+        elif kind in VIEW_SETTINGS:
             self.publisher.view_setting(kind, arg)
+        else:
+            raise ValueError(f"unknown request {kind!r}")
 
     def _switch(self, name: str) -> None:
         if name == self.active or name not in self.runs:

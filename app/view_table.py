@@ -145,8 +145,7 @@ class TableView(AnalysisFeed):
             rows += [f"| push: peak | {_fmt(r['peak'], 'mm')} |",
                      f"| push: recovery (±{RECOVERY_BAND_MM} mm) | {_fmt(r['recovery_time_s'], 's')} |",
                      f"| push: final error | {_fmt(r['final_error'], 'mm')} |"]
-        head = f"**{status.get('controller', '')}** " if status.get("controller") else ""
-        return (head + "**Live figures** (maglev_core.metrics, as the scenario report)\n\n| | |\n|---|---|\n"
+        return ("**Live figures** (maglev_core.metrics, as the scenario report)\n\n| | |\n|---|---|\n"
                 + "\n".join(rows) + ("\n\nnot lifted yet: press **step**" if not status.get("lifted", True) else ""))
 
 

@@ -41,8 +41,9 @@ def _fmt(x: float, unit: str, digits: int = 3) -> str:
 
 
 class AnalysisFeed:
-    """What both machine views share with the stability panel (issue 5): every value change
-    goes to the analysis worker, and the panel shows the newest results."""
+    """The base class of both machine views: what they share with the stability panel
+    (issue 5) — every value change goes to the analysis worker, and the panel shows the newest
+    results — and the hooks the dashboard calls on every view."""
 
     name: str
     controls: ParamControls
@@ -50,6 +51,13 @@ class AnalysisFeed:
     analysis_hooks: list[Callable[[dict], None]]
     stability: Any
     _analysed: dict | None
+
+    def attach_analysis(self, worker: Any) -> None:
+        """Main thread, before the sim thread starts: build the stability panel on ``worker``."""
+        raise NotImplementedError
+
+    def on_action(self, run: Run, action: str) -> None:
+        """Sim thread: ``action`` was triggered on ``run`` (default: nothing to show)."""
 
     def _attach_panel(self, panel: Any, worker: Any) -> None:
         """Main thread, before the sim thread starts."""

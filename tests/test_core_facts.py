@@ -35,3 +35,14 @@ def test_table_badge_levels():
 def test_bands_text_names_the_speed_range():
     p = SPACE["speed_hz"]
     assert bands_text([]) == f"no rotor speed ({p.low:g}–{p.high:g} Hz)"
+
+
+def test_an_unknown_dashboard_request_is_an_error():
+    import pytest
+
+    from app.sim_thread import COMMANDS, VIEW_SETTINGS, SimThread
+
+    thread = SimThread.__new__(SimThread)          # the check happens before anything is queued
+    with pytest.raises(ValueError, match="unknown request 'view_setting'"):
+        thread.command("view_setting", 1)
+    assert "reset" in COMMANDS and "window" in VIEW_SETTINGS
