@@ -88,9 +88,7 @@ class TableView(AnalysisFeed):
     def show_values(self, run: Run) -> None:
         self.controls.show(run.values)
         self._step = self._push_t = None
-        self._analysed = dict(run.values)
-        for hook in self.analysis_hooks:
-            hook(dict(run.values))
+        self._offer_values(run)
 
     def on_action(self, run: Run, action: str) -> None:
         t = run.sim.t_s

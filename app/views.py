@@ -65,13 +65,17 @@ class AnalysisFeed:
         self.analysis_hooks.append(lambda values: worker.submit(self.name, values))
         self.analysis_folder.visible = self.controls.folders[0].visible
 
-    def _feed_analysis(self, run: Run) -> None:
-        """Sim thread, every publish: new values (a slider, a preset, a reset) go to the
-        analysis hooks; the panel shows the newest results."""
+    def _offer_values(self, run: Run) -> None:
+        """The one route by which values reach the analysis: when they differ from the last
+        ones sent (a slider, a preset, a reset), the hooks get a copy."""
         if run.values != self._analysed:
             self._analysed = dict(run.values)
             for hook in self.analysis_hooks:
                 hook(dict(run.values))
+
+    def _feed_analysis(self, run: Run) -> None:
+        """Sim thread, every publish: offer the values; the panel shows the newest results."""
+        self._offer_values(run)
         if self.stability is not None:
             self.stability.update(run.values)
 
@@ -136,9 +140,7 @@ class BearingView(AnalysisFeed):
     def show_values(self, run: Run) -> None:
         self.controls.show(run.values)
         self._t_last = None
-        self._analysed = dict(run.values)
-        for hook in self.analysis_hooks:
-            hook(dict(run.values))
+        self._offer_values(run)
 
     def publish(self, run: Run, settings: ViewSettings) -> None:
         self._feed_analysis(run)
