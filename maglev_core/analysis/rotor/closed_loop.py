@@ -34,7 +34,8 @@ class RotorLoop:
 
 
 def _channel_controller(v: Mapping[str, Any], dt: float, rc: bool, speed_hz: float):
-    enabled = chain.enabled(v, on=("rc",) if rc else (), off=() if rc else ("rc",))
+    # the rotor kernel runs PID, C_g and RC per channel, not the bearing's notch: keep it out
+    enabled = chain.enabled(v, on=("rc",) if rc else (), off=("notch",) if rc else ("rc", "notch"))
     k = loops.controller_sampled(v, dt, enabled, speed_hz=max(speed_hz, 10.0))
     return (np.atleast_2d(k.A), np.atleast_2d(k.B), np.atleast_2d(k.C), np.atleast_2d(k.D))
 
