@@ -18,6 +18,7 @@ from maglev_core.systems import MODULES, get_system
 
 from .analysis_worker import AnalysisWorker
 from .labels import chip
+from .presentation import Presentation, build_plot_panel
 from .startup import PageHead, page_head
 from .panels import RunControls
 from .sim_thread import Run, SimThread
@@ -101,9 +102,17 @@ class Dashboard:
         self.controls = RunControls.build(gui, list(systems), first.system, self.presets_of[first.system],
                                           first_label, self.sim,
                                           exaggeration=20.0)
+        # the plots in their own panel (widened in presentation mode); its second tab: Bode / ISO
+        self.plot_panel, plots_tab, self.bode_tab = build_plot_panel(server)
+        self.presentation = Presentation.build(server, self.plot_panel, plots_tab, self.sim, present, self.head.dark)
         tab_group = gui.add_tab_group()
-        tabs = Tabs(tab_group.add_tab("controls"), tab_group.add_tab("plots"), tab_group.add_tab("tour"))
+        tabs = Tabs(tab_group.add_tab("controls"), plots_tab, tab_group.add_tab("tour"))
         self.views = {name: VIEWS[name](server, tabs, self.runs[name], self.sim) for name in systems}
+        for view in self.views.values():
+            charts = [*view.time_plots, *([view.spectrum] if hasattr(view, "spectrum") else [])]
+            self.presentation.register(charts, [view.figures])
+        if present:
+            self.presentation.apply(True)
         #: linear analysis (issue 5) in its own thread + process; python-control is imported there
         self.analysis = AnalysisWorker()
         for view in self.views.values():
@@ -191,6 +200,10 @@ class Dashboard:
             s.exaggeration = float(value)
         elif kind == "window":
             s.window_s = float(value)
+        elif kind == "present":
+            self.presentation.apply(bool(value))
+        elif kind == "dark":
+            self.presentation.set_dark(bool(value))
 
     def export(self, client: Any, run: Run) -> None:
         """Sim thread: a snapshot of the recording; app/export.py formats and sends it."""

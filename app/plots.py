@@ -66,8 +66,27 @@ def amplitude_spectrum(x: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray
     return np.fft.rfftfreq(n, dt), amp
 
 
-def _axes() -> tuple:
-    return (viser.uplot.Axis(), viser.uplot.Axis(size=Y_AXIS_PX))
+HEADROOM = 0.06       # of the y range, above the top tick and below the bottom one
+BIG_FONT_PX = 16       # presentation mode (app/presentation.py): tick labels ≥ 16 px
+
+
+def _axes(big: bool = False) -> tuple:
+    if not big:
+        return (viser.uplot.Axis(), viser.uplot.Axis(size=Y_AXIS_PX))
+    font = f"{BIG_FONT_PX}px sans-serif"
+    return (viser.uplot.Axis(font=font, size=44, space=90), viser.uplot.Axis(font=font, size=96, space=40))
+
+
+class Styled:
+    """Normal / presentation look of a chart (``handle`` is a viser uPlot handle)."""
+
+    handle: object
+
+    def style(self, big: bool) -> None:
+        from .presentation import NORMAL_ASPECT, PRESENT_ASPECT  # noqa: PLC0415 - no cycle at import
+
+        self.handle.axes = _axes(big)
+        self.handle.aspect = PRESENT_ASPECT if big else NORMAL_ASPECT
 
 
 @dataclass(frozen=True)
@@ -83,7 +102,7 @@ class TimePlotSpec:
     series: tuple[Series, ...]
 
 
-class TimePlot:
+class TimePlot(Styled):
     """One uPlot chart of several channels over the plot window."""
 
     def __init__(self, gui: viser.GuiApi, spec: TimePlotSpec, available: set[str], window_s: float = 0.2):
@@ -136,7 +155,10 @@ class TimePlot:
         mid = 0.5 * (lo + hi)
         lo_r = math.floor(min(lo, mid - MIN_SPAN / 2) / step) * step
         hi_r = math.ceil(max(hi, mid + MIN_SPAN / 2) / step) * step
-        self.y_range = (float(lo_r), float(hi_r))
+        # a little room above the top tick and below the bottom one: a tick label on the
+        # chart's edge is cut in half (uPlot draws it centred on the tick)
+        room = HEADROOM * (hi_r - lo_r)
+        self.y_range = (float(lo_r - room), float(hi_r + room))
         self.handle.scales = self._scales(self.window_s, self.y_range)
 
     def update(self, window: Traces) -> None:
@@ -150,7 +172,7 @@ class TimePlot:
         self.handle.data = (tx, *ys)
 
 
-class SpectrumPlot:
+class SpectrumPlot(Styled):
     """Amplitude spectrum of one channel over the last ``seconds`` (log amplitude)."""
 
     def __init__(self, gui: viser.GuiApi, key: str, label: str, seconds: float, f_max_hz: float):

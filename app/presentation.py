@@ -1,0 +1,98 @@
+"""Presentation mode (lecture hall, 1280×720 projector) and the plots panel.
+
+The live plots sit in their own panel (``viser`` ``add_panel``) docked on the left, the
+controls on the right, the 3D view between them, so they can be widened without the controls above them pushing charts off the
+screen. :class:`Presentation` owns the "presentation mode" and "dark theme" checkboxes of
+the main panel; the sim thread calls :meth:`Presentation.apply` (GUI callbacks only queue the
+request). Presentation mode:
+
+* the plots panel is ``PRESENT_WIDTH_PX`` wide and the controls fold into their rail (one
+  click opens them), so at 1280×720 two charts and the 3D view are on screen together;
+* chart text is ≥ 16 px: axis tick labels through uPlot's ``font`` (canvas text), titles and
+  legends through a style sheet (viser's markdown renders raw HTML, ``<style>`` included);
+* the figures tables move below the charts;
+* the theme follows the "dark theme" checkbox, which is on the main panel in both modes.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Iterable
+
+import viser
+
+from .startup import theme
+
+NORMAL_WIDTH_PX = 400
+PRESENT_WIDTH_PX = 700
+#: chart aspect (width / height of the plotting area): two charts with title and legend fit
+#: in 720 px at the presentation width
+NORMAL_ASPECT = 1.9
+PRESENT_ASPECT = 3.3
+FONT_PX = 16
+
+#: titles, legends and the plots panel's text, large (uPlot's own CSS uses 0.7–0.875 em)
+PRESENT_CSS = f"""<style>
+.uplot .u-title {{ font-size: {FONT_PX + 4}px !important; }}
+.uplot .u-legend {{ font-size: {FONT_PX}px !important; margin: 0 !important; }}
+.uplot .u-legend .u-value {{ color: var(--mantine-color-text) !important; }}
+</style>"""
+
+
+def build_plot_panel(server: viser.ViserServer) -> tuple[Any, Any, Any]:
+    """The plots panel, docked between the 3D view and the controls; its tabs: plots, Bode."""
+    panel = server.gui.add_panel()
+    plots = panel.add_tab("plots")
+    bode = panel.add_tab("Bode / ISO")
+    panel.dock_left()      # its own region: its width does not share the controls' region
+    panel.set_width(NORMAL_WIDTH_PX)
+    return panel, plots, bode
+
+
+@dataclass
+class Presentation:
+    server: viser.ViserServer
+    panel: Any
+    toggle: Any
+    dark: Any
+    style: Any
+    present: bool = False
+    charts: list = field(default_factory=list)      # objects with .style(big: bool)
+    figures: list = field(default_factory=list)     # markdown handles shown beside the charts
+
+    @classmethod
+    def build(cls, server: viser.ViserServer, panel: Any, plots_tab: Any, requests: Any, present: bool,
+              dark: bool) -> "Presentation":
+        gui = server.gui
+        with plots_tab:    # the style sheet where it is always rendered (the controls may be folded)
+            style = gui.add_html("")
+        toggle = gui.add_checkbox("presentation mode", present,
+                                  hint="Large charts and text for a projector (also: maglev dashboard --present).")
+        dark_cb = gui.add_checkbox("dark theme", dark, hint="Dark page and charts.")
+        toggle.on_update(lambda e: requests.command("present", bool(toggle.value)))
+        dark_cb.on_update(lambda e: requests.command("dark", bool(dark_cb.value)))
+        return cls(server, panel, toggle, dark_cb, style)
+
+    def register(self, charts: Iterable[Any], figures: Iterable[Any]) -> None:
+        self.charts.extend(charts)
+        self.figures.extend(figures)
+
+    def apply(self, on: bool) -> None:
+        """Switch presentation mode (sim thread, or the main thread before it starts)."""
+        self.present = on
+        self.toggle.value = on
+        if on:   # the controls fold into their rail (one click opens them)
+            self.server.gui.main_panel.minimize()
+            self.panel.expand()
+        else:
+            self.server.gui.main_panel.expand()
+        self.panel.set_width(PRESENT_WIDTH_PX if on else NORMAL_WIDTH_PX)
+        self.style.content = PRESENT_CSS if on else ""
+        for c in self.charts:
+            c.style(on)
+        for f in self.figures:
+            f.order = 1000.0 + f.order % 1000.0 if on else f.order % 1000.0
+
+    def set_dark(self, dark: bool) -> None:
+        self.dark.value = dark
+        theme(self.server, dark)
