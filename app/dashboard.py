@@ -14,13 +14,16 @@ from typing import Any
 import viser
 
 from maglev_core.presets import load_preset, preset_names
+from maglev_core.setup_file import csv_header, preset_toml
 from maglev_core.systems import MODULES, get_system
 
 from .analysis_worker import AnalysisWorker
 from .labels import chip
+from .reference import ReferenceControls
+from .setup_panel import SetupControls
 from .presentation import Presentation, build_plot_panel
 from .startup import PageHead, page_head
-from .panels import RunControls
+from .panels import RunControls, window_label
 from .sim_thread import Run, SimThread
 from .export import CsvExporter
 from .validation import ClientValueGuard
@@ -92,6 +95,7 @@ class Dashboard:
         self.runs[first.system].rebuild()
         self.settings = {name: ViewSettings(window_s=DEFAULT_WINDOW_S.get(name, 0.2)) for name in systems}
         self.exporter = CsvExporter(server)
+        self.last_setup: tuple[str, bytes] | None = None
 
         self.sim = SimThread(server, self.runs, first.system, self)
         gui = server.gui
@@ -102,9 +106,12 @@ class Dashboard:
         self.controls = RunControls.build(gui, list(systems), first.system, self.presets_of[first.system],
                                           first_label, self.sim,
                                           exaggeration=20.0)
+        self.setup = SetupControls(gui, self.sim)
         # the plots in their own panel (widened in presentation mode); its second tab: Bode / ISO
         self.plot_panel, plots_tab, self.bode_tab = build_plot_panel(server)
         self.presentation = Presentation.build(server, self.plot_panel, plots_tab, self.sim, present, self.head.dark)
+        with plots_tab:    # compare runs: hold / clear a reference (above the figures and charts)
+            self.reference = ReferenceControls(gui, self.sim)
         tab_group = gui.add_tab_group()
         tabs = Tabs(tab_group.add_tab("controls"), plots_tab, tab_group.add_tab("tour"))
         self.views = {name: VIEWS[name](server, tabs, self.runs[name], self.sim) for name in systems}
@@ -164,6 +171,9 @@ class Dashboard:
 
     def show_values(self, run: Run) -> None:
         self.views[run.system.name].show_values(run)
+        spectrum = getattr(self.views[run.system.name], "spectrum", None)
+        if spectrum is not None:
+            spectrum.reset_scale()    # the held spectrum scale starts again at a reset / preset
         name = run.system.name
         if name == self.sim.active:
             self.controls.show_presets(self.presets_of.get(name, self.presets), self.preset_of.get(name))
@@ -183,7 +193,8 @@ class Dashboard:
         if name in self.views:
             self.controls.exaggeration.value = round(self.settings[name].exaggeration
                                                      or self.views[name].scene.default_exaggeration)
-            self.controls.window.value = self.settings[name].window_s
+            self.controls.window.value = window_label(self.settings[name].window_s)
+        self.reference.show(name)
 
     def show_error(self, text: str | None) -> None:
         if text is None:
@@ -200,6 +211,15 @@ class Dashboard:
             s.exaggeration = float(value)
         elif kind == "window":
             s.window_s = float(value)
+        elif kind == "hold":
+            name = self.sim.active
+            self.reference.hold(name, self.views[name], self.runs[name].sim.t_s)
+        elif kind == "clear_reference":
+            self.reference.clear(self.sim.active, self.views[self.sim.active])
+        elif kind == "download_setup":
+            self.download_setup(value)
+        elif kind == "setup":
+            self.apply_setup(value)
         elif kind == "present":
             self.presentation.apply(bool(value))
         elif kind == "dark":
@@ -208,13 +228,34 @@ class Dashboard:
     def export(self, client: Any, run: Run) -> None:
         """Sim thread: a snapshot of the recording; app/export.py formats and sends it."""
         filename = f"{run.system.name}_traces_t{run.sim.t_s:.2f}s.csv"
-        why = self.exporter.request(client, filename, run.buffer.latest())
+        header = csv_header(run.system.name, self.preset_of[run.system.name], run.values,
+                            note=f"recorded up to t = {run.sim.t_s:.3f} s")
+        why = self.exporter.request(client, filename, run.buffer.latest(), header=header)
         if why is not None and client is not None:
             client.add_notification("CSV export not started", why, auto_close_seconds=8.0, color="yellow")
 
     @property
     def last_export(self) -> tuple[str, bytes] | None:
         return self.exporter.last_export
+
+    def download_setup(self, client: Any) -> None:
+        """The active machine's values as a preset file (sim thread)."""
+        name = self.sim.active
+        base = self.preset_of[name]
+        text = preset_toml(base, self.runs[name].values, load_preset(base).values)
+        self.last_setup = (f"{base}-setup.toml", text.encode("utf-8"))
+        target = client if client is not None else self.server
+        target.send_file_download(*self.last_setup, save_immediately=True)
+
+    def apply_setup(self, arg: tuple[Any, str | None]) -> None:
+        """An uploaded, validated setup (sim thread): loaded like a preset."""
+        preset, base = arg
+        if preset.system not in self.runs:
+            self.setup.say(f"{chip('red', 'NOT LOADED')} machine {preset.system!r} is not available here")
+            return
+        self.sim.command("values", (preset.system, dict(preset.values)))
+        # a later download is relative to the shipped preset the file was based on
+        self.preset_of[preset.system] = base if base in self.presets else REFERENCE[preset.system]
 
     def load_preset(self, name: str) -> tuple[str | None, dict]:
         """A preset offered in the dropdown; anything else loads nothing."""

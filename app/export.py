@@ -51,7 +51,7 @@ class CsvExporter:
         self.exports = 0
         self.refused = 0
 
-    def request(self, client: Any, filename: str, traces: dict) -> str | None:
+    def request(self, client: Any, filename: str, traces: dict, header: str = "") -> str | None:
         """Queue one export of ``traces`` (a snapshot) for ``client`` (None: every tab).
         Returns why it is refused, or None."""
         key = getattr(client, "client_id", None)
@@ -65,11 +65,11 @@ class CsvExporter:
                 self.refused += 1
                 return f"one export every {self.min_interval_s:g} s per tab; try again in {self.min_interval_s - (now - last):.0f} s"
             self._last[key] = now
-            self._running = self._pool.submit(self._work, client, filename, traces)
+            self._running = self._pool.submit(self._work, client, filename, traces, header)
         return None
 
-    def _work(self, client: Any, filename: str, traces: dict) -> None:
-        content = traces_csv(traces)
+    def _work(self, client: Any, filename: str, traces: dict, header: str = "") -> None:
+        content = header.encode("utf-8") + traces_csv(traces)   # header: the setup (setup_file.py)
         self.last_export = (filename, content)
         self.exports += 1
         target = client if client is not None else self.server

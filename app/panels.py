@@ -24,6 +24,18 @@ SCENARIO_ONLY = frozenset({"duration_s"})
 SPEEDS = ("0.01×", "0.1×", "0.25×", "0.5×", "1×", "2×", "5×", "10×", "20×")
 
 
+WINDOWS = ("0.05 s", "0.2 s", "1 s", "2 s")
+
+
+def window_label(seconds: float) -> str:
+    """The plot-window choice nearest to ``seconds``."""
+    return min(WINDOWS, key=lambda w: abs(window_seconds(w) - seconds))
+
+
+def window_seconds(label: str) -> float:
+    return float(label.rstrip(" s"))
+
+
 def speed_factor(label: str) -> float:
     return float(label.rstrip("×"))
 
@@ -185,8 +197,9 @@ class RunControls:
             exag = gui.add_slider("displacement exaggeration [×]", 1.0, 400.0, 1.0, round(exaggeration),
                                   hint="Drawn displacement = real displacement × this factor; real values "
                                        "stay in µm in the plots and figures.")
-            window = gui.add_slider("plot window [s]", 0.02, 2.0, 0.01, 0.2,
-                                    hint="Simulated time shown in the time plots.")
+            window = gui.add_dropdown("plot window", WINDOWS, initial_value=window_label(0.2),
+                                      hint="Simulated time shown in the time plots: 0.05 s = ten revolutions "
+                                           "at 200 Hz; 0.2 s holds the 0.1 s switch-on of Fig. 7; 1 s a table step.")
             export = gui.add_button("download recorded traces (CSV)",
                                     hint="The last seconds of every channel, at the full sample rate.")
         sys_dd.on_update(lambda e: requests.command("system", sys_dd.value))
@@ -196,7 +209,7 @@ class RunControls:
         buttons.on_click(lambda e: requests.command(buttons.value))
         speed.on_update(lambda e: requests.command("speed", speed_factor(speed.value)))
         exag.on_update(lambda e: requests.command("exaggeration", exag.value))
-        window.on_update(lambda e: requests.command("window", window.value))
+        window.on_update(lambda e: requests.command("window", window_seconds(window.value)))
         export.on_click(lambda e: requests.command("export", e.client))
         return cls(sys_dd, preset_dd, paper, buttons, buttons, buttons, speed, exag, window, export, muted)
 

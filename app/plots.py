@@ -70,6 +70,11 @@ HEADROOM = 0.06       # of the y range, above the top tick and below the bottom 
 BIG_FONT_PX = 16       # presentation mode (app/presentation.py): tick labels ≥ 16 px
 
 
+def ghost_series(label: str, color: str):
+    """A held reference trace: the live series' colour, faded and dashed."""
+    return viser.uplot.Series(label=f"{label} ref", stroke=color + "70", width=2.5, dash=(6.0, 4.0))
+
+
 def _axes(big: bool = False) -> tuple:
     if not big:
         return (viser.uplot.Axis(), viser.uplot.Axis(size=Y_AXIS_PX))
@@ -112,17 +117,46 @@ class TimePlot(Styled):
         self._frames_since_fit = 0
         self.series = tuple(s for s in spec.series if s.key in available)
         self.missing = tuple(s.key for s in spec.series if s.key not in available)
+        self._last: tuple[np.ndarray, list[np.ndarray]] | None = None
+        self.reference: tuple[np.ndarray, list[np.ndarray]] | None = None   # held ghost traces
         empty = np.zeros(2)
         self.handle = gui.add_uplot(
             data=(np.array([-window_s, 0.0]), *[empty] * len(self.series)),
-            series=(viser.uplot.Series(label="t − now [s]"),
-                    *[viser.uplot.Series(label=s.label, stroke=s.color, width=1.5) for s in self.series]),
+            series=self._series_specs(),
             title=spec.title,
             scales=self._scales(window_s),
             axes=_axes(),
             legend=viser.uplot.Legend(show=True),
             aspect=1.9,
         )
+
+    def _series_specs(self) -> tuple:
+        live = [viser.uplot.Series(label=s.label, stroke=s.color, width=1.5) for s in self.series]
+        ghosts = [ghost_series(s.label, s.color) for s in self.series] if self.reference is not None else []
+        return (viser.uplot.Series(label="t − now [s]"), *live, *ghosts)
+
+    # -- compare runs (app/reference.py) --------------------------------------------------
+    def hold(self) -> bool:
+        """Freeze the current window as ghost traces (drawn until :meth:`clear_reference`)."""
+        if self._last is None:
+            return False
+        tx, ys = self._last
+        self.reference = (tx.copy(), [y.copy() for y in ys])
+        self.handle.series = self._series_specs()
+        return True
+
+    def clear_reference(self) -> None:
+        if self.reference is not None:
+            self.reference = None
+            self.handle.series = self._series_specs()
+            if self._last is not None:
+                self.handle.data = (self._last[0], *self._last[1])
+
+    def _ghosts(self, tx: np.ndarray) -> list[np.ndarray]:
+        if self.reference is None:
+            return []
+        rt, rys = self.reference     # on the live time axis (same relative times when the window is)
+        return [np.interp(tx, rt, ry) for ry in rys]
 
     @staticmethod
     def _scales(window_s: float, y_range: tuple[float, float] | None = None) -> dict:
@@ -168,12 +202,21 @@ class TimePlot(Styled):
         # x is time relative to the newest sample: a rolling oscilloscope whose x range is
         # the same every frame (the client keeps its zoom relative to the data's x extent)
         tx, ys = envelope(t - t[-1], [window[s.key] for s in self.series])
-        self.fit_y(min(float(y.min()) for y in ys), max(float(y.max()) for y in ys))
-        self.handle.data = (tx, *ys)
+        self._last = (tx, ys)
+        shown = ys + self._ghosts(tx)
+        self.fit_y(min(float(y.min()) for y in shown), max(float(y.max()) for y in shown))
+        self.handle.data = (tx, *shown)
 
 
 class SpectrumPlot(Styled):
-    """Amplitude spectrum of one channel over the last ``seconds`` (log amplitude)."""
+    """Amplitude spectrum of one channel over the last ``seconds`` (log amplitude).
+
+    The y scale is *held*: it only grows (to the next decade above the largest line seen
+    since the last reset or preset), so switching repetitive control on makes the
+    200/400/600 Hz lines visibly shorter instead of the axis following them down.
+    A held reference (app/reference.py) is drawn as a faded dashed spectrum."""
+
+    LABEL = "amplitude"
 
     def __init__(self, gui: viser.GuiApi, key: str, label: str, seconds: float, f_max_hz: float):
         self.key, self.seconds, self.f_max_hz = key, seconds, f_max_hz
@@ -182,17 +225,48 @@ class SpectrumPlot(Styled):
         self.gain = 1000.0 if key.endswith("_A") else 1.0
         if self.gain != 1.0:
             label = label.replace("[A]", "[mA]")
+        self.label = label
         self.floor = 1e-3 if self.gain != 1.0 else 1e-6
+        self.top = 10 * self.floor
+        self.reference: tuple[np.ndarray, np.ndarray] | None = None
+        self._last: tuple[np.ndarray, np.ndarray] | None = None
         self.handle = gui.add_uplot(
             data=(np.array([0.0, f_max_hz]), np.array([self.floor, self.floor])),
-            series=(viser.uplot.Series(label="f [Hz]"), viser.uplot.Series(label=label, stroke="#d9480f", width=1.5)),
-            title=f"Spectrum of {label} (last {seconds:g} s, Hann)",
+            series=self._series_specs(),
+            title=f"Spectrum of {label} (last {seconds:g} s, Hann; held scale)",
             axes=_axes(),
-            scales={"x": viser.uplot.Scale(time=False, range=(0.0, f_max_hz)),
-                    "y": viser.uplot.Scale(distr=3, auto=True)},
+            scales=self._scales(),
             legend=viser.uplot.Legend(show=True),
             aspect=1.9,
         )
+
+    def _series_specs(self) -> tuple:
+        live = viser.uplot.Series(label=self.label, stroke="#d9480f", width=1.5)
+        extra = (ghost_series(self.label, "#d9480f"),) if self.reference is not None else ()
+        return (viser.uplot.Series(label="f [Hz]"), live, *extra)
+
+    def _scales(self) -> dict:
+        return {"x": viser.uplot.Scale(time=False, range=(0.0, self.f_max_hz)),
+                "y": viser.uplot.Scale(distr=3, auto=False, range=(self.floor, self.top))}
+
+    def reset_scale(self) -> None:
+        """Start the held scale again (a reset or a preset)."""
+        self.top = 10 * self.floor
+        self.handle.scales = self._scales()
+
+    def hold(self) -> bool:
+        if self._last is None:
+            return False
+        self.reference = (self._last[0].copy(), self._last[1].copy())
+        self.handle.series = self._series_specs()
+        return True
+
+    def clear_reference(self) -> None:
+        if self.reference is not None:
+            self.reference = None
+            self.handle.series = self._series_specs()
+            if self._last is not None:
+                self.handle.data = self._last
 
     def update(self, window: Traces, dt: float) -> None:
         x = window.get(self.key)
@@ -203,7 +277,16 @@ class SpectrumPlot(Styled):
             return
         f, a = amplitude_spectrum(x[-n:], dt)
         keep = (f > 0) & (f <= self.f_max_hz)
-        self.handle.data = (f[keep], np.maximum(self.gain * a[keep], self.floor))
+        f, a = f[keep], np.maximum(self.gain * a[keep], self.floor)
+        self._last = (f, a)
+        data = [f, a]
+        if self.reference is not None:
+            data.append(np.maximum(np.interp(f, *self.reference), self.floor))
+        peak = max(float(y.max()) for y in data[1:])
+        if peak > self.top:        # the held scale only grows, in decades
+            self.top = 10.0 ** math.ceil(math.log10(peak * 1.05))
+            self.handle.scales = self._scales()
+        self.handle.data = tuple(data)
 
 
 #: orbit scales (µm, half-width of the view): 1-2-5 steps

@@ -233,12 +233,9 @@ class SimThread(threading.Thread):
         elif kind == "system":
             self._switch(arg)
         elif kind == "preset":
-            system, values = self.publisher.load_preset(arg)
-            if system in self.runs:
-                self._switch(system)
-                self.runs[system].values = dict(values)
-                if self._build != system:   # else: built with these values right after "building…"
-                    self._reset(self.runs[system])
+            self._load_values(*self.publisher.load_preset(arg))
+        elif kind == "values":         # (system, values): an uploaded, validated setup
+            self._load_values(*arg)
         elif kind == "paper_values":
             run.values = dict(self.publisher.reference_values(self.active))
             self._reset(run)
@@ -248,6 +245,13 @@ class SimThread(threading.Thread):
             self.publisher.view_setting(kind, arg)
         else:
             raise ValueError(f"unknown request {kind!r}")
+
+    def _load_values(self, system: str, values: dict) -> None:
+        if system in self.runs:
+            self._switch(system)
+            self.runs[system].values = dict(values)
+            if self._build != system:   # else: built with these values right after "building…"
+                self._reset(self.runs[system])
 
     def _switch(self, name: str) -> None:
         if name == self.active or name not in self.runs:

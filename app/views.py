@@ -17,6 +17,7 @@ from maglev_core import metrics
 from maglev_core.bearing import params as P
 
 from . import tours
+from .numbers import fmt
 from .panels import SCENARIO_ONLY, ParamControls, Requests, Tour, action_buttons
 from .plots import OrbitScope, Series, SpectrumPlot, TimePlot, TimePlotSpec
 from .scene_bearing import BearingFrame, BearingScene
@@ -37,7 +38,7 @@ class ViewSettings:
 
 
 def _fmt(x: float, unit: str, digits: int = 3) -> str:
-    return "–" if x is None or not math.isfinite(x) else f"{x:.{digits}g} {unit}"
+    return fmt(x, unit, digits)   # meaningful digits, 0 below the model's resolution (numbers.py)
 
 
 class AnalysisFeed:

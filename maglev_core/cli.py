@@ -26,6 +26,7 @@ from .atomic import OutputError, atomic_write, check_writable
 from .numbers import NumberError, parse_number
 from .params import ParamError, parse_assignments
 from .presets import PresetError, load_preset, preset_names
+from .setup_file import csv_header
 from .sweep import cli as sweep_cli
 from .systems import get_system
 
@@ -69,7 +70,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--doc", action="store_true", help="print docs/parameters.md for all reference presets")
 
     s = sub.add_parser("simulate", help="run a preset's scenario headless")
-    s.add_argument("preset", help="preset name (see `maglev presets`) or path to a .toml file")
+    s.add_argument("preset", help="preset name (see `maglev presets`), a .toml file, or a .csv a run was saved to")
     s.add_argument("--set", action="append", default=[], metavar="NAME=VALUE", help="override a parameter")
     s.add_argument("--duration", type=number_arg, default=None, metavar="S", help="simulated time, s")
     s.add_argument("--csv", type=Path, default=None, metavar="FILE", help="write the traces as CSV")
@@ -132,12 +133,13 @@ def _summary_lines(obj: Any, indent: str = "") -> list[str]:
     return lines
 
 
-def write_csv(path: Path, traces: dict) -> None:
+def write_csv(path: Path, traces: dict, header: str = "") -> None:
     """All traces as CSV, written atomically (maglev_core.atomic): the complete file or none."""
     names = list(traces)
     columns = [traces[n] for n in names]
     try:
         with atomic_write(path, "w", newline="", encoding="utf-8") as fh:
+            fh.write(header)          # comment lines: version, preset, every value (setup_file.py)
             writer = csv.writer(fh)
             writer.writerow(names)
             for row in zip(*columns):
@@ -216,7 +218,7 @@ def cmd_simulate(args) -> int:
     budget.check(system, values, args.duration, args.max_memory)
     traces, report = system.run_scenario(values, args.duration)
     if args.csv is not None:
-        write_csv(args.csv, traces)
+        write_csv(args.csv, traces, csv_header(preset.system, preset.name, values))
     return _emit(preset, report, args.json)
 
 

@@ -68,6 +68,8 @@ def _load(name_or_path: str | Path, directory: Path, seen: tuple[str, ...]) -> P
     if len(text) > MAX_NAME_CHARS or "\0" in text:
         raise PresetError(f"preset name or path {_shown(text)} is too long ({len(text)} characters, "
                           f"at most {MAX_NAME_CHARS})" if len(text) > MAX_NAME_CHARS else "preset name contains a NUL character")
+    if text.endswith(".csv"):   # a recorded run: its header holds the setup (setup_file.py)
+        return _load_csv(Path(text), seen)
     path = Path(text) if text.endswith(".toml") else directory / f"{text}.toml"
     name = path.stem
     if name in seen:
@@ -145,3 +147,27 @@ def _base_systems(system_name: str) -> tuple[str, ...]:
         return tuple(getattr(get_system(system_name).module, "BASE_SYSTEMS", ()))
     except KeyError:
         return ()
+
+
+def _load_csv(path: Path, seen: tuple[str, ...]) -> Preset:
+    """The setup in the comment header of a CSV written by the dashboard or ``maglev simulate``."""
+    import tempfile  # noqa: PLC0415 - only here
+
+    from .setup_file import SetupError, setup_from_csv  # noqa: PLC0415
+
+    try:
+        with path.open(encoding="utf-8") as fh:
+            head = "".join(line for _, line in zip(range(1000), fh))
+    except OSError as exc:
+        raise PresetError(f"cannot read {path}: {exc.strerror}") from None
+    except UnicodeDecodeError:
+        raise PresetError(f"{path.name}: not a text file") from None
+    try:
+        toml = setup_from_csv(head)
+    except SetupError as exc:
+        raise PresetError(f"{path.name}: {exc}") from None
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp_path = Path(tmp) / f"{path.stem}.toml"
+        tmp_path.write_text(toml, encoding="utf-8")
+        p = _load(tmp_path, PRESET_DIR, seen)
+    return Preset(name=p.name, system=p.system, description=p.description, values=p.values, path=path)

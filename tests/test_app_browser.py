@@ -206,7 +206,9 @@ def test_csv_export_button_downloads_the_recorded_traces(live, page):
         button.click()
     download = info.value
     assert download.suggested_filename.startswith("bearing_traces_t") and download.suggested_filename.endswith(".csv")
-    lines = Path(download.path()).read_text().splitlines()
+    text = Path(download.path()).read_text()
+    assert text.startswith("# Maglev Lab ")          # the setup header (issue 11): comment lines
+    lines = [line for line in text.splitlines() if not line.startswith("#")]
     header = lines[0].split(",")
     for channel in ("t_s", "x_um", "y_um", "ix_A", "iy_A", "power_W"):
         assert channel in header

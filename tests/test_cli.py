@@ -50,7 +50,7 @@ def test_simulate_accepts_the_documented_set_names(capsys):
 def test_simulate_writes_csv(tmp_path, capsys):
     path = tmp_path / "run.csv"
     assert main(["simulate", "xu2017", "--duration", "0.01", "--csv", str(path)]) == 0
-    rows = list(csv.reader(path.open()))
+    rows = list(csv.reader(line for line in path.open() if not line.startswith("#")))   # setup header
     assert rows[0][:5] == ["t_s", "x_um", "y_um", "ix_A", "iy_A"]
     assert len(rows) == 1 + 200
 

@@ -1,0 +1,48 @@
+"""Compare runs: "hold as reference" freezes the current window of every plot of the active
+machine (ghost traces, faded and dashed) and a copy of its live figures; they stay while
+the user changes settings, until "clear reference".
+
+Built in the plots tab (main thread); :meth:`ReferenceControls.hold` / :meth:`clear` run on
+the sim thread (the buttons only queue a command), like every other handle write.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import viser
+
+
+def _charts(view: Any) -> list[Any]:
+    return [*getattr(view, "time_plots", []), *([view.spectrum] if hasattr(view, "spectrum") else [])]
+
+
+class ReferenceControls:
+    def __init__(self, gui: viser.GuiApi, requests: Any):
+        self.buttons = gui.add_button_group("compare runs", ("hold as reference", "clear reference"),
+                                            hint="Hold: the plots' current window and figures stay as "
+                                                 "faded dashed ghosts while you change settings.")
+        self.text = gui.add_markdown("", visible=False)
+        self.held: dict[str, str] = {}      # machine -> the figures text held with its traces
+        self.buttons.on_click(lambda e: requests.command(
+            "hold" if self.buttons.value == "hold as reference" else "clear_reference"))
+
+    def hold(self, name: str, view: Any, t_s: float) -> None:
+        if any([c.hold() for c in _charts(view)]):
+            figures = view.figures.content
+            self.held[name] = (f"**Reference** — held at t = {t_s:.2f} s (dashed, faded in the plots)\n\n"
+                               + figures)
+            self.show(name)
+
+    def clear(self, name: str, view: Any) -> None:
+        for c in _charts(view):
+            c.clear_reference()
+        self.held.pop(name, None)
+        self.show(name)
+
+    def show(self, name: str) -> None:
+        """The held figures of the machine on screen (or nothing)."""
+        text = self.held.get(name)
+        self.text.visible = text is not None
+        if text is not None:
+            self.text.content = text

@@ -1,0 +1,75 @@
+"""Save and load a setup in the page (maglev_core/setup_file.py does the file formats).
+
+* **download setup (TOML)**: the active machine's values as a preset file, ``base =`` the
+  preset they started from and only the changed values; ``maglev simulate FILE`` runs it.
+* **load setup**: a preset TOML (or a CSV this project wrote): validated exactly as
+  ``maglev simulate`` would (``load_preset``); a bad file gives a one-line message here and
+  changes nothing; a good one is queued for the sim thread like a preset.
+"""
+
+from __future__ import annotations
+
+import tempfile
+import tomllib
+from pathlib import Path
+from typing import Any
+
+import viser
+
+from maglev_core.presets import PRESET_DIR, PresetError, load_preset
+
+from .labels import chip
+
+MAX_BYTES = 1_000_000
+
+
+class SetupControls:
+    def __init__(self, gui: viser.GuiApi, requests: Any):
+        self._requests = requests
+        with gui.add_folder("save / load setup", expand_by_default=False) as self.folder:
+            self.download = gui.add_button("download setup (TOML)",
+                                           hint="The current values as a preset file: base = the preset, "
+                                                "only the changed values. `maglev simulate FILE` runs it.")
+            self.upload = gui.add_upload_button("load setup (TOML or CSV)", mime_type=".toml,.csv,text/plain",
+                                                hint="A preset file, or a CSV downloaded here: checked first; "
+                                                     "a bad file changes nothing.")
+            self.message = gui.add_markdown("", visible=False)
+        self.download.on_click(lambda e: requests.command("download_setup", e.client))
+        self.upload.on_upload(lambda e: self.received(self.upload.value.name, self.upload.value.content))
+
+    def received(self, name: str, content: bytes) -> None:
+        """Validate an uploaded file (any thread: no simulator is touched) and queue it."""
+        try:
+            preset = parse_upload(name, content)
+        except PresetError as exc:
+            self.say(f"{chip('red', 'NOT LOADED')} {exc} — nothing was changed.")
+            return
+        self._requests.command("setup", (preset, base_of(content)))
+        self.say(f"{chip('green', 'LOADED')} **{preset.name}** ({preset.system}): {preset.description}")
+
+    def say(self, text: str) -> None:
+        self.message.content = text
+        self.message.visible = True
+
+
+def base_of(content: bytes) -> str | None:
+    """The ``base`` a (valid) preset file names, if any."""
+    try:
+        base = tomllib.loads(content.decode("utf-8")).get("base")
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError):
+        return None
+    return str(base) if base is not None else None
+
+
+def parse_upload(name: str, content: bytes):
+    """A :class:`~maglev_core.presets.Preset` from an uploaded file, or :class:`PresetError`."""
+    if len(content) > MAX_BYTES:
+        raise PresetError(f"{name}: larger than {MAX_BYTES // 1000} kB, not a setup")
+    suffix = ".csv" if name.lower().endswith(".csv") else ".toml"
+    stem = Path(name).stem.replace("/", "_") or "upload"
+    if (PRESET_DIR / f"{stem}.toml").is_file():   # never shadow a shipped preset's name as a base
+        stem = f"{stem}-uploaded"
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / f"{stem}{suffix}"
+        path.write_bytes(content)
+        return load_preset(path)
