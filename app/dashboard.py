@@ -18,7 +18,10 @@ from maglev_core.setup_file import csv_header, preset_toml
 from maglev_core.systems import MODULES, get_system
 
 from .analysis_worker import AnalysisWorker
+from .geometry import DEFAULT_CAMERA
 from .labels import chip
+from .bode_panel import BodePanel
+from .payload_note import PayloadNote
 from .reference import ReferenceControls
 from .setup_panel import SetupControls
 from .presentation import Presentation, build_plot_panel
@@ -27,7 +30,7 @@ from .panels import RunControls, window_label
 from .sim_thread import Run, SimThread
 from .export import CsvExporter
 from .validation import ClientValueGuard
-from .views import BearingView, Tabs, ViewSettings
+from .views import BearingView, Tabs, ViewSettings, group_folder
 
 #: the paper's values of each machine ("reset to paper values")
 REFERENCE = {"bearing": "xu2017", "table": "hu2009"}
@@ -118,15 +121,24 @@ class Dashboard:
         for view in self.views.values():
             charts = [*view.time_plots, *([view.spectrum] if hasattr(view, "spectrum") else [])]
             self.presentation.register(charts, [view.figures])
-        if present:
-            self.presentation.apply(True)
         #: linear analysis (issue 5) in its own thread + process; python-control is imported there
         self.analysis = AnalysisWorker()
         for view in self.views.values():
             view.attach_analysis(self.analysis)
+        #: beside the table's payload slider: what the magnets can lift (maglev_core.table.payload)
+        self.payload_note = None
+        if "table" in self.views:
+            tv = self.views["table"]
+            self.payload_note = PayloadNote(gui, group_folder(tv.controls, "mismatch & payload"),
+                                            tv.controls.handles["payload_kg"])
+        #: the "Bode / ISO" tab (bearing loop), computed in the analysis child like the badge
+        self.bode = BodePanel(gui, self.bode_tab, self.analysis) if "bearing" in systems else None
+        if self.bode is not None:
+            self.presentation.register([self.bode], [])
+        if present:
+            self.presentation.apply(True)
         self.controls.exaggeration.value = round(self.views[first.system].scene.default_exaggeration)
-        server.initial_camera.position = (0.22, -0.30, 0.20)
-        server.initial_camera.look_at = (0.0, 0.0, 0.0)
+        server.initial_camera.position, server.initial_camera.look_at = DEFAULT_CAMERA
         self.show_system(first.system)
         if start:
             self.analysis.start()
@@ -148,6 +160,10 @@ class Dashboard:
     def publish(self, run: Run, stats: dict) -> None:
         name = run.system.name
         self.views[name].publish(run, self.settings[name])
+        if self.bode is not None and self.sim.frames % 3 == 0:
+            self.bode.update()
+        if name == "table" and self.payload_note is not None and self.sim.frames % 6 == 0:
+            self.payload_note.update(run.values)
         if self.sim.frames % 6 == 0:
             self.status.content = self._status_text(run, stats)
 

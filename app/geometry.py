@@ -56,3 +56,6 @@ class TableGeometry:
 
 BEARING = BearingGeometry()
 TABLE = TableGeometry()
+
+#: the default camera of the page (position, look-at), metres; the orbit inset faces it
+DEFAULT_CAMERA = ((0.22, -0.30, 0.20), (0.0, 0.0, 0.0))

@@ -19,6 +19,9 @@ import viser
 
 from . import colors, meshes, scene_render
 from .geometry import BEARING, BearingGeometry
+from .orbit_inset import OrbitInset
+
+STATOR_OPACITY = 0.3
 
 #: Poles in the order +X, +Y, -X, -Y: (angle in the bearing plane, axis, sign of its current)
 POLES = ((0.0, "x", +1.0), (math.pi / 2, "y", +1.0), (math.pi, "x", -1.0), (-math.pi / 2, "y", -1.0))
@@ -64,11 +67,12 @@ class BearingScene:
         r_face = g.shaft_radius + g.air_gap
         for side, sx in (("left", -1.0), ("right", 1.0)):
             x0 = sx * g.bearing_offset
+            # translucent stator and bias ring: the coils inside and their current colour show
             self._add(f"{side}/stator", meshes.ring(g.stator_inner, g.stator_outer, g.stator_width, x0),
-                      colors.STEEL)
+                      colors.STEEL, opacity=STATOR_OPACITY)
             self._add(f"{side}/pm_ring", meshes.ring(g.pm_inner, g.pm_outer, g.pm_width,
                                                      x0 + sx * 0.5 * (g.stator_width + g.pm_width)),
-                      colors.MAGNET)
+                      colors.MAGNET, opacity=STATOR_OPACITY + 0.2)
             poles = [meshes.radial_box(th, r_face, g.stator_inner + 0.001, g.pole_width, g.stator_width, x0)
                      for th, _, _ in POLES]
             self._add(f"{side}/poles", meshes.merge(poles), colors.DARK_STEEL)
@@ -96,6 +100,8 @@ class BearingScene:
         ]), colors.ROTOR)
         self._add("rotor/marker", meshes.radial_box(0.0, 0.6 * g.wheel_radius, g.wheel_radius + 0.001,
                                                     0.012, g.wheel_width + 0.002, 0.0), colors.MARKER)
+        # the orbit magnified above the flywheel, facing the camera, with the exaggeration stated
+        self.orbit = OrbitInset(self.server, self.root, self.clearance_um)
 
     # -- per frame (sim thread only) ------------------------------------------------------
     def update(self, f: BearingFrame) -> None:

@@ -30,6 +30,10 @@ class TableFrame:
     pushing: bool
 
 
+#: roll and pitch are drawn this much more magnified than the heave (app/scene_table.py)
+TILT_EXTRA = 250.0
+
+
 class TableScene:
     def __init__(self, server: viser.ViserServer, values: dict, root: str = "/table",
                  geom: TableGeometry = TABLE):
@@ -81,11 +85,23 @@ class TableScene:
         arrow = meshes.arrow(g.push_arrow_length, 0.002)
         arrow.apply_translation((self.push_xy[0], self.push_xy[1], g.table_thickness / 2))
         self.push_arrow = self._add("body/push_arrow", arrow, colors.PUSH, visible=False)
+        self.factor_label = self.server.scene.add_label(
+            f"{self.root}/factor_label", "", position=(0.0, -(b + g.margin + 0.03), 0.0),
+            font_screen_scale=1.1, anchor="top-center")
 
     def update(self, f: TableFrame) -> None:
         e = self.exaggeration
         z = f.z_um * 1e-6 * e
-        ra, pb = f.roll_mrad * 1e-3 * e, f.pitch_mrad * 1e-3 * e
+        # tilt magnified beyond the heave (0.02 mrad is invisible at ×4), corners kept inside
+        # the drawn gap; the label states both factors
+        et = e * TILT_EXTRA
+        limit = 0.9 * self.g.drawn_gap
+        ra = float(np.clip(f.roll_mrad * 1e-3 * et, -limit / self.b, limit / self.b))
+        pb = float(np.clip(f.pitch_mrad * 1e-3 * et, -limit / self.a, limit / self.a))
+        text = f"heave drawn ×{e:,.0f} · roll/pitch drawn ×{et:,.0f}"
+        if text != self._last.get("label"):
+            self.factor_label.text = text
+            self._last["label"] = text
         pose = np.array([z, ra * self.b, pb * self.a])       # metres at the table edge
         last = self._last.get("pose")
         if last is None or np.max(np.abs(pose - last)) > scene_render.POSITION_EPS_M:   # only what changed

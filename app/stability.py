@@ -24,14 +24,14 @@ import traceback
 from typing import Any, Mapping
 
 #: jobs per machine, in the order the worker runs them (fast first)
-JOBS = {"bearing": ("badge", "locus", "bands", "kg_range"), "table": ("table_badge",)}
+JOBS = {"bearing": ("badge", "bode", "locus", "bands", "kg_range"), "table": ("table_badge",)}
 
 
 def _depends_on(kind: str) -> frozenset | None:
     """Names of the Params a bearing job reads, from the blocks chain.py declares (None: all)."""
     from maglev_core.bearing import chain
 
-    return {"badge": chain.linear_params(),
+    return {"badge": chain.linear_params(), "bode": chain.linear_params(),
             "locus": chain.linear_params(without_blocks=("rc",)),          # PID + C_g (Fig. 4) loop
             "bands": chain.linear_params(without_params=("speed_hz",)),    # sweeps the speed itself
             "kg_range": chain.linear_params(without_blocks=("rc",), without_params=("kg",))}.get(kind)
@@ -98,7 +98,14 @@ def table_badge(v: Mapping[str, Any]) -> dict:
     return badge(v)
 
 
-RUNNERS = {"badge": bearing_badge, "locus": bearing_locus, "bands": bearing_bands, "kg_range": bearing_kg_range,
+def bearing_bode(v: Mapping[str, Any]) -> dict:
+    """Open-loop Bode, |S| and margins for the "Bode / ISO" view (analysis/bode.py)."""
+    from maglev_core.analysis.bode import bode_view
+
+    return bode_view(v)
+
+
+RUNNERS = {"badge": bearing_badge, "bode": bearing_bode, "locus": bearing_locus, "bands": bearing_bands, "kg_range": bearing_kg_range,
            "table_badge": table_badge}
 
 

@@ -168,6 +168,7 @@ class BearingView(AnalysisFeed):
         self.spectrum.update(w, dt)
         if self._frame % 3 == 0:
             self.orbit.update(tw["x_um"], tw["y_um"])
+            self.scene.orbit.update(tw["x_um"], tw["y_um"], self.scene.exaggeration)   # 3D inset
         if self._frame % 6 == 0:
             self.figures.content = self._figures(w, dt, status)
 

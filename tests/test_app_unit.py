@@ -148,7 +148,7 @@ def test_csv_export_of_recorded_traces(dash):
     dash.sim.tick(0.0)
     assert dash.exporter.wait_idle(120)       # formatted off the sim thread (app/export.py)
     name, content = dash.last_export
-    lines = content.decode().splitlines()
+    lines = [ln for ln in content.decode().splitlines() if not ln.startswith("#")]   # setup header
     assert name.startswith("bearing_traces") and name.endswith(".csv")
     assert lines[0].split(",")[:3] == ["t_s", "x_um", "y_um"]
     assert len(lines) - 1 == len(dash.runs["bearing"].buffer)

@@ -1,0 +1,37 @@
+"""Beside the table's payload slider: how much the magnets can lift at the current limit
+(``maglev_core.table.payload``, from the force law of eq. 1), and a warning beyond it."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import viser
+
+from maglev_core.table.payload import liftoff_payload_kg, max_payload_kg
+
+from .labels import chip
+
+
+class PayloadNote:
+    def __init__(self, gui: viser.GuiApi, folder: Any, slider: Any):
+        with folder:
+            self.text = gui.add_markdown("", order=slider.order + 0.01)
+        self._key: tuple | None = None
+
+    def update(self, values: dict) -> None:
+        """Sim thread: rewrite when a value it depends on changed."""
+        key = tuple(values[k] for k in ("payload_kg", "current_limit_A", "mass_kg", "bias_upper_A", "bias_lower_A",
+                                        "gap_mm", "step_mm", "turns", "pole_area_cm2"))
+        if key == self._key:
+            return
+        self._key = key
+        lift, hold = liftoff_payload_kg(values), max_payload_kg(values)
+        p = float(values["payload_kg"])
+        line = (f"At the current limit ({values['current_limit_A']:g} A) the magnets lift **≤ {lift:.1f} kg** of "
+                f"payload off the stops ({abs(values['step_mm']):g} mm below the gap) and hold ≤ {hold:.1f} kg "
+                f"at the nominal gap (eq. 1; a step or push needs current on top).")
+        if p > hold:
+            line = f"{chip('red', 'TOO HEAVY')} {p:g} kg cannot be held: the table stays on its stops. " + line
+        elif p > lift:
+            line = f"{chip('orange', 'CANNOT LIFT OFF')} {p:g} kg: the lift-off step fails. " + line
+        self.text.content = line

@@ -1,0 +1,53 @@
+"""Bode / ISO view numbers (maglev_core.analysis.bode) and the table's payload limit."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from maglev_core.presets import load_preset
+
+pytest.importorskip("control")
+
+from maglev_core.analysis import frequency, margins  # noqa: E402
+from maglev_core.analysis.bode import bode_view  # noqa: E402
+from maglev_core.table.payload import liftoff_payload_kg, max_payload_kg  # noqa: E402
+
+
+@pytest.mark.parametrize("change", [{}, {"kp": 0.8}, {"enable_rc": False}, {"enable_cg": False, "enable_rc": False}])
+def test_fast_margins_agree_with_python_control(change):
+    v = {**load_preset("xu2017").values, **change}
+    got = bode_view(v)["margins"]
+    w = frequency.dense_grid(v, True, w_min=2 * math.pi * 0.5)
+    comp = frequency.sampled(v, w)
+    ref = margins.from_loop_response(w, comp.loop(v["enable_cg"], v["enable_rc"], v["krc"]), comp.dt)
+    assert got["iso_zone"] == ref["iso_zone"]
+    for k in ("gain_db", "gain_lower_db", "phase_deg", "sensitivity_peak_db"):
+        assert got[k] == pytest.approx(ref[k], abs=0.01), k
+    for k in ("gain_f_hz", "gain_lower_f_hz", "phase_f_hz"):
+        assert got[k] == pytest.approx(ref[k], rel=1e-3), k
+
+
+def test_bode_view_changes_with_kp_and_is_finite():
+    v = load_preset("xu2017").values
+    a, b = bode_view(v), bode_view({**v, "kp": 0.8})
+    for r in (a, b):
+        for k in ("f_hz", "mag_db", "phase_deg", "sens_db"):
+            assert np.all(np.isfinite(r[k])) and len(r[k]) > 100
+        assert np.all(np.diff(r["f_hz"]) > 0)
+    assert max(b["sens_db"]) > max(a["sens_db"]) + 5     # kp 0.8 is close to the edge: zone D
+    assert b["margins"]["iso_zone"] == "D"
+
+
+def test_payload_limit_separates_lift_off_from_touchdown():
+    from maglev_core.table import run_scenario
+
+    v = load_preset("hu2009").values
+    lift, hold = liftoff_payload_kg(v), max_payload_kg(v)
+    assert 0 < lift < hold
+    _, ok = run_scenario({**v, "payload_kg": round(0.5 * lift, 2)}, 1.0)
+    _, heavy = run_scenario({**v, "payload_kg": round(1.1 * lift, 2)}, 1.0)
+    assert not ok["touchdown"] and heavy["touchdown"]
+    assert max_payload_kg({**v, "current_limit_A": 0.01}) < 1.0 < hold
