@@ -100,7 +100,7 @@ def table_badge(v: Mapping[str, Any]) -> dict:
 
 def bearing_bode(v: Mapping[str, Any]) -> dict:
     """Open-loop Bode, |S| and margins for the "Bode / ISO" view (analysis/bode.py)."""
-    from maglev_core.analysis.bode import bode_view
+    from maglev_core.analysis.bearing.bode import bode_view
 
     return bode_view(v)
 

@@ -11,8 +11,9 @@ from maglev_core.presets import load_preset
 
 pytest.importorskip("control")
 
-from maglev_core.analysis import frequency, margins  # noqa: E402
-from maglev_core.analysis.bode import bode_view  # noqa: E402
+from maglev_core.analysis.bearing import frequency  # noqa: E402
+from maglev_core.analysis.bearing.bode import bode_view  # noqa: E402
+from maglev_core.analysis.common import from_loop_response  # noqa: E402
 from maglev_core.table.payload import liftoff_payload_kg, max_payload_kg  # noqa: E402
 
 
@@ -22,7 +23,7 @@ def test_fast_margins_agree_with_python_control(change):
     got = bode_view(v)["margins"]
     w = frequency.dense_grid(v, True, w_min=2 * math.pi * 0.5)
     comp = frequency.sampled(v, w)
-    ref = margins.from_loop_response(w, comp.loop(v["enable_cg"], v["enable_rc"], v["krc"]), comp.dt)
+    ref = from_loop_response(w, comp.loop(v["enable_cg"], v["enable_rc"], v["krc"]), comp.dt)
     assert got["iso_zone"] == ref["iso_zone"]
     for k in ("gain_db", "gain_lower_db", "phase_deg", "sensitivity_peak_db"):
         assert got[k] == pytest.approx(ref[k], abs=0.01), k

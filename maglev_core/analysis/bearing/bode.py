@@ -6,12 +6,12 @@ The loop is broken at the amplifier input u, as in :mod:`.frequency` and :mod:`.
 + C_g, + repetitive control, sampled with the kernel's blocks), S = 1/(1 + L). The margins
 are found on the dense grid by interpolating between the grid points where |L| crosses 1
 (phase margin) and where L crosses the negative real axis (upper and lower gain margins, as
-:func:`.margins.from_loop_response` defines them); hand-written because
+:func:`..common.from_loop_response` defines them); hand-written because
 ``control.stability_margins`` on a 4000-point frequency response takes ≈ 1.7 s, and this view
 must follow a slider within 300 ms (a test checks both agree). The curves
 are reduced to ``n_bins`` log-spaced bins for plotting, keeping each bin's largest |L| and
 |S| (the repetitive controller's narrow peaks at the speed harmonics are not dropped).
-The ISO 14839-3 zone limits on the peak of |S| are :data:`.margins.ZONES` (A < 9.5 dB,
+The ISO 14839-3 zone limits on the peak of |S| are :data:`.common.ZONES` (A < 9.5 dB,
 B < 12 dB, C < 14 dB).
 """
 
@@ -22,7 +22,8 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from . import frequency, margins
+from .. import common
+from . import frequency
 
 
 def _db(x: np.ndarray) -> np.ndarray:
@@ -30,7 +31,7 @@ def _db(x: np.ndarray) -> np.ndarray:
 
 
 def fast_margins(w: np.ndarray, loop: np.ndarray) -> dict:
-    """The fields of :func:`.margins.from_loop_response`, from grid crossings (interpolated)."""
+    """The fields of :func:`..common.from_loop_response`, from grid crossings (interpolated)."""
     mag = np.abs(loop)
     lm = np.log(np.maximum(mag, 1e-300))
     pms, gains = [], []
@@ -52,13 +53,13 @@ def fast_margins(w: np.ndarray, loop: np.ndarray) -> dict:
     _, p_min, w_p = min(pms) if pms else (math.inf, math.inf, math.nan)
     sens = np.abs(1.0 / (1.0 + loop))
     j = int(np.argmax(sens))
-    peak_db = margins._db(float(sens[j]))
+    peak_db = common.db(float(sens[j]))
     return {
-        "gain_db": margins._db(g_up), "gain_f_hz": float(w_up / (2 * math.pi)),
-        "gain_lower_db": margins._db(g_lo), "gain_lower_f_hz": float(w_lo / (2 * math.pi)),
+        "gain_db": common.db(g_up), "gain_f_hz": float(w_up / (2 * math.pi)),
+        "gain_lower_db": common.db(g_lo), "gain_lower_f_hz": float(w_lo / (2 * math.pi)),
         "phase_deg": float(p_min), "phase_f_hz": float(w_p / (2 * math.pi)),
         "sensitivity_peak_db": peak_db, "sensitivity_peak_f_hz": float(w[j] / (2 * math.pi)),
-        "iso_zone": margins.iso_zone(peak_db),
+        "iso_zone": common.iso_zone(peak_db),
     }
 
 
@@ -90,5 +91,5 @@ def bode_view(v: Mapping[str, Any], n_bins: int = 300, f_min_hz: float = 1.0) ->
         out_sens.append(sens[j])
     name = "PID" + (" + C_g" if cg else "") + (" + RC" if rc else "")
     return {"loop": name, "f_hz": out_f, "mag_db": out_mag, "phase_deg": out_phase, "sens_db": out_sens,
-            "margins": m, "zones_db": [limit for _, limit in margins.ZONES],
-            "zone_names": [z for z, _ in margins.ZONES] + ["D"]}
+            "margins": m, "zones_db": [limit for _, limit in common.ZONES],
+            "zone_names": [z for z, _ in common.ZONES] + ["D"]}

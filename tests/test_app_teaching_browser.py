@@ -1,0 +1,252 @@
+"""Issue 11 in a real browser at 1280×720 (a projector): start-up state, presentation mode,
+labels, compare runs, the Bode / ISO view, save / load setup, and pixels of the 3D view."""
+
+from __future__ import annotations
+
+import io
+import json
+import re
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+sync_api = pytest.importorskip("playwright.sync_api")
+CHROMIUM = Path("/usr/bin/chromium")
+if not CHROMIUM.exists():  # pragma: no cover
+    pytest.skip("needs /usr/bin/chromium", allow_module_level=True)
+
+from app.scene_bearing import BearingFrame  # noqa: E402
+from app.server import shutdown, start  # noqa: E402
+from maglev_core.bearing.params import SPACE as BEARING  # noqa: E402
+from maglev_core.presets import load_preset  # noqa: E402
+from maglev_core.table.params import SPACE as TABLE  # noqa: E402
+
+from .test_app_browser import ARGS, CEILING_MS, CEILING_S, free_port, set_number, wait_until  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+VIEW = {"width": 1280, "height": 720}
+SNAKE = re.compile(r"^[a-z]{2,}_[A-Za-z0-9_]+( \[.*\])?$")
+
+
+@pytest.fixture(scope="module")
+def browser():
+    with sync_api.sync_playwright() as p:
+        b = p.chromium.launch(executable_path=str(CHROMIUM), args=ARGS)
+        yield b
+        b.close()
+
+
+def test_title_and_starting_state_before_the_simulator_exists(browser):
+    """The page shows the title and "starting the simulator…" while the models are still
+    loading: ``on_listening`` runs before the Dashboard is built, and it waits for the page."""
+    seen: dict = {}
+    page = browser.new_page(viewport=VIEW)
+
+    def listening(server):
+        t0 = time.perf_counter()
+        page.goto(f"http://127.0.0.1:{server.get_port()}/")
+        page.get_by_text("Maglev Lab").first.wait_for(timeout=CEILING_MS)
+        page.get_by_text("starting the simulator…").first.wait_for(timeout=CEILING_MS)
+        seen["seconds"] = time.perf_counter() - t0    # the benchmark reports this figure
+        seen["dashboard_built"] = "dash" in seen
+
+    server, dash = start(port=free_port(), on_listening=listening)
+    seen["dash"] = dash
+    try:
+        assert seen["dashboard_built"] is False and seen["seconds"] > 0
+        page.get_by_text(re.compile(r"· running ·")).first.wait_for(timeout=CEILING_MS)
+    finally:
+        page.close()
+        shutdown(server, dash)
+
+
+@pytest.fixture(scope="module")
+def live():
+    server, dash = start(port=free_port())
+    yield server, dash
+    shutdown(server, dash)
+
+
+@pytest.fixture(scope="module")
+def page(live, browser):
+    server, dash = live
+    pg = browser.new_page(viewport=VIEW, accept_downloads=True)
+    pg.goto(f"http://127.0.0.1:{server.get_port()}/")
+    pg.get_by_text(re.compile(r"· running ·")).first.wait_for(timeout=CEILING_MS)
+    yield pg
+    pg.close()
+
+
+@pytest.fixture()
+def fresh(live, page):
+    server, dash = live
+    dash.sim.command("present", False)
+    dash.sim.command("clear_reference")
+    dash.sim.command("paper_values")
+    assert wait_until(lambda: dash.runs["bearing"].sim.values == dash.reference_values("bearing"))
+    page.get_by_role("tab", name="controls").click()
+    page.get_by_role("tab", name="plots").click()
+    return page
+
+
+CHARTS_JS = """() => [...document.querySelectorAll('.uplot')].map(c => {
+  const r = c.getBoundingClientRect(), t = c.querySelector('.u-title'), l = c.querySelector('.u-legend');
+  return {title: t && t.textContent, top: r.top, bottom: r.bottom, left: r.left, right: r.right,
+          title_px: t ? parseFloat(getComputedStyle(t).fontSize) : 0,
+          legend_px: l ? parseFloat(getComputedStyle(l).fontSize) : 0};
+})"""
+
+
+def test_presentation_mode_two_charts_in_view_with_16px_text(live, fresh):
+    server, dash = live
+    fresh.get_by_text("presentation mode", exact=True).first.click()
+    assert wait_until(lambda: dash.presentation.present)
+
+    def in_view():
+        return [c for c in fresh.evaluate(CHARTS_JS)
+                if c["top"] >= 0 and c["bottom"] <= VIEW["height"] and c["left"] >= 0 and c["right"] <= VIEW["width"]
+                and c["bottom"] - c["top"] > 100]
+
+    assert wait_until(lambda: len(in_view()) >= 2 and all(c["title_px"] >= 16 for c in in_view()), timeout=CEILING_S)
+    charts = in_view()
+    assert all(c["legend_px"] >= 16 and c["title_px"] >= 16 for c in charts), charts
+    # tick labels are canvas text: their font is the chart's axis option (16 px in this mode)
+    assert all(a["font"].startswith("16px") for p in dash.views["bearing"].time_plots for a in p.handle.axes)
+    # the dark theme is one click on the main panel (not under viser's dev settings)
+    dash.sim.command("present", False)
+    assert wait_until(lambda: not dash.presentation.present)
+    fresh.get_by_text("dark theme", exact=True).first.click()
+    assert wait_until(lambda: fresh.evaluate(
+        "() => document.documentElement.getAttribute('data-mantine-color-scheme')") == "dark", timeout=CEILING_S)
+    dash.sim.command("dark", False)
+
+
+def test_labels_contain_no_raw_snake_case_names(live, fresh):
+    fresh.get_by_role("tab", name="controls").click()
+    texts = set(fresh.evaluate("""() => { const out = [];
+        const w = document.createTreeWalker(document.body, NodeFilter.SHOW_TEXT);
+        while (w.nextNode()) { const t = w.currentNode.textContent.trim(); if (t) out.push(t); }
+        return out; }"""))
+    names = {p.name for p in BEARING} | {p.name for p in TABLE}
+    assert not [t for t in texts if t in names or SNAKE.match(t)]
+    for name in ("kp", "kg", "enable_cg", "speed_hz", "unbalance_um"):
+        assert BEARING[name].label in texts, BEARING[name].label
+    assert any(t.startswith("PID proportional gain k_p") for t in texts)     # help visible, not a hover
+
+
+def _legend_labels(pg, title):
+    return pg.evaluate("""(title) => { const c = [...document.querySelectorAll('.uplot')].find(
+        c => c.querySelector('.u-title') && c.querySelector('.u-title').textContent === title);
+        return c ? [...c.querySelectorAll('.u-series .u-label')].map(e => e.textContent) : null; }""", title)
+
+
+def test_reference_trace_stays_after_a_gain_change(live, fresh):
+    server, dash = live
+    fresh.get_by_role("button", name="hold as reference").click()
+    assert wait_until(lambda: "i_x [A] ref" in (_legend_labels(fresh, "Coil current [A]") or []))
+    fresh.get_by_role("tab", name="controls").click()
+    set_number(fresh, BEARING["kp"].label, 0.6)
+    assert wait_until(lambda: dash.runs["bearing"].sim.values["kp"] == 0.6)
+    fresh.get_by_role("tab", name="plots").click()
+    f0 = dash.sim.frames
+    assert wait_until(lambda: dash.sim.frames > f0 + 30)
+    assert "i_x [A] ref" in _legend_labels(fresh, "Coil current [A]")
+    assert fresh.get_by_text("Reference", exact=False).first.is_visible()
+    fresh.get_by_role("button", name="clear reference").click()
+    assert wait_until(lambda: "i_x [A] ref" not in (_legend_labels(fresh, "Coil current [A]") or ["i_x [A] ref"]))
+
+
+def _peak_text(pg):
+    cell = pg.get_by_text("peak of |S|", exact=True).first
+    return cell.locator("xpath=following-sibling::td[1]").text_content()
+
+
+def test_bode_iso_view_changes_when_kp_changes(live, fresh):
+    server, dash = live
+    fresh.get_by_role("tab", name="Bode / ISO").click()
+    fresh.get_by_text("peak of |S|", exact=True).first.wait_for(timeout=CEILING_MS)
+    before = _peak_text(fresh)
+    assert _legend_labels(fresh, "Sensitivity |S(jω)| with ISO 14839-3 zone limits")[2].startswith("zone A|B")
+    fresh.get_by_role("tab", name="controls").click()
+    set_number(fresh, BEARING["kp"].label, 0.8)
+    assert wait_until(lambda: _peak_text(fresh) != before, timeout=CEILING_S)
+    assert "zone D" in fresh.get_by_text(re.compile("ISO 14839-3: ")).first.text_content()
+    fresh.get_by_role("tab", name="plots").click()
+
+
+def _open_setup(pg):
+    button = pg.get_by_role("button", name="download setup (TOML)")
+    if not button.is_visible():
+        pg.get_by_text("save / load setup", exact=True).first.click()
+    return button
+
+
+def test_downloaded_setup_runs_with_maglev_simulate_and_reproduces_the_values(live, fresh, tmp_path):
+    server, dash = live
+    fresh.get_by_role("tab", name="controls").click()
+    set_number(fresh, BEARING["kp"].label, 0.5)
+    set_number(fresh, BEARING["unbalance_um"].label, 12.5)
+    assert wait_until(lambda: dash.runs["bearing"].values["unbalance_um"] == 12.5 and dash.runs["bearing"].values["kp"] == 0.5)
+    with fresh.expect_download(timeout=CEILING_MS) as info:
+        _open_setup(fresh).click()
+    path = tmp_path / info.value.suggested_filename
+    info.value.save_as(path)
+    text = path.read_text()
+    assert 'base = "xu2017"' in text and "kp = 0.5" in text and "unbalance_um = 12.5" in text
+    assert load_preset(path).values == dash.runs["bearing"].values
+    out = subprocess.run([sys.executable, "-m", "maglev_core", "simulate", str(path), "--duration", "0.02", "--json"],
+                         cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr
+    assert json.loads(out.stdout)["preset"] == path.stem
+
+
+def test_a_bad_uploaded_file_leaves_the_values_unchanged(live, fresh):
+    server, dash = live
+    _open_setup(fresh)
+    before = dict(dash.runs["bearing"].values)
+    fresh.locator("input[type=file]").first.set_input_files(
+        {"name": "broken.toml", "mimeType": "text/plain", "buffer": b'base = "xu2017"\n[params]\nkp = 99\n'})
+    fresh.get_by_text(re.compile("NOT LOADED")).first.wait_for(timeout=CEILING_MS)
+    time.sleep(0.5)
+    assert dash.runs["bearing"].values == before
+    fresh.locator("input[type=file]").first.set_input_files(
+        {"name": "good.toml", "mimeType": "text/plain", "buffer": b'base = "xu2017"\n[params]\nkp = 0.45\n'})
+    assert wait_until(lambda: dash.runs["bearing"].sim is not None and dash.runs["bearing"].sim.values["kp"] == 0.45)
+
+
+def _canvas_png(pg) -> np.ndarray:
+    from PIL import Image
+
+    box = pg.locator("canvas").first.bounding_box()
+    shot = pg.screenshot(clip=box)
+    return np.asarray(Image.open(io.BytesIO(shot)).convert("RGB")).astype(int)
+
+
+def test_3d_view_pixels_change_with_coil_current_and_orbit(live, fresh):
+    """At the default camera: a coil current or an orbit changes a measurable region."""
+    server, dash = live
+    dash.sim.command("pause")
+    scene = dash.views["bearing"].scene
+    assert wait_until(lambda: not dash.sim.running)
+
+    def show(ix, orbit_um):
+        with server.atomic():
+            scene.update(BearingFrame(0.0, 0.0, ix, 0.0, 0.0, False))
+            a = np.linspace(0, 2 * np.pi, 200)
+            scene.orbit.update(orbit_um * np.cos(a), orbit_um * np.sin(a), scene.exaggeration)
+        time.sleep(1.5)       # software WebGL: let a few frames render
+        return _canvas_png(fresh)
+
+    base = show(0.0, 0.0)
+    hot = show(scene.current_full_scale_A, 0.0)
+    moving = show(0.0, 10.0)
+    changed_coils = int((np.abs(hot - base).sum(axis=2) > 60).sum())
+    changed_orbit = int((np.abs(moving - base).sum(axis=2) > 60).sum())
+    dash.sim.command("run")
+    assert changed_coils > 150, changed_coils      # coil colours visible through the stator
+    assert changed_orbit > 100, changed_orbit      # a 10 µm orbit inside the 150 µm circle
