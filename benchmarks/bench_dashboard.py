@@ -8,7 +8,8 @@ Diagnostics: what the server sends per published frame (messages by type, bytes)
 busy the page's main thread is (animation frames/s, JavaScript timer rate, share of time in
 long tasks) -- with the 3D view shown and with it hidden, to tell WebGL cost from plot cost.
 Targets (issue 4): 1× at 20 kHz, ≥ 25 publishes/s, CPU < 30 % of one core, latency < 150 ms,
-usable page < 5 s warm.
+usable page < 5 s warm. Issue 11: the title and "starting the simulator…" ≤ 1 s after the URL
+is printed, usable ≤ 3 s warm, machine switch ≤ 2 s warm, presentation mode CPU < 30 %.
 
     python benchmarks/bench_dashboard.py [--seconds 20]
 
@@ -120,9 +121,10 @@ def number_input(pg, label: str):
         "xpath=ancestor::div[contains(@class,'mantine-Flex-root')][1]//input[contains(@class,'NumberInput-input')]")
 
 
-def startup_time(browser, cache_dir: str) -> tuple[float, float, float]:
-    """Seconds from spawning ``python run_dashboard.py`` to (the server answering, the page
-    loaded, the page showing a running simulation)."""
+def startup_time(browser, cache_dir: str) -> tuple[float, float, float, float]:
+    """Seconds from spawning ``python run_dashboard.py`` to (the URL printed, the title and
+    "starting the simulator…" shown -- measured from the URL line --, the page loaded, the page
+    showing a running simulation)."""
     port = free_port()
     env = {**os.environ, "NUMBA_CACHE_DIR": cache_dir}
     t0 = time.perf_counter()
@@ -130,7 +132,7 @@ def startup_time(browser, cache_dir: str) -> tuple[float, float, float]:
                             stdout=subprocess.PIPE, stderr=subprocess.DEVNULL)
     t_listen: list[float] = []
 
-    def watch():   # the server prints its URL line once it listens
+    def watch():   # the server prints its URL line once the page shows the title
         for line in proc.stdout:
             if b"Maglev Lab dashboard:" in line and not t_listen:
                 t_listen.append(time.perf_counter() - t0)
@@ -138,23 +140,41 @@ def startup_time(browser, cache_dir: str) -> tuple[float, float, float]:
     import threading
     threading.Thread(target=watch, daemon=True).start()
     try:
-        pg = browser.new_page(viewport={"width": 1400, "height": 1000})
-        while True:
-            try:
-                pg.goto(f"http://127.0.0.1:{port}/", timeout=20000)
-                break
-            except Exception:  # noqa: BLE001 - not listening yet
-                if time.perf_counter() - t0 > 120:
-                    raise
-                time.sleep(0.05)
+        pg = browser.new_page(viewport={"width": 1280, "height": 720})
+        while not t_listen:            # a user opens the address once it is printed
+            if time.perf_counter() - t0 > 120 or proc.poll() is not None:
+                raise RuntimeError("the dashboard did not print its address")
+            time.sleep(0.01)
+        pg.goto(f"http://127.0.0.1:{port}/", timeout=60000)
         t_loaded = time.perf_counter() - t0
+        pg.get_by_text("Maglev Lab").first.wait_for(timeout=60000)
+        t_title = time.perf_counter() - t0 - t_listen[0]
         pg.get_by_text("· running ·").first.wait_for(timeout=60000)
         dt = time.perf_counter() - t0
         pg.close()
-        return t_listen[0] if t_listen else float("nan"), t_loaded, dt
+        return t_listen[0], t_title, t_loaded, dt
     finally:
         proc.send_signal(2)
         proc.wait(10)
+
+
+def machine_switch(pg, dash, target: str) -> tuple[float, float]:
+    """Seconds from choosing ``target`` to the page showing "building …" and to it showing the
+    target machine running (its simulator built on first use)."""
+    import re
+
+    t0 = time.perf_counter()
+    dash.sim.command("system", target)          # as the machine dropdown does
+    t_building = float("nan")
+    building = pg.get_by_text(re.compile(f"building the {target} simulator"))
+    running = pg.get_by_text(re.compile(rf"^{target} · t = .* · running"))
+    while time.perf_counter() - t0 < 60:
+        if t_building != t_building and building.count():
+            t_building = time.perf_counter() - t0
+        if running.count():
+            return t_building, time.perf_counter() - t0
+        time.sleep(0.01)
+    return t_building, float("nan")
 
 
 def main() -> int:
@@ -217,6 +237,17 @@ def main() -> int:
                     latencies.append(time.perf_counter() - t0)
                     break
         server_lat = sorted(sim.set_latencies)
+
+        # machine switch (first use of the table: its simulator is built then), and back
+        switch = machine_switch(pg, dash, "table")
+        back = machine_switch(pg, dash, "bearing")
+        # presentation mode: the server's CPU share with the large charts
+        pg.set_viewport_size({"width": 1280, "height": 720})
+        dash.sim.command("present", True)
+        time.sleep(2.0)
+        c0, w0 = time.process_time(), time.perf_counter()
+        time.sleep(max(5.0, args.seconds / 2))
+        cpu_present = (time.process_time() - c0) / (time.perf_counter() - w0)
         shutdown(server, dash)
         browser.close()
 
@@ -229,9 +260,15 @@ def main() -> int:
     print(f"slider -> plot, in the page : median {1000 * med(latencies):.0f} ms, max "
           f"{1000 * max(latencies, default=float('nan')):.0f} ms over {len(latencies)} changes (target < 150 ms)")
     print(f"  of which server (request -> frame sent): median {1000 * med(server_lat):.1f} ms")
-    print(f"startup to usable page      : cold numba cache {cold[2]:.1f} s, warm {warm[2]:.1f} s  (target < 5 s warm)")
-    for name, (a, b, c) in (("cold", cold), ("warm", warm)):
-        print(f"  {name}: server listening {a:.1f} s, page loaded {b:.1f} s, running simulation shown {c:.1f} s")
+    print(f"time to title (URL printed -> title and 'starting the simulator…' in the page): "
+          f"cold {cold[1]:.2f} s, warm {warm[1]:.2f} s  (target ≤ 1 s)")
+    print(f"startup to usable page      : cold numba cache {cold[3]:.1f} s, warm {warm[3]:.1f} s  (target ≤ 3 s warm)")
+    for name, (a, t, b, c) in (("cold", cold), ("warm", warm)):
+        print(f"  {name}: URL printed {a:.1f} s, page loaded {b:.1f} s, running simulation shown {c:.1f} s")
+    print(f"machine switch bearing -> table (first use, builds it): 'building…' shown {switch[0]:.2f} s, "
+          f"table running shown {switch[1]:.2f} s  (target ≤ 2 s warm); back to the bearing {back[1]:.2f} s")
+    print(f"server process CPU, presentation mode (1280×720, bearing): {100 * cpu_present:.1f} % of one core "
+          f"(target < 30 %)")
     print("per published frame, the server sends:")
     for k, (n, b) in sorted(per_frame.items(), key=lambda kv: -kv[1][1]):
         print(f"  {k:28s} {n:5.2f} messages  {b / 1000:7.2f} kB")

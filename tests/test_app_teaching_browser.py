@@ -108,11 +108,13 @@ def test_presentation_mode_two_charts_in_view_with_16px_text(live, fresh):
     assert wait_until(lambda: dash.presentation.present)
 
     def in_view():
+        fresh.evaluate("() => document.querySelectorAll('*').forEach(e => { if (e.scrollTop) e.scrollTop = 0; })")
         return [c for c in fresh.evaluate(CHARTS_JS)
                 if c["top"] >= 0 and c["bottom"] <= VIEW["height"] and c["left"] >= 0 and c["right"] <= VIEW["width"]
                 and c["bottom"] - c["top"] > 100]
 
-    assert wait_until(lambda: len(in_view()) >= 2 and all(c["title_px"] >= 16 for c in in_view()), timeout=CEILING_S)
+    ok = wait_until(lambda: len(in_view()) >= 2 and all(c["title_px"] >= 16 for c in in_view()), timeout=CEILING_S)
+    assert ok, fresh.evaluate(CHARTS_JS)
     charts = in_view()
     assert all(c["legend_px"] >= 16 and c["title_px"] >= 16 for c in charts), charts
     # tick labels are canvas text: their font is the chart's axis option (16 px in this mode)

@@ -1,0 +1,65 @@
+"""Screenshots of the dashboard at 1280×720 in presentation mode (docs/ and README):
+``python tools/screenshots.py`` writes docs/present-bearing.png and docs/present-table.png.
+
+Headless Debian Chromium (software WebGL). viser's "software WebGL rendering detected"
+notice is closed first (it is the browser's state, not the dashboard's).
+"""
+
+from __future__ import annotations
+
+import re
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from playwright.sync_api import sync_playwright  # noqa: E402
+
+from app.server import shutdown, start  # noqa: E402
+
+ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
+        "--disable-component-update", "--disable-sync", "--no-first-run"]
+
+
+def close_notices(pg) -> None:
+    for b in pg.locator(".mantine-Notification-root button").all():
+        try:
+            b.click(timeout=2000)
+        except Exception:  # noqa: BLE001 - already gone
+            pass
+
+
+def main() -> int:
+    server, dash = start(port=0, present=True)
+    try:
+        with sync_playwright() as p:
+            b = p.chromium.launch(executable_path="/usr/bin/chromium", args=ARGS)
+            pg = b.new_page(viewport={"width": 1280, "height": 720})
+            pg.goto(f"http://127.0.0.1:{server.get_port()}/")
+            pg.get_by_text("Coil current [A]").first.wait_for(timeout=90000)
+            deadline = time.monotonic() + 90
+            while not dash.runs["bearing"].sim or dash.runs["bearing"].sim.t_s < 3.0:
+                if time.monotonic() > deadline:
+                    raise RuntimeError("the bearing did not run")
+                time.sleep(0.1)
+            close_notices(pg)
+            time.sleep(2.0)
+            pg.screenshot(path=str(ROOT / "docs" / "present-bearing.png"))
+            dash.sim.command("system", "table")
+            pg.get_by_text("Heave z [µm]").first.wait_for(timeout=90000)
+            time.sleep(1.0)
+            dash.sim.trigger("table", "step")
+            time.sleep(2.5)
+            close_notices(pg)
+            pg.screenshot(path=str(ROOT / "docs" / "present-table.png"))
+            b.close()
+    finally:
+        shutdown(server, dash)
+    print("wrote docs/present-bearing.png, docs/present-table.png")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
