@@ -59,6 +59,7 @@ class Presentation:
     present: bool = False
     charts: list = field(default_factory=list)      # objects with .style(big: bool)
     figures: list = field(default_factory=list)     # markdown handles shown beside the charts
+    _orders: dict = field(default_factory=dict)     # their original order
 
     @classmethod
     def build(cls, server: viser.ViserServer, panel: Any, plots_tab: Any, requests: Any, present: bool,
@@ -75,7 +76,9 @@ class Presentation:
 
     def register(self, charts: Iterable[Any], figures: Iterable[Any]) -> None:
         self.charts.extend(charts)
-        self.figures.extend(figures)
+        for f in figures:
+            self.figures.append(f)
+            self._orders[id(f)] = f.order    # viser's default orders grow process-wide
 
     def apply(self, on: bool) -> None:
         """Switch presentation mode (sim thread, or the main thread before it starts)."""
@@ -90,8 +93,9 @@ class Presentation:
         self.style.content = PRESENT_CSS if on else ""
         for c in self.charts:
             c.style(on)
-        for f in self.figures:
-            f.order = 1000.0 + f.order % 1000.0 if on else f.order % 1000.0
+        below = max((c.handle.order for c in self.charts if hasattr(c, "handle")), default=0.0) + 1.0
+        for k, f in enumerate(self.figures):   # below every chart, or back to where it was
+            f.order = below + 0.01 * k if on else self._orders[id(f)]
 
     def set_dark(self, dark: bool) -> None:
         self.dark.value = dark

@@ -143,6 +143,8 @@ def test_presentation_mode_enlarges_the_charts(bearing):
     dash.sim.tick(0.05)
     assert all(a.get("font", "").startswith(f"{BIG_FONT_PX}px") for a in plot.handle.axes)
     assert "font-size" in dash.presentation.style.content
+    figures = dash.views["bearing"].figures
+    assert figures.order > max(p.handle.order for p in dash.views["bearing"].time_plots)   # below the charts
     dash.sim.command("present", False)
     dash.sim.tick(0.05)
     assert dash.presentation.style.content == "" and "font" not in plot.handle.axes[0]
