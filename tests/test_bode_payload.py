@@ -7,6 +7,7 @@ import math
 import numpy as np
 import pytest
 
+from maglev_core.bearing import chain
 from maglev_core.presets import load_preset
 
 pytest.importorskip("control")
@@ -23,7 +24,7 @@ def test_fast_margins_agree_with_python_control(change):
     got = bode_view(v)["margins"]
     w = frequency.dense_grid(v, True, w_min=2 * math.pi * 0.5)
     comp = frequency.sampled(v, w)
-    ref = from_loop_response(w, comp.loop(v["enable_cg"], v["enable_rc"], v["krc"]), comp.dt)
+    ref = from_loop_response(w, comp.loop(chain.enabled(v), v["krc"]), comp.dt)
     assert got["iso_zone"] == ref["iso_zone"]
     for k in ("gain_db", "gain_lower_db", "phase_deg", "sensitivity_peak_db"):
         assert got[k] == pytest.approx(ref[k], abs=0.01), k

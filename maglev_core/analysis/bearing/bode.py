@@ -22,6 +22,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
+from ...bearing import chain
 from .. import common
 from . import frequency
 
@@ -69,10 +70,10 @@ def _wrap(a: float) -> float:
 
 def bode_view(v: Mapping[str, Any], n_bins: int = 300, f_min_hz: float = 1.0) -> dict:
     """Curves (Hz, dB, degrees) and margins of the loop as configured in ``v``."""
-    cg, rc = bool(v["enable_cg"]), bool(v["enable_rc"])
+    enabled = chain.enabled(v)
     w = frequency.dense_grid(v, True, w_min=2 * math.pi * 0.5)
     comp = frequency.sampled(v, w)
-    loop = comp.loop(cg, rc, float(v["krc"]))
+    loop = comp.loop(enabled, float(v["krc"]))
     m = fast_margins(w, loop)
     f = w / (2 * math.pi)
     keep = f >= f_min_hz
@@ -89,7 +90,7 @@ def bode_view(v: Mapping[str, Any], n_bins: int = 300, f_min_hz: float = 1.0) ->
         out_mag.append(mag[sel].max())
         out_phase.append(phase[j])
         out_sens.append(sens[j])
-    name = "PID" + (" + C_g" if cg else "") + (" + RC" if rc else "")
+    name = "PID" + "".join(f" + {chain.LAYOUT.block(b).label}" for b in chain.SWITCHABLE if b in enabled)
     return {"loop": name, "f_hz": out_f, "mag_db": out_mag, "phase_deg": out_phase, "sens_db": out_sens,
             "margins": m, "zones_db": [limit for _, limit in common.ZONES],
             "zone_names": [z for z, _ in common.ZONES] + ["D"]}
