@@ -147,15 +147,19 @@ def startup_time(browser, cache_dir: str) -> tuple[float, float, float, float]:
             time.sleep(0.01)
         pg.goto(f"http://127.0.0.1:{port}/", timeout=60000)
         t_loaded = time.perf_counter() - t0
-        pg.get_by_text("Maglev Lab").first.wait_for(timeout=60000)
+        pg.get_by_text("Maglev Lab").first.wait_for(timeout=300000)
         t_title = time.perf_counter() - t0 - t_listen[0]
-        pg.get_by_text("· running ·").first.wait_for(timeout=60000)
+        pg.get_by_text("· running ·").first.wait_for(timeout=300000)   # a cold numba cache on a loaded machine
         dt = time.perf_counter() - t0
         pg.close()
         return t_listen[0], t_title, t_loaded, dt
     finally:
         proc.send_signal(2)
-        proc.wait(10)
+        try:
+            proc.wait(10)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait(10)
 
 
 def machine_switch(pg, dash, target: str) -> tuple[float, float]:

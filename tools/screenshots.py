@@ -50,9 +50,11 @@ def main() -> int:
             dash.sim.command("system", "table")
             pg.get_by_text("Heave z [µm]").first.wait_for(timeout=90000)
             time.sleep(1.0)
-            dash.sim.trigger("table", "step")
-            time.sleep(2.5)
             close_notices(pg)
+            t0 = dash.runs["table"].sim.t_s
+            dash.sim.trigger("table", "step")
+            while dash.runs["table"].sim.t_s < t0 + 0.7:     # the step inside the 1 s window
+                time.sleep(0.02)
             pg.screenshot(path=str(ROOT / "docs" / "present-table.png"))
             b.close()
     finally:
