@@ -47,7 +47,8 @@ def test_sim_thread_keeps_stepping_while_an_export_is_formatted(dash, monkeypatc
     assert dash.exporter.wait_idle(CEILING_S)
     assert seen["thread"].startswith("maglev-export")
     name, content = dash.last_export
-    assert len(content.decode().splitlines()) - 1 == n     # the snapshot taken at the request
+    rows = [ln for ln in content.decode().splitlines() if not ln.startswith("#")]   # setup header (issue 11)
+    assert len(rows) - 1 == n     # the snapshot taken at the request
 
 
 def test_exports_are_rate_limited_per_client(dash):
