@@ -235,10 +235,11 @@ def test_bad_gain_values_are_refused_and_change_nothing(hostile, value):
 def test_nan_into_a_slider_is_refused(hostile):
     server, dash, c = hostile
     n = len(dash.guard.refusals)
+    # the plot window is a list of choices now (issue 11): NaN and unlisted values are refused
     c.send_value(uuid_of(dash.controls.window), math.nan)
-    refused_with_message(dash, c, n, "finite")
-    c.send_value(uuid_of(dash.controls.window), 1e9)
-    refused_with_message(dash, c, n + 1, "outside")
+    refused_with_message(dash, c, n, "not text")
+    c.send_value(uuid_of(dash.controls.window), "1e9 s")
+    refused_with_message(dash, c, n + 1, "choices")
     assert math.isfinite(dash.settings["bearing"].window_s) and dash.settings["bearing"].window_s <= 2.0
 
 
