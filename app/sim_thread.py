@@ -32,8 +32,9 @@ MAX_BURST_S = 0.25      # never simulate more than this much wall time in one ti
 
 
 #: run commands the sim thread carries out, and the view settings it passes to the views
-COMMANDS = ("run", "pause", "reset", "speed", "system", "preset", "paper_values", "export")
-VIEW_SETTINGS = ("exaggeration", "window")
+COMMANDS = ("run", "pause", "reset", "speed", "system", "preset", "paper_values", "export", "values")
+#: handed to the publisher (dashboard.view_setting); issue 11: compare runs, setups, presentation
+VIEW_SETTINGS = ("exaggeration", "window", "hold", "clear_reference", "download_setup", "setup", "present", "dark")
 
 
 class Request(NamedTuple):
