@@ -19,6 +19,7 @@ from maglev_core.systems import MODULES, get_system
 
 from .analysis_worker import AnalysisWorker
 from .geometry import DEFAULT_CAMERA
+from .event_banner import EventBanner
 from .labels import chip
 from .bode_panel import BodePanel
 from .payload_note import PayloadNote
@@ -121,6 +122,8 @@ class Dashboard:
         for view in self.views.values():
             charts = [*view.time_plots, *([view.spectrum] if hasattr(view, "spectrum") else [])]
             self.presentation.register(charts, [view.figures])
+        #: touchdown / saturation episodes, about the present (issue 8)
+        self.banners = {name: EventBanner() for name in systems}
         #: linear analysis (issue 5) in its own thread + process; python-control is imported there
         self.analysis = AnalysisWorker()
         for view in self.views.values():
@@ -175,12 +178,18 @@ class Dashboard:
                 f"{'–' if not math.isfinite(rtf) else f'{rtf:.2f}'}× real time "
                 f"(set {self.sim.speed:g}×) · {1 / sim.dt_s / 1000:g} kHz")
         status = sim.status()
-        if status.get("touchdown"):
-            line += ("\n\n" + chip("red", "TOUCHDOWN") + " **Touchdown**: the rotor/table hit its mechanical stop "
-                     f"({status.get('touchdown_samples', '?')} samples in contact). The run stays bounded "
-                     "(contact model); change the gains back, or press **reset** / **reset to paper values**.")
-        elif status.get("saturated"):
-            line += "\n\n" + chip("orange", "LIMIT") + " amplifier current limit reached"
+        banner = self.banners.setdefault(run.system.name, EventBanner())
+        banner.update(sim.t_s, status, sim.dt_s)
+        for kind, text in banner.lines(sim.dt_s):
+            if text.startswith("in contact"):
+                advice = ("with gains that levitate, the rotor lifts off by itself (lift-off logic)"
+                          if status.get("liftoff_logic") else "change the gains back")
+                line += ("\n\n" + chip("red", "TOUCHDOWN") + f" **{text[0].upper() + text[1:]}**. The run stays "
+                         f"bounded (contact model); {advice}, or press **reset**.")
+            elif kind == "now":
+                line += "\n\n" + chip("orange", "LIMIT") + f" {text[0].upper() + text[1:]}."
+            else:
+                line += "\n\n" + chip("grey", "EARLIER") + f" {text[0].upper() + text[1:]}."
         if run.pending_reset:
             line += f"\n\nApplies at the next **reset**: {', '.join(sorted(run.pending_reset))}"
         return line

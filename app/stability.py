@@ -32,9 +32,9 @@ def _depends_on(kind: str) -> frozenset | None:
     from maglev_core.bearing import chain
 
     return {"badge": chain.linear_params(), "bode": chain.linear_params(),
-            "locus": chain.linear_params(without_blocks=("rc",)),          # PID + C_g (Fig. 4) loop
+            "locus": chain.linear_params(),         # the loop as simulated (with RC when on; issue 8)
             "bands": chain.linear_params(without_params=("speed_hz",)),    # sweeps the speed itself
-            "kg_range": chain.linear_params(without_blocks=("rc",), without_params=("kg",))}.get(kind)
+            "kg_range": chain.linear_params(without_params=("kg",))}.get(kind)
 
 
 def cache_key(kind: str, values: Mapping[str, Any]) -> tuple:
@@ -44,52 +44,99 @@ def cache_key(kind: str, values: Mapping[str, Any]) -> tuple:
 
 
 # ------------------------------------------------------------------------------ the jobs
-def locus_model(v: Mapping[str, Any]) -> str:
-    """The sampled loop as the kernel runs it (with its computation delay, if any)."""
-    return "sampled_delay" if int(v.get("compute_delay_samples", 0)) else "sampled"
+#: the full loop's locus is drawn by eigenvalues up to this many states (RC's delay line
+#: grows as 1/speed: 108 states at 200 Hz, ~520 at 40 Hz); beyond, the caption says so
+LOCUS_MAX_STATES = 260
 
 
 def bearing_badge(v: Mapping[str, Any]) -> dict:
-    from maglev_core.analysis import stability_badge
+    """The one verdict (``analysis.bearing.verdict``) for the loop as simulated, with its
+    clearance margin and the forecast of a switch-on, packed for the badge."""
+    from maglev_core.analysis.bearing.verdict import verdict
 
-    return stability_badge(v)
+    r = verdict(v)
+    pole = r["pole"] or {}
+    return {"level": r["level"], "detail": r["reason"], "loop": r["loop"], "expect": r["expect"],
+            "warning": r["warning"], "note": r.get("note"),
+            "clearance": r["clearance"]["text"] if r["clearance"] else None,
+            "forecast": r["forecast"]["text"] if r["forecast"] else None,
+            "worst_pole_hz": pole.get("f_hz"), "growth_per_s": pole.get("growth_per_s"),
+            "sensitivity_peak_db": r["sensitivity_peak_db"], "iso_zone": r["iso_zone"],
+            "unstable_poles": r["unstable_poles"]}
 
 
 def bearing_locus(v: Mapping[str, Any]) -> dict:
-    """k_g root locus (PID + C_g, sampled as the kernel runs) and a picture of it."""
+    """k_g root locus of the loop as simulated (PID + C_g, and RC with its delay line when RC is
+    on), sampled as the kernel runs, and a picture of it. The closed-loop matrix is affine in
+    k_g, so it is built twice and its eigenvalues taken per gain. Whether the current k_g is
+    inside comes from the verdict's count, so caption and badge cannot disagree."""
     import numpy as np
 
-    from maglev_core.analysis import kg_root_locus
+    from maglev_core.analysis.bearing import loops
+    from maglev_core.analysis.bearing.verdict import SampledLoop, effective_switches
+    from maglev_core.analysis.common import to_s_plane
 
     kg_now = float(v["kg"])
-    gains = np.unique(np.concatenate([np.linspace(0.0, max(1500.0, 1.2 * kg_now), 201), [kg_now]]))
-    loc = kg_root_locus(v, gains=gains, model=locus_model(v))
-    re, im = np.asarray(loc["poles_real"]), np.asarray(loc["poles_imag"])
-    stable = re.max(axis=1) <= 1e-9
-    loc["grid_stable"] = stable.tolist()
-    loc["current_stable"] = bool(max(p[0] for p in loc["current_poles"]) <= 1e-9)
-    loc["image"] = render_locus(np.asarray(loc["kg"]), re, im, stable, kg_now, loc["current_poles"])
-    return loc
+    _, rc = effective_switches(v)
+    delay = int(v["compute_delay_samples"])
+    name = "PID + C_g" + (" + RC" if rc else "") + (", 1-sample delay" if delay else "")
+    on = frozenset({"cg", "rc"} if rc else {"cg"})
+    l1 = loops.sampled_loop(v, on, kg=1.0)
+    n = int(l1.sys.nstates)
+    current_stable = SampledLoop(v, cg=True, rc=rc).count_outside(1.0) == 0
+    out = {"model": name, "current_kg": kg_now, "current_stable": bool(current_stable), "states": n,
+           "drawn": n <= LOCUS_MAX_STATES}
+    if not out["drawn"]:
+        out.update(kg=[], current_poles=[], unstable_from_kg=None, image=render_message(
+            f"locus not drawn: {name} has {n} states\n(the RC delay line at {v['speed_hz']:g} Hz);\n"
+            "the verdict and the k_g range still hold"))
+        return out
+    a1 = np.asarray(loops.sampled_loop(v, on, kg=2.0).sys.A) - np.asarray(l1.sys.A)
+    a0 = np.asarray(l1.sys.A) - a1
+    dt = l1.dt
+    gains = np.unique(np.concatenate([np.linspace(0.0, max(1500.0, 1.2 * kg_now), 201 if not rc else 61),
+                                      [kg_now]]))
+
+    def poles(g):
+        p = np.linalg.eigvals(a0 + g * a1)
+        if rc:
+            p, _ = loops.split_dc_mode(p, True)
+        return p
+
+    zs = [poles(g) for g in gains]
+    stable = np.array([np.max(np.abs(z)) <= 1.0 for z in zs])
+    s = [np.sort_complex(to_s_plane(z, dt)) for z in zs]
+    width = max(len(x) for x in s)
+    re = np.full((len(s), width), np.nan)
+    im = np.full((len(s), width), np.nan)
+    for j, x in enumerate(s):
+        re[j, :len(x)], im[j, :len(x)] = x.real, x.imag
+    cur = s[int(np.flatnonzero(gains == kg_now)[0])]
+    unstable = np.flatnonzero(~stable & (gains > 0))
+    out.update(kg=gains.tolist(), current_poles=[[float(p.real), float(p.imag)] for p in cur],
+               unstable_from_kg=float(gains[unstable[0]]) if unstable.size else None,
+               image=render_locus(gains, re, im, stable, kg_now, out_current(cur), name))
+    return out
+
+
+def out_current(cur) -> list:
+    return [[float(p.real), float(p.imag)] for p in cur]
 
 
 def bearing_kg_range(v: Mapping[str, Any]) -> dict:
-    """Stable range of k_g, sampled as the kernel runs (``ranges.kg_range``, bisected)."""
-    from maglev_core.analysis.bearing import ranges
+    """Stable range of k_g for the loop as simulated, by the verdict's count (bisected)."""
+    from maglev_core.analysis.bearing.verdict import kg_range
 
-    model = locus_model(v)
-    vv = dict(v)
-    lo_hi = ranges.kg_range(vv, model)
-    if lo_hi is None:   # the current k_g is outside: search from a small positive gain
-        vv["kg"] = 1.0
-        lo_hi = ranges.kg_range(vv, model)
-    return {"model": model, "range": None if lo_hi is None else [max(0.0, lo_hi[0]), lo_hi[1]]}
+    return kg_range(v)
 
 
 def bearing_bands(v: Mapping[str, Any]) -> dict:
-    from maglev_core.analysis.bearing import speed_sweep
+    """Rotor speeds at which the loop with RC on is stable, by the verdict's count."""
+    from maglev_core.analysis.bearing.verdict import rc_speed_bands
 
-    s = speed_sweep.sweep(v)
-    return {"bands_hz": s["bands_hz"], "krc": float(v["krc"]), "enable_rc": bool(v["enable_rc"])}
+    s = rc_speed_bands(v)
+    return {"bands_hz": s["bands_hz"], "krc": float(v["krc"]), "enable_rc": bool(v["enable_rc"]),
+            "why": s.get("why")}
 
 
 def table_badge(v: Mapping[str, Any]) -> dict:
@@ -109,7 +156,25 @@ RUNNERS = {"badge": bearing_badge, "bode": bearing_bode, "locus": bearing_locus,
            "table_badge": table_badge}
 
 
-def render_locus(kg, re, im, stable, kg_now: float, current_poles) -> Any:
+def render_message(text: str) -> Any:
+    """A small image carrying a message (where no locus is drawn)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    fig, ax = plt.subplots(figsize=(4.0, 3.0), dpi=90)
+    try:
+        ax.axis("off")
+        ax.text(0.5, 0.5, text, ha="center", va="center", fontsize=8, wrap=True)
+        fig.canvas.draw()
+        return np.asarray(fig.canvas.buffer_rgba())[:, :, :3].copy()
+    finally:
+        plt.close(fig)
+
+
+def render_locus(kg, re, im, stable, kg_now: float, current_poles, name: str = "PID + C_g") -> Any:
     """The locus as an RGB array (matplotlib, Agg): grey where stable, red where a pole is in
     the right half plane, the poles at the current k_g as black crosses."""
     import matplotlib
@@ -131,7 +196,7 @@ def render_locus(kg, re, im, stable, kg_now: float, current_poles) -> Any:
         ax.set_ylim(-120, 120)
         ax.set_xlabel("Re s [1/s]")
         ax.set_ylabel("Im s / 2π [Hz]")
-        ax.set_title("k_g root locus (PID + C_g, sampled)", fontsize=9)
+        ax.set_title(f"k_g root locus ({name}, sampled)", fontsize=9)
         ax.legend(fontsize=7, loc="lower left", markerscale=2)
         ax.tick_params(labelsize=7)
         fig.tight_layout()

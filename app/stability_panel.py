@@ -31,6 +31,22 @@ def badge_line(res: dict) -> str:
     return f"{ICON.get(res['level'], '')} **{res['level']}** — {res['detail']}"
 
 
+def verdict_text(res: dict) -> str:
+    """The bearing's one verdict: level and the reason that decides it, then the clearance
+    margin, the warning before a setting or a switch-on touches down, and any note."""
+    lines = [badge_line(res)]
+    if res.get("clearance"):
+        lines.append(f"Clearance: {res['clearance']}.")
+    if res.get("warning"):
+        lines.append(f"{WARN} **Expect touchdown:** {res['warning']}." if res.get("expect") == "touches down"
+                     else f"{WARN} {res['warning']}.")
+    elif res.get("forecast"):
+        lines.append(f"Switch-on: {res['forecast']}.")
+    if res.get("note"):
+        lines.append(f"*{res['note']}.*")
+    return "  \n".join(lines)
+
+
 AXIS_NAMES = {"z": "heave z", "roll": "roll b·α", "pitch": "pitch a·β"}
 
 
@@ -106,12 +122,12 @@ class BearingStabilityPanel(_Panel):
         self._speed(results, values)
 
     def _badge(self, results: dict, busy: bool, values: dict) -> None:
-        text = self._result_text(results.get("badge"), "badge", values, badge_line)
+        text = self._result_text(results.get("badge"), "badge", values, verdict_text)
         speed = self._speed_state(results, values)
         if speed is not None and speed[0]:
             text = speed[1] + "\n\n" + text
-        self._set(self.badge, "content", "**Stability** (sampled loop as simulated, maglev_core.analysis)  \n"
-                  + text, "badge")
+        self._set(self.badge, "content", "**Stability** (the sampled loop exactly as simulated, "
+                  "maglev_core.analysis.bearing.verdict)  \n" + text, "badge")
 
     def _locus(self, results: dict, values: dict) -> None:
         r = self._fresh(results, "locus", values) or results.get("locus")
@@ -130,10 +146,15 @@ class BearingStabilityPanel(_Panel):
             stable_txt = "no unstable gain on the grid"
         kg = d["current_kg"]
         where = "inside" if d["current_stable"] else "**outside**"
-        slow = max(d["current_poles"], key=lambda p: p[0])
-        text = (f"**k_g root locus** ({d['model']}, PID + C_g): {stable_txt} V/(A·s). "
-                f"Current k_g = {kg:g} is {where} the stable range; its slowest pole "
-                f"s = {slow[0]:.3g} {'+' if slow[1] >= 0 else '−'} j{abs(slow[1]):.3g} 1/s.")
+        if d.get("drawn", True) and d["current_poles"]:
+            slow = max(d["current_poles"], key=lambda p: p[0])
+            tail = (f"; its slowest pole s = {slow[0]:.3g} {'+' if slow[1] >= 0 else '−'} "
+                    f"j{abs(slow[1]):.3g} 1/s.")
+        else:
+            tail = (f". The locus is not drawn: {d.get('states', '?')} states at this speed "
+                    "(inside/outside is the verdict's count).")
+        text = (f"**k_g root locus** ({d['model']}, sampled): {stable_txt} V/(A·s). "
+                f"Current k_g = {kg:g} is {where} the stable range{tail}")
         if r.values_key != cache_key("locus", values):
             text += " (updating…)"
         self._set(self.locus_caption, "content", text, "locus_caption")
@@ -146,6 +167,8 @@ class BearingStabilityPanel(_Panel):
         bands = r.data["bands_hz"]
         speed = float(values["speed_hz"])
         rc_on = bool(values["enable_rc"])
+        if r.data.get("why"):        # RC needs C_g: it is held off, nothing to warn about
+            return False, "", f"RC: {r.data['why']}" + (" (RC is held off while C_g is off)" if rc_on else "")
         line = (f"RC (k_rc = {r.data['krc']:g}) is stable for **{bands_text(bands)}**"
                 + ("" if rc_on else " (RC is off now)"))
         warn = rc_on and not in_bands(speed, bands)
@@ -188,4 +211,4 @@ class TableStabilityPanel(_Panel):
                   "varies the gains around these)\n\n" + text, "badge")
 
 
-__all__ = ["BearingStabilityPanel", "TableStabilityPanel", "badge_line", "in_bands", "bands_text", "math"]
+__all__ = ["BearingStabilityPanel", "TableStabilityPanel", "badge_line", "verdict_text", "in_bands", "bands_text", "math"]

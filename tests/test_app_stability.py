@@ -82,9 +82,9 @@ def test_slider_change_updates_the_badge(dash):
     else:
         pytest.fail("no badge for the new kp")
     dash.sim.tick(0.01)                        # the next publish writes it
-    from maglev_core.analysis import stability_badge
+    from app.stability import bearing_badge    # the one verdict (issue 8)
 
-    expected = stability_badge(values(dash))
+    expected = bearing_badge(values(dash))
     assert expected["detail"] in panel(dash).badge.content
     assert panel(dash).badge.content != before
 
@@ -98,22 +98,32 @@ def test_unstable_kg_names_the_pole(dash):
 
 
 def test_root_locus_marks_the_current_kg(dash):
-    from maglev_core.analysis import kg_root_locus
+    """The locus, its range and inside/outside are for the loop as simulated: with RC on at
+    200 Hz that is the full loop (stable to k_g ≈ 1392), not PID + C_g's 914 (issue 8)."""
+    from maglev_core.analysis.bearing import loops
 
     img_before = panel(dash).locus.image
     assert "k_g = 500 is inside" in panel(dash).locus_caption.content
-    assert "0 < k_g < 914.1" in panel(dash).locus_caption.content     # sampled range, as docs/analysis.md
-    dash.views["bearing"].controls.handles["kg"].value = 1200.0
+    assert "0 < k_g < 1392.2" in panel(dash).locus_caption.content     # as `maglev analyze`'s sampled_with_rc
+    assert "PID + C_g + RC" in panel(dash).locus_caption.content
+    dash.views["bearing"].controls.handles["kg"].value = 1500.0
     settle(dash)
     cap = panel(dash).locus_caption.content
-    assert "k_g = 1200 is **outside**" in cap
+    assert "k_g = 1500 is **outside**" in cap
+    assert "**unstable**" in panel(dash).badge.content                  # one verdict: badge and locus agree
     r = dash.analysis.snapshot("bearing")[0]["locus"].data
-    ref = kg_root_locus(values(dash), model="sampled")
-    assert r["current_kg"] == 1200.0
-    np.testing.assert_allclose(np.array(sorted(map(tuple, r["current_poles"]))),
-                               np.array(sorted(map(tuple, ref["current_poles"]))), rtol=1e-9, atol=1e-9)
+    full, _ = loops.split_dc_mode(loops.sampled_loop(values(dash), frozenset({"cg", "rc"})).poles(), True)
+    ref = np.log(full) * values(dash)["sample_rate_hz"]
+    assert r["current_kg"] == 1500.0
+    got = np.array([complex(*p) for p in r["current_poles"]])
+    slow = lambda p: np.sort_complex(p[p.real > -3000.0])     # the delay line's poles near z = 0 are ill-conditioned
+    np.testing.assert_allclose(slow(got), slow(ref), rtol=1e-6, atol=1e-6)
     assert panel(dash).locus.image is not img_before
     assert panel(dash).locus.image.shape[2] == 3
+    dash.views["bearing"].controls.handles["enable_rc"].value = False   # without RC: Fig. 4's loop
+    settle(dash)
+    cap = panel(dash).locus_caption.content
+    assert "0 < k_g < 914.1" in cap and "k_g = 1500 is **outside**" in cap
 
 
 def test_speed_into_unstable_band_warns_and_is_applied(dash):
@@ -225,7 +235,7 @@ def test_badge_is_visible_in_a_real_browser():
                 page = browser.new_page(viewport={"width": 1400, "height": 900})
                 page.goto(f"http://127.0.0.1:{server.get_port()}/")
                 page.get_by_text("Maglev Lab").first.wait_for(timeout=90000)
-                badge = page.get_by_text("slowest mode 3.3 Hz decays at 31.8 1/s").first
+                badge = page.get_by_text("slowest mode 3.3 Hz decays at 31.8 1/s").first   # the one verdict (issue 8)
                 badge.wait_for(state="visible", timeout=90000)  # child start-up: python-control import
                 assert badge.is_visible()
                 bands = page.get_by_text("65.2–400.0 Hz").first   # the slow lane answers after the badge

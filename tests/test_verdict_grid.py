@@ -48,17 +48,19 @@ def test_slow_mode_count_matches_eigenvalues(base):
             assert lp.count_outside(r) == int(np.sum(np.abs(p) > r)), (kg, speed, sigma)
 
 
-def test_located_pole_is_a_closed_loop_pole(base):
-    """The unstable pole named in the reason is one of the full loop's eigenvalues."""
+@pytest.mark.parametrize("kg,speed", [(3000.0, 200.0), (500.0, 40.0), (500.0, 200.0), (950.0, 400.0),
+                                      (500.0, 400.0)])
+def test_named_pole_is_the_full_loops_slowest(base, kg, speed):
+    """The pole the reason names (the fastest-growing, or the slowest-decaying when stable) is
+    the full loop's eigenvalue of largest |z| (the structural DC mode excluded)."""
     from maglev_core.analysis.bearing import loops
 
-    v = dict(base, kg=3000.0, speed_hz=200.0)
+    v = dict(base, kg=kg, speed_hz=speed)
     ver = V.linear_verdict(v)
-    p = loops.sampled_loop(v, frozenset({"cg", "rc"})).poles()
-    s = np.log(p) * v["sample_rate_hz"]
-    target = complex(ver["pole"]["growth_per_s"], 2 * np.pi * ver["pole"]["f_hz"])
-    assert np.min(np.abs(s - target)) < 0.5
-    assert ver["pole"]["growth_per_s"] == pytest.approx(float(s.real.max()), abs=0.5)
+    p, _ = loops.split_dc_mode(loops.sampled_loop(v, frozenset({"cg", "rc"})).poles(), True)
+    s = np.log(p[int(np.argmax(np.abs(p)))]) * v["sample_rate_hz"]
+    assert ver["pole"]["growth_per_s"] == pytest.approx(s.real, abs=0.05)
+    assert ver["pole"]["f_hz"] == pytest.approx(abs(s.imag) / (2 * np.pi), abs=0.05)
 
 
 def test_clearance_orbit_matches_simulation(base):

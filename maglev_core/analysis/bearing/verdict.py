@@ -272,28 +272,37 @@ class SampledLoop:
             out = out * (z - p)
         return out
 
-    def locate(self, th: np.ndarray, chi: np.ndarray, r: float, outside: float, k: int = 12) -> complex | None:
-        """Newton (all starts at once) from the grid's deepest minima of |χ|; the converged
-        root of largest |z| beyond ``outside`` (the structural DC zero excluded)."""
+    def locate(self, th: np.ndarray, chi: np.ndarray, r: float, outside: float, k: int = 24,
+               extra: np.ndarray | None = None) -> complex | None:
+        """Newton (all starts at once) from the grid's deepest minima of |χ| (and ``extra``
+        starting points); the converged root of largest |z| beyond ``outside`` (the
+        structural DC zero excluded)."""
         a = np.abs(chi)
         loc = np.flatnonzero((a[1:-1] <= a[:-2]) & (a[1:-1] <= a[2:])) + 1
         loc = loc[np.argsort(a[loc])][:k]
-        if loc.size == 0:
-            return None
         z = r * np.exp(1j * th[loc])
+        if extra is not None:
+            z = np.concatenate([z, np.asarray(extra, dtype=complex)])
+        if z.size == 0:
+            return None
         done = np.zeros(z.size, bool)
+        failed = np.zeros(z.size, bool)
         with np.errstate(all="ignore"):
             for _ in range(50):
                 h = 1e-7 * np.maximum(1.0, np.abs(z))
                 f = self._char(np.concatenate([z, z + h]))
                 f0, f1 = f[:z.size], f[z.size:]
-                dz = np.where(done, 0.0, f0 * h / (f1 - f0))
-                dz[~np.isfinite(dz)] = 0.0
+                dz = f0 * h / (f1 - f0)
+                failed |= ~np.isfinite(dz) & ~done
+                dz[done | failed] = 0.0
                 z = z - dz
-                done |= np.abs(dz) < 1e-12
-                if done.all():
+                done |= (np.abs(dz) < 1e-12) & ~failed
+                if (done | failed).all():
                     break
-        ok = done & np.isfinite(z) & (np.abs(z - 1.0) > 1e-7) & (np.abs(z) > outside)
+            # a converged root must be a zero of χ itself (not a cancelled pole of S_i)
+            ok = done & np.isfinite(z)
+            ok[ok] &= np.abs(self.chi(z[ok])) < 1e-6
+        ok &= (np.abs(z - 1.0) > 1e-7) & (np.abs(z) > outside)
         if not ok.any():
             return None
         best = z[ok][int(np.argmax(np.abs(z[ok])))]
@@ -343,7 +352,7 @@ def linear_verdict(v: Mapping[str, Any], **override) -> dict:
         if z is not None:
             f_hz, growth = _pole_words(z, dt)
             out["pole"] = {"f_hz": f_hz, "growth_per_s": growth, "z_abs": abs(z)}
-            out["reason"] += f"; the fastest-growing at {f_hz:.1f} Hz grows at {growth:.3g} 1/s"
+            out["reason"] += f"; the fastest-growing pole at {f_hz:.1f} Hz grows at {growth:.3g} 1/s"
         return out
     if lp.rc and not lp.cg:
         out["level"] = "unstable"
@@ -355,8 +364,16 @@ def linear_verdict(v: Mapping[str, Any], **override) -> dict:
     r_slow = math.exp(-SLOW_DECAY_PER_S * dt)
     n_slow = lp.count_outside(r_slow) - (1 if lp.dc_zero else 0)
     if lp.rc:
-        _, th, chi = lp.winding(r_slow)
-        z = lp.locate(th, chi, r_slow, 0.0)
+        # the slowest mode: starts on circles a little inside the unit circle, and the poles
+        # of the loop without RC (RC moves them, it does not create the slow integrator modes)
+        z = None
+        for sigma in (SLOW_DECAY_PER_S, 20.0, 60.0):
+            rr = math.exp(-sigma * dt)
+            th, chi = lp.chi_on_circle(rr)
+            zr = lp.locate(th, chi, rr, 0.0,
+                           extra=1.0001 * lp.poles0[np.abs(lp.poles0) < 1.0] if sigma == 20.0 else None)
+            if zr is not None and (z is None or abs(zr) > abs(z)):
+                z = zr
     else:
         z = _slowest_eig(lp.poles0, dt, False)
     if z is not None:
