@@ -117,7 +117,7 @@ class Dashboard:
         with plots_tab:    # compare runs: hold / clear a reference (above the figures and charts)
             self.reference = ReferenceControls(gui, self.sim)
         tab_group = gui.add_tab_group()
-        tabs = Tabs(tab_group.add_tab("controls"), plots_tab, tab_group.add_tab("tour"))
+        tabs = Tabs(tab_group.add_tab("controls"), plots_tab, None)   # the tour is at the top of the controls tab
         self.views = {name: VIEWS[name](server, tabs, self.runs[name], self.sim) for name in systems}
         for view in self.views.values():
             charts = [*view.time_plots, *([view.spectrum] if hasattr(view, "spectrum") else [])]
@@ -163,11 +163,19 @@ class Dashboard:
     def publish(self, run: Run, stats: dict) -> None:
         name = run.system.name
         self.views[name].publish(run, self.settings[name])
+        sim = run.sim
+        changed = False
+        if sim is not None:   # the banner follows every frame; a change is shown at once
+            banner = self.banners.setdefault(name, EventBanner())
+            before = banner.lines(sim.dt_s)
+            banner.update(sim.t_s, sim.status(), sim.dt_s)
+            after = banner.lines(sim.dt_s)
+            changed = after != before or any(k == "now" for k, _ in after)
         if self.bode is not None and self.sim.frames % 3 == 0:
             self.bode.update()
         if name == "table" and self.payload_note is not None and self.sim.frames % 6 == 0:
             self.payload_note.update(run.values)
-        if self.sim.frames % 6 == 0:
+        if changed or self.sim.frames % 6 == 0:
             self.status.content = self._status_text(run, stats)
 
     def _status_text(self, run: Run, stats: dict) -> str:
@@ -179,13 +187,14 @@ class Dashboard:
                 f"(set {self.sim.speed:g}×) · {1 / sim.dt_s / 1000:g} kHz")
         status = sim.status()
         banner = self.banners.setdefault(run.system.name, EventBanner())
-        banner.update(sim.t_s, status, sim.dt_s)
         for kind, text in banner.lines(sim.dt_s):
             if text.startswith("in contact"):
                 advice = ("with gains that levitate, the rotor lifts off by itself (lift-off logic)"
                           if status.get("liftoff_logic") else "change the gains back")
-                line += ("\n\n" + chip("red", "TOUCHDOWN") + f" **{text[0].upper() + text[1:]}**. The run stays "
+                line += ("\n\n" + chip("red", "TOUCHDOWN") + f" **Touchdown — {text}**. The run stays "
                          f"bounded (contact model); {advice}, or press **reset**.")
+            elif text.startswith("touched down"):
+                line += "\n\n" + chip("grey", "EARLIER") + f" Touchdown earlier: {text}."
             elif kind == "now":
                 line += "\n\n" + chip("orange", "LIMIT") + f" {text[0].upper() + text[1:]}."
             else:

@@ -72,9 +72,10 @@ class EpisodeTracker:
         if ep is None:
             return None
         secs = ep.samples * dt_s
+        dur = f"{secs * 1e3:.1f} ms" if secs < 0.01 else f"{secs:.2f} s"
         if self.active:
-            return f"{self.now_text} (since t = {ep.start_t_s:.2f} s, {secs:.2f} s so far)"
-        return f"{self.past_text} for {secs:.2f} s at t = {ep.start_t_s:.2f} s, {self.after_text}"
+            return f"{self.now_text} (since t = {ep.start_t_s:.2f} s, {dur} so far)"
+        return f"{self.past_text} for {dur} at t = {ep.start_t_s:.2f} s, {self.after_text}"
 
 
 class EventBanner:

@@ -123,34 +123,80 @@ class ParamControls:
 
 @dataclass
 class TourStep:
+    """One step: its text, and what its *apply* button does — the ``settings`` (parameter,
+    value) through the controls, then the simulator ``actions`` (the table's step/push).
+    ``watch_s`` is how long to watch for the effect the text claims (tests/test_tour.py checks
+    every step's claim after that long)."""
+
     title: str
     text: str
+    settings: tuple[tuple[str, Any], ...] = ()
+    actions: tuple[str, ...] = ()
+    watch_s: float = 1.5
+
+
+def _value_text(v: Any) -> str:
+    return ("on" if v else "off") if isinstance(v, bool) else f"{v:g}" if isinstance(v, float) else str(v)
 
 
 class Tour:
-    """A few teaching steps: what to switch, what to watch, what the paper found."""
+    """A few teaching steps, at the top of the controls tab (the text stays beside the controls
+    while the user acts). Each step's *apply* button sets exactly what the step lists, through
+    the same handles as the user's own inputs (``apply(step)``, given by the view)."""
 
-    def __init__(self, gui: viser.GuiApi, steps: list[TourStep]):
-        self.steps, self.index = steps, 0
-        self.text = gui.add_markdown(self._md())
-        with gui.add_folder("tour navigation", expand_by_default=True) as self.nav:
+    def __init__(self, gui: viser.GuiApi, steps: list[TourStep], apply: Callable[[TourStep], None],
+                 space: ParamSpace, order: float | None = None):
+        self.steps, self.index, self._apply, self.space = steps, 0, apply, space
+        with gui.add_folder("guided tour", expand_by_default=True, order=order) as self.nav:
+            self.text = gui.add_markdown(self._md())
+            self.apply_button = gui.add_button("apply this step", hint="Sets what the step lists, as if you "
+                                                                      "moved those controls yourself.")
             back = gui.add_button("◀ back")
             nxt = gui.add_button("next ▶")
         back.on_click(lambda _: self.go(-1))
         nxt.on_click(lambda _: self.go(+1))
+        self.apply_button.on_click(lambda _: self.apply_current())
+
+    def does(self, s: TourStep) -> str:
+        """What *apply* sets, in the controls' own labels."""
+        parts = [f"{self.space[n].label} = {_value_text(v)}" for n, v in s.settings]
+        parts += [f"press **{a}**" for a in s.actions]
+        return "; ".join(parts)
 
     def _md(self) -> str:
         s = self.steps[self.index]
-        return f"**Tour {self.index + 1}/{len(self.steps)} — {s.title}**\n\n{s.text}"
+        does = self.does(s)
+        return (f"**Tour {self.index + 1}/{len(self.steps)} — {s.title}**\n\n{s.text}"
+                + (f"\n\n*apply:* {does}" if does else ""))
 
     def go(self, delta: int) -> None:
         # only the tour's own markdown changes: no simulation state is touched
         self.index = max(0, min(len(self.steps) - 1, self.index + delta))
         self.text.content = self._md()
 
+    def apply_current(self) -> None:
+        self._apply(self.steps[self.index])
+
     def set_visible(self, visible: bool) -> None:
-        self.text.visible = visible
         self.nav.visible = visible
+
+
+def apply_step(controls: "ParamControls", requests: Requests, system: str, step: TourStep) -> None:
+    """A tour step's *apply*: each setting through its input handle (assigning a handle's value
+    runs the same callback as the user's own input), then the step's actions."""
+    for name, value in step.settings:
+        controls.handles[name].value = value
+    for action in step.actions:
+        requests.trigger(system, action)
+
+
+def tour_in_controls(gui: viser.GuiApi, steps: list[TourStep], controls: "ParamControls", requests: Requests,
+                     system: str, above: Any = None) -> Tour:
+    """The tour at the top of the controls tab (call inside the controls tab's context), above
+    the parameter folders (or above ``above``)."""
+    first = min([f.order for f in controls.folders] + ([above.order] if above is not None else []), default=0.0)
+    return Tour(gui, steps, lambda step: apply_step(controls, requests, system, step), controls.space,
+                order=first - 1.0)
 
 
 @dataclass

@@ -54,7 +54,7 @@ def bearing_badge(v: Mapping[str, Any]) -> dict:
     clearance margin and the forecast of a switch-on, packed for the badge."""
     from maglev_core.analysis.bearing.verdict import verdict
 
-    r = verdict(v)
+    r = verdict(v, live=True)      # in the dashboard a switch-on is a user's (ramped) tick
     pole = r["pole"] or {}
     return {"level": r["level"], "detail": r["reason"], "loop": r["loop"], "expect": r["expect"],
             "warning": r["warning"], "note": r.get("note"),

@@ -1,4 +1,10 @@
-"""The guided tours: a few steps per machine — what to switch, what to watch, what the paper found."""
+"""The guided tours: a few steps per machine — what to switch, what to watch, what the paper found.
+
+Each step's *apply* button sets exactly the step's ``settings`` (and presses its ``actions``)
+through the same controls a user moves. Every figure in a step's text is what the simulator
+does, checked step by step from the paper values by tests/test_tour.py; where the paper
+differs, the text says so.
+"""
 
 from __future__ import annotations
 
@@ -6,36 +12,58 @@ from .panels import TourStep
 
 BEARING = [
     TourStep("PID only",
-             "Untick **enable_cg** and **enable_rc**, press **reset**. Watch *Coil current*: a DC "
-             "level of ≈ 0.25 A carries gravity (√2/2·G / 2k_i) and the ripple is ≈ 0.36 A p-p — "
-             "Xu 2017, Fig. 7 before 0.1 s. The *spectrum* shows the speed harmonics 200, 400, 600 Hz."),
+             "C_g and RC off (they ramp out over the switching ramp, 0.5 s, without touching down). Watch *Coil "
+             "current*: a DC level of ≈ 0.25 A carries gravity (√2/2·G / 2k_i) and the ripple is "
+             "≈ 0.36 A p-p — Xu 2017, Fig. 7 before 0.1 s. The *spectrum* shows the speed harmonics "
+             "200, 400, 600 Hz.",
+             settings=(("enable_cg", False), ("enable_rc", False)), watch_s=2.0),
     TourStep("Current integral positive feedback",
-             "Tick **enable_cg** (k_g = 500). The DC current goes to zero: the rotor drifts to "
-             "≈ 60 µm off-centre (*orbit*, *displacement*) where the permanent magnets carry the "
-             "weight. *Supply power* drops (paper: 0.49 → 0.24 A at 28 V, −7 W)."),
+             "C_g on (k_g = 500). The DC current goes to zero: the rotor moves to ≈ 60 µm off-centre "
+             "on each axis (*orbit*, *displacement*) where the permanent magnets carry the weight. "
+             "The supply current drops from ≈ 0.49 A to ≈ 0.29 A (the paper's 0.24 A needs RC too, "
+             "next step).",
+             settings=(("enable_cg", True),), watch_s=2.0),
     TourStep("Repetitive control",
-             "Tick **enable_rc** (k_rc = 0.8). The speed harmonics vanish from the *spectrum* and the "
-             "p-p current falls by more than 88 % (paper: 0.36 → 0.017 A simulated, 0.042 A measured)."),
+             "RC on (k_rc = 0.8). The speed harmonics of the current fall by ≈ 29 dB (1×), 17 dB (2×) "
+             "and 11 dB (3×) in the *spectrum*, the p-p current by more than 88 % (0.36 → ≈ 0.03 A; "
+             "paper: 0.017 A simulated, 0.042 A measured) and the supply current to ≈ 0.24 A.",
+             settings=(("enable_rc", True),), watch_s=2.0),
     TourStep("Change the speed",
-             "Move **speed_hz**. The repetitive controller retunes its delay to the new period "
-             "(eq. 14, fractional) at once; the harmonics follow and are cancelled again."),
+             "Speed 300 Hz. The repetitive controller retunes its delay to the new period (eq. 14, "
+             "fractional) at once; the harmonics follow and stay cancelled: the p-p current stays "
+             "below 0.1 A.",
+             settings=(("speed_hz", 300.0),), watch_s=2.0),
     TourStep("Too much k_g",
-             "Drag **kg** above ≈ 934 (Fig. 4: the root locus leaves the left half-plane). The rotor "
-             "runs away and touches down on the backup bearing (red). Press **reset to paper values**."),
+             "Back to 200 Hz and k_g = 1500. With RC on, the loop as simulated is stable up to "
+             "k_g ≈ 1392 (without RC only to ≈ 914, Fig. 4's 934 in continuous time): at 1500 a "
+             "≈ 57 Hz mode grows and the rotor touches down on the backup bearing within 1 s "
+             "(red). The badge says so before it happens.",
+             settings=(("speed_hz", 200.0), ("kg", 1500.0)), watch_s=1.5),
+    TourStep("Lift-off",
+             "k_g back to 500. The lift-off logic held the integrators while in contact; now the "
+             "rotor lifts off by itself, C_g and RC ramp back in after 0.2 s of levitation, and it "
+             "settles within 1 s — no reset needed. The banner turns into \"touched down for … s at "
+             "t = … s, levitating again\" and clears after 2 s.",
+             settings=(("kg", 500.0),), watch_s=1.5),
 ]
 
 TABLE = [
     TourStep("Lift-off",
              "Press **step**: the set-point jumps by step_mm (the paper's lift-off). Watch *heave z*: "
-             "Hu 2009 reports ≈ 6 % overshoot and ≈ 0.1 s rise; the figures beside the plots measure it."),
+             "Hu 2009 reports ≈ 6 % overshoot and ≈ 0.1 s rise; the fuzzy PID here overshoots ≈ 5 % "
+             "and rises in ≈ 0.1 s (the figures beside the plots measure it).",
+             actions=("step",), watch_s=1.0),
     TourStep("The push",
              "Press **push**: a downward force pulse at the push point displaces the table ≈ 0.2 mm. "
-             "It returns and stays suspended; the four coil currents show the effort."),
+             "It returns and stays suspended; the four coil currents show the effort.",
+             actions=("push",), watch_s=1.0),
     TourStep("Fuzzy or fixed PID",
-             "Switch **controller** between pid and fuzzy-pid, repeat step and push. Compare overshoot "
-             "and recovery; add **payload_kg** (applies at reset) to see which copes better."),
+             "The fixed PID with the same base gains, then a step: it overshoots more (≈ 11 % against "
+             "the fuzzy PID's ≈ 5 %). Try **push** too, and **payload_kg** (applies at reset).",
+             settings=(("controller", "pid"),), actions=("step",), watch_s=1.0),
     TourStep("Decoupling",
-             "Set **pair1_strength_pct** to ±20 and untick **decoupling**: a heave step now also "
-             "rolls and pitches the table (*α, β* plot). With decoupling on, the three loops stay "
-             "nearly independent — exact only for identical pairs."),
+             "Pair 1 20 % stronger and decoupling off, then a step: the heave step now also rolls and "
+             "pitches the table (*α, β* plot). With decoupling on, the three loops stay nearly "
+             "independent — exact only for identical pairs.",
+             settings=(("pair1_strength_pct", 20.0), ("decoupling", False)), actions=("step",), watch_s=1.0),
 ]

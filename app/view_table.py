@@ -16,7 +16,7 @@ from maglev_core.table import params as table_params
 from maglev_core.table.scenario import RECOVERY_BAND_MM
 
 from . import tours
-from .panels import ParamControls, Requests, Tour, action_buttons
+from .panels import ParamControls, Requests, action_buttons, tour_in_controls
 from .plots import Series, TimePlot, TimePlotSpec
 from .scene_table import TableFrame, TableScene
 from .sim_thread import Run
@@ -43,6 +43,9 @@ class TableView(AnalysisFeed):
             self.analysis_folder = gui.add_folder(
                 "stability (linear analysis) ", expand_by_default=True, visible=False,
                 order=group_folder(self.controls, table_params.GAINS_P).order + 0.5)
+            #: the tour beside the controls it moves (issue 8)
+            self.tour = tour_in_controls(gui, tours.TABLE, self.controls, requests, "table",
+                                         above=self.actions_folder)
         with tabs.plots:
             self.figures = gui.add_markdown("*press step or push*")
             available = {c.name for c in run.system.Simulator.channels}
@@ -59,8 +62,6 @@ class TableView(AnalysisFeed):
                 TimePlot(gui, TimePlotSpec("Coil power [W]", (Series("power_W", "P [W]", "#2f9e44"),)),
                          available, window_s=1.0),
             ]
-        with tabs.tour:
-            self.tour = Tour(gui, tours.TABLE)
         self._step: tuple[float, float, float] | None = None   # (t, from µm, to µm)
         self._push_t: float | None = None
         self._push_wall = -math.inf

@@ -18,7 +18,7 @@ from maglev_core.bearing import params as P
 
 from . import tours
 from .numbers import fmt
-from .panels import SCENARIO_ONLY, ParamControls, Requests, Tour, action_buttons
+from .panels import SCENARIO_ONLY, ParamControls, Requests, action_buttons, tour_in_controls
 from .plots import OrbitScope, Series, SpectrumPlot, TimePlot, TimePlotSpec
 from .scene_bearing import BearingFrame, BearingScene
 from .sim_thread import Run
@@ -97,6 +97,8 @@ class BearingView(AnalysisFeed):
             self.analysis_folder = gui.add_folder(
                 "stability (linear analysis)", expand_by_default=True, visible=False,
                 order=group_folder(self.controls, P.LOW_POWER).order + 0.5)
+            #: the tour beside the controls it moves (issue 8)
+            self.tour = tour_in_controls(gui, tours.BEARING, self.controls, requests, "bearing")
         with tabs.plots:
             self.figures = gui.add_markdown("*waiting for data*")
             available = {c.name for c in run.system.Simulator.channels}
@@ -109,8 +111,6 @@ class BearingView(AnalysisFeed):
             ]
             self.spectrum = SpectrumPlot(gui, "ix_A", "i_x [A]", seconds=0.1, f_max_hz=1500.0)
             self.orbit = OrbitScope(gui, limit_um=1.2 * float(values["clearance_um"]))
-        with tabs.tour:
-            self.tour = Tour(gui, tours.BEARING)
         self._angle = 0.0
         self._t_last: float | None = None
         self._frame = 0

@@ -112,6 +112,9 @@ def test_reset_to_paper_values_restores_the_preset(dash):
 
 
 def test_unstable_gain_touches_down_bounded_and_says_so(dash):
+    # without the lift-off logic the rotor stays down (with it, it lifts off and touches down
+    # again in turn: tests/test_bearing_recovery.py)
+    dash.views["bearing"].controls.handles["liftoff_logic"].value = False
     dash.views["bearing"].controls.handles["kg"].value = 3000.0
     run_for(dash, 1.2)
     sim = dash.runs["bearing"].sim

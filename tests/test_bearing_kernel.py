@@ -114,7 +114,7 @@ def test_switching_a_block_off_clears_its_memory(xu2017):
     assert abs(np.mean(tr_on["ix_A"][-1000:])) < 0.005      # C_g + RC: no DC current
     sim.set("enable_cg", False)
     sim.set("enable_rc", False)
-    tr_off = sim.advance(int(0.4 * 20000))
+    tr_off = sim.advance(int((0.4 + xu2017["switch_ramp_s"]) * 20000))   # switched off while running: ramped (issue 8)
     assert not sim.status()["cg_active"] and not sim.status()["rc_active"]
     # back to PID only: the DC current returns to carrying gravity
     assert np.mean(tr_off["ix_A"][-2000:]) == pytest.approx(plant.dc_current_A(xu2017), rel=0.03)

@@ -25,7 +25,7 @@ from typing import Any, Iterable, Mapping
 
 import numpy as np
 
-from ..layout import BUMPLESS, RESET, RUN, Block, Layout
+from ..layout import BUMPLESS, HOLD, RESET, RUN, Block, Layout
 from . import integral_feedback, notch, pid, plant, repetitive
 
 #: controller states are clamped to this many times the voltage that saturates the amplifier
@@ -118,18 +118,22 @@ CG = Block("cg", params=("kg",), state=("gi",), coefs=("kg_dt",), switch="enable
            coefficients=lambda v, dt: (v["kg"] * dt,),
            sampled_tf=lambda v, dt: integral_feedback.transfer_function(v["kg"], dt),
            continuous_tf=lambda v: integral_feedback.continuous_transfer_function(v["kg"]),
-           signal=("i", "e"), combine="add", label="C_g", on_switch_off=RESET, on_switch_on=RUN,
+           signal=("i", "e"), combine="add", label="C_g", on_switch_off=BUMPLESS, on_switch_on=BUMPLESS,
+           on_touchdown=RESET,
            doc="C_g = k_g/s, integral positive current feedback (eq. 7-8)")
 PID = Block("pid", params=("kp", "ki", "kd", "kd_filter_hz"), state=("integral", "deriv", "e_prev"),
             coefs=("kp", "ki_dt", "kd_dt", "alpha"), coefficients=_pid,
             sampled_tf=lambda v, dt: pid.transfer_function(v["kp"], v["ki"], v["kd"], v["kd_filter_hz"], dt),
             continuous_tf=lambda v: pid.continuous_transfer_function(v["kp"], v["ki"], v["kd"], v["kd_filter_hz"]),
-            signal=("e", "u"), combine="series", doc="C_t, PID with filtered derivative (Fig. 2)")
+            signal=("e", "u"), combine="series", on_touchdown=HOLD,
+            doc="C_t, PID with filtered derivative (Fig. 2); with the lift-off logic its integrator "
+                "holds while the amplifier clips or the rotor is in contact")
 RC = Block("rc", params=("krc", "omega_L_rad_s", "amp_bandwidth_rad_s", "kop", "speed_hz"),
            state=("p", "d", "lead_x", "lead_y"), global_state=("widx",),
            coefs=("krc", "fl_a", "fl_b", "cf_b0", "cf_b1", "cf_a1", "ndelay"), switch="enable_rc",
            coefficients=_rc, sampled_tf=_rc_sampled, continuous_tf=None,   # e^(−T_p·s): frequency domain only
-           signal=("i", "u"), combine="add", label="RC", on_switch_off=RESET, on_switch_on=RUN,
+           signal=("i", "u"), combine="add", label="RC", on_switch_off=BUMPLESS, on_switch_on=BUMPLESS,
+           on_touchdown=RESET,
            doc="plug-in repetitive control k_rc·C_f·R(−i) (Fig. 5, eq. 9-14), delay line in a buffer")
 NOTCH = Block("notch", params=("notch_hz", "notch_track_order", "notch_width_hz", "notch_depth_db", "speed_hz"),
               state=("s1", "s2"), global_state=("mix",), coefs=("b0", "b1", "b2", "a1", "a2", "fade"),
@@ -144,8 +148,26 @@ AMPLIFIER = Block("amplifier", params=("amp_gain_A_per_V", "current_limit_A"), g
                   coefs=("kw", "ilim", "u_max"), coefficients=_amplifier,
                   doc="i_cmd = clip(k_w·u, ±current_limit); controller states clamp at ±u_max")
 
+def _supervisor(v, dt):
+    ramp = v["switch_ramp_s"]
+    return (dt / ramp if ramp > 0 else 2.0,                  # ramp step per sample (≥ 1: a step)
+            float(v["liftoff_logic"]), max(1.0, round(v["liftoff_hold_s"] / dt)),
+            plant.dc_current_A(v) / v["amp_gain_A_per_V"])   # the PID-only levitation integrator
+
+
+SUPERVISOR = Block("supervisor", params=("switch_ramp_s", "liftoff_logic", "liftoff_hold_s", "mass_kg",
+                                         "current_stiffness_N_per_A", "amp_gain_A_per_V"),
+                   global_state=("w_cg", "w_rc", "mode", "free_n", "sat_prev", "scheduled"),
+                   coefs=("ramp_dw", "liftoff", "hold_n", "i_lift"), coefficients=_supervisor,
+                   doc="issue 8: bumpless switching (C_g/RC contributions ramp over switch_ramp_s; the "
+                       "scheduled switch-on at enable_at_s stays a step) and the lift-off logic — a "
+                       "touchdown/levitation state machine with anti-windup: at touchdown the PID "
+                       "integrator restarts from the PID-only levitation value and C_g/RC reset; the "
+                       "integrators hold while the amplifier clips or the rotor is in contact; C_g/RC "
+                       "ramp back in after liftoff_hold_s of levitation; RC runs only with C_g")
+
 #: every block, in the kernel's order
-BLOCKS = (CLOCK, PLANT, DISTURBANCE, CONTACT, SENSOR, CG, PID, RC, NOTCH, DELAY, AMPLIFIER)
+BLOCKS = (CLOCK, SUPERVISOR, PLANT, DISTURBANCE, CONTACT, SENSOR, CG, PID, RC, NOTCH, DELAY, AMPLIFIER)
 #: the controller blocks the linear analysis folds over (those with a transfer function role)
 CONTROLLER = tuple(b for b in BLOCKS if b.signal is not None)
 #: the kernel layout: two axes (X, Y) of per-axis state

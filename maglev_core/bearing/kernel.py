@@ -52,6 +52,11 @@ NOTCH_ON, ACTIVE_NOTCH, NMIX = _c("notch", "on"), _g("notch", "active"), _g("not
 NS1, NS2 = _s("notch", "s1"), _s("notch", "s2")
 DELAY1, UPREV = _c("delay", "one"), _s("delay", "u_prev")
 KW, ILIM, U_MAX, N_SAT = _c("amplifier", "kw"), _c("amplifier", "ilim"), _c("amplifier", "u_max"), _g("amplifier", "n_sat")
+RAMP_DW, LIFTOFF, HOLD_N, I_LIFT = (_c("supervisor", n) for n in ("ramp_dw", "liftoff", "hold_n", "i_lift"))
+W_CG, W_RC, MODE, FREE_N, SAT_PREV, SCHEDULED = (_g("supervisor", n) for n in ("w_cg", "w_rc", "mode", "free_n",
+                                                                              "sat_prev", "scheduled"))
+#: MODE values of the touchdown / levitation state machine (the lift-off logic)
+LEVITATING, TOUCHED_DOWN = 0.0, 1.0
 AXIS = L.stride
 N_COEF, N_STATE = L.n_coef, L.n_state
 #: compiled into :func:`run` and returned by it: detects a cached kernel built for another layout
@@ -74,14 +79,26 @@ def run(n_steps, co, st, buf, out):
         t = st[T]
         theta = st[THETA]
         on = t >= co[T_ENABLE]
-        cg_on = on and co[CG_ON] > 0.5
-        rc_on = on and co[RC_ON] > 0.5
-        # ---- switch hooks (chain.py declares each block's on_switch_off / on_switch_on)
-        # C_g, on_switch_off = reset: it forgets its state, so switching on again starts clean
+        lift = co[LIFTOFF] > 0.5          # the lift-off logic: anti-windup + touchdown state machine
+        # ---- supervisor (chain.py): what C_g and RC should do; with the lift-off logic they are
+        # off while touched down, and RC runs only with C_g (alone its DC integration ramps)
+        up = (not lift) or st[MODE] == LEVITATING
+        cg_want = on and co[CG_ON] > 0.5 and up
+        rc_want = on and co[RC_ON] > 0.5 and up and (co[CG_ON] > 0.5 or not lift)
+        if on and st[SCHEDULED] < 0.5:
+            # the scheduled switch-on at enable_at_s is a step, as in the paper's experiment
+            st[SCHEDULED] = 1.0
+            st[W_CG] = 1.0 if cg_want else 0.0
+            st[W_RC] = 1.0 if rc_want else 0.0
+        # ---- switch hooks: C_g and RC on_switch_on/off = bumpless, their contribution ramps
+        st[W_CG] = _ramp(st[W_CG], cg_want, co[RAMP_DW])
+        st[W_RC] = _ramp(st[W_RC], rc_want, co[RAMP_DW])
+        cg_on = cg_want or st[W_CG] > 0.0
+        rc_on = rc_want or st[W_RC] > 0.0
+        # once its ramp is at zero a block forgets its state, so switching on again starts clean
         if st[ACTIVE_CG] > 0.5 and not cg_on:
             st[GI] = 0.0
             st[AXIS + GI] = 0.0
-        # RC, on_switch_off = reset (state and delay line)
         if st[ACTIVE_RC] > 0.5 and not rc_on:
             for a in range(2):
                 b = a * AXIS
@@ -106,8 +123,11 @@ def run(n_steps, co, st, buf, out):
             mix = max(0.0, mix - co[NFADE])
             st[NMIX] = mix
             st[ACTIVE_NOTCH] = 0.0
+        # anti-windup (PID on_touchdown = hold): while the amplifier clipped last sample, or while
+        # in contact, the integrators hold instead of winding up against their clamps
+        hold = lift and (st[SAT_PREV] > 0.5 or (st[MODE] == TOUCHED_DOWN and st[FREE_N] == 0.0))
 
-        # ---- backup-bearing contact (radial), from the state at t (touchdown hooks: every block runs)
+        # ---- backup-bearing contact (radial), from the state at t, and the touchdown hooks
         xg = st[X]
         yg = st[AXIS + X]
         r2 = xg * xg + yg * yg
@@ -131,6 +151,25 @@ def run(n_steps, co, st, buf, out):
                 fcy = -fn * ny - ft * nx
             contact = 1.0
             st[N_TOUCH] += 1.0
+        if lift:
+            if contact > 0.5:
+                if st[MODE] == LEVITATING:
+                    # touchdown: the PID integrator restarts from the PID-only levitation value
+                    # (wound up, it would keep the rotor down once the gains are good again);
+                    # C_g and RC (on_touchdown = reset) drop out at once
+                    st[PI] = co[I_LIFT]
+                    st[AXIS + PI] = co[I_LIFT]
+                    st[W_CG] = 0.0
+                    st[W_RC] = 0.0
+                st[MODE] = TOUCHED_DOWN
+                st[FREE_N] = 0.0
+            elif st[MODE] == TOUCHED_DOWN:
+                if st[SAT_PREV] > 0.5:
+                    st[FREE_N] = 0.0
+                else:
+                    st[FREE_N] += 1.0
+                    if st[FREE_N] >= co[HOLD_N]:
+                        st[MODE] = LEVITATING    # levitated long enough: C_g and RC ramp back in
         # harmonics of the rotor angle θ by angle addition (one sin/cos per sample)
         c1 = math.cos(theta)
         s1 = math.sin(theta)
@@ -150,6 +189,7 @@ def run(n_steps, co, st, buf, out):
         out[k, 0] = t
         out[k, 7] = contact
         widx = int(st[WIDX])
+        sat = 0.0
         for a in range(2):
             b = a * AXIS
             x = st[b + X]
@@ -158,10 +198,15 @@ def run(n_steps, co, st, buf, out):
             y = co[KS] * (x + (rx if a == 0 else ry))
             e = -y
             if cg_on:
-                st[b + GI] = integral_feedback.step(i, st[b + GI], co[KG_DT], umax)
-                e += st[b + GI]
+                if cg_want and not hold:
+                    st[b + GI] = integral_feedback.step(i, st[b + GI], co[KG_DT], umax)
+                e += st[W_CG] * st[b + GI]
+            integ = st[b + PI]
             u, st[b + PI], st[b + PD] = pid.step(e, st[b + EPREV], st[b + PI], st[b + PD],
                                                  co[KP], co[KI_DT], co[KD_DT], co[ALPHA], umax)
+            if hold:
+                u -= st[b + PI] - integ
+                st[b + PI] = integ
             st[b + EPREV] = e
             if rc_on:
                 p, d = repetitive.step(-i, buf[a], widx, co[NDELAY], st[b + RP], st[b + RD],
@@ -177,7 +222,7 @@ def run(n_steps, co, st, buf, out):
                     y_lead = -umax
                 st[b + CFX] = x_lead
                 st[b + CFY] = y_lead
-                u += y_lead
+                u += st[W_RC] * y_lead
             if mix > 0.0:
                 if notch_start:
                     st[b + NS1], st[b + NS2] = notch.steady_state(u, co[NB0], co[NB1], co[NB2], co[NA1], co[NA2])
@@ -189,10 +234,10 @@ def run(n_steps, co, st, buf, out):
             icmd = co[KW] * u
             if icmd > co[ILIM]:
                 icmd = co[ILIM]
-                st[N_SAT] += 1.0
+                sat = 1.0
             elif icmd < -co[ILIM]:
                 icmd = -co[ILIM]
-                st[N_SAT] += 1.0
+                sat = 1.0
             force = -co[FGRAV] + (fux if a == 0 else fuy) + (fcx if a == 0 else fcy)
             st[b + X] = co[AD + 0] * x + co[AD + 1] * v + co[AD + 2] * i + co[BD + 0] * icmd + co[BD + 1] * force
             st[b + V] = co[AD + 3] * x + co[AD + 4] * v + co[AD + 5] * i + co[BD + 2] * icmd + co[BD + 3] * force
@@ -200,6 +245,8 @@ def run(n_steps, co, st, buf, out):
             out[k, 1 + a] = x * 1e6
             out[k, 3 + a] = i
             out[k, 5 + a] = u
+        st[N_SAT] += sat
+        st[SAT_PREV] = sat
         st[WIDX] = (widx + 1) % size
         st[T] = t + dt
         theta += co[DTHETA]
@@ -208,6 +255,14 @@ def run(n_steps, co, st, buf, out):
         st[THETA] = theta
     st_out[:] = st
     return LAYOUT_KEY
+
+
+@njit(cache=True, nogil=True)
+def _ramp(w, want, dw):
+    """One sample of a part's contribution weight towards 1 (wanted) or 0; dw ≥ 1 is a step."""
+    if want:
+        return 1.0 if w + dw >= 1.0 else w + dw
+    return 0.0 if w - dw <= 0.0 else w - dw
 
 
 def new_state() -> np.ndarray:

@@ -41,6 +41,9 @@ SPACE = ParamSpace("bearing", (
           help="plug-in repetitive control (Fig. 5) on from enable_at_s"),
     Param("enable_at_s", "s", 0.0, 600.0,
           "time at which the enabled low-power parts switch on (the paper: 0.1 s)", group=LOW_POWER, live=False),
+    Param("switch_ramp_s", "s", 0.0, 5.0,
+          "switching C_g or RC on or off while running ramps its contribution over this time (0: a step); "
+          "the scheduled switch-on at the enable time stays a step, as in the paper", group=LOW_POWER),
     Param("kg", "V/(A·s)", 0.0, 5000.0,
           "integral positive feedback gain k_g (Table 1; stable 0…934 per Fig. 4)", group=LOW_POWER, step=1.0),
     Param("krc", "V/A", 0.0, 5.0, "repetitive controller gain k_rc (Table 1)", group=LOW_POWER, step=0.01),
@@ -78,6 +81,13 @@ SPACE = ParamSpace("bearing", (
     Param("contact_damping_N_s_per_m", "N·s/m", 0.0, 1e5, "backup-bearing contact damping", group=LIMITS),
     Param("contact_friction", "", 0.0, 1.0,
           "Coulomb friction coefficient between rotor and backup bearing (acts on the whirl)", group=LIMITS),
+    Param("liftoff_logic", "", kind="bool", group=LIMITS,
+          help="touchdown/levitation state machine with anti-windup: the integrators hold while the amplifier "
+               "clips or the rotor is in contact and restart from the PID-only levitation state at a touchdown; "
+               "C_g and RC switch off until the rotor has levitated for the hold time, and RC runs only with "
+               "C_g (docs/models.md)"),
+    Param("liftoff_hold_s", "s", 0.0, 5.0,
+          "time the rotor must levitate after a touchdown before C_g and RC ramp back in", group=LIMITS),
     # --- power model (docs/models.md) ----------------------------------------------------------
     Param("bus_voltage_V", "V", 5.0, 100.0, "supply bus voltage (the paper: 28 V)", group=POWER),
     Param("coil_resistance_ohm", "Ω", 0.01, 100.0,
@@ -132,6 +142,9 @@ LABELS = {
     "clearance_um": ("", "backup-bearing clearance"),
     "contact_stiffness_N_per_m": ("", "backup-bearing contact stiffness"),
     "contact_damping_N_s_per_m": ("", "backup-bearing contact damping"),
+    "liftoff_logic": ("", "lift-off logic (anti-windup, touchdown state machine)"),
+    "liftoff_hold_s": ("", "levitation time before C_g and RC return"),
+    "switch_ramp_s": ("", "switching ramp of C_g and RC"),
     "contact_friction": ("μ", "backup-bearing friction coefficient"),
     "bus_voltage_V": ("", "supply bus voltage"),
     "coil_resistance_ohm": ("R", "coil channel resistance"),

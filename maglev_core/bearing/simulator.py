@@ -125,4 +125,8 @@ class Simulator(SimulatorBase):
             "cg_active": bool(self._st[K.ACTIVE_CG] > 0.5),
             "rc_active": bool(self._st[K.ACTIVE_RC] > 0.5),
             "rc_delay_samples": float(self._co[K.NDELAY]),
+            "levitating": bool(self._st[K.MODE] == K.LEVITATING),
+            "liftoff_logic": bool(self._co[K.LIFTOFF] > 0.5),
+            "cg_weight": float(self._st[K.W_CG]),
+            "rc_weight": float(self._st[K.W_RC]),
         }

@@ -406,9 +406,10 @@ def linear_verdict(v: Mapping[str, Any], **override) -> dict:
     return out
 
 
-def verdict(v: Mapping[str, Any], forecast: bool = True, **override) -> dict:
+def verdict(v: Mapping[str, Any], forecast: bool = True, live: bool = False, **override) -> dict:
     """The one verdict: :func:`linear_verdict` plus the clearance margin (:func:`clearance`)
-    and, with ``forecast``, the simulated switch-on transient (:func:`switch_on_forecast`).
+    and, with ``forecast``, the simulated switch-on transient (:func:`switch_on_forecast`;
+    ``live``: as a user's tick while running, else as the scheduled switch-on).
 
     ``expect`` is what the simulation should do: ``"grows"`` (a pole outside the unit circle),
     ``"touches down"`` (stable, but the steady offset + orbit or the switch-on transient
@@ -418,7 +419,7 @@ def verdict(v: Mapping[str, Any], forecast: bool = True, **override) -> dict:
     out["clearance"] = clearance(v, **override) if out["level"] != "unstable" else None
     out["forecast"] = None
     if forecast and out["level"] != "unstable" and (v["enable_cg"] or v["enable_rc"]) and not override:
-        out["forecast"] = switch_on_forecast(v)
+        out["forecast"] = switch_on_forecast(v, live=live)
     out["warning"] = None
     if out["level"] == "unstable":
         out["expect"] = "grows"
@@ -583,22 +584,31 @@ def clearance(v: Mapping[str, Any], **override) -> dict:
             "clearance_um": c, "used_pct": used, "warn": bool(warn), "text": text}
 
 
-def switch_on_forecast(v: Mapping[str, Any], duration_s: float = 0.3) -> dict:
+def switch_on_forecast(v: Mapping[str, Any], duration_s: float = 0.3, live: bool = False) -> dict:
     """The switch-on transient, simulated: the bearing kernel from the PID-only steady state,
-    the enabled low-power parts switched on at t = 0, for ``duration_s``. Returns the peak
-    radius, whether it touched down and the text for the warning. A simulation, not a
-    linear estimate: the transient's peak depends on the clamps and the contact."""
+    the enabled low-power parts switched on at t = 0 — as the scheduled switch-on at the enable
+    time does (a step, the paper's experiment), or with ``live`` as a user's tick while running
+    does (ramped over switch_ramp_s) — for ``duration_s`` (plus the ramp). Returns the peak
+    radius, whether it touched down and the text for the warning. A simulation, not a linear
+    estimate: the transient's peak depends on the clamps and the contact."""
     from ...bearing.simulator import Simulator
 
     vv = dict(v, enable_at_s=0.0, warmup_s=min(float(v["warmup_s"]), 0.2))
+    if live:
+        vv.update(enable_cg=False, enable_rc=False)
+        duration_s += float(v.get("switch_ramp_s", 0.0))
     sim = Simulator(vv)
+    if live:
+        sim.set("enable_cg", v["enable_cg"])
+        sim.set("enable_rc", v["enable_rc"])
     tr = sim.advance(int(round(duration_s / sim.dt_s)))
     r = np.hypot(tr["x_um"], tr["y_um"])
     j = int(np.argmax(r))
     touched = bool(sim.status()["touchdown"])
     c = float(v["clearance_um"])
     parts = " + ".join(p for p, on in (("C_g", v["enable_cg"]), ("RC", v["enable_rc"])) if on) or "nothing"
-    text = (f"switching {parts} on from the PID-only state peaks at {r[j]:.0f} µm at t = {tr['t_s'][j]:.3f} s")
+    how = "ticking" if live else "the scheduled switch-on of"
+    text = f"{how} {parts} from the PID-only state peaks at {r[j]:.0f} µm, {tr['t_s'][j]:.2f} s after"
     if touched:
         text += " — **it touches down**"
     elif r[j] >= CLEARANCE_WARN * c:

@@ -1,0 +1,149 @@
+"""Issue 8: every tour step of both machines, applied with its *apply* button from the paper
+values (in order, as a student follows it), does what its text claims."""
+
+from __future__ import annotations
+
+import socket
+
+import numpy as np
+import pytest
+
+viser = pytest.importorskip("viser")
+
+from app import tours  # noqa: E402
+from app.dashboard import Dashboard  # noqa: E402
+from maglev_core import metrics  # noqa: E402
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.fixture(scope="module")
+def dash():
+    server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
+    d = Dashboard(server, preset="xu2017", start=False)
+    yield d
+    d.stop()
+    server.stop()
+
+
+def watch(d: Dashboard, seconds: float) -> dict:
+    """Tick the sim thread by hand for ``seconds`` of simulated time; the traces of that time."""
+    run = d.runs[d.sim.active]
+    t0 = run.sim.t_s
+    while run.sim.t_s - t0 < seconds - 1e-9:
+        d.sim.tick(min(0.2, seconds - (run.sim.t_s - t0) + 1e-6))
+    return run.buffer.latest(int(round((run.sim.t_s - t0) / run.sim.dt_s)))
+
+
+def harmonics_A(tr: dict, speed_hz: float, dt: float, seconds: float = 0.2) -> np.ndarray:
+    n = int(round(seconds / dt))
+    ix = tr["ix_A"][-n:]
+    w = np.hanning(n)
+    spec = np.abs(np.fft.rfft((ix - ix.mean()) * w)) / (w.sum() / 2)
+    f = np.fft.rfftfreq(n, dt)
+    return np.array([spec[np.argmin(np.abs(f - h * speed_hz))] for h in (1, 2, 3)])
+
+
+def last(tr: dict, key: str, dt: float, seconds: float = 0.05) -> np.ndarray:
+    return tr[key][-int(round(seconds / dt)):]
+
+
+def apply(d: Dashboard, system: str, index: int) -> None:
+    tour = d.views[system].tour
+    tour.go(index - tour.index)
+    assert tour.steps[index] is getattr(tours, system.upper())[index]
+    before = dict(d.runs[system].values)
+    tour.apply_button.value = True        # a click, as the browser sends it (runs its callback)
+    d.sim.tick(0.0)                       # the queued requests are applied
+    step = tour.steps[index]
+    for name, value in step.settings:      # the controls show exactly what the step says
+        assert d.views[system].controls.handles[name].value == value
+        assert d.runs[system].values[name] == value
+    assert {k for k, v in d.runs[system].values.items() if before.get(k) != v} <= {n for n, _ in step.settings}
+
+
+def test_bearing_tour(dash):
+    d = dash
+    d.sim.command("paper_values")
+    d.sim.tick(0.0)
+    watch(d, 0.6)
+    dt = d.runs["bearing"].sim.dt_s
+    steps = tours.BEARING
+    # 1 PID only
+    apply(d, "bearing", 0)
+    tr = watch(d, steps[0].watch_s)
+    ix = last(tr, "ix_A", dt)
+    assert np.mean(ix) == pytest.approx(0.25, abs=0.01) and np.ptp(ix) == pytest.approx(0.36, abs=0.02)
+    assert not tr["contact"].any()
+    pp_pid = np.ptp(ix)
+    h_pid = harmonics_A(tr, 200.0, dt)
+    supply_pid = float(np.mean(last(tr, "supply_A", dt)))
+    assert supply_pid == pytest.approx(0.49, abs=0.01)
+    # 2 C_g
+    apply(d, "bearing", 1)
+    tr = watch(d, steps[1].watch_s)
+    assert abs(np.mean(last(tr, "ix_A", dt))) < 0.01
+    assert np.mean(last(tr, "x_um", dt)) == pytest.approx(60.5, abs=3.0)
+    assert np.mean(last(tr, "supply_A", dt)) == pytest.approx(0.29, abs=0.01)
+    assert not tr["contact"].any()
+    # 3 RC
+    apply(d, "bearing", 2)
+    tr = watch(d, steps[2].watch_s)
+    drop_db = 20 * np.log10(harmonics_A(tr, 200.0, dt) / h_pid)
+    assert drop_db[0] <= -27 and drop_db[1] <= -15 and drop_db[2] <= -9, drop_db
+    assert np.ptp(last(tr, "ix_A", dt)) < 0.12 * pp_pid
+    assert np.mean(last(tr, "supply_A", dt)) == pytest.approx(0.24, abs=0.01)
+    # 4 speed 300 Hz
+    apply(d, "bearing", 3)
+    tr = watch(d, steps[3].watch_s)
+    assert np.ptp(last(tr, "ix_A", dt)) < 0.1 and not tr["contact"].any()
+    # 5 too much k_g: touches down within 1 s (the verdict says unstable beforehand: tests/test_verdict_grid.py)
+    apply(d, "bearing", 4)
+    tr = watch(d, steps[4].watch_s)
+    hit = np.flatnonzero(tr["contact"] > 0)
+    assert hit.size and tr["t_s"][hit[0]] - tr["t_s"][0] < 1.0
+    # 6 lift-off: k_g back, the rotor lifts off and settles within 1 s, no reset
+    apply(d, "bearing", 5)
+    tr = watch(d, steps[5].watch_s)
+    t0 = tr["t_s"][0]
+    r = np.hypot(tr["x_um"], tr["y_um"])
+    hit = np.flatnonzero(tr["contact"] > 0)
+    assert not hit.size or tr["t_s"][hit[-1]] - t0 < 1.0
+    settled = np.flatnonzero(np.abs(r - 85.6) > 15.0)
+    assert not settled.size or tr["t_s"][settled[-1]] - t0 < 1.0
+    assert d.runs["bearing"].sim.status()["levitating"]
+
+
+def test_table_tour(dash):
+    d = dash
+    d.sim.command("system", "table")
+    d.sim.command("paper_values")
+    d.sim.tick(0.0)
+    watch(d, 0.3)
+    dt = d.runs["table"].sim.dt_s
+    steps = tours.TABLE
+
+    def step_metrics(tr):
+        """The step is applied at the first sample of the watched window (the action is taken
+        before the next simulated sample): from where the table was to the new set-point."""
+        assert tr["ref_um"][-1] != tr["z_um"][0]
+        return metrics.step_response(tr["t_s"], tr["z_um"], tr["t_s"][0], tr["z_um"][0], tr["ref_um"][-1])
+
+    apply(d, "table", 0)
+    m = step_metrics(watch(d, steps[0].watch_s))
+    assert 2.0 < m["overshoot_pct"] < 8.0 and 0.05 < m["rise_time_s"] < 0.15, m
+    apply(d, "table", 1)
+    tr = watch(d, steps[1].watch_s)
+    dz = tr["z_um"] - tr["ref_um"]
+    assert 150.0 < np.max(np.abs(dz)) < 250.0
+    assert np.max(np.abs(dz[-int(0.1 / dt):])) < 20.0 and not d.runs["table"].sim.status()["diverged"]
+    apply(d, "table", 2)
+    m_pid = step_metrics(watch(d, steps[2].watch_s))
+    assert m_pid["overshoot_pct"] > m["overshoot_pct"] + 3.0 and 8.0 < m_pid["overshoot_pct"] < 14.0, m_pid
+    apply(d, "table", 3)
+    tr = watch(d, steps[3].watch_s)
+    assert np.max(np.abs(tr["roll_mrad"])) + np.max(np.abs(tr["pitch_mrad"])) > 0.05
