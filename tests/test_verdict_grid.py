@@ -79,9 +79,12 @@ def test_clearance_orbit_matches_simulation(base):
         assert abs(np.mean(r) - c["offset_um"]) < c["orbit_um"] + 1.0
 
 
-def test_rc_without_cg_is_unstable(base):
-    v = dict(base, enable_cg=False)
-    assert V.linear_verdict(v)["level"] == "unstable"
+def test_rc_without_cg_is_unstable_or_held_off(base):
+    """RC without C_g ramps against gravity; with the lift-off logic the kernel holds RC off
+    while C_g is off, and the verdict follows it (the loop simulated is then PID only)."""
+    assert V.linear_verdict(dict(base, enable_cg=False, liftoff_logic=False))["level"] == "unstable"
+    held = V.linear_verdict(dict(base, enable_cg=False))
+    assert held["loop"] == "PID" and held["level"] != "unstable" and "held off" in held["note"]
 
 
 def test_ranges_are_for_the_loop_as_switched(base):
