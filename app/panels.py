@@ -185,7 +185,7 @@ def apply_step(controls: "ParamControls", requests: Requests, system: str, step:
     """A tour step's *apply*: each setting through its input handle (assigning a handle's value
     runs the same callback as the user's own input), then the step's actions."""
     for name, value in step.settings:
-        controls.handles[name].value = value
+        controls.handles[name].value = (number_input.shown(value) if name in controls.text_numbers else value)
     for action in step.actions:
         requests.trigger(system, action)
 

@@ -60,8 +60,10 @@ def apply(d: Dashboard, system: str, index: int) -> None:
     tour.apply_button.value = True        # a click, as the browser sends it (runs its callback)
     d.sim.tick(0.0)                       # the queued requests are applied
     step = tour.steps[index]
+    controls = d.views[system].controls
     for name, value in step.settings:      # the controls show exactly what the step says
-        assert d.views[system].controls.handles[name].value == value
+        shown = controls.handles[name].value
+        assert (float(shown) if name in controls.text_numbers else shown) == value
         assert d.runs[system].values[name] == value
     assert {k for k, v in d.runs[system].values.items() if before.get(k) != v} <= {n for n, _ in step.settings}
 
