@@ -19,7 +19,7 @@ def test_cache_keys_follow_what_each_job_reads(xu2017):
         assert not changes(kind, "unbalance_um", 7.0)          # disturbance: not in the linear loop
         assert not changes(kind, "clearance_um", 300.0)        # backup bearing: neither
         assert changes(kind, "kp", 0.5) and changes(kind, "notch_depth_db", 30.0)
-    assert changes("badge", "krc", 0.5) and not changes("locus", "krc", 0.5)
+    assert changes("badge", "krc", 0.5) and changes("locus", "krc", 0.5)   # issue 8: the locus is for the loop as simulated (RC on)
     assert changes("badge", "speed_hz", 150.0) and not changes("bands", "speed_hz", 150.0)
     assert changes("locus", "kg", 600.0) and not changes("kg_range", "kg", 600.0)
     assert chain.linear_params() <= set(SPACE.names)
