@@ -18,6 +18,7 @@ import csv
 import json
 import math
 import sys
+import time
 from pathlib import Path
 from typing import Any, Sequence
 
@@ -123,7 +124,11 @@ def json_ready(obj: Any) -> Any:
 def _summary_lines(obj: Any, indent: str = "") -> list[str]:
     lines = []
     for key, value in obj.items():
-        if isinstance(value, dict):
+        if (isinstance(value, list) and value and all(isinstance(r, dict) for r in value)
+                and all(list(r) == list(value[0]) for r in value)):
+            lines.append(f"{indent}{key}:")
+            lines.extend(_table_lines(value, indent + "  "))
+        elif isinstance(value, dict):
             lines.append(f"{indent}{key}:")
             lines.extend(_summary_lines(value, indent + "  "))
         elif isinstance(value, float):
@@ -131,6 +136,18 @@ def _summary_lines(obj: Any, indent: str = "") -> list[str]:
         else:
             lines.append(f"{indent}{key}: {value}")
     return lines
+
+
+def _cell(x: Any) -> str:
+    return f"{x:.6g}" if isinstance(x, float) else ("–" if x is None else str(x))
+
+
+def _table_lines(rows: list[dict], indent: str) -> list[str]:
+    """A list of same-keyed dicts (a mode table of poles) as an aligned text table."""
+    keys = list(rows[0])
+    cells = [keys] + [[_cell(r.get(k)) for k in keys] for r in rows]
+    width = [max(len(c[j]) for c in cells) for j in range(len(keys))]
+    return [indent + "  ".join(c[j].rjust(width[j]) for j in range(len(keys))) for c in cells]
 
 
 def write_csv(path: Path, traces: dict, header: str = "") -> None:
@@ -227,8 +244,21 @@ def cmd_analyze(args) -> int:
 
     if args.map:
         return sweep_cli.cmd_analyze_map(args)
+    from .analysis import common  # noqa: PLC0415
+
     preset, system, values = resolve(args.preset, args.set)
-    return _emit(preset, analyze(preset.system, values, plots_dir=args.plots), args.json)
+    t0 = time.monotonic()
+
+    def say(stage: str, end: str = "…") -> None:
+        print(f"maglev analyze: [{time.monotonic() - t0:5.1f} s] {stage}{end}", file=sys.stderr, flush=True)
+
+    common.PROGRESS = say          # the long reports say what they are doing, on stderr
+    try:
+        report = analyze(preset.system, values, plots_dir=args.plots)
+    finally:
+        common.PROGRESS = None
+    say(f"done in {time.monotonic() - t0:.1f} s", end="")
+    return _emit(preset, report, args.json)
 
 
 LOCAL_HOSTS = ("127.0.0.1", "localhost", "::1")

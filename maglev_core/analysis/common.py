@@ -24,6 +24,16 @@ from scipy.optimize import brentq
 ZONES = (("A", 9.5), ("B", 12.0), ("C", 14.0))
 
 
+#: where the long reports say what they are doing (the CLI sets it to a stderr printer)
+PROGRESS: Callable[[str], None] | None = None
+
+
+def progress(stage: str) -> None:
+    """Report a stage of a long analysis (``maglev analyze`` prints it on stderr)."""
+    if PROGRESS is not None:
+        PROGRESS(stage)
+
+
 def db(x: float) -> float:
     """20·log10(x); +inf for x = inf, −inf for x ≤ 0 or NaN."""
     return 20.0 * math.log10(x) if x > 0 and math.isfinite(x) else (math.inf if x == math.inf else -math.inf)

@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 
 from ...bearing import chain
-from ..common import mode_table, stable_interval
+from ..common import mode_table, progress, stable_interval
 from . import attenuation, loops, margins, ranges, root_locus, speed_sweep
 from .badge import stability_badge
 
@@ -52,13 +52,17 @@ def _stable(v: dict) -> bool:
 
 
 def report(v: dict, plots_dir: Path | None) -> dict:
+    progress("stable ranges of k_g and k_rc (4 models each)")
     rng = ranges.all_ranges(v)
     # k_g limit of the full loop (with repetitive control) for comparison with Fig. 4's loop
     if v["enable_rc"]:
+        progress("k_g range of the full loop with RC")
         rng["kg"]["sampled_with_rc"] = stable_interval(
             lambda k: loops.stability_abscissa(loops.sampled_loop(v, chain.enabled(v, on=("cg", "rc")), kg=k)),
             float(v["kg"]), ranges.kg_grid(v))
+    progress("RC speed sweep")
     sweep = speed_sweep.sweep(v)
+    progress("poles, margins, attenuation, locus")
     out: dict[str, Any] = {
         "stable": _stable(v),
         "badge": stability_badge(v),
@@ -82,6 +86,7 @@ def report(v: dict, plots_dir: Path | None) -> dict:
     if plots_dir is not None:
         from . import plots
 
+        progress(f"figures into {plots_dir}")
         out["plots"] = plots.bearing_plots(v, plots_dir)
     return out
 

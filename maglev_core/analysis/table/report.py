@@ -48,6 +48,9 @@ def axis_report(v, j) -> dict:
 
 
 def report(v: dict, plots_dir: Path | None) -> dict:
+    from ..common import progress
+
+    progress("per-axis poles, margins and K_p–K_d maps")
     axes = {axis: axis_report(v, j) for j, axis in enumerate(AXES)}
     worst = min(axes.values(), key=lambda a: -a["margins"]["sensitivity_peak_db"])
     out = {
