@@ -118,7 +118,8 @@ def free_port() -> int:
 
 def number_input(pg, label: str):
     return pg.get_by_text(label, exact=True).first.locator(
-        "xpath=ancestor::div[contains(@class,'mantine-Flex-root')][1]//input[contains(@class,'NumberInput-input')]")
+        "xpath=ancestor::div[contains(@class,'mantine-Flex-root')][1]"
+        "//input[contains(@class,'TextInput-input') or contains(@class,'NumberInput-input')]")   # floats are text inputs
 
 
 def startup_time(browser, cache_dir: str) -> tuple[float, float, float, float]:
