@@ -18,6 +18,7 @@ import numpy as np
 from ..bearing import kernel as BK
 from ..bearing import chain, repetitive
 from ..bearing import simulator as bearing_simulator
+from ..params import ParamError
 from ..simulator import Channel, Traces
 from ..simulator import Simulator as SimulatorBase
 from . import cross_feedback, model
@@ -136,6 +137,9 @@ class Simulator(SimulatorBase):
 
     def __init__(self, values: Mapping[str, Any], ramp: bool = False,
                  band_hz: tuple[float, float] = (0.0, math.inf)):
+        if values.get("enable_notch"):   # inherited from the bearing's Params; the rotor kernel has no notch
+            raise ParamError("enable_notch: the whole-rotor model does not run the notch filter yet "
+                             "(use the xu2017 bearing presets for it)")
         self._ramp = ramp
         self._band = band_hz
         super().__init__(values)
