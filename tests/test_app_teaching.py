@@ -4,30 +4,22 @@ setup, presentation mode."""
 
 from __future__ import annotations
 
-import socket
 
 import pytest
 
 viser = pytest.importorskip("viser")
+
+from servers import unstarted_dashboard  # noqa: E402
 
 from app.dashboard import Dashboard  # noqa: E402
 from app.plots import BIG_FONT_PX  # noqa: E402
 from maglev_core.presets import load_preset  # noqa: E402
 
 
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
 @pytest.fixture(scope="module")
 def dash():
-    server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
-    d = Dashboard(server, preset="xu2017", start=False)
-    yield d
-    d.stop()
-    server.stop()
+    with unstarted_dashboard() as d:
+        yield d
 
 
 @pytest.fixture()

@@ -3,31 +3,23 @@ values (in order, as a student follows it), does what its text claims."""
 
 from __future__ import annotations
 
-import socket
 
 import numpy as np
 import pytest
 
 viser = pytest.importorskip("viser")
 
+from servers import unstarted_dashboard  # noqa: E402
+
 from app import tours  # noqa: E402
 from app.dashboard import Dashboard  # noqa: E402
 from maglev_core import metrics  # noqa: E402
 
 
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
 @pytest.fixture(scope="module")
 def dash():
-    server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
-    d = Dashboard(server, preset="xu2017", start=False)
-    yield d
-    d.stop()
-    server.stop()
+    with unstarted_dashboard() as d:
+        yield d
 
 
 def watch(d: Dashboard, seconds: float) -> dict:

@@ -1,0 +1,28 @@
+"""Servers in tests: a free loopback port, and a dashboard that is built but not started
+(the tests drive its simulator themselves)."""
+
+from __future__ import annotations
+
+import contextlib
+import socket
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@contextlib.contextmanager
+def unstarted_dashboard(preset: str = "xu2017"):
+    import viser
+
+    from app.dashboard import Dashboard
+
+    server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
+    d = Dashboard(server, preset=preset, start=False)
+    try:
+        yield d
+    finally:
+        d.stop()
+        server.stop()
