@@ -16,6 +16,7 @@ import viser
 from maglev_core.params import Param, ParamSpace
 
 from .labels import help_line
+from .request_queue import Kind
 from . import number_input
 
 #: Parameters of the headless scenario only; they mean nothing in a live run.
@@ -41,11 +42,11 @@ def speed_factor(label: str) -> float:
 
 
 class Requests(Protocol):
-    """What the panels may ask of the simulation (implemented by the sim thread)."""
+    """What the panels may ask of the simulation: app.request_queue.RequestQueue."""
 
     def set_param(self, system: str, name: str, value: Any) -> None: ...
     def trigger(self, system: str, action: str) -> None: ...
-    def command(self, kind: str, arg: Any = None) -> None: ...
+    def command(self, kind: Kind | str, value: Any = None) -> None: ...
 
 
 def nice_step(p: Param) -> float:
@@ -119,6 +120,12 @@ class ParamControls:
     def set_visible(self, visible: bool) -> None:
         for f in self.folders:
             f.visible = visible
+
+
+def group_folder(controls: ParamControls, group: str) -> Any:
+    """The folder of one parameter group (ParamControls makes one per group that has inputs)."""
+    shown = [g for g, ps in controls.space.groups().items() if any(p.name not in SCENARIO_ONLY for p in ps)]
+    return controls.folders[shown.index(group)]
 
 
 @dataclass
@@ -248,15 +255,15 @@ class RunControls:
                                            "at 200 Hz; 0.2 s holds the 0.1 s switch-on of Fig. 7; 1 s a table step.")
             export = gui.add_button("download recorded traces (CSV)",
                                     hint="The last seconds of every channel, at the full sample rate.")
-        sys_dd.on_update(lambda e: requests.command("system", sys_dd.value))
+        sys_dd.on_update(lambda e: requests.command(Kind.SYSTEM, sys_dd.value))
         muted = [False]
-        preset_dd.on_update(lambda e: None if muted[0] else requests.command("preset", preset_dd.value))
-        paper.on_click(lambda e: requests.command("paper_values"))
-        buttons.on_click(lambda e: requests.command(buttons.value))
-        speed.on_update(lambda e: requests.command("speed", speed_factor(speed.value)))
-        exag.on_update(lambda e: requests.command("exaggeration", exag.value))
-        window.on_update(lambda e: requests.command("window", window_seconds(window.value)))
-        export.on_click(lambda e: requests.command("export", e.client))
+        preset_dd.on_update(lambda e: None if muted[0] else requests.command(Kind.PRESET, preset_dd.value))
+        paper.on_click(lambda e: requests.command(Kind.PAPER_VALUES))
+        buttons.on_click(lambda e: requests.command(Kind(buttons.value)))
+        speed.on_update(lambda e: requests.command(Kind.SPEED, speed_factor(speed.value)))
+        exag.on_update(lambda e: requests.command(Kind.EXAGGERATION, exag.value))
+        window.on_update(lambda e: requests.command(Kind.WINDOW, window_seconds(window.value)))
+        export.on_click(lambda e: requests.command(Kind.EXPORT, e.client))
         return cls(sys_dd, preset_dd, paper, buttons, buttons, buttons, speed, exag, window, export, muted)
 
 
@@ -270,5 +277,3 @@ def action_buttons(gui: viser.GuiApi, system: str, actions: tuple[str, ...], req
         out.append(b)
     return out
 
-
-AnalysisHook = Callable[[dict], None]

@@ -21,6 +21,7 @@ from typing import Any, Iterable
 
 import viser
 
+from .request_queue import Kind
 from .startup import theme
 
 NORMAL_WIDTH_PX = 400
@@ -70,8 +71,8 @@ class Presentation:
         toggle = gui.add_checkbox("presentation mode", present,
                                   hint="Large charts and text for a projector (also: maglev dashboard --present).")
         dark_cb = gui.add_checkbox("dark theme", dark, hint="Dark page and charts.")
-        toggle.on_update(lambda e: requests.command("present", bool(toggle.value)))
-        dark_cb.on_update(lambda e: requests.command("dark", bool(dark_cb.value)))
+        toggle.on_update(lambda e: requests.command(Kind.PRESENT, bool(toggle.value)))
+        dark_cb.on_update(lambda e: requests.command(Kind.DARK, bool(dark_cb.value)))
         return cls(server, panel, toggle, dark_cb, style)
 
     def register(self, charts: Iterable[Any], figures: Iterable[Any]) -> None:

@@ -12,9 +12,7 @@ from typing import Any
 
 import viser
 
-
-def _charts(view: Any) -> list[Any]:
-    return [*getattr(view, "time_plots", []), *([view.spectrum] if hasattr(view, "spectrum") else [])]
+from .request_queue import Kind
 
 
 class ReferenceControls:
@@ -25,17 +23,17 @@ class ReferenceControls:
         self.text = gui.add_markdown("", visible=False)
         self.held: dict[str, str] = {}      # machine -> the figures text held with its traces
         self.buttons.on_click(lambda e: requests.command(
-            "hold" if self.buttons.value == "hold as reference" else "clear_reference"))
+            Kind.HOLD if self.buttons.value == "hold as reference" else Kind.CLEAR_REFERENCE))
 
     def hold(self, name: str, view: Any, t_s: float) -> None:
-        if any([c.hold() for c in _charts(view)]):
+        if any([c.hold() for c in view.charts]):
             figures = view.figures.content
             self.held[name] = (f"**Reference** — held at t = {t_s:.2f} s (dashed, faded in the plots)\n\n"
                                + figures)
             self.show(name)
 
     def clear(self, name: str, view: Any) -> None:
-        for c in _charts(view):
+        for c in view.charts:
             c.clear_reference()
         self.held.pop(name, None)
         self.show(name)

@@ -19,13 +19,14 @@ import viser
 from maglev_core.presets import PRESET_DIR, PresetError, load_preset
 
 from .labels import chip
+from .request_queue import Kind
 
 MAX_BYTES = 1_000_000
 
 
 class SetupControls:
-    def __init__(self, gui: viser.GuiApi, requests: Any):
-        self._requests = requests
+    def __init__(self, gui: viser.GuiApi, requests: Any, systems: tuple[str, ...]):
+        self._requests, self._systems = requests, systems
         with gui.add_folder("save / load setup", expand_by_default=False) as self.folder:
             self.download = gui.add_button("download setup (TOML)",
                                            hint="The current values as a preset file: base = the preset, "
@@ -34,7 +35,7 @@ class SetupControls:
                                                 hint="A preset file, or a CSV downloaded here: checked first; "
                                                      "a bad file changes nothing.")
             self.message = gui.add_markdown("", visible=False)
-        self.download.on_click(lambda e: requests.command("download_setup", e.client))
+        self.download.on_click(lambda e: requests.command(Kind.DOWNLOAD_SETUP, e.client))
         self.upload.on_upload(lambda e: self.received(self.upload.value.name, self.upload.value.content))
 
     def received(self, name: str, content: bytes) -> None:
@@ -44,7 +45,10 @@ class SetupControls:
         except PresetError as exc:
             self.say(f"{chip('red', 'NOT LOADED')} {exc} — nothing was changed.")
             return
-        self._requests.command("setup", (preset, base_of(content)))
+        if preset.system not in self._systems:
+            self.say(f"{chip('red', 'NOT LOADED')} machine {preset.system!r} is not available here — nothing was changed.")
+            return
+        self._requests.setup(preset.system, preset.values, base_of(content))
         self.say(f"{chip('green', 'LOADED')} **{preset.name}** ({preset.system}): {preset.description}")
 
     def say(self, text: str) -> None:

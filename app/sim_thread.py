@@ -1,62 +1,59 @@
 """The one thread that owns the simulators.
 
 It advances the active machine's :class:`~maglev_core.simulator.Simulator` at true real
-time (times a speed factor), independent of how fast any browser draws; it applies the
-requests queued by GUI callbacks before the next step; and ~30 times a second it writes
-every scene and plot handle inside one ``server.atomic()`` block, so all tabs see one
-consistent frame. An exception is caught, shown in the page through the publisher, and
-the run pauses; the server keeps serving.
+time (times a speed factor), independent of how fast any browser draws; it carries out the
+requests GUI callbacks queued (:mod:`app.request_queue`) before the next step; and ~30 times
+a second it writes every scene and plot handle inside one ``server.atomic()`` block, so all
+tabs see one consistent frame. An exception is caught, shown in the page, and the run
+pauses; the server keeps serving.
+
+Data flows one way. GUI callbacks → :class:`~app.request_queue.RequestQueue` → this thread →
+the :class:`Page` (handles) and the analysis (``analyse``). The page is only told: every
+frame (:meth:`Page.render`), what happened (:meth:`Page.changed` with an :class:`Event`), and
+the page-only requests (:meth:`Page.view`); it reads the :class:`SimState` it is given and
+never calls back into this thread. New values reach the analysis by one route:
+:meth:`SimThread._offer`, after the requests of a tick are applied.
 """
 
 from __future__ import annotations
 
 import collections
+import enum
 import math
-import queue
 import threading
 import time
 import traceback
 from dataclasses import dataclass, field
-from typing import Any, NamedTuple, Protocol
+from typing import Any, Callable, Protocol
 
 import numpy as np
 
-from maglev_core.params import ParamError
-from maglev_core.simulator import Simulator, Traces
+from maglev_core.simulator import Simulator
 
 from .buffer import TraceBuffer
+from .preset_catalog import PresetCatalog
+from .request_queue import PAGE_KINDS, Kind, Request, RequestQueue
 
 PUBLISH_HZ = 30.0
 RECORD_S = 5.0          # seconds of every channel kept for the plots and the CSV
 MAX_BURST_S = 0.25      # never simulate more than this much wall time in one tick (no spiral)
 
 
-#: run commands the sim thread carries out, and the view settings it passes to the views
-COMMANDS = ("run", "pause", "reset", "speed", "system", "preset", "paper_values", "export", "values")
-#: handed to the publisher (dashboard.view_setting); issue 11: compare runs, setups, presentation
-VIEW_SETTINGS = ("exaggeration", "window", "hold", "clear_reference", "download_setup", "setup", "present", "dark")
-
-
-class Request(NamedTuple):
-    """One queued request: ``op`` "set" (Param ``kind`` of ``system`` to ``value``), "trigger"
-    (action ``kind``) or "cmd" (command or view setting ``kind`` with ``value``)."""
-
-    op: str
-    system: str | None = None
-    kind: str = ""
-    value: Any = None
-    stamp: float | None = None
-
-
 @dataclass
 class Run:
-    """One machine: its desired values (the truth a reset rebuilds from), simulator, recording."""
+    """One machine: its desired values (the truth a reset rebuilds from), simulator, recording.
+    ``version`` counts changes of ``values`` (the sim thread offers a new version to the analysis)."""
 
     system: Any                      # maglev_core.systems.System
     values: dict
     sim: Simulator | None = None
     buffer: TraceBuffer | None = None
     pending_reset: set = field(default_factory=set)   # non-live names changed since the last reset
+    version: int = 0
+
+    def replace_values(self, values: dict) -> None:
+        self.values = dict(values)
+        self.version += 1
 
     def rebuild(self) -> None:
         self.sim = self.system.Simulator(self.values)
@@ -68,62 +65,87 @@ class Run:
         self.pending_reset.clear()
 
 
-class Publisher(Protocol):
-    """What the thread writes to (the dashboard). All calls happen on the sim thread."""
+class Happened(enum.Enum):
+    """What the page is told about (:class:`Event`)."""
 
-    def publish(self, run: Run, stats: dict) -> None: ...
-    def show_values(self, run: Run) -> None: ...
-    def on_action(self, run: Run, action: str) -> None: ...
-    def show_system(self, name: str) -> None: ...
-    def show_error(self, text: str | None) -> None: ...
-    def view_setting(self, kind: str, value: Any) -> None: ...
-    def export(self, client: Any, run: Run) -> None: ...
-    def load_preset(self, name: str) -> tuple[str, dict]: ...
-    def reference_values(self, system: str) -> dict: ...
+    VALUES = "values"        # the run's values were replaced and its simulator rebuilt: show them
+    SYSTEM = "system"        # the active machine changed
+    BUILDING = "building"    # a machine's first simulator is built next (its kernels load)
+    ERROR = "error"          # the run stopped with an error (detail: the traceback), or None: cleared
+    ACTION = "action"        # a simulator action was triggered (detail: its name)
+
+
+@dataclass(frozen=True)
+class Event:
+    what: Happened
+    run: Run
+    detail: Any = None
+
+
+@dataclass(frozen=True)
+class SimState:
+    """What the page may read about the simulation, in the frame it is given."""
+
+    active: str
+    run: Run                 # the active machine's
+    speed: float
+    running: bool
+    error: str | None
+    frames: int              # frames published so far
+    stats: dict
+
+
+class Page(Protocol):
+    """What the sim thread writes to (app/dashboard.py). Called on the sim thread only, inside
+    ``server.atomic()``. It never calls back into the sim thread."""
+
+    def render(self, state: SimState) -> None: ...
+    def changed(self, event: Event, state: SimState) -> None: ...
+    def view(self, request: Request, state: SimState) -> None: ...
 
 
 class SimThread(threading.Thread):
-    def __init__(self, server, runs: dict[str, Run], active: str, publisher: Publisher,
+    def __init__(self, server, runs: dict[str, Run], active: str, page: Page, requests: RequestQueue,
+                 presets: PresetCatalog, analyse: Callable[[str, dict], None] | None = None,
                  publish_hz: float = PUBLISH_HZ):
         super().__init__(name="maglev-sim", daemon=True)
-        self.server, self.runs, self.active, self.publisher = server, runs, active, publisher
+        self.server, self.runs, self.active, self.page = server, runs, active, page
+        self.requests, self.presets, self.analyse = requests, presets, analyse
         self.period = 1.0 / publish_hz
         self.speed = 1.0
         self.running = True
         self.error: str | None = None
-        self._requests: queue.SimpleQueue = queue.SimpleQueue()
         self._stop_event = threading.Event()
-        self._wake = threading.Event()      # a request arrived: apply it now, not at the next frame
         self._build: str | None = None      # a machine whose first simulator is built after "building…" is sent
+        self._offered: dict[str, int] = {}  # machine -> the values version last given to the analysis
         self._debt_s = 0.0
         self._history: collections.deque = collections.deque(maxlen=int(3 * publish_hz))
         self.frames = 0
-        self.param_changes = 0      # applied set_param requests (tests and the benchmark read it)
+        self.param_changes = 0      # applied SET requests (tests and the benchmark read it)
         self._set_stamp: float | None = None
         self.set_latencies: collections.deque = collections.deque(maxlen=100)
+        self._handlers: dict[Kind, Callable[[Request], None]] = {
+            Kind.SET: self._set, Kind.TRIGGER: self._trigger, Kind.RUN: lambda r: self._run_flag(True),
+            Kind.PAUSE: lambda r: self._run_flag(False), Kind.RESET: lambda r: self._reset(self.runs[self.active]),
+            Kind.SPEED: self._speed, Kind.SYSTEM: lambda r: self._switch(r.value), Kind.PRESET: self._preset,
+            Kind.PAPER_VALUES: self._paper_values, Kind.SETUP: self._setup,
+        }
+        missing = set(Kind) - PAGE_KINDS - set(self._handlers)
+        assert not missing, f"requests without a handler: {missing}"
 
-    # -- requests: any thread ---------------------------------------------------------
+    # -- for tests and scripts: the same queue the GUI callbacks use -------------------
     def set_param(self, system: str, name: str, value: Any) -> None:
-        run = self.runs[system]
-        coerced = run.system.space.coerce(name, value)
-        self._requests.put(Request("set", system, name, coerced, time.monotonic()))
-        self._wake.set()
+        self.requests.set_param(system, name, value)
 
     def trigger(self, system: str, action: str) -> None:
-        self._requests.put(Request("trigger", system, action))
-        self._wake.set()
+        self.requests.trigger(system, action)
 
-    def command(self, kind: str, arg: Any = None) -> None:
-        """Queue a run command (:data:`COMMANDS`) or a view setting (:data:`VIEW_SETTINGS`);
-        anything else is an error here, in the caller's thread."""
-        if kind not in COMMANDS and kind not in VIEW_SETTINGS:
-            raise ValueError(f"unknown request {kind!r} (known: {', '.join(COMMANDS + VIEW_SETTINGS)})")
-        self._requests.put(Request("cmd", kind=kind, value=arg))
-        self._wake.set()
+    def command(self, kind: Kind | str, value: Any = None) -> None:
+        self.requests.command(kind, value)
 
     def stop(self, timeout: float = 1.0) -> None:
         self._stop_event.set()
-        self._wake.set()
+        self.requests.wake()
         if self.is_alive() and threading.current_thread() is not self:
             self.join(timeout)
 
@@ -147,8 +169,7 @@ class SimThread(threading.Thread):
             # sleep until the next frame, or until a request arrives: it is then applied at
             # once and the simulation steps up to now (the frame still goes out on schedule),
             # so a slider change is in the simulation ~half a frame earlier on average
-            self._wake.wait(max(0.0, next_publish - time.monotonic()))
-            self._wake.clear()
+            self.requests.wait(next_publish - time.monotonic())
 
     def tick(self, wall_s: float) -> None:
         """One iteration as the loop does it, for ``wall_s`` of wall time (tests drive this
@@ -160,12 +181,19 @@ class SimThread(threading.Thread):
         except Exception:  # noqa: BLE001
             self._fail(traceback.format_exc())
 
+    def state(self) -> SimState:
+        return SimState(self.active, self.runs[self.active], self.speed, self.running and not self.error,
+                        self.error, self.frames, self.stats())
+
+    def _tell(self, what: Happened, run: Run, detail: Any = None) -> None:
+        self.page.changed(Event(what, run, detail), self.state())
+
     def _fail(self, text: str) -> None:
         self.error = text
         self.running = False
         try:
             with self.server.atomic():
-                self.publisher.show_error(text)
+                self._tell(Happened.ERROR, self.runs[self.active], text)
         except Exception:  # noqa: BLE001 - the page is unreachable; print for the console
             print(text)
 
@@ -188,69 +216,70 @@ class SimThread(threading.Thread):
         return n * sim.dt_s
 
     def _drain(self) -> None:
-        while True:
-            try:
-                r = self._requests.get_nowait()
-            except queue.Empty:
-                return
+        while (r := self.requests.take()) is not None:
             with self.server.atomic():
-                if r.op == "set":
-                    self._apply_set(r.system, r.kind, r.value)
-                    self._set_stamp = r.stamp
-                elif r.op == "trigger":
-                    run = self.runs[r.system]
-                    if run.sim is not None and r.system == self.active:
-                        run.sim.trigger(r.kind)
-                        self.publisher.on_action(run, r.kind)
+                if r.kind in PAGE_KINDS:
+                    self.page.view(r, self.state())
                 else:
-                    self._apply_command(r.kind, r.value)
+                    self._handlers[r.kind](r)
             if self._build is not None:   # "building…" has gone out with the block above
                 name, self._build = self._build, None
                 with self.server.atomic():
                     self._reset(self.runs[name])
+        self._offer()
 
-    def _apply_set(self, system: str, name: str, value: Any) -> None:
-        run = self.runs[system]
-        if run.values.get(name) == value:
-            return
-        run.values[name] = value
-        self.param_changes += 1
-        if run.system.space[name].live and run.sim is not None:
-            run.sim.set(name, value)
-        else:
-            run.pending_reset.add(name)
-
-    def _apply_command(self, kind: str, arg: Any) -> None:
+    def _offer(self) -> None:
+        """The one route by which values reach the analysis: the active machine's values,
+        whenever their version differs from the one last offered."""
         run = self.runs[self.active]
-        if kind == "run":
-            self.running = True
-        elif kind == "pause":
-            self.running = False
-        elif kind == "reset":
-            self._reset(run)
-        elif kind == "speed":
-            self.speed = float(arg)
-            self._debt_s = 0.0
-        elif kind == "system":
-            self._switch(arg)
-        elif kind == "preset":
-            self._load_values(*self.publisher.load_preset(arg))
-        elif kind == "values":         # (system, values): an uploaded, validated setup
-            self._load_values(*arg)
-        elif kind == "paper_values":
-            run.values = dict(self.publisher.reference_values(self.active))
-            self._reset(run)
-        elif kind == "export":
-            self.publisher.export(arg, run)
-        elif kind in VIEW_SETTINGS:
-            self.publisher.view_setting(kind, arg)
+        if self.analyse is not None and self._offered.get(self.active) != run.version:
+            self._offered[self.active] = run.version
+            self.analyse(self.active, dict(run.values))
+
+    # -- the requests -----------------------------------------------------------------
+    def _set(self, r: Request) -> None:
+        run = self.runs[r.system]
+        self._set_stamp = r.stamp
+        if run.values.get(r.name) == r.value:
+            return
+        run.values[r.name] = r.value
+        run.version += 1
+        self.param_changes += 1
+        if run.system.space[r.name].live and run.sim is not None:
+            run.sim.set(r.name, r.value)
         else:
-            raise ValueError(f"unknown request {kind!r}")
+            run.pending_reset.add(r.name)
+
+    def _trigger(self, r: Request) -> None:
+        run = self.runs[r.system]
+        if run.sim is not None and r.system == self.active:
+            run.sim.trigger(r.name)
+            self._tell(Happened.ACTION, run, r.name)
+
+    def _run_flag(self, running: bool) -> None:
+        self.running = running
+
+    def _speed(self, r: Request) -> None:
+        self.speed = float(r.value)
+        self._debt_s = 0.0
+
+    def _preset(self, r: Request) -> None:
+        found = self.presets.resolve(r.value)
+        if found is not None:     # a label not offered loads nothing (validation refuses it first)
+            self._load_values(*found)
+
+    def _paper_values(self, r: Request) -> None:
+        self._load_values(self.active, self.presets.reference(self.active))
+
+    def _setup(self, r: Request) -> None:
+        if r.system in self.runs:
+            self.presets.loaded_setup(r.system, r.name)
+            self._load_values(r.system, r.value)
 
     def _load_values(self, system: str, values: dict) -> None:
         if system in self.runs:
             self._switch(system)
-            self.runs[system].values = dict(values)
+            self.runs[system].replace_values(values)
             if self._build != system:   # else: built with these values right after "building…"
                 self._reset(self.runs[system])
 
@@ -259,26 +288,21 @@ class SimThread(threading.Thread):
             return
         self.active = name
         self._debt_s = 0.0
-        self.publisher.show_system(name)
+        self._tell(Happened.SYSTEM, self.runs[name])
         if self.runs[name].sim is None:
-            building = getattr(self.publisher, "building", None)
-            if building is None:
-                self._reset(self.runs[name])
-            else:
-                building(name)
-                self._build = name
+            self._tell(Happened.BUILDING, self.runs[name])
+            self._build = name
 
     def _reset(self, run: Run) -> None:
         self.error = None
-        self.publisher.show_error(None)
+        self._tell(Happened.ERROR, run, None)
         run.rebuild()
-        self.publisher.show_values(run)
+        self._tell(Happened.VALUES, run)
         self._debt_s = 0.0
 
     def _publish(self) -> None:
-        run = self.runs[self.active]
         with self.server.atomic():
-            self.publisher.publish(run, self.stats())
+            self.page.render(self.state())
         self.frames += 1
         if self._set_stamp is not None:   # request received -> first frame that carries it, sent
             self.set_latencies.append(time.monotonic() - self._set_stamp)
@@ -298,8 +322,4 @@ class SimThread(threading.Thread):
         }
 
 
-def window_of(buffer: TraceBuffer, seconds: float, dt: float) -> Traces:
-    return buffer.latest(int(round(seconds / dt)))
-
-
-__all__ = ["Run", "SimThread", "Publisher", "window_of", "ParamError"]
+__all__ = ["Event", "Happened", "Page", "Run", "SimState", "SimThread"]

@@ -8,7 +8,6 @@ their text changed. Every number shown is a field of a ``maglev_core.analysis`` 
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 import numpy as np
@@ -83,7 +82,7 @@ class _Panel:
         as updating while it belongs to older values."""
         if self.worker.fatal:
             return f"{chip('red', 'unavailable')} linear analysis unavailable: {self.worker.fatal}"
-        restarting = getattr(self.worker, "restarting", None)
+        restarting = self.worker.restarting
         if restarting:   # the watchdog is replacing a dead or stopped child (analysis_worker)
             return f"{chip('orange', 'analysis restarting')} {restarting}; the result follows in a few seconds"
         if r is None:
@@ -211,4 +210,4 @@ class TableStabilityPanel(_Panel):
                   "varies the gains around these)\n\n" + text, "badge")
 
 
-__all__ = ["BearingStabilityPanel", "TableStabilityPanel", "badge_line", "verdict_text", "in_bands", "bands_text", "math"]
+__all__ = ["BearingStabilityPanel", "TableStabilityPanel", "badge_line", "verdict_text", "in_bands", "bands_text"]

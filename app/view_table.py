@@ -5,44 +5,41 @@ from __future__ import annotations
 
 import math
 import time
-from typing import Any, Callable
+from typing import Any
 
-import numpy as np
 import viser
 
 from maglev_core import metrics
-from maglev_core.table import SPACE  # noqa: F401 - import fails (and the view is left out) without the model
-from maglev_core.table import params as table_params
-from maglev_core.table.scenario import RECOVERY_BAND_MM
+from maglev_core.table import params as TP
+from maglev_core.table.scenario import RECOVERY_BAND_MM, push_figures
 
 from . import tours
-from .panels import ParamControls, Requests, action_buttons, tour_in_controls
+from .panels import ParamControls, Requests, action_buttons, group_folder, tour_in_controls
 from .plots import Series, TimePlot, TimePlotSpec
 from .scene_table import TableFrame, TableScene
 from .sim_thread import Run
-from .views import AnalysisFeed, Tabs, ViewSettings, _fmt, group_folder
+from .view_base import MachineView, Tabs, ViewSettings, _fmt
 
 PUSH_SHOWN_S = 0.6          # wall seconds the push arrow stays visible
 
 
-class TableView(AnalysisFeed):
+class TableView(MachineView):
     name = "table"
 
     def __init__(self, server: viser.ViserServer, tabs: Tabs, run: Run, requests: Requests):
         gui = server.gui
         values = run.values
         self.scene = TableScene(server, values)
-        self.analysis_hooks: list[Callable[[dict], None]] = []
         with tabs.controls:
             with gui.add_folder("actions", expand_by_default=True) as self.actions_folder:
                 self.buttons = action_buttons(gui, "table", run.system.Simulator.actions, requests,
                                               {"step": "set-point step (lift-off / back)",
                                                "push": "push (force pulse, ≈ 0.2 mm)"})
             self.controls = ParamControls(gui, run.system.space, values, requests,
-                                          expand=("controller", "gains: heave z", "mismatch & payload"))
+                                          expand=(TP.CONTROL, TP.GAINS_Z, TP.MISMATCH))
             self.analysis_folder = gui.add_folder(
                 "stability (linear analysis) ", expand_by_default=True, visible=False,
-                order=group_folder(self.controls, table_params.GAINS_P).order + 0.5)
+                order=group_folder(self.controls, TP.GAINS_P).order + 0.5)
             #: the tour beside the controls it moves (issue 8)
             self.tour = tour_in_controls(gui, tours.TABLE, self.controls, requests, "table",
                                          above=self.actions_folder)
@@ -67,43 +64,33 @@ class TableView(AnalysisFeed):
         self._push_wall = -math.inf
         self._frame = 0
         self._gui = gui
-        self.stability: Any = None
-        self._analysed: dict | None = None
 
     def attach_analysis(self, worker: Any) -> None:
         """Per-axis stability badge in the analysis folder (main thread, before the sim starts)."""
         from .stability_panel import TableStabilityPanel
 
-        self._attach_panel(TableStabilityPanel(self._gui, self.analysis_folder, worker), worker)
+        self._attach_panel(TableStabilityPanel(self._gui, self.analysis_folder, worker))
 
     def set_visible(self, visible: bool) -> None:
-        self.scene.set_visible(visible)
-        self.controls.set_visible(visible)
+        super().set_visible(visible)
         self.actions_folder.visible = visible
-        self.tour.set_visible(visible)
-        self.analysis_folder.visible = visible and self.stability is not None
-        for p in self.time_plots:
-            p.handle.visible = visible
-        self.figures.visible = visible
 
     def show_values(self, run: Run) -> None:
-        self.controls.show(run.values)
+        super().show_values(run)
         self._step = self._push_t = None
-        self._offer_values(run)
 
     def on_action(self, run: Run, action: str) -> None:
         t = run.sim.t_s
         if action == "step":
             last = run.buffer.latest(1)
             ref = float(last["ref_um"][-1]) if len(last.get("ref_um", [])) else 0.0
-            target = 0.0 if ref != 0.0 else -run.values["step_mm"] * 1e3
-            self._step = (t, ref, target)
+            self._step = (t, ref, run.sim.step_target_m(ref * 1e-6) * 1e6)   # the simulator's own toggle
         elif action == "push":
             self._push_t = t
             self._push_wall = time.monotonic()
 
     def publish(self, run: Run, settings: ViewSettings) -> None:
-        self._feed_analysis(run)
+        self._update_stability(run.values)
         sim, buf = run.sim, run.buffer
         if sim is None or buf is None or len(buf) == 0:
             return
@@ -139,13 +126,12 @@ class TableView(AnalysisFeed):
                          f"| step: steady-state error | {_fmt(s['steady_state_error_pct'], '%')} |"]
         if self._push_t is not None and t.size and t[0] <= self._push_t:
             sel = t >= self._push_t
-            err_mm = (full["z_um"][sel] - full["ref_um"][sel]) * 1e-3
-            r = metrics.recovery(t[sel], err_mm, self._push_t, 0.0, RECOVERY_BAND_MM)
-            rows += [f"| push: peak | {_fmt(r['peak'], 'mm')} |",
+            r = push_figures(t[sel], full["z_um"][sel] * 1e-3, full["ref_um"][sel] * 1e-3, self._push_t)
+            rows += [f"| push: peak | {_fmt(r['peak_mm'], 'mm')} |",
                      f"| push: recovery (±{RECOVERY_BAND_MM} mm) | {_fmt(r['recovery_time_s'], 's')} |",
-                     f"| push: final error | {_fmt(r['final_error'], 'mm')} |"]
+                     f"| push: final error | {_fmt(r['final_error_mm'], 'mm')} |"]
         return ("**Live figures** (maglev_core.metrics, as the scenario report)\n\n| | |\n|---|---|\n"
                 + "\n".join(rows) + ("\n\nnot lifted yet: press **step**" if not status.get("lifted", True) else ""))
 
 
-__all__ = ["TableView", "np"]
+__all__ = ["TableView"]

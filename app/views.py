@@ -1,87 +1,25 @@
-"""One view per machine: its scene, plots, live figures, controls and tour, in the panel's tabs.
-
-A view is built once (main thread, before the sim thread starts) and from then on only
-the sim thread calls :meth:`publish`, :meth:`show_values` and :meth:`set_visible`.
-"""
+"""The bearing's view: scene, plots, live figures, controls and tour, in the panel's tabs
+(the base class and its contract: app/view_base.py)."""
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
-from typing import Any, Callable
+from typing import Any
 
-import numpy as np
 import viser
 
-from maglev_core import metrics
 from maglev_core.bearing import params as P
+from maglev_core.bearing.scenario import live_metrics
 
 from . import tours
-from .numbers import fmt
-from .panels import SCENARIO_ONLY, ParamControls, Requests, action_buttons, tour_in_controls
+from .panels import ParamControls, Requests, group_folder, tour_in_controls
 from .plots import OrbitScope, Series, SpectrumPlot, TimePlot, TimePlotSpec
 from .scene_bearing import BearingFrame, BearingScene
 from .sim_thread import Run
+from .view_base import MachineView, Tabs, ViewSettings, _fmt
 
 
-@dataclass
-class Tabs:
-    controls: Any
-    plots: Any
-    tour: Any
-
-
-@dataclass
-class ViewSettings:
-    exaggeration: float | None = None   # None: the scene's default (real touchdown = drawn contact)
-    window_s: float = 0.2
-
-
-def _fmt(x: float, unit: str, digits: int = 3) -> str:
-    return fmt(x, unit, digits)   # meaningful digits, 0 below the model's resolution (numbers.py)
-
-
-class AnalysisFeed:
-    """The base class of both machine views: what they share with the stability panel
-    (issue 5) — every value change goes to the analysis worker, and the panel shows the newest
-    results — and the hooks the dashboard calls on every view."""
-
-    name: str
-    controls: ParamControls
-    analysis_folder: Any
-    analysis_hooks: list[Callable[[dict], None]]
-    stability: Any
-    _analysed: dict | None
-
-    def attach_analysis(self, worker: Any) -> None:
-        """Main thread, before the sim thread starts: build the stability panel on ``worker``."""
-        raise NotImplementedError
-
-    def on_action(self, run: Run, action: str) -> None:
-        """Sim thread: ``action`` was triggered on ``run`` (default: nothing to show)."""
-
-    def _attach_panel(self, panel: Any, worker: Any) -> None:
-        """Main thread, before the sim thread starts."""
-        self.stability = panel
-        self.analysis_hooks.append(lambda values: worker.submit(self.name, values))
-        self.analysis_folder.visible = self.controls.folders[0].visible
-
-    def _offer_values(self, run: Run) -> None:
-        """The one route by which values reach the analysis: when they differ from the last
-        ones sent (a slider, a preset, a reset), the hooks get a copy."""
-        if run.values != self._analysed:
-            self._analysed = dict(run.values)
-            for hook in self.analysis_hooks:
-                hook(dict(run.values))
-
-    def _feed_analysis(self, run: Run) -> None:
-        """Sim thread, every publish: offer the values; the panel shows the newest results."""
-        self._offer_values(run)
-        if self.stability is not None:
-            self.stability.update(run.values)
-
-
-class BearingView(AnalysisFeed):
+class BearingView(MachineView):
     name = "bearing"
     FIGURE_WINDOW_S = 0.05   # the CLI report's windows are 50 ms too
 
@@ -89,7 +27,6 @@ class BearingView(AnalysisFeed):
         gui = server.gui
         values = run.values
         self.scene = BearingScene(server, values)
-        self.analysis_hooks: list[Callable[[dict], None]] = []   # issue 5: stability badge / root locus
         with tabs.controls:
             self.controls = ParamControls(gui, run.system.space, values, requests,
                                           expand=(P.PID, P.LOW_POWER, P.DISTURBANCE))
@@ -115,36 +52,27 @@ class BearingView(AnalysisFeed):
         self._t_last: float | None = None
         self._frame = 0
         self._gui = gui
-        self.stability: Any = None
-        self._analysed: dict | None = None
 
     def attach_analysis(self, worker: Any) -> None:
         """Fill the analysis folder (main thread, before the sim thread starts): badge,
-        k_g root locus, RC speed bands below the speed slider; feed it every value change."""
+        k_g root locus, RC speed bands below the speed slider (the sim thread offers the values
+        to ``worker``; the panel shows its newest results)."""
         from .stability_panel import BearingStabilityPanel
 
         self._attach_panel(BearingStabilityPanel(self._gui, self.analysis_folder, worker,
                                                  self.controls.handles["speed_hz"],
-                                                 group_folder(self.controls, P.DISTURBANCE)), worker)
+                                                 group_folder(self.controls, P.DISTURBANCE)))
 
     def set_visible(self, visible: bool) -> None:
-        self.scene.set_visible(visible)
-        self.controls.set_visible(visible)
-        self.tour.set_visible(visible)
-        self.analysis_folder.visible = visible and self.stability is not None
-        for p in self.time_plots:
-            p.handle.visible = visible
-        self.spectrum.handle.visible = visible
+        super().set_visible(visible)
         self.orbit.handle.visible = visible
-        self.figures.visible = visible
 
     def show_values(self, run: Run) -> None:
-        self.controls.show(run.values)
+        super().show_values(run)
         self._t_last = None
-        self._offer_values(run)
 
     def publish(self, run: Run, settings: ViewSettings) -> None:
-        self._feed_analysis(run)
+        self._update_stability(run.values)
         sim, buf = run.sim, run.buffer
         if sim is None or buf is None or len(buf) == 0:
             return
@@ -170,11 +98,10 @@ class BearingView(AnalysisFeed):
             self.orbit.update(tw["x_um"], tw["y_um"])
             self.scene.orbit.update(tw["x_um"], tw["y_um"], self.scene.exaggeration)   # 3D inset
         if self._frame % 6 == 0:
-            self.figures.content = self._figures(w, dt, status)
+            self.figures.content = self._figures(w, status)
 
-    def _figures(self, w: dict, dt: float, status: dict) -> str:
-        n = int(round(self.FIGURE_WINDOW_S / dt))
-        ix, x, y = w["ix_A"][-n:], w["x_um"][-n:], w["y_um"][-n:]
+    def _figures(self, w: dict, status: dict) -> str:
+        m = live_metrics(w, self.FIGURE_WINDOW_S)
         flags = []
         if status.get("cg_active"):
             flags.append("C_g on")
@@ -183,28 +110,17 @@ class BearingView(AnalysisFeed):
         if status.get("saturated"):
             flags.append("**amplifier saturated**")
         return (
-            f"**Last {self.FIGURE_WINDOW_S * 1000:.0f} ms** (maglev_core.metrics, as the CLI report)\n\n"
+            f"**Last {self.FIGURE_WINDOW_S * 1000:.0f} ms** (maglev_core.bearing.scenario, as the CLI report)\n\n"
             f"| | |\n|---|---|\n"
-            f"| i_x DC | {_fmt(metrics.dc(ix), 'A')} |\n"
-            f"| i_x p-p | {_fmt(metrics.peak_to_peak(ix), 'A')} |\n"
-            f"| i_x RMS | {_fmt(metrics.rms(ix), 'A')} |\n"
-            f"| supply current | {_fmt(metrics.dc(w['supply_A'][-n:]), 'A')} |\n"
-            f"| supply power | {_fmt(metrics.dc(w['power_W'][-n:]), 'W')} |\n"
-            f"| offset x / y | {_fmt(metrics.dc(x), 'µm')} / {_fmt(metrics.dc(y), 'µm')} |\n"
-            f"| orbit p-p x | {_fmt(metrics.peak_to_peak(x), 'µm')} |\n\n"
+            f"| i_x DC | {_fmt(m['dc_current_A'], 'A')} |\n"
+            f"| i_x p-p | {_fmt(m['pp_current_A'], 'A')} |\n"
+            f"| i_x RMS | {_fmt(m['rms_current_A'], 'A')} |\n"
+            f"| supply current | {_fmt(m['supply_current_A'], 'A')} |\n"
+            f"| supply power | {_fmt(m['power_W'], 'W')} |\n"
+            f"| offset x / y | {_fmt(m['offset_x_um'], 'µm')} / {_fmt(m['offset_y_um'], 'µm')} |\n"
+            f"| orbit p-p x | {_fmt(m['orbit_pp_x_um'], 'µm')} |\n\n"
             + (" · ".join(flags) or "PID only")
         )
 
 
-def group_folder(controls: ParamControls, group: str) -> Any:
-    """The folder of one parameter group (ParamControls makes one per group that has inputs)."""
-    shown = [g for g, ps in controls.space.groups().items() if any(p.name not in SCENARIO_ONLY for p in ps)]
-    return controls.folders[shown.index(group)]
-
-
-def _action_row(gui: viser.GuiApi, run: Run, requests: Requests) -> list[Any]:
-    labels = {"step": "set-point step (lift-off)", "push": "push (≈ 0.2 mm)"}
-    return action_buttons(gui, run.system.name, run.system.Simulator.actions, requests, labels)
-
-
-__all__ = ["BearingView", "Tabs", "ViewSettings", "_action_row", "group_folder", "np"]
+__all__ = ["BearingView", "group_folder"]

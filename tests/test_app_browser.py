@@ -73,7 +73,7 @@ def page(live, shared_page):
     starts from the paper's values on the controls tab."""
     server, dash = live
     dash.sim.command("paper_values")
-    assert wait_until(lambda: dash.runs["bearing"].sim.values == dash.reference_values("bearing"))
+    assert wait_until(lambda: dash.runs["bearing"].sim.values == dash.presets.reference("bearing"))
     shared_page.get_by_role("tab", name="controls").click()
     number_input(shared_page, L("kp")).wait_for(state="visible", timeout=CEILING_MS)
     return shared_page

@@ -173,7 +173,7 @@ def hostile(live):
     dash.sim.command("paper_values")
     dash.sim.command("speed", 1.0)
     dash.sim.command("run")
-    assert wait_until(lambda: dash.runs["bearing"].sim.values == dash.reference_values("bearing")
+    assert wait_until(lambda: dash.runs["bearing"].sim.values == dash.presets.reference("bearing")
                       and dash.sim.speed == 1.0)
     c = Client(server, origin=f"http://127.0.0.1:{server.get_port()}")
     c.drain(1.0)
@@ -205,7 +205,7 @@ def test_preset_outside_the_list_is_refused(hostile, tmp_path, value):
     c.send_value(uuid_of(dash.controls.preset), value)
     msgs = refused_with_message(dash, c, n, "not one of this list")
     assert dash.runs["bearing"].values["kp"] == kp
-    assert dash.controls.preset.value in dash.presets
+    assert dash.controls.preset.value in dash.presets.labels
     snap = [m for m in msgs if m.get("type") == "GuiUpdateMessage" and m.get("uuid") == uuid_of(dash.controls.preset)]
     assert snap and snap[-1]["updates"]["value"] == dash.controls.preset.value   # snapped back, every tab
     assert "Traceback" not in dash.error.content and not dash.error.visible

@@ -13,6 +13,7 @@ from servers import unstarted_dashboard  # noqa: E402
 
 from app.dashboard import Dashboard  # noqa: E402
 from app.plots import BIG_FONT_PX  # noqa: E402
+from app.sim_thread import Happened  # noqa: E402
 from maglev_core.presets import load_preset  # noqa: E402
 
 
@@ -36,19 +37,25 @@ def run_for(d: Dashboard, seconds: float, tick: float = 0.05) -> None:
 
 
 def test_preset_list_is_the_active_machines(dash):
-    assert set(dash.controls.preset.options) == {n for n in dash.presets if n.startswith("xu2017")}
+    assert set(dash.controls.preset.options) == {n for n in dash.presets.labels if n.startswith("xu2017")}
     if "table" not in dash.runs:
         pytest.skip("no table model")
     seen = []
-    real = dash.building
-    dash.building = lambda name: (seen.append(dash.runs[name].sim is None), real(name))
+    real = dash.changed
+
+    def changed(event, state):
+        if event.what is Happened.BUILDING:
+            seen.append(event.run.sim is None)
+        real(event, state)
+
+    dash.changed = changed          # the sim thread tells its page (the dashboard) what happened
     try:
         dash.controls.system.value = "table"
         dash.sim.tick(0.05)
     finally:
-        dash.building = real
+        del dash.changed
     assert seen in ([True], [])            # "building…" went out before the simulator existed
-    assert set(dash.controls.preset.options) == {n for n in dash.presets if n.startswith("hu2009")}
+    assert set(dash.controls.preset.options) == {n for n in dash.presets.labels if n.startswith("hu2009")}
     assert dash.controls.preset.value == "hu2009" and dash.sim.active == "table"
     dash.controls.system.value = "bearing"
     dash.sim.tick(0.05)

@@ -88,7 +88,7 @@ def fresh(live, page):
     dash.sim.command("present", False)
     dash.sim.command("clear_reference")
     dash.sim.command("paper_values")
-    assert wait_until(lambda: dash.runs["bearing"].sim.values == dash.reference_values("bearing"))
+    assert wait_until(lambda: dash.runs["bearing"].sim.values == dash.presets.reference("bearing"))
     page.get_by_role("tab", name="controls").click()
     page.get_by_role("tab", name="plots").click()
     return page

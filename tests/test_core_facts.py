@@ -40,9 +40,55 @@ def test_bands_text_names_the_speed_range():
 def test_an_unknown_dashboard_request_is_an_error():
     import pytest
 
-    from app.sim_thread import COMMANDS, VIEW_SETTINGS, SimThread
+    from app.request_queue import PAGE_KINDS, Kind, Request, RequestQueue
 
-    thread = SimThread.__new__(SimThread)          # the check happens before anything is queued
+    q = RequestQueue({"bearing": SPACE})
     with pytest.raises(ValueError, match="unknown request 'view_setting'"):
-        thread.command("view_setting", 1)
-    assert "reset" in COMMANDS and "window" in VIEW_SETTINGS
+        q.command("view_setting", 1)
+    with pytest.raises(TypeError):
+        q.put(("cmd", None, "reset", None))               # a tuple is not a request
+    with pytest.raises(TypeError):
+        Request("reset")                                   # nor is a bare name
+    with pytest.raises(ValueError, match="needs a system"):
+        q.command("set", 1.0)
+    assert q.take() is None                                # nothing was queued by the refusals
+    q.command("reset")
+    q.set_param("bearing", "kp", "0.5")
+    r1, r2 = q.take(), q.take()
+    assert r1.kind is Kind.RESET and (r2.kind, r2.system, r2.name, r2.value) == (Kind.SET, "bearing", "kp", 0.5)
+    assert Kind.WINDOW in PAGE_KINDS and Kind.RESET not in PAGE_KINDS
+
+
+def test_bearing_live_figures_are_the_reports_window_metrics(xu2017):
+    """The dashboard's figures (last 50 ms) are maglev_core's window metrics of those samples."""
+    import numpy as np
+
+    from maglev_core.bearing.scenario import WINDOW_S, live_metrics, orbit_metrics, window_metrics
+    from maglev_core.bearing.simulator import Simulator
+
+    sim = Simulator(xu2017)
+    tr = sim.advance(int(round(0.08 / sim.dt_s)))
+    m = live_metrics(tr)
+    n = int(round(WINDOW_S / sim.dt_s))
+    last = {k: v[-n:] for k, v in tr.items()}
+    assert m["pp_current_A"] == float(np.max(last["ix_A"]) - np.min(last["ix_A"]))
+    assert m["offset_y_um"] == float(np.mean(last["y_um"])) and m["offset_um"] == m["offset_x_um"]
+    t = tr["t_s"]
+    assert m == {**window_metrics(tr, float(t[-n]), float(t[-1]) + 1e-9),
+                 **orbit_metrics(tr, float(t[-n]), float(t[-1]) + 1e-9)}
+
+
+def test_table_push_figures_and_step_target_are_the_models():
+    import numpy as np
+
+    from maglev_core.table.scenario import RECOVERY_BAND_MM, push_figures
+    from maglev_core.table.simulator import Simulator
+
+    v = dict(load_preset("hu2009").values)
+    sim = Simulator(v)
+    assert sim.step_target_m(-v["step_mm"] * 1e-3) == 0.0 and sim.step_target_m(0.0) == -v["step_mm"] * 1e-3
+    t = np.linspace(0.0, 1.0, 1001)
+    err = np.where(t < 0.5, 0.0, 0.1 * np.exp(-(t - 0.5) * 20))
+    f = push_figures(t, err, np.zeros_like(t), 0.5)
+    assert abs(f["peak_mm"] - 0.1) < 1e-12
+    assert abs(f["recovery_time_s"] - np.log(0.1 / RECOVERY_BAND_MM) / 20) < 2e-3

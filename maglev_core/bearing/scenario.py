@@ -32,6 +32,26 @@ def window_metrics(tr: Traces, t0: float, t1: float) -> dict[str, float]:
     }
 
 
+def orbit_metrics(tr: Traces, t0: float, t1: float) -> dict[str, float]:
+    """The rotor's orbit in ``t0 <= t < t1``: its mean offset and peak-to-peak on both axes."""
+    sl = metrics.window(tr["t_s"], t0, t1)
+    x, y = tr["x_um"][sl], tr["y_um"][sl]
+    return {"offset_x_um": metrics.dc(x), "offset_y_um": metrics.dc(y),
+            "orbit_pp_x_um": metrics.peak_to_peak(x), "orbit_pp_y_um": metrics.peak_to_peak(y)}
+
+
+def live_metrics(tr: Traces, seconds: float = WINDOW_S) -> dict[str, float]:
+    """The report's window figures (:func:`window_metrics`) and the orbit (:func:`orbit_metrics`)
+    over the last ``seconds`` of ``tr`` (the dashboard's live figures): the last
+    ``round(seconds / dt)`` samples."""
+    t = tr["t_s"]
+    if t.size == 0:
+        return {**window_metrics(tr, 0.0, 0.0), **orbit_metrics(tr, 0.0, 0.0)}
+    dt = float(t[1] - t[0]) if t.size > 1 else seconds
+    t1 = float(t[-1]) + 0.5 * dt
+    return {**window_metrics(tr, t1 - seconds, t1), **orbit_metrics(tr, t1 - seconds, t1)}
+
+
 #: an envelope growing faster than this (1/s) over the second half counts as growth
 GROWTH_TOL_PER_S = 0.5
 

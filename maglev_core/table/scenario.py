@@ -62,6 +62,13 @@ def _axis_block(t, x, t0, t1, unit: str, lever_m: float, step_mm: float) -> dict
     return block
 
 
+def push_figures(t: np.ndarray, z_mm: np.ndarray, ref_mm: np.ndarray, t_push: float) -> dict[str, float]:
+    """A push at ``t_push``: the largest |z − r| (``peak_mm``), the time until |z − r| stays within
+    ``RECOVERY_BAND_MM`` (``recovery_time_s``) and the final error (``final_error_mm``)."""
+    r = metrics.recovery(t, z_mm - ref_mm, t_push, 0.0, RECOVERY_BAND_MM)
+    return {"peak_mm": r["peak"], "recovery_time_s": r["recovery_time_s"], "final_error_mm": r["final_error"]}
+
+
 def report(sim: Simulator, tr: dict[str, np.ndarray]) -> dict[str, Any]:
     v = sim.values
     t = tr["t_s"]
@@ -79,8 +86,7 @@ def report(sim: Simulator, tr: dict[str, np.ndarray]) -> dict[str, Any]:
         out["step"] = block
     if t.size and t_push <= end:
         w = metrics.window(t, 0.0, end + 1.0)
-        r = metrics.recovery(t[w], z_mm[w] - ref_mm[w], t_push, 0.0, RECOVERY_BAND_MM)
-        block = {"peak_mm": r["peak"], "recovery_time_s": r["recovery_time_s"], "final_error_mm": r["final_error"],
+        block = {**push_figures(t[w], z_mm[w], ref_mm[w], t_push),
                  "push_force_N": v["push_force_N"], "push_duration_s": v["push_duration_s"]}
         block["roll"] = _axis_block(t, tr["roll_mrad"], t_push, end + 1.0, "mrad", b, 0.0)
         block["pitch"] = _axis_block(t, tr["pitch_mrad"], t_push, end + 1.0, "mrad", a, 0.0)

@@ -150,10 +150,15 @@ class Simulator(SimulatorBase):
     def _apply(self, old: Mapping[str, Any], changed: Mapping[str, Any]) -> None:
         self._co = coefficients(self._values)
 
+    def step_target_m(self, ref_m: float) -> float:
+        """Where ``step`` moves the heave set-point from ``ref_m``: to the nominal gap (0) from
+        the lowered set-point, else back down to −step_mm."""
+        return 0.0 if ref_m != 0.0 else -self._values["step_mm"] * 1e-3
+
     def _do_action(self, action: str) -> None:
         s = self._st
         if action == "step":
-            s[K.S_REF] = 0.0 if s[K.S_REF] != 0.0 else -self._values["step_mm"] * 1e-3
+            s[K.S_REF] = self.step_target_m(s[K.S_REF])
         elif action == "push":
             s[K.S_PUSH_LEFT] = self._values["push_duration_s"]
 
