@@ -1,7 +1,8 @@
 """Speed of the analysis the dashboard recomputes on every slider change (target: < 200 ms).
 
 Prints the median and worst time of ``stability_badge`` and ``kg_root_locus`` for xu2017,
-and of the RC speed sweep (cached by the dashboard), and the whole rotor's Campbell diagram
+and of the RC speed sweep (cached by the dashboard), the one verdict per call as every bearing
+scenario runs it (issue 8; target ≤ 2 ms for the sweep engine), and the whole rotor's Campbell diagram
 (31 speeds × all modes, xu2017-rotor; target for the dashboard ≤ 0.5 s). Run: ``python benchmarks/bench_analysis.py``.
 """
 
@@ -25,12 +26,37 @@ def measure(fn, values, repeat):
     return statistics.median(times), max(times)
 
 
+def verdict_per_call(v, repeat: int = 40) -> None:
+    """The one verdict as ``run_scenario`` calls it (``verdict(v, forecast=False)``, pure numpy),
+    per call: a new k_p each time (nothing of the loop cached but what k_p does not touch), and
+    the same values again (the remembered linear verdict + the clearance), at four speeds."""
+    from maglev_core.analysis.bearing.verdict import verdict
+
+    for speed in (20.0, 40.0, 200.0, 400.0):
+        vv = {**v, "speed_hz": speed}
+        verdict(vv, forecast=False)
+        new, cpu, same = [], [], []
+        for k in range(repeat):
+            x = {**vv, "kp": vv["kp"] * (1 + 1e-4 * (k + 1))}
+            t0, c0 = time.perf_counter(), time.process_time()
+            verdict(x, forecast=False)
+            t1, c1 = time.perf_counter(), time.process_time()
+            verdict(x, forecast=False)
+            new.append(t1 - t0)
+            cpu.append(c1 - c0)
+            same.append(time.perf_counter() - t1)
+        print(f"verdict {speed:5.0f} Hz   new k_p: median {1e3 * statistics.median(new):5.2f} ms "
+              f"(CPU {1e3 * statistics.median(cpu):5.2f} ms), worst {1e3 * max(new):6.2f} ms   "
+              f"same values again: median {1e3 * statistics.median(same):5.2f} ms")
+
+
 def main() -> None:
     v = load_preset("xu2017").values
     for name, fn, repeat in (("stability_badge", stability_badge, 20), ("kg_root_locus", kg_root_locus, 10),
                              ("speed_sweep.sweep", sweep, 3)):
         med, worst = measure(fn, v, repeat)
         print(f"{name:<18} median {1e3 * med:7.1f} ms   worst {1e3 * worst:7.1f} ms")
+    verdict_per_call(v)
     from maglev_core.analysis.rotor.campbell import campbell
 
     med, worst = measure(campbell, load_preset("xu2017-rotor").values, 5)

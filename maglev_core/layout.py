@@ -57,6 +57,9 @@ class Block:
     coefficients: Callable[[Mapping[str, Any], float], Sequence[float]] | None = None
     sampled_tf: Callable[..., Any] | None = None
     continuous_tf: Callable[..., Any] | None = None
+    #: ``sampled_poly(values, dt) -> (num, den)``: the law of ``sampled_tf`` as numpy
+    #: coefficient arrays in z (highest power first), for the python-control-free verdict
+    sampled_poly: Callable[..., Any] | None = None
     switch: str | None = None              # boolean Param that turns the block on/off
     signal: tuple[str, str] | None = None  # controller blocks: (input, output) signal names
     combine: str | None = None             # "add" to the output signal, or "series" (replace it)

@@ -20,10 +20,22 @@ from pathlib import Path
 from typing import Any, Mapping
 
 from ..params import ParamError
-from .bearing.badge import stability_badge
-from .bearing.root_locus import kg_root_locus
 
 __all__ = ["analyze", "stability_badge", "kg_root_locus"]
+
+
+def __getattr__(name: str):
+    """``stability_badge`` and ``kg_root_locus`` on first use: importing this package (the
+    verdict that every bearing scenario runs lives below it) does not import python-control."""
+    if name == "stability_badge":
+        from .bearing.badge import stability_badge
+
+        return stability_badge
+    if name == "kg_root_locus":
+        from .bearing.root_locus import kg_root_locus
+
+        return kg_root_locus
+    raise AttributeError(name)
 
 #: system name -> module (relative to this package) whose ``report(values, plots_dir)`` analyses it
 REPORTS = {"bearing": ".bearing.report", "table": ".table.report", "rotor": ".rotor"}

@@ -16,7 +16,6 @@ from __future__ import annotations
 import math
 from typing import Callable
 
-import control
 import numpy as np
 from scipy.optimize import brentq
 
@@ -49,6 +48,8 @@ def iso_zone(peak_db: float) -> str:
 
 def from_loop_response(w: np.ndarray, loop: np.ndarray, dt: float = 0.0) -> dict:
     """Margins of a loop gain given as its frequency response ``loop`` on grid ``w`` (rad/s)."""
+    import control   # here, not at import: the verdict (every scenario) uses this module without it
+
     frd = control.frd(loop, w, dt=dt) if dt else control.frd(loop, w)
     gm, pm, sm, wpc, wgc, wms = control.stability_margins(frd, returnall=True)
     gm, pm, wpc, wgc = (np.atleast_1d(np.asarray(a, dtype=float)) for a in (gm, pm, wpc, wgc))
@@ -133,3 +134,50 @@ def mode_table(poles: np.ndarray, dt: float = 0.0, limit: int | None = None) -> 
         rows.append(row)
     rows.sort(key=lambda r: -r["s_real"])
     return rows[:limit] if limit else rows
+
+
+def split_dc_mode(poles: np.ndarray, sampled: bool, tol: float = 1e-7) -> tuple[np.ndarray, complex | None]:
+    """Remove the structural DC eigenvalue (s = 0 / z = 1) of a loop with repetitive control.
+
+    F_L(0) = 1, so the internal model integrates DC. With C_g the two integrators share the
+    DC voltage in an undetermined ratio (a constant, not a growth); without C_g the PID
+    wants x = 0 (current carries gravity) while the repetitive loop wants i = 0: it ramps.
+    Returns (other poles, the removed pole or None).
+    """
+    poles = np.asarray(poles, dtype=complex)
+    ref = 1.0 if sampled else 0.0
+    if poles.size == 0:
+        return poles, None
+    j = int(np.argmin(np.abs(poles - ref)))
+    if abs(poles[j] - ref) < tol:
+        return np.delete(poles, j), complex(poles[j])
+    return poles, None
+
+
+def stable_bands(ok: Callable[[float], bool], xs: np.ndarray, tol: float) -> tuple[list[list[float]], list[bool]]:
+    """Bands of ``xs`` (sorted) where ``ok`` holds, each edge bisected between a failing and a
+    passing point to ``tol`` (the passing side is kept). Returns (bands, ok at each x)."""
+    flags = [bool(ok(x)) for x in xs]
+    bands, j = [], 0
+    while j < len(xs):
+        if not flags[j]:
+            j += 1
+            continue
+        k = j
+        while k + 1 < len(xs) and flags[k + 1]:
+            k += 1
+        lo = xs[j] if j == 0 else _bisect_edge(ok, xs[j - 1], xs[j], tol)
+        hi = xs[k] if k == len(xs) - 1 else _bisect_edge(ok, xs[k + 1], xs[k], tol)
+        bands.append([float(lo), float(hi)])
+        j = k + 1
+    return bands, flags
+
+
+def _bisect_edge(ok: Callable[[float], bool], bad: float, good: float, tol: float) -> float:
+    while abs(good - bad) > tol:
+        mid = 0.5 * (good + bad)
+        if ok(mid):
+            good = mid
+        else:
+            bad = mid
+    return good

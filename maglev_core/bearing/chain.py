@@ -112,11 +112,13 @@ CONTACT = Block("contact", params=("clearance_um", "contact_stiffness_N_per_m", 
 SENSOR = Block("sensor", params=("sensor_gain_V_per_m",), coefs=("ks",),
                coefficients=lambda v, dt: (v["sensor_gain_V_per_m"],),
                sampled_tf=lambda v, dt: _gain(-v["sensor_gain_V_per_m"], dt),
+               sampled_poly=lambda v, dt: ([-v["sensor_gain_V_per_m"]], [1.0]),
                continuous_tf=lambda v: _gain(-v["sensor_gain_V_per_m"], 0),
                signal=("x", "e"), combine="add", doc="e = −k_s·(x + x_r)")
 CG = Block("cg", params=("kg",), state=("gi",), coefs=("kg_dt",), switch="enable_cg",
            coefficients=lambda v, dt: (v["kg"] * dt,),
            sampled_tf=lambda v, dt: integral_feedback.transfer_function(v["kg"], dt),
+           sampled_poly=lambda v, dt: integral_feedback.sampled_polys(v["kg"], dt),
            continuous_tf=lambda v: integral_feedback.continuous_transfer_function(v["kg"]),
            signal=("i", "e"), combine="add", label="C_g", on_switch_off=BUMPLESS, on_switch_on=BUMPLESS,
            on_touchdown=RESET,
@@ -124,6 +126,7 @@ CG = Block("cg", params=("kg",), state=("gi",), coefs=("kg_dt",), switch="enable
 PID = Block("pid", params=("kp", "ki", "kd", "kd_filter_hz"), state=("integral", "deriv", "e_prev"),
             coefs=("kp", "ki_dt", "kd_dt", "alpha"), coefficients=_pid,
             sampled_tf=lambda v, dt: pid.transfer_function(v["kp"], v["ki"], v["kd"], v["kd_filter_hz"], dt),
+            sampled_poly=lambda v, dt: pid.sampled_polys(v["kp"], v["ki"], v["kd"], v["kd_filter_hz"], dt),
             continuous_tf=lambda v: pid.continuous_transfer_function(v["kp"], v["ki"], v["kd"], v["kd_filter_hz"]),
             signal=("e", "u"), combine="series", on_touchdown=HOLD,
             doc="C_t, PID with filtered derivative (Fig. 2); with the lift-off logic its integrator "
@@ -138,6 +141,7 @@ RC = Block("rc", params=("krc", "omega_L_rad_s", "amp_bandwidth_rad_s", "kop", "
 NOTCH = Block("notch", params=("notch_hz", "notch_track_order", "notch_width_hz", "notch_depth_db", "speed_hz"),
               state=("s1", "s2"), global_state=("mix",), coefs=("b0", "b1", "b2", "a1", "a2", "fade"),
               switch="enable_notch", coefficients=notch.coefficients, sampled_tf=notch.sampled_tf,
+              sampled_poly=notch.sampled_polys,
               continuous_tf=notch.continuous_tf, signal=("u", "u"), combine="series", label="notch",
               on_switch_off=BUMPLESS, on_switch_on=BUMPLESS,
               doc="notch on the controller output, centre fixed or k × speed (notch.py)")
@@ -183,6 +187,34 @@ def enabled(v: Mapping[str, Any], on: Iterable[str] = (), off: Iterable[str] = (
     if unknown:
         raise ValueError(f"unknown switchable blocks {sorted(unknown)} (known: {', '.join(SWITCHABLE)})")
     return frozenset(b.name for b in BLOCKS if b.switch and (b.name in on or (bool(v[b.switch]) and b.name not in off)))
+
+
+def fold(enabled: frozenset, leaf, gain, stack):
+    """The controller [x, i] → u, folded over :data:`CONTROLLER` in order, in any algebra of
+    linear systems in which ``a + b`` is the parallel sum (same inputs) and ``a * b`` the
+    series connection (b first): python-control's (``analysis/bearing/loops.py``) or the
+    verdict's numpy one (``analysis/bearing/statespace.py``).
+
+    ``leaf(block)`` is the block's linear system, ``gain(k)`` a static gain, ``stack(systems)``
+    the MISO system y = Σ_j systems_j(u_j) (one system per input of :data:`INPUTS`). An
+    ``"add"`` block adds its output to its signal (a switched-off one adds 0), a ``"series"``
+    block replaces its output signal by itself applied to its input signal (a switched-off
+    one is skipped: identity).
+    """
+    terms: dict[str, dict[str, Any]] = {}
+    systems: dict[str, Any] = {}
+    for b in CONTROLLER:
+        src, out = b.signal
+        on = b.switch is None or b.name in enabled
+        if b.combine == "add" and out in systems:
+            if on:
+                systems[out] = systems[out] + stack([leaf(b) if n == src else gain(0.0) for n in INPUTS])
+        elif b.combine == "add":
+            terms.setdefault(out, {})[src] = leaf(b) if on else gain(0.0)
+        elif b.combine == "series" and on:
+            x = systems[src] if src in systems else stack([terms.get(src, {}).get(n, gain(0.0)) for n in INPUTS])
+            systems[out] = leaf(b) * x
+    return systems["u"]
 
 
 #: blocks outside the linear loop the analysis models (time base, disturbance, backup bearing)

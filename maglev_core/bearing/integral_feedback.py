@@ -24,12 +24,16 @@ def step(i_meas, state, kg_dt, limit):
     return state
 
 
+def sampled_polys(kg: float, dt: float) -> tuple[list, list]:
+    """(num, den) in z of :func:`step`: C_g(z) = k_g·h·z/(z − 1)."""
+    return [kg * dt, 0.0], [1.0, -1.0]
+
+
 def transfer_function(kg: float, dt: float):
     """The same law as a python-control discrete transfer function (i → PID input)."""
     import control
 
-    z = control.tf([1.0, 0.0], [1.0], dt)
-    return kg * dt * z / (z - 1)
+    return control.tf(*sampled_polys(kg, dt), dt)
 
 
 def continuous_transfer_function(kg: float):

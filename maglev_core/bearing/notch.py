@@ -69,12 +69,17 @@ def continuous_tf(v: Mapping[str, Any]):
     return control.tf(num, den)
 
 
+def sampled_polys(v: Mapping[str, Any], dt: float) -> tuple[list, list]:
+    """(num, den) in z of the biquad :func:`step` runs."""
+    b0, b1, b2, a1, a2, _ = coefficients(v, dt)
+    return [b0, b1, b2], [1.0, a1, a2]
+
+
 def sampled_tf(v: Mapping[str, Any], dt: float):
     """The biquad :func:`step` runs, as a python-control discrete transfer function."""
     import control
 
-    b0, b1, b2, a1, a2, _ = coefficients(v, dt)
-    return control.tf([b0, b1, b2], [1.0, a1, a2], dt)
+    return control.tf(*sampled_polys(v, dt), dt)
 
 
 @njit(cache=True, nogil=True)

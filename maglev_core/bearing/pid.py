@@ -36,13 +36,27 @@ def step(e, e_prev, integ, deriv, kp, ki_dt, kd_over_dt, alpha, limit):
     return kp * e + integ + deriv, integ, deriv
 
 
+def sampled_polys(kp: float, ki: float, kd: float, kd_filter_hz: float, dt: float) -> tuple[list, list]:
+    """(num, den) in z of the law :func:`step` runs (inside the clamp)::
+
+        C_t(z) = k_p + k_I·h·z/(z − 1) + (1 − α)·(k_D/h)·(z − 1)/(z − α)
+    """
+    kp_, ki_dt, kd_over_dt, alpha = coefficients(kp, ki, kd, kd_filter_hz, dt)
+    c = (1 - alpha) * kd_over_dt
+    if ki_dt == 0.0:        # no integrator: no pole at z = 1 (a constant state, not a mode)
+        return [kp_ + c, -kp_ * alpha - c], [1.0, -alpha]
+    if c == 0.0:            # no derivative
+        return [kp_ + ki_dt, -kp_], [1.0, -1.0]
+    # over (z − 1)(z − α) = z² − (1 + α)z + α
+    num = [kp_ + ki_dt + c, -kp_ * (1 + alpha) - ki_dt * alpha - 2 * c, kp_ * alpha + c]
+    return num, [1.0, -(1 + alpha), alpha]
+
+
 def transfer_function(kp: float, ki: float, kd: float, kd_filter_hz: float, dt: float):
     """The same law as a python-control discrete transfer function (e → u)."""
     import control
 
-    kp_, ki_dt, kd_over_dt, alpha = coefficients(kp, ki, kd, kd_filter_hz, dt)
-    z = control.tf([1.0, 0.0], [1.0], dt)
-    return kp_ + ki_dt * z / (z - 1) + (1 - alpha) * kd_over_dt * (z - 1) / (z - alpha)
+    return control.tf(*sampled_polys(kp, ki, kd, kd_filter_hz, dt), dt)
 
 
 def continuous_transfer_function(kp: float, ki: float, kd: float, kd_filter_hz: float | None = None):

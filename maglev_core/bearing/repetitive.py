@@ -23,6 +23,7 @@ ramps against gravity.
 from __future__ import annotations
 
 import math
+from functools import lru_cache
 
 import numpy as np
 from numba import njit
@@ -44,12 +45,14 @@ def _tustin(num, den, dt) -> tuple[np.ndarray, np.ndarray]:
     return np.ravel(numd), np.ravel(dend)
 
 
+@lru_cache(maxsize=512)   # pure in its float arguments; the verdict asks for it at every call
 def lowpass_coefficients(omega_L: float, dt: float) -> tuple[float, float]:
     """(a, b) of the Tustin F_L: p[k] = a·p[k-1] + b·(d[k] + d[k-1])."""
     num, den = _tustin([omega_L], [1.0, omega_L], dt)
     return -den[1] / den[0], num[0] / den[0]
 
 
+@lru_cache(maxsize=512)   # pure in its float arguments; the verdict asks for it at every call
 def lead_coefficients(omega_w: float, kop: float, dt: float) -> tuple[float, float, float]:
     """(b0, b1, a1) of the Tustin C_f: y[k] = b0·x[k] + b1·x[k-1] − a1·y[k-1]."""
     num, den = _tustin([1.0, omega_w], [kop, omega_w], dt)
@@ -69,6 +72,7 @@ def _interp_delay_response(n_delay: float, w: float, dt: float) -> complex:
     return ((1 - f) + f * np.exp(-1j * th)) * np.exp(-1j * n * th)
 
 
+@lru_cache(maxsize=512)   # pure in its float arguments; the verdict asks for it at every call
 def delay_samples(speed_hz: float, omega_L: float, dt: float) -> float:
     """Fractional delay N (samples) with arg[F_L(z)·D_N(z)] = −2π at z = e^(jΩh).
 
@@ -139,11 +143,16 @@ def internal_model_tf(speed_hz: float, omega_L: float, dt: float):
     return control.feedback(loop, 1, sign=1)
 
 
+def lead_polys(omega_w: float, kop: float, dt: float) -> tuple[list, list]:
+    """(num, den) in z of the Tustin C_f that :func:`lead_step` runs."""
+    b0, b1, a1 = lead_coefficients(omega_w, kop, dt)
+    return [b0, b1], [1.0, a1]
+
+
 def lead_tf(omega_w: float, kop: float, dt: float):
     import control
 
-    b0, b1, a1 = lead_coefficients(omega_w, kop, dt)
-    return control.tf([b0, b1], [1.0, a1], dt)
+    return control.tf(*lead_polys(omega_w, kop, dt), dt)
 
 
 def internal_model_ss(speed_hz: float, omega_L: float, dt: float):
@@ -184,12 +193,17 @@ def delay_response(n_delay: float, w, dt: float):
     return _interp_delay_response(n_delay, np.asarray(w, dtype=float), dt)
 
 
+def lowpass_polys(omega_L: float, dt: float) -> tuple[list, list]:
+    """(num, den) in z of the Tustin F_L that :func:`step` runs."""
+    a, b = lowpass_coefficients(omega_L, dt)
+    return [b, b], [1.0, -a]
+
+
 def lowpass_tf(omega_L: float, dt: float):
     """The Tustin F_L that :func:`step` runs, as a python-control transfer function."""
     import control
 
-    a, b = lowpass_coefficients(omega_L, dt)
-    return control.tf([b, b], [1.0, -a], dt)
+    return control.tf(*lowpass_polys(omega_L, dt), dt)
 
 
 def continuous_lowpass_tf(omega_L: float):

@@ -18,14 +18,16 @@ delay is evaluated exactly (no Padé approximation).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
 from typing import Any, Mapping
 
 import control
 import numpy as np
 
-from ...bearing import chain, integral_feedback, pid, repetitive
+from ...bearing import integral_feedback, pid, repetitive
 from . import loops
+from .components import Components, series_blocks
+
+__all__ = ["Components", "continuous", "sampled", "retune", "dense_grid"]
 
 
 def _ss_response(sys: control.StateSpace, pts: np.ndarray) -> np.ndarray:
@@ -50,73 +52,6 @@ def _response(sys, pts: np.ndarray) -> np.ndarray:
     return _ss_response(control.ss(sys), pts)[0]
 
 
-def _post_blocks():
-    """Controller blocks in series on u after the PID (their product multiplies the loop gain)."""
-    return [b for b in chain.CONTROLLER if b.signal == ("u", "u") and b.combine == "series"]
-
-
-@dataclass
-class Components:
-    """Responses of every block on one frequency grid ``w`` (rad/s)."""
-
-    w: np.ndarray
-    px: np.ndarray       # x/u, m/V
-    pi: np.ndarray       # i/u, A/V
-    ct: np.ndarray       # PID
-    cg: np.ndarray       # C_g (k_g/s or its sampled form)
-    fl: np.ndarray       # F_L
-    cf: np.ndarray       # C_f
-    d: np.ndarray        # delay of the repetitive loop
-    ks: float
-    sampled: bool
-    dt: float = 0.0      # sample period (0: continuous)
-    post: dict = field(default_factory=dict)   # block name -> response of a series block on u
-
-    def series(self, enabled: frozenset) -> np.ndarray | None:
-        """Product of the enabled series blocks on u (None when there are none)."""
-        out = None
-        for name, r in self.post.items():
-            if name in enabled:
-                out = r if out is None else out * r
-        return out
-
-    def l0(self, enabled: frozenset) -> np.ndarray:
-        """Loop gain at u without repetitive control."""
-        out = self.ks * self.ct * self.px
-        if "cg" in enabled:
-            out = out - self.ct * self.cg * self.pi
-        n = self.series(enabled)
-        return out if n is None else n * out
-
-    def si(self, enabled: frozenset) -> np.ndarray:
-        """S_i = P_i/(1 + L0): current per volt injected at the amplifier input."""
-        return self.pi / (1.0 + self.l0(enabled))
-
-    def internal_model(self) -> np.ndarray:
-        fd = self.fl * self.d
-        return fd / (1.0 - fd)
-
-    def rc_path(self, enabled: frozenset, krc: float) -> np.ndarray:
-        """k_rc·N·C_f (N: the series blocks on u): the repetitive path's gain after R."""
-        n = self.series(enabled)
-        return krc * self.cf if n is None else krc * n * self.cf
-
-    def loop(self, enabled: frozenset, krc: float) -> np.ndarray:
-        """Full loop gain L at u."""
-        out = self.l0(enabled)
-        if "rc" in enabled:
-            out = out + self.rc_path(enabled, krc) * self.internal_model() * self.pi
-        return out
-
-    def rc_return(self, enabled: frozenset, krc: float) -> np.ndarray:
-        """k_rc·N·C_f·S_i: what the repetitive path gets back through the rest of the loop."""
-        return self.rc_path(enabled, krc) * self.si(enabled)
-
-    def rc_characteristic(self, enabled: frozenset, krc: float) -> np.ndarray:
-        """χ = 1 − F_L·D·(1 − k_rc·N·C_f·S_i): its zeros are the poles of the repetitive loop."""
-        return 1.0 - self.fl * self.d * (1.0 - self.rc_return(enabled, krc))
-
-
 def continuous(v: Mapping[str, Any], w: np.ndarray, derivative: str = loops.FILTERED,
                kg: float | None = None, speed_hz: float | None = None) -> Components:
     """Continuous-time responses at s = jω (delay T_p of eq. 14, exact)."""
@@ -132,7 +67,7 @@ def continuous(v: Mapping[str, Any], w: np.ndarray, derivative: str = loops.FILT
     cf = _tf_response(repetitive.continuous_lead_tf(v["amp_bandwidth_rad_s"], v["kop"]), s)
     tp = repetitive.delay_seconds_continuous(speed_hz, v["omega_L_rad_s"])
     vs = {**v, "speed_hz": speed_hz}
-    post = {b.name: _response(b.continuous_tf(vs), s) for b in _post_blocks()}
+    post = {b.name: _response(b.continuous_tf(vs), s) for b in series_blocks()}
     return Components(w, p[0], p[1], ct, cgr, fl, cf, np.exp(-s * tp), v["sensor_gain_V_per_m"], False,
                       post=post)
 
@@ -166,7 +101,7 @@ def retune(comp: Components, v: Mapping[str, Any], speed_hz: float, delay_too: b
         comp.d = repetitive.delay_response(repetitive.delay_samples(speed_hz, v["omega_L_rad_s"], dt), comp.w, dt)
     z = np.exp(1j * comp.w * dt)
     vs = {**v, "speed_hz": speed_hz}
-    comp.post = {b.name: _response(b.sampled_tf(vs, dt), z) for b in _post_blocks()}
+    comp.post = {b.name: _response(b.sampled_tf(vs, dt), z) for b in series_blocks()}
 
 
 def dense_grid(v: Mapping[str, Any], sampled_loop: bool, w_min: float = 0.5,

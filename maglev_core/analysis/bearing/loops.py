@@ -28,6 +28,7 @@ import control
 import numpy as np
 
 from ...bearing import chain, integral_feedback, pid, plant
+from ..common import split_dc_mode  # noqa: F401 - one home (python-control-free), used as loops.split_dc_mode
 
 #: derivative variants of the continuous PID
 IDEAL, FILTERED = "ideal", "filtered"
@@ -141,28 +142,9 @@ def _with(v: Mapping[str, Any], **overrides) -> Mapping[str, Any]:
 
 
 def fold(enabled: frozenset, leaf, dt) -> control.StateSpace:
-    """The controller [x, i] → u, folded over ``chain.CONTROLLER`` in order.
-
-    ``leaf(block)`` is the block's linear system. An ``"add"`` block adds its output to its
-    signal (a switched-off one adds 0), a ``"series"`` block replaces its output signal by
-    itself applied to its input signal (a switched-off one is skipped: identity).
-    """
-    terms: dict[str, dict[str, control.StateSpace]] = {}
-    systems: dict[str, control.StateSpace] = {}
-    for b in chain.CONTROLLER:
-        src, out = b.signal
-        on = b.switch is None or b.name in enabled
-        if b.combine == "add" and out in systems:
-            if on:
-                systems[out] = systems[out] + _stack_inputs(
-                    [leaf(b) if n == src else _gain(0.0, dt) for n in chain.INPUTS], dt)
-        elif b.combine == "add":
-            terms.setdefault(out, {})[src] = leaf(b) if on else _gain(0.0, dt)
-        elif b.combine == "series" and on:
-            x = systems[src] if src in systems else _stack_inputs(
-                [terms.get(src, {}).get(n, _gain(0.0, dt)) for n in chain.INPUTS], dt)
-            systems[out] = _ss(leaf(b)) * x
-    return systems["u"]
+    """The controller [x, i] → u, folded over ``chain.CONTROLLER`` in order (:func:`chain.fold`
+    in python-control's algebra). ``leaf(block)`` is the block's linear system."""
+    return chain.fold(enabled, lambda b: _ss(leaf(b)), lambda k: _gain(k, dt), lambda s: _stack_inputs(s, dt))
 
 
 def controller_sampled(v: Mapping[str, Any], dt: float, enabled: frozenset,
@@ -228,24 +210,6 @@ def sampled_loop(v: Mapping[str, Any], enabled: frozenset, delay: int | None = N
 
 
 # ---------------------------------------------------------------------------- pole summaries
-def split_dc_mode(poles: np.ndarray, sampled: bool, tol: float = 1e-7) -> tuple[np.ndarray, complex | None]:
-    """Remove the structural DC eigenvalue (s = 0 / z = 1) of a loop with repetitive control.
-
-    F_L(0) = 1, so the internal model integrates DC. With C_g the two integrators share the
-    DC voltage in an undetermined ratio (a constant, not a growth); without C_g the PID
-    wants x = 0 (current carries gravity) while the repetitive loop wants i = 0: it ramps.
-    Returns (other poles, the removed pole or None).
-    """
-    poles = np.asarray(poles, dtype=complex)
-    ref = 1.0 if sampled else 0.0
-    if poles.size == 0:
-        return poles, None
-    j = int(np.argmin(np.abs(poles - ref)))
-    if abs(poles[j] - ref) < tol:
-        return np.delete(poles, j), complex(poles[j])
-    return poles, None
-
-
 def stability_abscissa(loop: Loop) -> float:
     """max Re(s) (continuous) or max |z| − 1 (sampled) over the loop's poles,
     the structural repetitive DC mode excluded (see :func:`split_dc_mode`)."""

@@ -16,6 +16,7 @@ import numpy as np
 
 from ...bearing import chain
 from ...bearing.params import SPACE
+from ..common import stable_bands
 from . import frequency, loops, ranges
 
 
@@ -40,29 +41,5 @@ def sweep(v: Mapping[str, Any], speeds_hz: np.ndarray | None = None, tol_hz: flo
         frequency.retune(comp, v, speed)
         return ranges.unstable_count(comp, enabled, krc) == 0
 
-    flags = [ok(s) for s in speeds]
-    bands = []
-    j = 0
-    while j < len(speeds):
-        if not flags[j]:
-            j += 1
-            continue
-        k = j
-        while k + 1 < len(speeds) and flags[k + 1]:
-            k += 1
-        lo = speeds[j] if j == 0 else _edge(ok, speeds[j - 1], speeds[j], tol_hz)
-        hi = speeds[k] if k == len(speeds) - 1 else _edge(ok, speeds[k + 1], speeds[k], tol_hz)
-        bands.append([float(lo), float(hi)])
-        j = k + 1
+    bands, flags = stable_bands(ok, speeds, tol_hz)
     return {"bands_hz": bands, "speeds_hz": speeds.tolist(), "stable": flags}
-
-
-def _edge(ok, bad: float, good: float, tol: float) -> float:
-    """Bisect between an unstable and a stable speed; returns the stable side."""
-    while abs(good - bad) > tol:
-        mid = 0.5 * (good + bad)
-        if ok(mid):
-            good = mid
-        else:
-            bad = mid
-    return good

@@ -38,14 +38,16 @@ the backup-bearing clearance.
 
 from __future__ import annotations
 
+import copy
 import math
 from typing import Any, Mapping
 
 import numpy as np
 
-from ...bearing import integral_feedback, pid, plant, repetitive
-from ..common import iso_zone
-from . import loops
+from ...bearing import chain, plant, repetitive
+from ..common import iso_zone, split_dc_mode, stable_bands
+from . import statespace
+from .components import Components, Laws, delay_line
 
 #: a mode decaying slower than this (1/s, i.e. τ > 0.5 s) makes the verdict "marginal"
 SLOW_DECAY_PER_S = 2.0
@@ -55,81 +57,16 @@ REFINE_ABOVE = 0.8
 PHASE_STEP = math.pi / 8
 #: the coarse grid of θ = ωh on (0, π]: log-spaced near DC (slow modes), linear above
 COARSE_TH = np.unique(np.concatenate([np.geomspace(1e-7, 0.05, 1500), np.linspace(0.0, math.pi, 1500)[1:]]))
+#: Newton steps per start (the named pole converges within about 12 over the verdict grid;
+#: starts that wander are dropped after this many)
+NEWTON_STEPS = 25
+#: blocks whose law follows the rotor speed (the notch may track a multiple of it)
+_SPEED_DEPENDENT = frozenset({"notch"})
 #: the orbit may use this share of the clearance before the verdict warns
 CLEARANCE_WARN = 0.8
 
 
-# ------------------------------------------------------------------------------ blocks
-def _tf_at(tf, z: np.ndarray) -> np.ndarray:
-    num = np.asarray(tf.num[0][0], dtype=float)
-    den = np.asarray(tf.den[0][0], dtype=float)
-    return np.polyval(num, z) / np.polyval(den, z)
-
-
-_loop0_cache: dict = {}
-
-
-def _on(cg: bool, rc: bool) -> frozenset:
-    """The enabled set of :mod:`.loops` for these switches (this module's own frequency model
-    has C_g and RC only, so the other switchable blocks of bearing/chain.py stay out)."""
-    return frozenset(name for name, on in (("cg", cg), ("rc", rc)) if on)
-
-
-def _loop0_matrix(v: Mapping[str, Any], cg: bool, delay: int, kg: float) -> np.ndarray:
-    """State matrix of the sampled loop without RC (:func:`.loops.sampled_loop`, the kernel's
-    blocks). With C_g it is affine in k_g, A₀ + k_g·A₁ (:mod:`.root_locus`), so it is built
-    twice per set of the other values and cached: a k_g change costs one small eigvals."""
-    key = (cg, delay) + tuple(sorted((k, val) for k, val in v.items()
-                                     if k in ("kp", "ki", "kd", "kd_filter_hz", "sensor_gain_V_per_m") + _PLANT_KEYS))
-    hit = _loop0_cache.get(key)
-    if hit is None:
-        l1 = np.asarray(loops.sampled_loop(v, _on(cg, False), delay=delay, kg=1.0).sys.A)
-        if cg:
-            l2 = np.asarray(loops.sampled_loop(v, _on(cg, False), delay=delay, kg=2.0).sys.A)
-            hit = (2 * l1 - l2, l2 - l1)
-        else:
-            hit = (l1, np.zeros_like(l1))
-        if len(_loop0_cache) > 64:
-            _loop0_cache.clear()
-        _loop0_cache[key] = hit
-    return hit[0] + kg * hit[1]
-
-
-class _Modal:
-    """C·(zI − A)⁻¹·B of a small plant at many points, by its eigen-decomposition
-    (the ZOH plant's three poles are distinct): O(points), no per-point solve."""
-
-    def __init__(self, a, b, c):
-        lam, vec = np.linalg.eig(np.asarray(a, dtype=float))
-        self.lam = lam
-        self.cv = np.asarray(c, dtype=float) @ vec               # (n_out, n)
-        self.wb = np.linalg.solve(vec, np.asarray(b, dtype=float))   # (n, n_in)
-
-    def __call__(self, z: np.ndarray) -> np.ndarray:
-        """Shape (n_out, n_pts, n_in)."""
-        inv = 1.0 / (z[None, :] - self.lam[:, None])              # (n, n_pts)
-        return np.einsum("on,np,ni->opi", self.cv, inv, self.wb)
-
-
-_PLANT_KEYS = ("mass_kg", "current_stiffness_N_per_A", "position_stiffness_N_per_m", "amp_bandwidth_rad_s",
-               "amp_gain_A_per_V", "sample_rate_hz")
-_plant_cache: dict = {}
-
-
-def _plant(v: Mapping[str, Any]):
-    """(Ad, Bd, modal response) of the ZOH plant (``bearing.plant.discretize``), cached."""
-    key = tuple(float(v[k]) for k in _PLANT_KEYS)
-    hit = _plant_cache.get(key)
-    if hit is None:
-        ad, bd = plant.discretize(v, 1.0 / v["sample_rate_hz"])
-        b = np.hstack([bd[:, :1] * v["amp_gain_A_per_V"], bd[:, 1:2]])
-        hit = (ad, bd, _Modal(ad, b, [[1, 0, 0], [0, 0, 1]]))
-        if len(_plant_cache) > 32:
-            _plant_cache.clear()
-        _plant_cache[key] = hit
-    return hit
-
-
+# ------------------------------------------------------------------------------ the loop
 def effective_switches(v: Mapping[str, Any]) -> tuple[bool, bool]:
     """(C_g, RC) as the kernel runs them once switched on: with the lift-off logic the RC runs
     only together with C_g (``bearing/kernel.py``; alone its DC integration ramps)."""
@@ -138,81 +75,107 @@ def effective_switches(v: Mapping[str, Any]) -> tuple[bool, bool]:
     return cg, rc
 
 
+def _enabled(v: Mapping[str, Any], cg: bool, rc: bool) -> frozenset:
+    """The chain's enabled set of the loop as simulated (every switchable block as set —
+    the notch too —, with C_g and RC as the kernel runs them)."""
+    return chain.enabled(v, off=("cg", "rc")) | {name for name, on in (("cg", cg), ("rc", rc)) if on}
+
+
+_circles: dict = {}
+
+
+def _circle(r: float, th: np.ndarray) -> np.ndarray:
+    """r·e^{jθ} of the fixed coarse grid (cached per r)."""
+    hit = _circles.get(r)
+    if hit is None:
+        if len(_circles) > 64:
+            _circles.clear()
+        hit = _circles[r] = r * np.exp(1j * th)
+    return hit
+
+
 class SampledLoop:
-    """Frequency-domain model of the loop as simulated, evaluable at any complex z."""
+    """The loop as simulated, evaluable at any complex z: every enabled block of the chain
+    (bearing/chain.py) — PID, C_g, RC, the notch, the computation delay — from the blocks'
+    own laws (:mod:`.components`, :mod:`.statespace`; pure numpy)."""
 
     def __init__(self, v: Mapping[str, Any], cg: bool | None = None, rc: bool | None = None,
                  kg: float | None = None, krc: float | None = None, speed_hz: float | None = None,
                  delay: int | None = None):
-        self.v = v
         cg_eff, rc_eff = effective_switches(v)
         self.cg = cg_eff if cg is None else bool(cg)
         self.rc = rc_eff if rc is None else bool(rc)
         self.kg = float(v["kg"]) if kg is None else float(kg)
         self.krc = float(v["krc"]) if krc is None else float(krc)
-        self.speed_hz = float(v["speed_hz"]) if speed_hz is None else float(speed_hz)
         self.delay = int(v["compute_delay_samples"]) if delay is None else int(delay)
+        self.v = {**v, "kg": self.kg, "krc": self.krc}
+        self.enabled = _enabled(v, self.cg, self.rc)
         self.dt = 1.0 / v["sample_rate_hz"]
-        dt = self.dt
         self.ks = v["sensor_gain_V_per_m"]
-        self._ad, self._bd, self._plant = _plant(v)
-        self._ct = pid.transfer_function(v["kp"], v["ki"], v["kd"], v["kd_filter_hz"], dt)
-        self._cg = integral_feedback.transfer_function(self.kg, dt)
-        self._fl = repetitive.lowpass_tf(v["omega_L_rad_s"], dt)
-        self._cf = repetitive.lead_tf(v["amp_bandwidth_rad_s"], v["kop"], dt)
-        self._coarse_cache = {}
-        self.set_speed(self.speed_hz)
-        self.filter_poles = np.concatenate([np.roots(self._fl.den[0][0]), np.roots(self._cf.den[0][0])])
-        self.poles0 = np.linalg.eigvals(_loop0_matrix(v, self.cg, self.delay, self.kg))
+        dt = self.dt
+        self.filter_poles = np.array([-d[1] / d[0] for d in (repetitive.lowpass_polys(v["omega_L_rad_s"], dt)[1],
+                                                             repetitive.lead_polys(v["amp_bandwidth_rad_s"], v["kop"], dt)[1])])
         self.dc_zero = self.rc and (v["ki"] != 0 or (self.cg and self.kg != 0))
+        self._poles0_key = None
+        self._laws_key = None
+        self.set_speed(float(v["speed_hz"]) if speed_hz is None else float(speed_hz))
 
     def set_speed(self, speed_hz: float) -> None:
-        """Retune the delay line to ``speed_hz`` (eq. 14, as the simulator does); nothing else
-        in the loop depends on the speed."""
+        """Move the loop to ``speed_hz``: the delay line (eq. 14, as the simulator retunes it)
+        and any block that follows the speed (a tracking notch)."""
         self.speed_hz = float(speed_hz)
+        self.v["speed_hz"] = self.speed_hz
         self.n_delay = repetitive.delay_samples(self.speed_hz, self.v["omega_L_rad_s"], self.dt)
         self._grid = None
+        self._circles: dict = {}
+        key = (self.speed_hz if (self.enabled & _SPEED_DEPENDENT) else None,)
+        if self._poles0_key != key:
+            self._poles0 = None
+            self._poles0_key = key
+        if self._laws_key != key:
+            self.laws = Laws(self.v, self.delay)
+            self._laws_key = key
 
-    _coarse_cache: dict
+    @property
+    def poles0(self) -> np.ndarray:
+        """Closed-loop poles of the loop without RC (eigenvalues, :mod:`.statespace`)."""
+        if self._poles0 is None:
+            self._poles0 = np.linalg.eigvals(statespace.closed_loop_matrix(self.v, self.enabled, self.delay))
+        return self._poles0
+
+    @property
+    def name(self) -> str:
+        """"PID + C_g + RC + notch, 1-sample delay": the enabled blocks' labels (chain.py)."""
+        labels = [b.label for b in chain.CONTROLLER if b.switch and b.name in self.enabled]
+        return " + ".join(["PID"] + labels) + (", 1-sample delay" if self.delay else "")
 
     # -- responses at points z ------------------------------------------------------------
-    def static(self, z: np.ndarray) -> dict:
-        """The speed-independent blocks at points z (everything but the delay line D)."""
-        z = np.asarray(z, dtype=complex)
-        p = self._plant(z)
-        zd = z ** (-self.delay)
-        b = {"px": p[0, :, 0] * zd, "pi": p[1, :, 0] * zd, "pxf": p[0, :, 1], "pif": p[1, :, 1],
-             "ct": _tf_at(self._ct, z), "cg": _tf_at(self._cg, z) if self.cg else np.zeros_like(z),
-             "fl": _tf_at(self._fl, z), "cf": _tf_at(self._cf, z), "ks": self.ks}
-        b["l0"] = b["ks"] * b["ct"] * b["px"] - b["ct"] * b["cg"] * b["pi"]
-        b["si"] = b["pi"] / (1.0 + b["l0"])
-        b["g"] = 1.0 - self.krc * b["cf"] * b["si"]
-        return b
+    def static(self, z: np.ndarray, grid_key: Any = None) -> Components:
+        """Every block but the delay line D at points z (:func:`.components.sampled_at`)."""
+        return self.laws.at(z, grid_key)
 
     def delay_line(self, z: np.ndarray) -> np.ndarray:
         """D(z) = ((1−f) + f·z⁻¹)·z⁻ⁿ of the kernel's interpolated delay, evaluated directly."""
-        n = math.floor(self.n_delay)
-        f = self.n_delay - n
-        return ((1.0 - f) + f / z) * z ** (-n)
+        return delay_line(self.n_delay, z)
 
-    def parts(self, z: np.ndarray) -> dict:
-        z = np.asarray(z, dtype=complex)
-        b = self.static(z)
-        b["d"] = self.delay_line(z)
-        b["chi"] = 1.0 - b["fl"] * b["d"] * b["g"]
-        return b
+    def _fg(self, comp: Components) -> np.ndarray:
+        """F_L·(1 − k_rc·N·C_f·S_i): χ = 1 − D·(this)."""
+        return comp.fl * (1.0 - comp.rc_return(self.enabled, self.krc))
+
+    def parts(self, z: np.ndarray) -> Components:
+        """All blocks at z, with the delay line."""
+        comp = self.static(z)
+        comp.d = self.delay_line(np.asarray(z, dtype=complex))
+        return comp
 
     def chi(self, z: np.ndarray) -> np.ndarray:
-        return self.parts(z)["chi"]
+        z = np.asarray(z, dtype=complex)
+        return 1.0 - self.delay_line(z) * self._fg(self.static(z))
 
     # -- counting --------------------------------------------------------------------------
-    def _coarse(self, r: float) -> tuple[np.ndarray, dict]:
-        """The coarse grid θ and the static blocks on |z| = r (cached: a speed change reuses them)."""
-        hit = self._coarse_cache.get(r)
-        if hit is None:
-            hit = (COARSE_TH, self.static(r * np.exp(1j * COARSE_TH)))
-            self._coarse_cache[r] = hit
-        return hit
+    def _coarse(self, r: float) -> tuple[np.ndarray, np.ndarray]:
+        """The coarse grid θ and F_L·G on |z| = r (each block's response cached per grid)."""
+        return COARSE_TH, self._fg(self.static(_circle(r, COARSE_TH), ("coarse", r)))
 
     def _extra(self) -> np.ndarray:
         """Refinement of the coarse grid where |F_L·G| ≥ 0.8 (|D| ≤ 1 on the unit circle, so
@@ -221,8 +184,8 @@ class SampledLoop:
         slow-mode test |z⁻ⁿ| ≤ e^(σ·n·h) ≈ 1.1, inside the threshold's margin."""
         if self._grid is not None:
             return self._grid
-        th, b = self._coarse(1.0)
-        big = np.abs(b["fl"] * b["g"]) >= REFINE_ABOVE
+        th, fg = self._coarse(1.0)
+        big = np.abs(fg) >= REFINE_ABOVE
         flag = big[:-1] | big[1:]
         step = PHASE_STEP / (self.n_delay + self.delay + 2)
         extra = [np.linspace(th[i], th[i + 1], int(math.ceil((th[i + 1] - th[i]) / step)) + 1)[1:-1]
@@ -235,23 +198,36 @@ class SampledLoop:
         return np.sort(np.concatenate([COARSE_TH, self._extra()])) if self.rc else COARSE_TH
 
     def chi_on_circle(self, r: float) -> tuple[np.ndarray, np.ndarray]:
-        """(θ, χ(r·e^{jθ})) on the grid, sorted by θ."""
-        th_c, bc = self._coarse(r)
+        """(θ, χ(r·e^{jθ})) on the grid, sorted by θ (kept until the speed changes)."""
+        hit = self._circles.get(r)
+        if hit is None:
+            hit = self._circles[r] = self._chi_on_circle(r)
+        return hit
+
+    def _chi_on_circle(self, r: float) -> tuple[np.ndarray, np.ndarray]:
+        th_c, fg_c = self._coarse(r)
         th_e = self._extra()
-        be = self.static(r * np.exp(1j * th_e))
-        th = np.concatenate([th_c, th_e])
-        fl = np.concatenate([bc["fl"], be["fl"]])
-        g = np.concatenate([bc["g"], be["g"]])
-        chi = 1.0 - fl * self.delay_line(r * np.exp(1j * th)) * g
-        order = np.argsort(th, kind="stable")
-        return th[order], chi[order]
+        if th_e.size:
+            fg = np.concatenate([fg_c, self._fg(self.static(r * np.exp(1j * th_e)))])
+            th = np.concatenate([th_c, th_e])
+        else:
+            fg, th = fg_c, th_c
+        z = _circle(r, th) if th is COARSE_TH else r * np.exp(1j * th)
+        chi = 1.0 - fg * delay_line(self.n_delay, z, r, th)
+        if th_e.size:
+            order = np.argsort(th, kind="stable")
+            return th[order], chi[order]
+        return th, chi
 
     def winding(self, r: float = 1.0) -> tuple[int, np.ndarray, np.ndarray]:
         """−(1/2π)·Δarg over the full circle |z| = r of χ (× z/(z−1) on the unit circle when
         the DC zero is structural). Returns (count, θ grid, χ on it)."""
         th, chi = self.chi_on_circle(r)
-        z = r * np.exp(1j * th)
-        f = chi * z / (z - 1.0) if (self.dc_zero and r == 1.0) else chi
+        if self.dc_zero and r == 1.0:
+            z = _circle(r, th) if th is COARSE_TH else r * np.exp(1j * th)
+            f = chi * z / (z - 1.0)
+        else:
+            f = chi
         ph = np.unwrap(np.angle(f))
         return int(round(-(ph[-1] - ph[0]) / math.pi)), th, chi
 
@@ -267,38 +243,52 @@ class SampledLoop:
     # -- locating a pole --------------------------------------------------------------------
     def _char(self, z: np.ndarray) -> np.ndarray:
         """χ·Π(z − p₀): analytic near the unit circle, zeros = the RC loop's poles."""
-        out = self.chi(z)
-        for p in self.poles0:
-            out = out * (z - p)
-        return out
+        return self.chi(z) * np.prod(z[:, None] - self.poles0[None, :], axis=1)
 
-    def locate(self, th: np.ndarray, chi: np.ndarray, r: float, outside: float, k: int = 24,
-               extra: np.ndarray | None = None) -> complex | None:
-        """Newton (all starts at once) from the grid's deepest minima of |χ| (and ``extra``
-        starting points); the converged root of largest |z| beyond ``outside`` (the
-        structural DC zero excluded)."""
-        a = np.abs(chi)
-        loc = np.flatnonzero((a[1:-1] <= a[:-2]) & (a[1:-1] <= a[2:])) + 1
-        loc = loc[np.argsort(a[loc])][:k]
-        z = r * np.exp(1j * th[loc])
+    def locate(self, circles: list, outside: float, k: int = 24, extra: np.ndarray | None = None) -> complex | None:
+        """Newton (all starts at once) from the deepest minima of |χ| on each of ``circles``
+        (``(θ, χ, r)`` as :meth:`chi_on_circle` gives) and ``extra`` starting points; the
+        converged root of largest |z| beyond ``outside`` (the structural DC zero excluded).
+        Each start follows its own iteration: a start that has converged leaves the batch."""
+        starts = []
+        for th, chi, r in circles:
+            a = np.abs(chi)
+            loc = np.flatnonzero((a[1:-1] <= a[:-2]) & (a[1:-1] <= a[2:])) + 1
+            loc = loc[np.argsort(a[loc])][:k]
+            starts.append(r * np.exp(1j * th[loc]))
         if extra is not None:
-            z = np.concatenate([z, np.asarray(extra, dtype=complex)])
+            starts.append(np.asarray(extra, dtype=complex))
+        z = np.concatenate(starts) if starts else np.zeros(0, complex)
         if z.size == 0:
             return None
         done = np.zeros(z.size, bool)
         failed = np.zeros(z.size, bool)
         with np.errstate(all="ignore"):
-            for _ in range(50):
-                h = 1e-7 * np.maximum(1.0, np.abs(z))
-                f = self._char(np.concatenate([z, z + h]))
-                f0, f1 = f[:z.size], f[z.size:]
-                dz = f0 * h / (f1 - f0)
-                failed |= ~np.isfinite(dz) & ~done
-                dz[done | failed] = 0.0
-                z = z - dz
-                done |= (np.abs(dz) < 1e-12) & ~failed
-                if (done | failed).all():
+            for _ in range(NEWTON_STEPS):
+                act = np.flatnonzero(~(done | failed))
+                if act.size == 0:
                     break
+                za = z[act]
+                h = 1e-7 * np.maximum(1.0, np.abs(za))
+                f = self._char(np.concatenate([za, za + h]))
+                f0, f1 = f[:za.size], f[za.size:]
+                dz = f0 * h / (f1 - f0)
+                bad = ~np.isfinite(dz)
+                dz[bad] = 0.0
+                zn = za - dz
+                # a start heading for a root another start has reached adds nothing; one that
+                # wanders off the annulus where the named pole can be (|z|⁻ⁿ > e³⁰ inside: far
+                # faster than the slowest mode) or onto the structural DC zero (excluded
+                # below) is not it either
+                if done.any():
+                    bad |= np.min(np.abs(zn[:, None] - z[done][None, :]), axis=1) < 1e-8
+                az = np.abs(zn)
+                bad |= (az > 3.0) | (np.abs(zn - 1.0) < 1e-6) | ((self.n_delay + 1) * -np.log(az) > 30.0)
+                if outside > 0:     # looking for a growing pole: a start well inside is heading elsewhere
+                    bad |= az < outside - 0.05
+                failed[act[bad]] = True
+                z[act] = zn
+                done[act[(np.abs(dz) < 1e-12) & ~bad]] = True
             # a converged root must be a zero of χ itself (not a cancelled pole of S_i)
             ok = done & np.isfinite(z)
             ok[ok] &= np.abs(self.chi(z[ok])) < 1e-6
@@ -317,18 +307,42 @@ def _pole_words(z: complex, dt: float) -> tuple[float, float]:
 def _slowest_eig(poles: np.ndarray, dt: float, exclude_dc: bool) -> complex:
     p = np.asarray(poles, dtype=complex)
     if exclude_dc:
-        p, _ = loops.split_dc_mode(p, True)
+        p, _ = split_dc_mode(p, True)
     return complex(p[int(np.argmax(np.abs(p)))])
 
 
-def linear_verdict(v: Mapping[str, Any], **override) -> dict:
+_LINEAR_KEYS: tuple | None = None
+_memo: dict = {}
+
+
+def _memo_key(v: Mapping[str, Any], override: Mapping[str, Any]) -> tuple:
+    """The values the linear verdict reads (the Params of the chain's linear blocks, chain.py)."""
+    global _LINEAR_KEYS
+    if _LINEAR_KEYS is None:
+        _LINEAR_KEYS = tuple(sorted(chain.linear_params()))
+    return tuple(v.get(k) for k in _LINEAR_KEYS) + tuple(sorted(override.items()))
+
+
+def linear_verdict(v: Mapping[str, Any], loop: SampledLoop | None = None, **override) -> dict:
     """The linear verdict for the loop as simulated at ``v`` (``override``: cg, rc, kg, krc,
     speed_hz, delay). JSON-ready: ``level``, ``reason``, ``unstable_poles``, ``pole``
-    (frequency, growth, |z|), ``sensitivity_peak_db``, ``iso_zone``, ``loop``, ``method``."""
-    lp = SampledLoop(v, **override)
+    (frequency, growth, |z|), ``sensitivity_peak_db``, ``iso_zone``, ``loop``, ``method``.
+
+    Remembered per set of the values it reads (a sweep of the unbalance, the clearance or the
+    duration asks the same question at every point); a copy is returned."""
+    key = _memo_key(v, override)
+    hit = _memo.get(key)
+    if hit is None:
+        hit = _linear_verdict(v, SampledLoop(v, **override) if loop is None else loop, override)
+        if len(_memo) >= 256:
+            _memo.clear()
+        _memo[key] = hit
+    return copy.deepcopy(hit)
+
+
+def _linear_verdict(v: Mapping[str, Any], lp: SampledLoop, override: Mapping[str, Any]) -> dict:
     dt = lp.dt
-    name = ("PID" + (" + C_g" if lp.cg else "") + (" + RC" if lp.rc else "")
-            + (", 1-sample delay" if lp.delay else ""))
+    name = lp.name
     out: dict[str, Any] = {"level": "stable", "reason": "", "loop": name,
                            "method": "argument principle (RC) + eigenvalues (loop without RC)" if lp.rc
                            else "eigenvalues", "unstable_poles": 0, "pole": None,
@@ -339,12 +353,8 @@ def linear_verdict(v: Mapping[str, Any], **override) -> dict:
     if n_out > 0:
         n0 = int(np.sum(np.abs(lp.poles0) > 1.0))
         z = None
-        if lp.rc:
-            for r in (1.0005, 1.004, 1.012):   # |z| = e^(growth·h): about 10, 80, 240 1/s at 20 kHz
-                th, chi = lp.chi_on_circle(r)
-                zr = lp.locate(th, chi, r, 1.0)
-                if zr is not None and (z is None or abs(zr) > abs(z)):
-                    z = zr
+        if lp.rc:   # |z| = e^(growth·h): about 10, 80, 240 1/s at 20 kHz
+            z = lp.locate([lp.chi_on_circle(r) + (r,) for r in (1.0005, 1.004, 1.012)], 1.0)
         if z is None and n0:
             z = _slowest_eig(lp.poles0, dt, False)
         out["level"] = "unstable"
@@ -366,14 +376,8 @@ def linear_verdict(v: Mapping[str, Any], **override) -> dict:
     if lp.rc:
         # the slowest mode: starts on circles a little inside the unit circle, and the poles
         # of the loop without RC (RC moves them, it does not create the slow integrator modes)
-        z = None
-        for sigma in (SLOW_DECAY_PER_S, 20.0, 60.0):
-            rr = math.exp(-sigma * dt)
-            th, chi = lp.chi_on_circle(rr)
-            zr = lp.locate(th, chi, rr, 0.0,
-                           extra=1.0001 * lp.poles0[np.abs(lp.poles0) < 1.0] if sigma == 20.0 else None)
-            if zr is not None and (z is None or abs(zr) > abs(z)):
-                z = zr
+        circles = [lp.chi_on_circle(rr) + (rr,) for rr in (math.exp(-sigma * dt) for sigma in (SLOW_DECAY_PER_S, 20.0, 60.0))]
+        z = lp.locate(circles, 0.0, extra=1.0001 * lp.poles0[np.abs(lp.poles0) < 1.0])
     else:
         z = _slowest_eig(lp.poles0, dt, False)
     if z is not None:
@@ -382,8 +386,7 @@ def linear_verdict(v: Mapping[str, Any], **override) -> dict:
     # sensitivity peak at u (ISO 14839-3), on the grid of the count
     th = np.unique(np.concatenate([np.geomspace(2 * math.pi * 1.0 * dt, math.pi, 1500),
                                    np.linspace(0.01, math.pi, 500)]))
-    b = lp.parts(np.exp(1j * th))
-    loop = b["l0"] + (lp.krc * b["cf"] * b["fl"] * b["d"] / (1.0 - b["fl"] * b["d"]) * b["pi"] if lp.rc else 0.0)
+    loop = lp.parts(np.exp(1j * th)).loop(lp.enabled, lp.krc)
     with np.errstate(all="ignore"):
         sens = np.abs(1.0 / (1.0 + loop))
     sens = sens[np.isfinite(sens)]
@@ -451,31 +454,8 @@ def rc_speed_bands(v: Mapping[str, Any], step_hz: float = 5.0, tol_hz: float = 0
         lp.set_speed(speed)
         return lp.count_outside(1.0) == 0
 
-    speeds = np.arange(p.low, p.high + 1e-9, step_hz)
-    flags = [ok(s) for s in speeds]
-    bands, j = [], 0
-    while j < len(speeds):
-        if not flags[j]:
-            j += 1
-            continue
-        k = j
-        while k + 1 < len(speeds) and flags[k + 1]:
-            k += 1
-        lo = speeds[j] if j == 0 else _edge(ok, speeds[j - 1], speeds[j], tol_hz)
-        hi = speeds[k] if k == len(speeds) - 1 else _edge(ok, speeds[k + 1], speeds[k], tol_hz)
-        bands.append([float(lo), float(hi)])
-        j = k + 1
+    bands, _ = stable_bands(ok, np.arange(p.low, p.high + 1e-9, step_hz), tol_hz)
     return {"bands_hz": bands, "krc": lp.krc}
-
-
-def _edge(ok, bad: float, good: float, tol: float) -> float:
-    while abs(good - bad) > tol:
-        mid = 0.5 * (good + bad)
-        if ok(mid):
-            good = mid
-        else:
-            bad = mid
-    return float(good)
 
 
 def kg_range(v: Mapping[str, Any], kg_max: float = 5000.0) -> dict:
@@ -489,8 +469,7 @@ def kg_range(v: Mapping[str, Any], kg_max: float = 5000.0) -> dict:
     grid = np.unique(np.concatenate([[1.0], np.linspace(50.0, kg_max, 34), [float(v["kg"])]]))
     vals = np.array([bad(g) for g in grid])
     stable = vals < 0
-    lp = SampledLoop(v)
-    name = "PID + C_g" + (" + RC" if lp.rc else "")
+    name = SampledLoop(v, cg=True, delay=0).name     # k_g acts through C_g
     if not stable.any():
         return {"range": None, "loop": name}
     j = int(np.searchsorted(grid, float(v["kg"])))
@@ -515,11 +494,13 @@ def kg_range(v: Mapping[str, Any], kg_max: float = 5000.0) -> dict:
 def full_eigenvalue_count(v: Mapping[str, Any], **override) -> int:
     """Reference for tests: poles outside the unit circle from the full state matrix
     (:func:`.loops.sampled_loop`, DC mode excluded). Cost grows as n³ with the delay line."""
+    from . import loops
+
     lp = SampledLoop(v, **override)
-    full = loops.sampled_loop(v, _on(lp.cg, lp.rc), delay=lp.delay, kg=lp.kg, krc=lp.krc, speed_hz=lp.speed_hz)
+    full = loops.sampled_loop(v, lp.enabled, delay=lp.delay, kg=lp.kg, krc=lp.krc, speed_hz=lp.speed_hz)
     p = full.poles()
     if lp.rc:
-        p, _ = loops.split_dc_mode(p, True)
+        p, _ = split_dc_mode(p, True)
     return int(np.sum(np.abs(p) > 1.0 + 1e-12))
 
 
@@ -540,15 +521,17 @@ def orbit_harmonics_um(lp: SampledLoop) -> list[dict]:
             break
         z = np.array([np.exp(1j * th)])
         b = lp.parts(z)
-        cx = -lp.ks * b["ct"]
-        q = b["fl"] * b["d"] if lp.rc else np.zeros_like(z)
-        krc = lp.krc if lp.rc else 0.0
-        ctcg = b["ct"] * b["cg"]
-        den = (1 - cx * b["px"] - ctcg * b["pi"]) * (1 - q) + krc * b["cf"] * q * b["pi"]
+        n = b.series(lp.enabled)
+        n = 1.0 if n is None else n                      # the series blocks on u (notch)
+        cx = -lp.ks * b.ct * n
+        q = b.fl * b.d if lp.rc else np.zeros_like(z)
+        krc = lp.krc * n if lp.rc else 0.0
+        ctcg = b.ct * b.cg * n if lp.cg else np.zeros_like(z)
+        den = (1 - cx * b.px - ctcg * b.pi) * (1 - q) + krc * b.cf * q * b.pi
         xr = v[f"runout{h}_um"] * 1e-6 * (-1j) * np.exp(1j * math.radians(v[f"runout{h}_phase_deg"]))
         force = f_unb * np.exp(1j * chi_unb) if h == 1 else 0.0
-        num = cx * xr * (1 - q) + (cx * b["pxf"] * (1 - q) + (ctcg * (1 - q) - krc * b["cf"] * q) * b["pif"]) * force
-        x = b["px"] * num / den + b["pxf"] * force
+        num = cx * xr * (1 - q) + (cx * b.pxf * (1 - q) + (ctcg * (1 - q) - krc * b.cf * q) * b.pif) * force
+        x = b.px * num / den + b.pxf * force
         out.append({"harmonic": h, "f_hz": h * lp.speed_hz, "radius_um": float(abs(x[0]) * 1e6)})
     return out
 
@@ -562,11 +545,11 @@ def steady_offset_um(v: Mapping[str, Any], cg: bool, rc: bool) -> float:
     return 0.0
 
 
-def clearance(v: Mapping[str, Any], **override) -> dict:
+def clearance(v: Mapping[str, Any], loop: SampledLoop | None = None, **override) -> dict:
     """How much of the backup-bearing clearance the steady offset plus the predicted orbit uses
     (radially): ``{"offset_um", "orbit_um", "total_um", "clearance_um", "used_pct", "warn",
     "text"}``. The orbit is the sum of the harmonic radii (an upper bound of its extent)."""
-    lp = SampledLoop(v, **override)
+    lp = SampledLoop(v, **override) if loop is None else loop
     harm = orbit_harmonics_um(lp)
     offset = steady_offset_um(v, lp.cg, lp.rc)
     orbit = sum(h["radius_um"] for h in harm)
