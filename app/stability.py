@@ -78,12 +78,10 @@ def bearing_locus(v: Mapping[str, Any]) -> dict:
 
     kg_now = float(v["kg"])
     _, rc = effective_switches(v)
-    delay = int(v["compute_delay_samples"])
-    name = "PID + C_g" + (" + RC" if rc else "") + (", 1-sample delay" if delay else "")
-    on = frozenset({"cg", "rc"} if rc else {"cg"})
-    l1 = loops.sampled_loop(v, on, kg=1.0)
-    n = int(l1.sys.nstates)
-    current_stable = SampledLoop(v, cg=True, rc=rc).count_outside(1.0) == 0
+    lp = SampledLoop(v, cg=True, rc=rc)      # the loop as simulated, C_g on (k_g acts through it)
+    name, on = lp.name, lp.enabled           # every enabled block of the chain: the notch too
+    n = lp.states
+    current_stable = lp.count_outside(1.0) == 0
     out = {"model": name, "current_kg": kg_now, "current_stable": bool(current_stable), "states": n,
            "drawn": n <= LOCUS_MAX_STATES}
     if not out["drawn"]:
@@ -91,6 +89,7 @@ def bearing_locus(v: Mapping[str, Any]) -> dict:
             f"locus not drawn: {name} has {n} states\n(the RC delay line at {v['speed_hz']:g} Hz);\n"
             "the verdict and the k_g range still hold"))
         return out
+    l1 = loops.sampled_loop(v, on, kg=1.0)
     a1 = np.asarray(loops.sampled_loop(v, on, kg=2.0).sys.A) - np.asarray(l1.sys.A)
     a0 = np.asarray(l1.sys.A) - a1
     dt = l1.dt

@@ -1,6 +1,14 @@
-"""Stability panel latency: slider change -> verdict (the badge's result, worker time from the
-submit to the stored result) at rotor speeds 20, 40, 200 and 400 Hz, and sim-tick durations
-while the analysis works. ``python benchmarks/bench_stability_panel.py`` (no browser).
+"""Stability panel latency at rotor speeds 20, 40, 200 and 400 Hz, and sim-tick durations while
+the analysis works. ``python benchmarks/bench_stability_panel.py`` (no browser).
+
+What is timed, per change of k_p or k_g (the dashboard driven as the sim thread runs it, ticks of
+20 ms): **shown** — from setting the slider's handle on the server to the first tick after which
+the panel's badge handle holds the verdict *for the new values* (the run has the new value, the
+worker's badge result was computed from it, and the text no longer says "updating"); viser then
+sends that text to the page (the websocket hop is not timed here). **worker** — from the values'
+submit to the badge result stored (the analysis child's compute plus transfer). The badge is the
+first job of the fast lane; the locus image, Bode view, k_g range and RC bands follow as their own
+results and are not waited for.
 
 The verdict (analysis/bearing/verdict.py) counts unstable poles by the argument principle with
 the RC delay z^-n evaluated directly, so its cost does not grow with the delay line (≈ 1000
@@ -16,6 +24,7 @@ import time
 import viser
 
 from app.dashboard import Dashboard
+from app.stability import cache_key
 
 SPEEDS_HZ = (20.0, 40.0, 200.0, 400.0)
 CHANGES = [("kp", 0.40 + 0.01 * j) for j in range(1, 6)] + [("kg", 450.0 + 20 * j) for j in range(5)]
@@ -44,29 +53,36 @@ def main() -> int:
     h = d.views["bearing"].controls.handles
     ticks: list = []
     worst = 0.0
-    print("speed   slider -> verdict (badge)   median    max   changes")
+    view = d.views["bearing"]
+    run = d.sim.runs["bearing"]
+    print("speed    shown: median     max    worker: median     max   changes")
     for speed in SPEEDS_HZ:
         h["speed_hz"].value = speed
         settle(d, ticks)
-        lat = []
+        shown, lat = [], []
         for name, value in CHANGES:
-            h[name].value = value
             n0 = len(d.analysis.latencies)
+            t0 = time.monotonic()
+            h[name].value = value
             while True:
                 t = time.monotonic()
                 d.sim.tick(0.02)
                 ticks.append(time.monotonic() - t)
-                new = [x for kind, x in d.analysis.latencies[n0:] if kind == "badge"]
-                if new:
-                    lat += new
+                res = d.analysis.snapshot("bearing")[0].get("badge")
+                if (run.values[name] == value and res is not None
+                        and res.values_key == cache_key("badge", run.values)
+                        and "updating for the new values" not in view.stability.badge.content):
+                    shown.append(time.monotonic() - t0)
                     break
                 time.sleep(max(0.0, 0.02 - (time.monotonic() - t)))
-            settle(d, ticks)      # let the slow lane (bands, k_g range) finish before the next change
+            lat += [x for kind, x in d.analysis.latencies[n0:] if kind == "badge"]
+            settle(d, ticks)      # let the other jobs (locus, bands, k_g range) finish before the next change
         h["kp"].value, h["kg"].value = 0.4, 500.0
         settle(d, ticks)
-        med = statistics.median(lat)
+        med = statistics.median(shown)
         worst = max(worst, med)
-        print(f"{speed:5.0f} Hz {'':22} {med * 1e3:6.0f} ms {max(lat) * 1e3:6.0f} ms   {len(lat)}")
+        print(f"{speed:5.0f} Hz  {med * 1e3:9.0f} ms {max(shown) * 1e3:7.0f} ms  "
+              f"{statistics.median(lat) * 1e3:9.0f} ms {max(lat) * 1e3:7.0f} ms   {len(shown)}")
     others: dict = {}
     for kind, x in d.analysis.latencies:
         others.setdefault(kind, []).append(x)
@@ -74,7 +90,7 @@ def main() -> int:
         print(f"  {kind}: median {statistics.median(v) * 1e3:.0f} ms over {len(v)}")
     print(f"sim ticks of 20 ms wall while analysing: {len(ticks)}, median {statistics.median(ticks) * 1e3:.1f} ms, "
           f"max {max(ticks) * 1e3:.1f} ms")
-    print(f"worst median {worst * 1e3:.0f} ms (target ≤ 200 ms)")
+    print(f"worst median, slider -> verdict shown: {worst * 1e3:.0f} ms (target ≤ 200 ms)")
     d.stop()
     server.stop()
     return 0

@@ -70,6 +70,8 @@ def test_count_with_notch_matches_eigenvalues(base, notch, kg, speed):
         v = dict(base, **notch, kg=kg, speed_hz=speed, compute_delay_samples=delay)
         lp = V.SampledLoop(v)
         assert "notch" in lp.enabled and lp.name.startswith("PID + C_g + RC + notch")
+        if delay == 0:   # the full loop's size, without building it (the locus image's limit)
+            assert lp.states == loops.sampled_loop(v, lp.enabled).sys.nstates
         assert lp.count_outside(1.0) == V.full_eigenvalue_count(v), (notch, kg, speed, delay)
 
 

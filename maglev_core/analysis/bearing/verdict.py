@@ -144,6 +144,13 @@ class SampledLoop:
         return self._poles0
 
     @property
+    def states(self) -> int:
+        """Number of states of the full sampled loop (the RC delay line as states: ⌊N⌋ + 3 of
+        the internal model and 1 of C_f, bearing/repetitive.py), without building it."""
+        n0 = statespace.closed_loop_matrix(self.v, self.enabled, self.delay).shape[0]
+        return n0 + (math.floor(self.n_delay) + 4 if self.rc else 0)
+
+    @property
     def name(self) -> str:
         """"PID + C_g + RC + notch, 1-sample delay": the enabled blocks' labels (chain.py)."""
         labels = [b.label for b in chain.CONTROLLER if b.switch and b.name in self.enabled]

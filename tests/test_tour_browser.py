@@ -1,0 +1,122 @@
+"""Issue 8 in a real browser: the guided tour's *apply this step* button, clicked in the page,
+changes the controls the step lists (two steps of each machine), and the simulator gets the
+same values. Every wait polls a condition with a generous ceiling."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import pytest
+
+sync_api = pytest.importorskip("playwright.sync_api")
+CHROMIUM = Path("/usr/bin/chromium")
+if not CHROMIUM.exists():  # pragma: no cover
+    pytest.skip("needs /usr/bin/chromium", allow_module_level=True)
+
+from app import tours  # noqa: E402
+from app.server import shutdown, start  # noqa: E402
+from maglev_core.bearing.params import SPACE as BEARING  # noqa: E402
+from maglev_core.table.params import SPACE as TABLE  # noqa: E402
+
+from test_app_browser import ARGS, CEILING_MS, free_port, number_input, wait_until  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def live():
+    server, dash = start(port=free_port())
+    try:
+        with sync_api.sync_playwright() as p:
+            browser = p.chromium.launch(executable_path=str(CHROMIUM), args=ARGS)
+            page = browser.new_page(viewport={"width": 1400, "height": 1000})
+            page.goto(f"http://127.0.0.1:{server.get_port()}/")
+            page.get_by_text(re.compile(r"· running ·")).first.wait_for(timeout=CEILING_MS)
+            page.get_by_role("tab", name="controls").click()
+            yield page, dash
+            browser.close()
+    finally:
+        shutdown(server, dash)
+
+
+def _button(page, name: str):
+    return page.locator("button:visible", has_text=name).first
+
+
+def _title(page, steps: list, index: int):
+    """The visible tour title of step ``index`` (0-based) of ``steps``."""
+    return page.locator("strong:visible", has_text=f"Tour {index + 1}/{len(steps)} — {steps[index].title}")
+
+
+def _go_to(page, steps: list, index: int) -> None:
+    """Click "next ▶" until the tour shows step ``index`` (0-based) of ``steps``."""
+    for _ in range(len(steps)):
+        if _title(page, steps, index).count():
+            return
+        _button(page, "next ▶").click()
+        wait_until(lambda: _title(page, steps, index).count() > 0, timeout=2.0)
+    _title(page, steps, index).first.wait_for(timeout=CEILING_MS)
+
+
+def _checkbox(page, label: str):
+    return page.get_by_label(label, exact=True).first     # viser's checkbox label has for= its input
+
+
+def _dropdown(page, label: str) -> str:
+    """The shown value of a dropdown (a folder may carry the same name: take the control's label)."""
+    return page.locator(f"xpath=//label[normalize-space(.)='{label}']/ancestor::div"
+                        "[contains(@class,'mantine-Flex-root')][1]//input").first.input_value(timeout=CEILING_MS)
+
+
+def _shown_number(page, label: str) -> float | None:
+    try:
+        return float(number_input(page, label).first.input_value(timeout=2000))
+    except (ValueError, sync_api.Error):
+        return None
+
+
+def test_bearing_tour_apply_buttons_change_the_controls(live):
+    page, dash = live
+    def values():
+        return dash.runs["bearing"].values
+
+    # step 1 "PID only": C_g and RC switch off — the checkboxes in the page follow
+    _go_to(page, tours.BEARING, 0)
+    assert _checkbox(page, BEARING["enable_cg"].label).is_checked()
+    _button(page, "apply this step").click()
+    assert wait_until(lambda: not _checkbox(page, BEARING["enable_cg"].label).is_checked()
+                      and not _checkbox(page, BEARING["enable_rc"].label).is_checked())
+    assert wait_until(lambda: values()["enable_cg"] is False and values()["enable_rc"] is False)
+    # step 4 "Change the speed": the speed box shows 300 and the simulator runs at 300 Hz
+    _go_to(page, tours.BEARING, 3)
+    assert _shown_number(page, BEARING["speed_hz"].label) == 200.0
+    _button(page, "apply this step").click()
+    assert wait_until(lambda: _shown_number(page, BEARING["speed_hz"].label) == 300.0)
+    assert wait_until(lambda: values()["speed_hz"] == 300.0)
+    # step 5 "Too much k_g": two values at once
+    _go_to(page, tours.BEARING, 4)
+    _button(page, "apply this step").click()
+    assert wait_until(lambda: _shown_number(page, BEARING["kg"].label) == 1500.0
+                      and _shown_number(page, BEARING["speed_hz"].label) == 200.0)
+
+
+def test_table_tour_apply_buttons_change_the_controls(live):
+    page, dash = live
+    dash.sim.command("system", "table")
+    assert wait_until(lambda: dash.sim.active == "table")
+    _title(page, tours.TABLE, 0).first.wait_for(timeout=CEILING_MS)
+    def values():
+        return dash.runs["table"].values
+
+    # step 3 "Fuzzy or fixed PID": the controller dropdown shows the fixed PID
+    _go_to(page, tours.TABLE, 2)
+    assert _dropdown(page, TABLE["controller"].label) != "pid"
+    _button(page, "apply this step").click()
+    assert wait_until(lambda: _dropdown(page, TABLE["controller"].label) == "pid")
+    assert wait_until(lambda: values()["controller"] == "pid")
+    # step 4 "Decoupling": pair 1 +20 % and decoupling off
+    _go_to(page, tours.TABLE, 3)
+    assert _checkbox(page, TABLE["decoupling"].label).is_checked()
+    _button(page, "apply this step").click()
+    assert wait_until(lambda: _shown_number(page, TABLE["pair1_strength_pct"].label) == 20.0
+                      and not _checkbox(page, TABLE["decoupling"].label).is_checked())
+    assert wait_until(lambda: values()["pair1_strength_pct"] == 20.0 and values()["decoupling"] is False)
