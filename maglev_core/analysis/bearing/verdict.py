@@ -60,6 +60,8 @@ COARSE_TH = np.unique(np.concatenate([np.geomspace(1e-7, 0.05, 1500), np.linspac
 #: Newton steps per start (the named pole converges within about 12 over the verdict grid;
 #: starts that wander are dropped after this many)
 NEWTON_STEPS = 25
+#: a start has converged when its Newton step is below this (|z| ≈ 1)
+NEWTON_TOL = 1e-10
 #: blocks whose law follows the rotor speed (the notch may track a multiple of it)
 _SPEED_DEPENDENT = frozenset({"notch"})
 #: the orbit may use this share of the clearance before the verdict warns
@@ -295,7 +297,7 @@ class SampledLoop:
                     bad |= az < outside - 0.05
                 failed[act[bad]] = True
                 z[act] = zn
-                done[act[(np.abs(dz) < 1e-12) & ~bad]] = True
+                done[act[(np.abs(dz) < NEWTON_TOL) & ~bad]] = True
             # a converged root must be a zero of χ itself (not a cancelled pole of S_i)
             ok = done & np.isfinite(z)
             ok[ok] &= np.abs(self.chi(z[ok])) < 1e-6
