@@ -36,6 +36,7 @@ from urllib.parse import urlsplit
 
 import websockets.asyncio.server
 from websockets.datastructures import Headers
+from websockets.frames import CloseCode
 from websockets.http11 import Response
 
 LOOPBACK_NAMES = ("localhost", "127.0.0.1", "[::1]")
@@ -91,8 +92,8 @@ class OriginPolicy:
     allow_origins: tuple[str, ...] = ()
     refused: list[tuple[str, str]] = field(default_factory=list)   # (why, value), newest last
     #: largest message a client may send (viser allows 50 MB; this page's clients send a few
-    #: hundred bytes per GUI change). A larger one ends that connection (close code 1009)
-    #: as soon as its frame header arrives, before its payload is buffered.
+    #: hundred bytes per GUI change). A larger one ends that connection as soon as its frame
+    #: header arrives, before its payload is buffered (see :class:`SizeRefusingConnection`).
     max_message_bytes: int = 1 << 20
 
     def __post_init__(self) -> None:
@@ -169,6 +170,31 @@ def _chain(policy: OriginPolicy, inner: Callable | None) -> Callable:
     return process_request
 
 
+#: what the tab whose message was too big shows (a close reason: at most 123 bytes)
+TOO_BIG_REASON = "Not applied: a value over 1 MiB was refused; the page reconnected and the values in use are kept"
+
+
+class SizeRefusingConnection(websockets.asyncio.server.ServerConnection):
+    """A connection whose too-big message is refused *with a message in that tab*.
+
+    websockets ends such a connection with close code 1009 and its own reason, which viser's
+    client shows nowhere (it reconnects silently). viser's client shows a close reason as a red
+    "Connection rejected" notification only for close code 1002 (protocol error), so that is
+    the code used here, with :data:`TOO_BIG_REASON`: the notification appears in exactly the
+    tab that sent the message, which then reconnects as usual. Nothing of the payload is read."""
+
+    def __init__(self, protocol: Any, *args: Any, **kwargs: Any):
+        fail = protocol.fail
+
+        def fail_with_message(code: int, reason: str = "") -> None:
+            if code == CloseCode.MESSAGE_TOO_BIG:
+                code, reason = CloseCode.PROTOCOL_ERROR, TOO_BIG_REASON
+            fail(code, reason)
+
+        protocol.fail = fail_with_message
+        super().__init__(protocol, *args, **kwargs)
+
+
 def install() -> None:
     """Wrap ``websockets.asyncio.server.serve`` (once per process; see the module docstring)."""
     global _original_serve
@@ -186,6 +212,7 @@ def install() -> None:
             if policy is not None:
                 process_request = _chain(policy, process_request)
                 kwargs["max_size"] = policy.max_message_bytes
+                kwargs.setdefault("create_connection", SizeRefusingConnection)
             return original(handler, host, port, *args, process_request=process_request, **kwargs)
 
         _original_serve = original

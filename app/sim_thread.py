@@ -222,10 +222,13 @@ class SimThread(threading.Thread):
                     self.page.view(r, self.state())
                 else:
                     self._handlers[r.kind](r)
-            if self._build is not None:   # "building…" has gone out with the block above
+            if self._build is not None:   # a machine's first simulator, after "building…"
                 name, self._build = self._build, None
+                self.server.flush()       # "building…" goes out now, and stays while it is built
+                run = self.runs[name]
+                run.rebuild()             # outside atomic(): an atomic block holds every message back
                 with self.server.atomic():
-                    self._reset(self.runs[name])
+                    self._reset(run, built=True)
         self._offer()
 
     def _offer(self) -> None:
@@ -293,10 +296,11 @@ class SimThread(threading.Thread):
             self._tell(Happened.BUILDING, self.runs[name])
             self._build = name
 
-    def _reset(self, run: Run) -> None:
+    def _reset(self, run: Run, built: bool = False) -> None:
         self.error = None
         self._tell(Happened.ERROR, run, None)
-        run.rebuild()
+        if not built:
+            run.rebuild()
         self._tell(Happened.VALUES, run)
         self._debt_s = 0.0
 

@@ -22,6 +22,7 @@ from polling import CEILING_S, wait_until  # noqa: E402
 from websockets.exceptions import InvalidStatus  # noqa: E402
 from websockets.sync.client import connect  # noqa: E402
 
+from app import origin_guard  # noqa: E402
 from app.origin_guard import OriginPolicy, normalise_origin  # noqa: E402
 from app.server import open_server, shutdown, start  # noqa: E402
 
@@ -216,7 +217,8 @@ def test_speed_1000x_is_refused(hostile):
     n = len(dash.guard.refusals)
     c.send_value(uuid_of(dash.controls.speed), "1000×")
     refused_with_message(dash, c, n, "not one of this list")
-    time.sleep(0)   # the sim thread applies requests at once; nothing was queued
+    f = dash.sim.frames        # two frames later, anything queued before the refusal is applied
+    assert wait_until(lambda: dash.sim.frames >= f + 2)
     assert dash.sim.speed == 1.0 and dash.controls.speed.value == "1×"
 
 
@@ -271,8 +273,9 @@ def test_long_value_is_refused_with_a_message(hostile):
 
 
 def test_40_mb_value_ends_that_connection_and_later_tabs_get_no_junk(live):
-    """A message over 1 MiB closes the sender's connection (close code 1009, "message too
-    big") before its payload is buffered; nothing is applied or kept for other tabs."""
+    """A message over 1 MiB closes the sender's connection before its payload is buffered, with
+    a close reason viser's client shows in that tab (code 1002; the browser side:
+    tests/test_app_hostile_browser.py); nothing is applied or kept for other tabs."""
     import os
 
     from websockets.exceptions import ConnectionClosedError
@@ -288,7 +291,8 @@ def test_40_mb_value_ends_that_connection_and_later_tabs_get_no_junk(live):
     with pytest.raises(ConnectionClosedError) as info:
         c.ws.send(junk)
         c.drain(CEILING_S)
-    assert info.value.rcvd is not None and info.value.rcvd.code == 1009
+    assert info.value.rcvd is not None and info.value.rcvd.code == 1002
+    assert info.value.rcvd.reason == origin_guard.TOO_BIG_REASON
     del junk
     assert dash.runs["bearing"].values["kp"] == 0.4 and h.value == "0.4"
     late = Client(server, origin=f"http://127.0.0.1:{server.get_port()}")

@@ -217,7 +217,10 @@ def test_a_bad_uploaded_file_leaves_the_values_unchanged(live, fresh):
     fresh.locator("input[type=file]").first.set_input_files(
         {"name": "broken.toml", "mimeType": "text/plain", "buffer": b'base = "xu2017"\n[params]\nkp = 99\n'})
     fresh.get_by_text(re.compile("NOT LOADED")).first.wait_for(timeout=CEILING_MS)
-    time.sleep(0.5)
+    # the file is checked (and anything queued) before the message is written; two frames later
+    # the sim thread has applied whatever was queued before it
+    f = dash.sim.frames
+    assert wait_until(lambda: dash.sim.frames >= f + 2)
     assert dash.runs["bearing"].values == before
     fresh.locator("input[type=file]").first.set_input_files(
         {"name": "good.toml", "mimeType": "text/plain", "buffer": b'base = "xu2017"\n[params]\nkp = 0.45\n'})
@@ -233,6 +236,19 @@ def _canvas_png(pg) -> np.ndarray:
     return np.asarray(Image.open(io.BytesIO(shot)).convert("RGB")).astype(int)
 
 
+def _settled_canvas(pg) -> np.ndarray:
+    """The 3D view once two screenshots in a row are equal (software WebGL draws a few frames
+    after a change), polled up to the ceiling."""
+    shot = _canvas_png(pg)
+    end = time.monotonic() + CEILING_S
+    while time.monotonic() < end:
+        again = _canvas_png(pg)
+        if again.shape == shot.shape and np.array_equal(again, shot):
+            return again
+        shot = again
+    return shot
+
+
 def test_3d_view_pixels_change_with_coil_current_and_orbit(live, fresh):
     """At the default camera: a coil current or an orbit changes a measurable region."""
     server, dash = live
@@ -240,13 +256,17 @@ def test_3d_view_pixels_change_with_coil_current_and_orbit(live, fresh):
     assert wait_until(lambda: not dash.sim.is_alive())
     scene = dash.views["bearing"].scene
 
+    shown = [0]
+
     def show(ix, orbit_um):
-        with server.atomic():
+        shown[0] += 1
+        with server.atomic():     # the scene and a marker text arrive in the page together
             scene.update(BearingFrame(0.0, 0.0, ix, 0.0, 0.0, False))
             a = np.linspace(0, 2 * np.pi, 200)
             scene.orbit.update(orbit_um * np.cos(a), orbit_um * np.sin(a), scene.exaggeration)
-        time.sleep(1.5)       # software WebGL: let a few frames render
-        return _canvas_png(fresh)
+            dash.status.content = f"pixel probe {shown[0]}"
+        fresh.get_by_text(f"pixel probe {shown[0]}", exact=True).first.wait_for(state="attached", timeout=CEILING_MS)
+        return _settled_canvas(fresh)
 
     base = show(0.0, 0.0)
     hot = show(scene.current_full_scale_A, 0.0)
