@@ -29,16 +29,18 @@ class PresetCatalog:
         """``first`` is the loaded start preset; ``command_line`` the name or file given with
         ``--preset`` (a file becomes loadable under its path)."""
         systems = list(systems)
+        machine = {n: system_of(n) for n in preset_names()}   # each preset file read once
         #: label -> what load_preset reads: the shipped presets of the machines shown here, and a
         #: file named on the command line
-        self.sources = {n: n for n in preset_names() if system_of(n) in systems}
+        self.sources = {n: n for n, m in machine.items() if m in systems}
         first_label = first.name
         if command_line is not None and str(command_line).endswith(".toml"):
             first_label = str(command_line)
             self.sources[first_label] = str(command_line)
+            machine[first_label] = first.system
         self.labels = list(self.sources)
         #: the preset dropdown shows the active machine's presets only
-        self.of_system = {s: [n for n in self.labels if system_of(n) == s] for s in systems}
+        self.of_system = {s: [n for n in self.labels if machine[n] == s] for s in systems}
         #: machine -> the preset its current values started from (sim thread writes it)
         self.current = {s: REFERENCE[s] for s in systems}
         self.current[first.system] = first_label

@@ -40,6 +40,25 @@ def open_server(host: str = "127.0.0.1", port: int = 8080, allow_origins: tuple[
     return server
 
 
+#: GIL switch interval while the page is being built: the thread that serves the page waits at
+#: most this long for the GIL each time it wakes (Python's default is 5 ms), so the title goes
+#: out while the main thread builds the scene and the controls
+STARTUP_SWITCH_INTERVAL_S = 0.0005
+
+
+def warm_page(server: viser.ViserServer) -> None:
+    """Fetch the page once ourselves, so viser has gzipped its 0.8 MB client before the first
+    browser asks for it (viser compresses on the first request and caches the result)."""
+    import urllib.request
+
+    req = urllib.request.Request(f"http://127.0.0.1:{server.get_port()}/", headers={"Accept-Encoding": "gzip"})
+    try:
+        with urllib.request.urlopen(req, timeout=5.0) as r:   # noqa: S310 - our own loopback server
+            r.read()
+    except OSError:   # only a head start; a browser gets the page either way
+        pass
+
+
 def start(host: str = "127.0.0.1", port: int = 8080, preset: str | None = None, present: bool = False,
           on_listening: Callable[[viser.ViserServer], None] | None = None,
           allow_origins: tuple[str, ...] = (), next_free_port: bool = False,
@@ -49,12 +68,17 @@ def start(host: str = "127.0.0.1", port: int = 8080, preset: str | None = None, 
     ``on_listening`` is called as soon as the page shows the title and "starting the
     simulator…" (``main`` prints the address then); ``present`` starts in presentation mode.
     A busy port or an address not on this machine raises :class:`BindError` (one line)."""
-    # The server listens first: a browser loads viser's page while the models, trimesh and
-    # the numba kernels are imported (about 1.5 s of a warm start); the scene and the
-    # controls reach it as they are built.
+    # The server listens first: a browser loads viser's page while the models, scipy and the
+    # kernels' modules are imported (no new messages meanwhile, so the title is all it has to
+    # draw); the scene and the controls reach it as they are built. Importing first was
+    # measured worse: a browser then connects while the page is being built and draws the
+    # title only with the whole backlog of controls and meshes.
     server = open_server(host, port, allow_origins, next_free_port)
+    switch = sys.getswitchinterval()
     try:
         head = page_head(server, dark=present)   # theme, title, "starting the simulator…" first
+        warm_page(server)
+        sys.setswitchinterval(STARTUP_SWITCH_INTERVAL_S)
         if on_listening is not None:
             on_listening(server)
         scene_render.configure(server)     # cheap lighting: no environment map, no shadows
@@ -64,6 +88,8 @@ def start(host: str = "127.0.0.1", port: int = 8080, preset: str | None = None, 
     except BaseException:
         server.stop()
         raise
+    finally:
+        sys.setswitchinterval(switch)
     return server, dash
 
 

@@ -37,6 +37,7 @@ from .request_queue import PAGE_KINDS, Kind, Request, RequestQueue
 PUBLISH_HZ = 30.0
 RECORD_S = 5.0          # seconds of every channel kept for the plots and the CSV
 MAX_BURST_S = 0.25      # never simulate more than this much wall time in one tick (no spiral)
+BUILDING_SEND_S = 0.05  # before a machine's first build: time for "building…" to leave
 
 
 @dataclass
@@ -225,6 +226,7 @@ class SimThread(threading.Thread):
             if self._build is not None:   # a machine's first simulator, after "building…"
                 name, self._build = self._build, None
                 self.server.flush()       # "building…" goes out now, and stays while it is built
+                time.sleep(BUILDING_SEND_S)   # (the build holds the GIL; let the server thread send it first)
                 run = self.runs[name]
                 run.rebuild()             # outside atomic(): an atomic block holds every message back
                 with self.server.atomic():

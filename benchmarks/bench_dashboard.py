@@ -163,23 +163,39 @@ def startup_time(browser, cache_dir: str) -> tuple[float, float, float, float]:
             proc.wait(10)
 
 
+#: records when a text first appears in the page (a mutation observer: "building…" may be on
+#: screen for only as long as the build takes, shorter than a polling round trip)
+FIRST_SEEN_JS = """
+(needle) => {
+  window.__firstSeen = null;
+  const t0 = performance.now();
+  const obs = new MutationObserver(() => {
+    if (window.__firstSeen === null && document.body.textContent.includes(needle)) {
+      window.__firstSeen = (performance.now() - t0) / 1000; obs.disconnect();
+    }
+  });
+  obs.observe(document.body, {subtree: true, childList: true, characterData: true});
+}
+"""
+
+
 def machine_switch(pg, dash, target: str) -> tuple[float, float]:
-    """Seconds from choosing ``target`` to the page showing "building …" and to it showing the
-    target machine running (its simulator built on first use)."""
+    """Seconds from choosing ``target`` to the page showing "building …" (nan when the machine
+    was built before) and to it showing the target machine running (its simulator built on
+    first use)."""
     import re
 
+    pg.evaluate(FIRST_SEEN_JS, f"building the {target} simulator")
     t0 = time.perf_counter()
     dash.sim.command("system", target)          # as the machine dropdown does
-    t_building = float("nan")
-    building = pg.get_by_text(re.compile(f"building the {target} simulator"))
     running = pg.get_by_text(re.compile(rf"^{target} · t = .* · running"))
     while time.perf_counter() - t0 < 60:
-        if t_building != t_building and building.count():
-            t_building = time.perf_counter() - t0
         if running.count():
-            return t_building, time.perf_counter() - t0
+            t_running = time.perf_counter() - t0
+            seen = pg.evaluate("window.__firstSeen")
+            return (float("nan") if seen is None else seen), t_running
         time.sleep(0.01)
-    return t_building, float("nan")
+    return float("nan"), float("nan")
 
 
 def main() -> int:
