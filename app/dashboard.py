@@ -26,6 +26,7 @@ from .event_banner import EventBanner
 from .export import CsvExporter
 from .geometry import DEFAULT_CAMERA
 from .labels import chip
+from .map_panel import MapPanel
 from .panels import RunControls, group_folder, window_label
 from .payload_note import PayloadNote
 from .preset_catalog import REFERENCE, PresetCatalog
@@ -130,6 +131,8 @@ class Dashboard:
         self.bode = BodePanel(gui, self.bode_tab, self.analysis) if "bearing" in systems else None
         if self.bode is not None:
             self.presentation.register([self.bode], [])
+        #: a 25 × 25 map of two parameters around the current values (issue 13), in its own process
+        self.map = MapPanel(gui, tabs.controls, self.views) if "bearing" in self.views else None
         if present:
             self.presentation.apply(True)
         server.initial_camera.position, server.initial_camera.look_at = DEFAULT_CAMERA
@@ -150,6 +153,8 @@ class Dashboard:
     def stop(self) -> None:
         self.sim.stop()
         self.analysis.stop()
+        if self.map is not None:
+            self.map.stop()
         self.exporter.stop()
 
     # -- Page (sim thread) ------------------------------------------------------------------
@@ -168,6 +173,8 @@ class Dashboard:
             changed = after != before or any(k == "now" for k, _ in after)
         if self.bode is not None and state.frames % 3 == 0:
             self.bode.update()
+        if self.map is not None and state.frames % 3 == 1:
+            self.map.update(run, name)
         if name == "table" and self.payload_note is not None and state.frames % 6 == 0:
             self.payload_note.update(run.values)
         if sim is not None and (changed or state.frames % 6 == 0):

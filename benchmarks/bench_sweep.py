@@ -40,6 +40,10 @@ N_PROCS = 4
 REPEAT = 3
 
 
+def _load() -> str:
+    return " ".join(f"{x:.1f}" for x in os.getloadavg())
+
+
 def _list(xs) -> str:
     return ", ".join(f"{x:.0f}" for x in xs)
 
@@ -71,22 +75,24 @@ def process_loop_rate() -> float:
     return N_PROCS / (time.perf_counter() - t0)
 
 
-def overhead_ms(values) -> tuple[float, float, float]:
-    """(per-point wall, kernel-only, difference) in ms for the preset's 0.4 s run (+ 0.5 s warm-up),
-    measured inside a worker process (one BLAS thread, as the sweeps run), best of 3."""
+def overhead_ms(values) -> dict:
+    """Per-point cost inside a worker process (one BLAS thread, as the sweeps run), ms, best
+    of 3: the whole point, the kernel alone (warm-up + run, same coefficient vectors), and of
+    the rest the linear verdict every bearing report carries."""
     backend = LocalBackend(1)
     backend.prepare("bearing", values, None)
     try:
         tries = [backend._pool.submit(_overhead_ms, values).result() for _ in range(3)]
     finally:
         backend.close()
-    return min(tries, key=lambda t: t[2])
+    return min(tries, key=lambda t: t["overhead"])
 
 
-def _overhead_ms(values) -> tuple[float, float, float]:
+def _overhead_ms(values) -> dict:
     from maglev_core.bearing import kernel as K
     from maglev_core.bearing import repetitive
-    from maglev_core.bearing import simulator as S
+    from maglev_core.bearing import scenario as S
+    from maglev_core.bearing import simulator as BS
 
     pts = settings(200)
     engine.run_batch("bearing", values, pts[:5])
@@ -96,15 +102,20 @@ def _overhead_ms(values) -> tuple[float, float, float]:
     dt = 1.0 / values["sample_rate_hz"]
     n = int(round((values["warmup_s"] + values["duration_s"]) / dt))
     out = np.empty((n, len(K.COLUMNS)))
-    cos = [S.coefficients({**values, **p}) for p in pts]
-    st0 = S.pid_steady_state(values)
+    cos = [BS.coefficients({**values, **p}) for p in pts]
+    st0 = BS.pid_steady_state(values)
     buf0 = np.zeros((2, repetitive.buffer_length(dt)))
     K.run(n, cos[0], st0.copy(), buf0.copy(), out)
     t0 = time.perf_counter()
     for co in cos:
         K.run(n, co, st0.copy(), buf0.copy(), out)
     kernel = (time.perf_counter() - t0) / len(pts)
-    return per_point * 1e3, kernel * 1e3, (per_point - kernel) * 1e3
+    t0 = time.perf_counter()
+    for p in pts[:50]:
+        S.loop_verdict({**values, **p})
+    verdict = (time.perf_counter() - t0) / 50
+    return {"point": per_point * 1e3, "kernel": kernel * 1e3, "overhead": (per_point - kernel) * 1e3,
+            "verdict": verdict * 1e3}
 
 
 def map_41x41() -> tuple[float, str]:
@@ -122,7 +133,7 @@ def main() -> None:
     load0 = os.getloadavg()
     print(f"load average before: {load0[0]:.2f} {load0[1]:.2f} {load0[2]:.2f} (2 cores, shared)")
     loop = process_loop_rate()
-    print(f"loop of `maglev simulate xu2017` processes : {loop:8.2f} runs/s")
+    print(f"loop of `maglev simulate xu2017` processes : {loop:8.2f} runs/s  [load {_load()}]")
     # 1 and 2 workers interleaved, best of each: the load of a shared machine moves meanwhile
     r1s, r2s = [], []
     for _ in range(REPEAT):
@@ -130,19 +141,22 @@ def main() -> None:
         r2s.append(engine_rate(LocalBackend(2), values))
     r1, r2 = max(r1s), max(r2s)
     print(f"batch engine, 1 local worker               : {r1:8.1f} runs/s  (each try: {_list(r1s)})")
-    print(f"batch engine, 2 local workers              : {r2:8.1f} runs/s  (each try: {_list(r2s)})")
+    print(f"batch engine, 2 local workers              : {r2:8.1f} runs/s  (each try: {_list(r2s)})  [load {_load()}]")
     cluster = start_local_cluster(2)
     try:
         rd = engine_rate(DaskBackend(cluster.scheduler_address), values)
     finally:
         cluster.close()
-    print(f"batch engine, 2-worker Dask LocalCluster   : {rd:8.1f} runs/s")
-    wall, kern, over = overhead_ms(values)
-    print(f"per point (one process): {wall:.2f} ms, of which kernel {kern:.2f} ms; "
-          f"overhead beyond the kernel {over:.2f} ms (target ≤ 2 ms)")
+    print(f"batch engine, 2-worker Dask LocalCluster   : {rd:8.1f} runs/s  [load {_load()}]")
+    o = overhead_ms(values)
+    print(f"per point (in a worker): {o['point']:.2f} ms, of which kernel {o['kernel']:.2f} ms; "
+          f"overhead beyond the kernel {o['overhead']:.2f} ms (target ≤ 2 ms), of which the linear "
+          f"verdict in the report {o['verdict']:.2f} ms and everything else {o['overhead'] - o['verdict']:.2f} ms"
+          f"  [load {_load()}]")
     print(f"2-core scaling: {r2 / r1:.2f}× (target ≥ 1.7×); batch engine vs process loop: {r1 / loop:.0f}× on 1 core")
     t, line = map_41x41()
-    print(f"41 × 41 xu2017 (kg, krc) map of 0.4 s runs, end to end: {t:.1f} s (target ≤ 15 s)\n  {line}")
+    print(f"41 × 41 xu2017 (kg, krc) map of 0.4 s runs, end to end: {t:.1f} s (target ≤ 15 s)  [load {_load()}]"
+          f"\n  {line}")
     load1 = os.getloadavg()
     print(f"load average after: {load1[0]:.2f} {load1[1]:.2f} {load1[2]:.2f}")
 

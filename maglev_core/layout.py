@@ -22,6 +22,7 @@ which returns it, and the machine's simulator recompiles a stale cached kernel
 
 from __future__ import annotations
 
+import collections.abc
 import hashlib
 import re
 from dataclasses import dataclass, field
@@ -123,6 +124,9 @@ class Layout:
                 self._glob[f"{b.name}.{n}"] = (o, k)
                 o += k
         self.n_state = o
+        #: per block: (block, first coefficient slot, number of slots, memo of its coefficients)
+        self._fill = [(b, self._coef[f"{b.name}.{_slots(b.coefs)[0][0]}"][0] if b.coefs else 0,
+                       sum(k for _, k in _slots(b.coefs)), _BlockMemo(b.coefficients)) for b in self.blocks]
 
     # ---- indices
     def block(self, name: str) -> Block:
@@ -152,15 +156,20 @@ class Layout:
 
     def coefficients(self, values: Mapping[str, Any], dt: float) -> np.ndarray:
         """The coefficient vector: every block's ``coefficients(values, dt)`` in its slots,
-        and each switch's ``on`` from its Param."""
+        and each switch's ``on`` from its Param.
+
+        Each block's result is remembered per distinct value set of the parameters it read
+        (:class:`_BlockMemo`), so a sweep over k_g and k_rc discretises the plant and the
+        repetitive filters once, not at every point (scipy's ``cont2discrete`` costs ~0.1–1 ms
+        a call). The values are the same floats as a fresh computation's."""
         co = np.zeros(self.n_coef)
-        for b in self.blocks:
+        for b, o, size, memo in self._fill:
             if b.coefficients is not None:
-                vals = np.asarray(b.coefficients(values, dt), dtype=float).ravel()
-                o = self.coef(b.name, _slots(b.coefs)[0][0])
-                size = sum(k for _, k in _slots(b.coefs))
-                if vals.size != size:
-                    raise ValueError(f"block {b.name}: {vals.size} coefficients for {size} slots")
+                vals = memo.get(values, dt)
+                if vals is None:
+                    vals = memo.compute(values, dt)
+                    if vals.size != size:
+                        raise ValueError(f"block {b.name}: {vals.size} coefficients for {size} slots")
                 co[o:o + size] = vals
             if b.switch:
                 co[self.coef(b.name, "on")] = float(values[b.switch])
@@ -173,6 +182,82 @@ class Layout:
             for p in b.params + ((b.switch,) if b.switch else ()):
                 seen[p] = None
         return tuple(seen)
+
+
+#: distinct parameter sets remembered per block by :meth:`Layout.coefficients`
+MEMO_SIZE = 4096
+
+_ABSENT = object()
+
+
+def _key(x: Any) -> Any:
+    """A memo key that tells apart what ``==`` does not: 0.0 and −0.0, 1 and 1.0 and True."""
+    return x.hex() if isinstance(x, float) else (type(x), x)
+
+
+class _Reading(collections.abc.Mapping):
+    """``values`` that records which names are read (every Mapping method goes through
+    ``__getitem__``, so ``**v``, ``dict(v)`` and ``.get`` record too)."""
+
+    def __init__(self, values: Mapping[str, Any]):
+        self._values = values
+        self.read: set[str] = set()
+
+    def __getitem__(self, name: str) -> Any:
+        self.read.add(name)
+        return self._values[name]
+
+    def __iter__(self):
+        return iter(self._values)
+
+    def __len__(self) -> int:
+        return len(self._values)
+
+
+class _BlockMemo:
+    """A block's coefficients by the values of the parameters its function *read* (recorded
+    on every computation, not taken from its declaration) and the sample period.
+
+    Sound for a pure function of (values, dt): a stored entry's key covers every name read
+    when it was computed (the name set only grows; the memo is emptied when it does), so
+    equal keys mean equal inputs to everything the computation looked at."""
+
+    def __init__(self, fn: Callable[[Mapping[str, Any], float], Sequence[float]] | None):
+        self._fn = fn
+        self._names: tuple[str, ...] | None = None
+        self._memo: dict[tuple, np.ndarray] = {}
+
+    def _key(self, values: Mapping[str, Any], dt: float):
+        get = values.get
+        try:
+            key = (_key(dt), *(_key(get(n, _ABSENT)) for n in self._names))
+            hash(key)
+        except TypeError:  # an unhashable value: no memo
+            return None
+        return key
+
+    def get(self, values: Mapping[str, Any], dt: float) -> np.ndarray | None:
+        if self._names is None:
+            return None
+        key = self._key(values, dt)
+        return None if key is None else self._memo.get(key)
+
+    def compute(self, values: Mapping[str, Any], dt: float) -> np.ndarray:
+        rec = _Reading(values)
+        vals = np.asarray(self._fn(rec, dt), dtype=float).ravel()
+        vals.flags.writeable = False
+        if self._names is None or not rec.read <= set(self._names):
+            self._names = tuple(sorted(rec.read | set(self._names or ())))
+            self._memo.clear()
+        key = self._key(values, dt)
+        if key is not None:
+            if len(self._memo) >= MEMO_SIZE:
+                self._memo.clear()
+            self._memo[key] = vals
+        return vals
+
+    def clear(self) -> None:
+        self._memo.clear()
 
 
 def ensure_current(dispatcher, key: int, *probe_args) -> None:

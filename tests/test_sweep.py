@@ -71,7 +71,7 @@ def test_a_sweep_point_is_the_single_simulate_run_exactly(tmp_path, preset, grid
 
 
 MC = ["montecarlo", "xu2017", "--vary", "kg=uniform:200:900", "--vary", "unbalance_um=normal:1.0:0.3",
-      "--runs", "5", "--seed", "11", "--compare", "krc=0.4,0.8", "--duration", "0.12",
+      "--runs", "5", "--seed", "11", "--compare", "krc=0.4,0.8", "--duration", "0.12", "--set", "warmup_s=0.1",
       "--metric", "metrics.after.power_W", "--metric", "metrics.after.pp_current_A"]
 
 
@@ -95,10 +95,15 @@ def test_same_seed_same_table_on_one_two_workers_and_a_dask_cluster(tmp_path, ca
     assert journals["w1"] == journals["w2"] == journals["dask"]
     assert (tmp_path / "w1" / "points.csv").read_text() == (tmp_path / "dask" / "points.csv").read_text()
     assert "Dask cluster" in summaries["dask"]["backend"]
-    # and a different seed draws differently
-    assert main([*MC[:-4], "--seed", "12", "--workers", "1", "--out", str(tmp_path / "seed12")]) == 0
-    other = json.loads((tmp_path / "seed12" / "summary.json").read_text())
-    assert other["stats"]["metrics.after.power_W"] != summaries["w1"]["stats"]["metrics.after.power_W"]
+    # the draws are the seed's: the same seed draws the same, another seed differently
+    from maglev_core.sweep import spec
+    from maglev_core.bearing.params import SPACE
+
+    dists = [spec.parse_distribution(SPACE, "kg=uniform:200:900"),
+             spec.parse_distribution(SPACE, "unbalance_um=normal:1.0:0.3")]
+    kg_csv = [float(r["kg"]) for r in read_csv(tmp_path / "w1" / "points.csv") if r["variant"] == "krc=0.4"]
+    assert [d["kg"] for d in spec.draw_values(dists, 5, 11)[0]] == kg_csv
+    assert [d["kg"] for d in spec.draw_values(dists, 5, 12)[0]] != kg_csv
 
 
 def test_paired_interval_matches_a_hand_computation():
@@ -199,9 +204,11 @@ def test_a_full_folder_is_not_overwritten(tmp_path, capsys):
 
 def test_ctrl_c_keeps_finished_points_and_resume_completes(tmp_path):
     out = tmp_path / "s"
+    # 1000 cheap points (a 0.02 s warm-up, 0.15 s runs): enough that the sweep is still
+    # running when the first batch is in the journal, little to run again on --resume
     args = [sys.executable, "-m", "maglev_core", "sweep", "xu2017", "--grid", "kg=0:900:40",
-            "--grid", "krc=0:0.8:25", "--duration", "0.3", "--workers", "1", "--out", str(out),
-            "--metric", "metrics.after.power_W"]
+            "--grid", "krc=0:0.8:25", "--duration", "0.15", "--set", "warmup_s=0.02", "--workers", "1",
+            "--out", str(out), "--metric", "metrics.after.power_W"]
     proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     journal = out / "points.jsonl"
     deadline = time.monotonic() + 240
@@ -233,9 +240,9 @@ def test_ctrl_c_keeps_finished_points_and_resume_completes(tmp_path):
     # a resumed point is still exactly the single run
     from maglev_core.presets import load_preset
 
-    v = dict(load_preset("xu2017").values)
+    v = dict(load_preset("xu2017").values, warmup_s=0.02)
     last = rows[-1]
-    single = engine.run_point("bearing", {**v, "kg": float(last["kg"]), "krc": float(last["krc"])}, 0.3)
+    single = engine.run_point("bearing", {**v, "kg": float(last["kg"]), "krc": float(last["krc"])}, 0.15)
     assert float(last["metrics.after.power_W"]) == single["metrics.after.power_W"]
     assert (out / "map.png").is_file()
 

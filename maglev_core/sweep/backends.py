@@ -17,6 +17,7 @@ from __future__ import annotations
 import contextlib
 import multiprocessing
 import os
+import threading
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from typing import Any, Callable, Iterator, Mapping, Sequence
 
@@ -42,25 +43,48 @@ def worker_environment():
                 os.environ[k] = v
 
 
-class LocalBackend:
-    """``workers`` spawned processes on this machine (spawn: a clean interpreter with the env set)."""
+def _context(start_method: str | None = None):
+    """fork where the platform has it (Linux) and this process runs a single thread (the CLI):
+    a worker starts as a copy of the parent, which has imported the models and loaded the
+    compiled kernel in its warm-up, so it starts in milliseconds instead of importing
+    numpy/scipy/numba again (~2–8 s a process on this machine). spawn otherwise (a
+    multi-threaded parent such as the dashboard must not fork)."""
+    if start_method is None:
+        fork_ok = "fork" in multiprocessing.get_all_start_methods() and threading.active_count() == 1
+        start_method = "fork" if fork_ok else "spawn"
+    return multiprocessing.get_context(start_method)
 
-    def __init__(self, workers: int):
+
+class LocalBackend:
+    """``workers`` processes on this machine, forked from the warmed-up parent (spawned where
+    fork is not available; they then load the kernel from the cache the parent's warm-up wrote)."""
+
+    def __init__(self, workers: int, start_method: str | None = None):
         if workers < 1:
             raise ParamError(f"--workers must be ≥ 1, got {workers}")
         self.workers = workers
+        self.start_method = start_method
         self.description = f"{workers} local worker process{'es' if workers > 1 else ''}"
         self._pool: ProcessPoolExecutor | None = None
 
     def prepare(self, system: str, values: Mapping[str, Any], duration_s) -> None:
-        """Start the workers (each loads the kernel from the cache the parent's warm-up wrote)."""
+        """Start the workers after one warm-up point in this process (compiles or loads the
+        kernel, imports the models); each worker then runs one point of its own."""
         if self._pool is not None:
             return
+        ctx = _context(self.start_method)
+        if ctx.get_start_method() == "fork":
+            warm_up(system, dict(values), duration_s)
         with worker_environment():
-            self._pool = ProcessPoolExecutor(self.workers, mp_context=multiprocessing.get_context("spawn"),
+            self._pool = ProcessPoolExecutor(self.workers, mp_context=ctx,
                                              initializer=worker_setup, initargs=(system, dict(values), duration_s))
             # start every worker now, while the environment is set
             list(self._pool.map(_noop, range(self.workers)))
+
+    def submit(self, fn: Callable, *args):
+        """One call of ``fn(*args)`` on a worker (a future)."""
+        assert self._pool is not None
+        return self._pool.submit(fn, *args)
 
     def run(self, fn: Callable, system: str, base: Mapping[str, Any],
             settings: Sequence[Sequence[Mapping[str, Any]]], duration_s) -> Iterator[tuple[int, list]]:

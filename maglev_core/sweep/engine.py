@@ -83,6 +83,10 @@ def worker_setup(system_name: str | None = None, values: Mapping[str, Any] | Non
         numba.set_num_threads(1)
     except Exception:  # noqa: BLE001 - numba's thread layer may refuse after its first use
         pass
+    # a forked worker has its parent's BLAS already loaded: the environment no longer counts
+    from threadpoolctl import threadpool_limits
+
+    threadpool_limits(limits=1)
     if system_name is not None:
         warm_up(system_name, values, duration_s)
 

@@ -31,6 +31,10 @@ def execute(fn: Callable, backend, system: str, base: Mapping[str, Any], setting
     """Run every setting not in ``done``; ``groups`` overrides the batching (lists of indices)."""
     from tqdm import tqdm
 
+    # no tqdm monitor thread: the bar is updated at every batch anyway, and a thread left
+    # running would make the next local pool spawn instead of fork (backends._context)
+    tqdm.monitor_interval = 0
+
     n = len(settings)
     done = dict(done or {})
     rows: list[dict | None] = [done.get(i) for i in range(n)]

@@ -1,0 +1,333 @@
+"""The "parameter map" folder: a 25 × 25 map of two parameters around the current values.
+
+Pick two parameters (x, y), a span and the metric; **compute map** runs the 625 scenario
+runs in a worker process (:class:`MapWorker`: the sweep engine's local pool, one spawned
+process, so neither the sim thread nor the dashboard process does the work). Each point is
+``maglev simulate`` exactly (:mod:`maglev_core.sweep.live_map`): its colour is the simulated
+metric where the point is stable, red where the linear analysis says unstable, black where
+the simulation touched down, orange where it grew or clipped otherwise. The current point
+(a ring) moves as the sliders move; the best point (lowest metric stable both ways) has a
+white frame. **go to the best point** / **go to point (i, j)** set the values through the
+parameter inputs themselves (assigning an input's value runs the callback a user's input
+runs: the same validation and the same request to the simulation).
+
+Callbacks only set flags; :meth:`MapPanel.update` (the sim thread, at its publish) starts
+computations, draws and writes every handle. The image is composed with NumPy (no
+matplotlib in the dashboard process).
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+import time
+from typing import Any
+
+import numpy as np
+
+from maglev_core.params import ParamError
+from maglev_core.sweep import live_map
+
+from . import number_input
+from .numbers import fmt
+
+CELL_PX = 12
+#: colours (RGB) of the point classes, and the metric's colour scale (viridis' ends and middle)
+RED, BLACK, ORANGE, WHITE = (224, 49, 49), (33, 37, 41), (247, 103, 7), (255, 255, 255)
+SCALE = np.array([(68, 1, 84), (59, 82, 139), (33, 145, 140), (94, 201, 98), (253, 231, 37)], float)
+#: the x / y parameters offered (numeric, live or not: the map runs each point from a reset)
+DEFAULT_AXES = {"bearing": ("kg", "krc")}
+
+
+def colour_scale(t: np.ndarray) -> np.ndarray:
+    """t in [0, 1] → RGB (piecewise linear through :data:`SCALE`)."""
+    t = np.clip(t, 0.0, 1.0) * (len(SCALE) - 1)
+    k = np.minimum(t.astype(int), len(SCALE) - 2)
+    f = (t - k)[..., None]
+    return SCALE[k] * (1 - f) + SCALE[k + 1] * f
+
+
+def cell_colours(res: live_map.MapResult) -> tuple[np.ndarray, tuple[float, float] | None]:
+    """RGB per grid point ``[j, i]`` and the metric's (min, max) over the stable points."""
+    ok = res.linear_stable & res.sim_stable & np.isfinite(res.value)
+    rgb = np.zeros((*res.shape, 3))
+    rng = None
+    if ok.any():
+        lo, hi = float(np.min(res.value[ok])), float(np.max(res.value[ok]))
+        rng = (lo, hi)
+        t = (res.value - lo) / (hi - lo) if hi > lo else np.zeros(res.shape)
+        rgb[ok] = colour_scale(np.nan_to_num(t))[ok]
+    rgb[~ok] = ORANGE
+    rgb[res.touchdown] = BLACK
+    rgb[~res.linear_stable] = RED
+    return rgb, rng
+
+
+def position_px(res: live_map.MapResult, x: float, y: float) -> tuple[float, float, bool]:
+    """Pixel (column, row) of the values (x, y) in the image, and whether they are inside the map."""
+    nx, ny = len(res.xs), len(res.ys)
+    fx = (x - res.xs[0]) / (res.xs[-1] - res.xs[0]) if res.xs[-1] != res.xs[0] else 0.5
+    fy = (y - res.ys[0]) / (res.ys[-1] - res.ys[0]) if res.ys[-1] != res.ys[0] else 0.5
+    inside = 0.0 <= fx <= 1.0 and 0.0 <= fy <= 1.0
+    fx, fy = min(max(fx, 0.0), 1.0), min(max(fy, 0.0), 1.0)
+    col = (fx * (nx - 1) + 0.5) * CELL_PX
+    row = ((1.0 - fy) * (ny - 1) + 0.5) * CELL_PX      # y grows upwards
+    return col, row, inside
+
+
+def render(res: live_map.MapResult, current: tuple[float, float] | None) -> np.ndarray:
+    """The map as an RGB image (uint8): cells, the best point's frame, the current point's ring."""
+    rgb, _ = cell_colours(res)
+    img = np.repeat(np.repeat(rgb[::-1], CELL_PX, axis=0), CELL_PX, axis=1)   # row 0 = highest y
+    img[::CELL_PX, :] = img[::CELL_PX, :] * 0.85           # faint grid lines
+    img[:, ::CELL_PX] = img[:, ::CELL_PX] * 0.85
+    best = res.best()
+    if best is not None:
+        i, j = best
+        r0, c0 = (len(res.ys) - 1 - j) * CELL_PX, i * CELL_PX
+        img[r0:r0 + CELL_PX, [c0, c0 + 1, c0 + CELL_PX - 2, c0 + CELL_PX - 1]] = WHITE
+        img[[r0, r0 + 1, r0 + CELL_PX - 2, r0 + CELL_PX - 1], c0:c0 + CELL_PX] = WHITE
+    if current is not None:
+        col, row, inside = position_px(res, *current)
+        rr, cc = np.mgrid[0:img.shape[0], 0:img.shape[1]]
+        d = np.hypot(rr + 0.5 - row, cc + 0.5 - col)
+        radius = 0.75 * CELL_PX
+        img[(d >= radius - 1.5) & (d <= radius + 1.5)] = (0, 0, 0)
+        img[(d >= radius - 0.7) & (d <= radius + 0.7)] = WHITE if inside else ORANGE
+        img[d <= 1.5] = (0, 0, 0)
+    return np.clip(img, 0, 255).astype(np.uint8)
+
+
+class MapWorker:
+    """One thread and one worker process computing maps; the newest request wins."""
+
+    def __init__(self, workers: int = 1):
+        self.workers = workers
+        self._lock = threading.Lock()
+        self._wake = threading.Event()
+        self._stop = threading.Event()
+        self._pending: tuple | None = None
+        self._thread: threading.Thread | None = None
+        self._backend = None
+        self.state = "idle"                 # idle | starting | computing
+        self.result: live_map.MapResult | None = None
+        self.error: str | None = None
+        self.serial = 0                     # bumps on every finished result (or error)
+        self.seconds: float | None = None   # request -> result, this process's view
+        self.started_s: float | None = None  # how long starting the worker process took
+
+    def request(self, *args) -> None:
+        """(system, values, x_name, xs, y_name, ys, metric): compute this map next."""
+        with self._lock:
+            self._pending = (time.monotonic(), args)
+            if self._thread is None:
+                self._thread = threading.Thread(target=self._run, name="maglev-map", daemon=True)
+                self._thread.start()
+        self._wake.set()
+
+    @property
+    def busy(self) -> bool:
+        with self._lock:
+            return self._pending is not None or self.state != "idle"
+
+    def _run(self) -> None:
+        while not self._stop.is_set():
+            self._wake.wait(0.25)
+            self._wake.clear()
+            with self._lock:
+                item, self._pending = self._pending, None
+            if item is None:
+                continue
+            t0, args = item
+            try:
+                res = self._compute(args)
+            except Exception as exc:  # noqa: BLE001 - shown in the panel
+                if self._stop.is_set():
+                    return
+                with self._lock:
+                    self.error, self.state = f"{type(exc).__name__}: {exc}", "idle"
+                    self.serial += 1
+                continue
+            with self._lock:
+                if res is not None:
+                    self.result, self.error, self.seconds = res, None, time.monotonic() - t0
+                    self.serial += 1
+                self.state = "idle"
+
+    def _compute(self, args) -> live_map.MapResult | None:
+        from maglev_core.sweep.backends import LocalBackend
+
+        system, values, x_name, xs, y_name, ys, metric = args
+        if self._backend is None:
+            self.state = "starting"
+            t = time.monotonic()
+            backend = LocalBackend(self.workers, start_method="spawn")   # never fork a threaded server
+            backend.prepare(system, values, None)
+            self._backend = backend
+            self.started_s = time.monotonic() - t
+        self.state = "computing"
+        chunks = np.array_split(np.asarray(ys, float), self.workers)
+        futures = [self._backend.submit(live_map.compute, system, values, x_name, xs, y_name, c, metric)
+                   for c in chunks if len(c)]
+        parts = []
+        for f in futures:
+            while True:
+                if self._stop.is_set():
+                    return None
+                try:
+                    parts.append(f.result(timeout=0.1))
+                    break
+                except TimeoutError:
+                    continue
+        first = parts[0]
+        cat = {k: np.concatenate([getattr(p, k) for p in parts], axis=0)
+               for k in ("value", "linear_stable", "sim_stable", "touchdown")}
+        return live_map.MapResult(system, x_name, y_name, first.xs, np.asarray(ys, float), metric, **cat,
+                                  base=first.base, elapsed_s=max(p.elapsed_s for p in parts))
+
+    def stop(self) -> None:
+        self._stop.set()
+        self._wake.set()
+        if self._thread is not None and self._thread is not threading.current_thread():
+            self._thread.join(2.0)
+        if self._backend is not None:
+            self._backend.close(cancel=True)
+            self._backend = None
+
+
+class MapPanel:
+    """The folder with the map's choices, the image and the go-to buttons (bearing)."""
+
+    def __init__(self, gui: Any, tab: Any, views: dict, system: str = "bearing", order: float | None = None,
+                 worker: MapWorker | None = None):
+        self.system = system
+        self.view = views[system]
+        self.space = self.view.controls.space
+        self.worker = worker if worker is not None else MapWorker()
+        names = [p.name for p in self.space if p.kind in ("float", "int") and p.name in self.view.controls.handles]
+        x0, y0 = DEFAULT_AXES.get(system, (names[0], names[1]))
+        with tab:
+            self.folder = gui.add_folder("parameter map", expand_by_default=False, order=order)
+            with self.folder:
+                self.x = gui.add_dropdown("x", names, initial_value=x0, hint="parameter along the map's x axis")
+                self.y = gui.add_dropdown("y", names, initial_value=y0, hint="parameter along the map's y axis")
+                self.span = gui.add_dropdown("span", list(live_map.SPANS), initial_value="±50 %",
+                                             hint="range around the current values (clipped to the allowed range)")
+                self.metric = gui.add_dropdown("colour", list(live_map.METRICS[system]),
+                                               initial_value=live_map.METRICS[system][0],
+                                               hint="the simulated metric shown at stable points (lower is better)")
+                self.compute_button = gui.add_button("compute map")
+                self.text = gui.add_markdown("*no map yet: choose x and y and press **compute map***")
+                self.image = gui.add_image(np.full((2 * CELL_PX, 2 * CELL_PX, 3), 240, np.uint8), format="png")
+                self.best_button = gui.add_button("go to the best point", disabled=True)
+                n = live_map.DEFAULT_N
+                self.i = gui.add_slider("i (x index)", 0, n - 1, 1, n // 2, hint="column of the map, 0 = lowest x")
+                self.j = gui.add_slider("j (y index)", 0, n - 1, 1, n // 2, hint="row of the map, 0 = lowest y")
+                self.goto_button = gui.add_button("go to point (i, j)", disabled=True)
+        self.n = live_map.DEFAULT_N          # points per axis
+        self._want_compute = False
+        self._want_goto: Any = None
+        self._shown_serial = -1
+        self._shown_current: tuple | None = None
+        self._say: str | None = None
+        self.compute_button.on_click(lambda _: setattr(self, "_want_compute", True))
+        self.best_button.on_click(lambda _: setattr(self, "_want_goto", "best"))
+        self.goto_button.on_click(lambda _: setattr(self, "_want_goto", (self.i.value, self.j.value)))
+
+    # -- the sim thread ---------------------------------------------------------------------
+    def update(self, run: Any, active: str) -> None:
+        """At a publish of the active machine: start a requested map, go to a requested point,
+        and draw the newest map with the current point."""
+        visible = active == self.system
+        if self.folder.visible != visible:
+            self.folder.visible = visible
+        if not visible or run.system.name != self.system:
+            return
+        values = run.values
+        if self._want_compute:
+            self._want_compute = False
+            self._start(values)
+        goto, self._want_goto = self._want_goto, None
+        res = self.worker.result
+        if goto is not None and res is not None:
+            self._goto(res, goto)
+        serial = self.worker.serial
+        current = None if res is None else (float(values[res.x_name]), float(values[res.y_name]))
+        if res is not None and (serial != self._shown_serial or current != self._shown_current):
+            self.image.image = render(res, current)
+            self.best_button.disabled = res.best() is None
+            self.goto_button.disabled = False
+            self._shown_current = current
+        self._shown_serial = serial
+        text = self._status(res, current)
+        if text != self.text.content:
+            self.text.content = text
+
+    def _start(self, values: dict) -> None:
+        x, y = self.x.value, self.y.value
+        if x == y:
+            self._say = "x and y must be two different parameters"
+            return
+        try:
+            span = live_map.SPANS[self.span.value]
+            xs = live_map.axis_values(self.space, x, float(values[x]), span, self.n)
+            ys = live_map.axis_values(self.space, y, float(values[y]), span, self.n)
+        except (ParamError, KeyError) as exc:
+            self._say = str(exc)
+            return
+        self._say = None
+        self.worker.request(self.system, dict(values), x, xs, y, ys, self.metric.value)
+
+    def _goto(self, res: live_map.MapResult, goto: Any) -> None:
+        if goto == "best":
+            ij = res.best()
+            if ij is None:
+                self._say = "no point of this map is stable both ways"
+                return
+        else:
+            ij = (int(goto[0]), int(goto[1]))
+        try:
+            point = res.point(*ij)
+        except ParamError as exc:
+            self._say = str(exc)
+            return
+        self._say = f"set {', '.join(f'{k} = {v:g}' for k, v in point.items())} (point {ij})"
+        controls = self.view.controls
+        for name, value in point.items():   # through the inputs: the same path as a user's input
+            h = controls.handles[name]
+            h.value = number_input.shown(value) if name in controls.text_numbers else value
+
+    def _status(self, res: live_map.MapResult | None, current: tuple | None) -> str:
+        w = self.worker
+        lines = []
+        if self._say:
+            lines.append(self._say)
+        if w.state == "starting":
+            lines.append("*starting the map process (once: it imports the models)…*")
+        elif w.busy:
+            lines.append(f"*computing a {self.n} × {self.n} map…*")
+        if w.error:
+            lines.append(f"map failed: `{w.error}`")
+        if res is None:
+            return "\n\n".join(lines) or "*no map yet: choose x and y and press **compute map***"
+        _, rng = cell_colours(res)
+        n = res.value.size
+        lines.append(f"**{res.y_name}** ↑ {res.ys[0]:g} … {res.ys[-1]:g} over **{res.x_name}** → "
+                     f"{res.xs[0]:g} … {res.xs[-1]:g}; {n} runs in {res.elapsed_s:.1f} s in the map process"
+                     + (f" ({w.seconds:.1f} s from the request)" if w.seconds is not None else ""))
+        scale = (f"{fmt(rng[0], '', 4)} (dark) … {fmt(rng[1], '', 4)} (yellow)" if rng else "no stable point")
+        lines.append(f"colour: `{res.metric}` {scale}; red: linear analysis unstable; black: touched down; "
+                     f"orange: grew or clipped in the simulation; ring: the current values; white frame: best point")
+        best = res.best()
+        if best is not None:
+            i, j = best
+            lines.append(f"best point ({i}, {j}): {res.x_name} = {res.xs[i]:g}, {res.y_name} = {res.ys[j]:g}, "
+                         f"{res.metric.rsplit('.', 1)[-1]} = {fmt(res.value[j, i], '', 4)}")
+        if current is not None:
+            _, _, inside = position_px(res, *current)
+            if not inside:
+                lines.append("the current values are outside this map (ring at the edge, orange)")
+        return "\n\n".join(lines)
+
+    def stop(self) -> None:
+        self.worker.stop()
