@@ -206,15 +206,21 @@ class MapPanel:
         self.worker = worker if worker is not None else MapWorker()
         names = [p.name for p in self.space if p.kind in ("float", "int") and p.name in self.view.controls.handles]
         x0, y0 = DEFAULT_AXES.get(system, (names[0], names[1]))
+        #: the page shows labels (k_g · …), never identifiers; these map them back
+        self._name_of = {self.space[n].label: n for n in names}
+        self._metric_of = {label: path for path, label in live_map.METRICS[system].items()}
+        labels = list(self._name_of)
         with tab:
             self.folder = gui.add_folder("parameter map", expand_by_default=False, order=order)
             with self.folder:
-                self.x = gui.add_dropdown("x", names, initial_value=x0, hint="parameter along the map's x axis")
-                self.y = gui.add_dropdown("y", names, initial_value=y0, hint="parameter along the map's y axis")
+                self.x = gui.add_dropdown("x", labels, initial_value=self.space[x0].label,
+                                          hint="parameter along the map's x axis")
+                self.y = gui.add_dropdown("y", labels, initial_value=self.space[y0].label,
+                                          hint="parameter along the map's y axis")
                 self.span = gui.add_dropdown("span", list(live_map.SPANS), initial_value="±50 %",
                                              hint="range around the current values (clipped to the allowed range)")
-                self.metric = gui.add_dropdown("colour", list(live_map.METRICS[system]),
-                                               initial_value=live_map.METRICS[system][0],
+                self.metric = gui.add_dropdown("colour", list(self._metric_of),
+                                               initial_value=next(iter(self._metric_of)),
                                                hint="the simulated metric shown at stable points (lower is better)")
                 self.compute_button = gui.add_button("compute map")
                 self.text = gui.add_markdown("*no map yet: choose x and y and press **compute map***")
@@ -264,7 +270,11 @@ class MapPanel:
             self.text.content = text
 
     def _start(self, values: dict) -> None:
-        x, y = self.x.value, self.y.value
+        x, y = self._name_of.get(self.x.value), self._name_of.get(self.y.value)
+        metric = self._metric_of.get(self.metric.value)
+        if x is None or y is None or metric is None:   # the value guard lets only options through
+            self._say = "choose x, y and the colour from their lists"
+            return
         if x == y:
             self._say = "x and y must be two different parameters"
             return
@@ -276,7 +286,7 @@ class MapPanel:
             self._say = str(exc)
             return
         self._say = None
-        self.worker.request(self.system, dict(values), x, xs, y, ys, self.metric.value)
+        self.worker.request(self.system, dict(values), x, xs, y, ys, metric)
 
     def _goto(self, res: live_map.MapResult, goto: Any) -> None:
         if goto == "best":
@@ -291,7 +301,7 @@ class MapPanel:
         except ParamError as exc:
             self._say = str(exc)
             return
-        self._say = f"set {', '.join(f'{k} = {v:g}' for k, v in point.items())} (point {ij})"
+        self._say = f"set {', '.join(f'{self._sym(k)} = {v:g}' for k, v in point.items())} (point {ij})"
         controls = self.view.controls
         for name, value in point.items():   # through the inputs: the same path as a user's input
             h = controls.handles[name]
@@ -312,22 +322,26 @@ class MapPanel:
             return "\n\n".join(lines) or "*no map yet: choose x and y and press **compute map***"
         _, rng = cell_colours(res)
         n = res.value.size
-        lines.append(f"**{res.y_name}** ↑ {res.ys[0]:g} … {res.ys[-1]:g} over **{res.x_name}** → "
+        xl, yl = self._sym(res.x_name), self._sym(res.y_name)
+        lines.append(f"**{yl}** ↑ {res.ys[0]:g} … {res.ys[-1]:g} over **{xl}** → "
                      f"{res.xs[0]:g} … {res.xs[-1]:g}; {n} runs in {res.elapsed_s:.1f} s in the map process"
                      + (f" ({w.seconds:.1f} s from the request)" if w.seconds is not None else ""))
         scale = (f"{fmt(rng[0], '', 4)} (dark) … {fmt(rng[1], '', 4)} (yellow)" if rng else "no stable point")
-        lines.append(f"colour: `{res.metric}` {scale}; red: linear analysis unstable; black: touched down; "
+        lines.append(f"colour: {live_map.METRICS[self.system][res.metric]}, {scale}; red: linear analysis unstable; black: touched down; "
                      f"orange: grew or clipped in the simulation; ring: the current values; white frame: best point")
         best = res.best()
         if best is not None:
             i, j = best
-            lines.append(f"best point ({i}, {j}): {res.x_name} = {res.xs[i]:g}, {res.y_name} = {res.ys[j]:g}, "
-                         f"{res.metric.rsplit('.', 1)[-1]} = {fmt(res.value[j, i], '', 4)}")
+            lines.append(f"best point ({i}, {j}): {xl} = {res.xs[i]:g}, {yl} = {res.ys[j]:g}, "
+                         f"{fmt(res.value[j, i], '', 4)}")
         if current is not None:
             _, _, inside = position_px(res, *current)
             if not inside:
                 lines.append("the current values are outside this map (ring at the edge, orange)")
         return "\n\n".join(lines)
+
+    def _sym(self, name: str) -> str:
+        return self.space[name].symbol or self.space[name].label
 
     def stop(self) -> None:
         self.worker.stop()

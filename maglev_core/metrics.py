@@ -82,15 +82,19 @@ def envelope_growth_per_s(t: np.ndarray, x: np.ndarray, window_s: float, t_from:
     if edges.size < 4:
         return float("nan")
     idx = np.searchsorted(t, edges)
-    tc, lp = [], []
-    for a, b in zip(idx[:-1], idx[1:]):
-        if b - a < 2:
-            continue
-        pp = float(np.ptp(x[a:b]))
-        tc.append(0.5 * (t[a] + t[b - 1]))
-        lp.append(math.log(max(pp, 1e-12)))
-    if len(tc) < 3:
+    a, b = idx[:-1], idx[1:]
+    keep = b - a >= 2
+    a, b = a[keep], b[keep]
+    if a.size < 3:
         return float("nan")
+    # max − min of each window x[a:b] at once (the windows are consecutive: b[k] ≤ a[k+1])
+    ends = np.append(a, b[-1])
+    pp = (np.maximum.reduceat(x[:b[-1]], ends[:-1]) - np.minimum.reduceat(x[:b[-1]], ends[:-1]))
+    gaps = b[:-1] < a[1:]                       # a window shorter than the next start: recompute it
+    for k in np.flatnonzero(gaps):
+        pp[k] = np.ptp(x[a[k]:b[k]])
+    tc = [0.5 * (t[i] + t[j - 1]) for i, j in zip(a, b)]
+    lp = [math.log(max(float(v), 1e-12)) for v in pp]
     return float(np.polyfit(tc, lp, 1)[0])
 
 

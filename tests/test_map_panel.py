@@ -45,7 +45,7 @@ def test_map_marks_the_current_point_and_goes_to_points(dash):
     m = dash.map
     m.n = 5                                    # 25 runs: the behaviour, not the speed (benchmarks/)
     m.folder.expand_by_default = True
-    m.metric.value = "metrics.after.power_W"
+    m.metric.value = "supply power at the end [W]"
     m.compute_button.value = True              # a click, as the browser sends it
     assert tick_until(dash, lambda: m.worker.result is not None and m._shown_serial == m.worker.serial), \
         m.text.content

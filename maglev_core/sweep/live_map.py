@@ -23,8 +23,11 @@ from ..params import ParamError, ParamSpace
 from .engine import run_point
 
 #: machines the live map offers, with the metrics one can colour it by (all: lower is better)
+#: and how they are named on the page
 METRICS = {
-    "bearing": ("metrics.after.power_W", "metrics.after.pp_current_A", "metrics.after.rms_current_A"),
+    "bearing": {"metrics.after.power_W": "supply power at the end [W]",
+                "metrics.after.pp_current_A": "coil current peak-to-peak at the end [A]",
+                "metrics.after.rms_current_A": "coil current RMS at the end [A]"},
 }
 #: spans offered around the current value: a fraction of |value| on either side, or the full range
 SPANS = {"±25 %": 0.25, "±50 %": 0.5, "±100 %": 1.0, "full range": math.inf}
