@@ -86,7 +86,9 @@ class BodePanel:
             f"| phase margin | {fmt(m['phase_deg'], '°', 3)} at {fmt(m['phase_f_hz'], 'Hz', 3)} |\n"
             f"| peak of \\|S\\| | {fmt(m['sensitivity_peak_db'], 'dB', 3)} at "
             f"{fmt(m['sensitivity_peak_f_hz'], 'Hz', 3)} |\n\n"
-            f"ISO 14839-3: {chip(ZONE_CHIP[zone], 'zone ' + zone)} (A < 9.5 dB, B < 12 dB, C < 14 dB, D above)")
+            + (f"{chip('red', 'unstable')} The closed loop is unstable (see the stability badge): the margins "
+               "and the ISO zone of an unstable loop do not apply." if d.get("verdict_level") == "unstable" else
+               f"ISO 14839-3: {chip(ZONE_CHIP[zone], 'zone ' + zone)} (A < 9.5 dB, B < 12 dB, C < 14 dB, D above)"))
         return True
 
     def style(self, big: bool) -> None:

@@ -129,3 +129,18 @@ def test_scenario_verdict_needs_no_python_control():
             "print('ok')\n")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
     assert out.returncode == 0 and out.stdout.strip() == "ok", out.stderr
+
+
+def test_bode_view_is_of_the_loop_as_simulated_and_says_when_it_is_unstable(base):
+    """The Bode / ISO view takes the verdict's loop (RC held off while C_g is off, under the
+    lift-off logic) and carries its level, so the page does not show an ISO zone for an
+    unstable loop (the badge says unstable at 40 Hz with the paper's gains)."""
+    from maglev_core.analysis.bearing.bode import bode_view
+
+    held = bode_view(dict(base, enable_cg=False))
+    assert held["loop"] == "PID" and V.linear_verdict(dict(base, enable_cg=False))["loop"] == "PID"
+    slow = bode_view(dict(base, speed_hz=40.0))
+    assert slow["verdict_level"] == V.linear_verdict(dict(base, speed_hz=40.0))["level"] == "unstable"
+    assert bode_view(base)["verdict_level"] == "stable"
+    notch = bode_view(dict(base, **TRACK_1))
+    assert notch["loop"] == V.linear_verdict(dict(base, **TRACK_1))["loop"] == "PID + C_g + RC + notch"

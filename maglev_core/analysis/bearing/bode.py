@@ -69,8 +69,12 @@ def _wrap(a: float) -> float:
 
 
 def bode_view(v: Mapping[str, Any], n_bins: int = 300, f_min_hz: float = 1.0) -> dict:
-    """Curves (Hz, dB, degrees) and margins of the loop as configured in ``v``."""
-    enabled = chain.enabled(v)
+    """Curves (Hz, dB, degrees) and margins of the loop as simulated at ``v`` (the verdict's
+    enabled set), and the verdict's level: margins and the ISO zone describe a stable loop
+    only, so the view says so when the verdict is "unstable"."""
+    from .verdict import enabled_as_simulated, linear_verdict
+
+    enabled = enabled_as_simulated(v)
     w = frequency.dense_grid(v, True, w_min=2 * math.pi * 0.5)
     comp = frequency.sampled(v, w)
     loop = comp.loop(enabled, float(v["krc"]))
@@ -93,4 +97,5 @@ def bode_view(v: Mapping[str, Any], n_bins: int = 300, f_min_hz: float = 1.0) ->
     name = "PID" + "".join(f" + {chain.LAYOUT.block(b).label}" for b in chain.SWITCHABLE if b in enabled)
     return {"loop": name, "f_hz": out_f, "mag_db": out_mag, "phase_deg": out_phase, "sens_db": out_sens,
             "margins": m, "zones_db": [limit for _, limit in common.ZONES],
+            "verdict_level": linear_verdict(v)["level"],
             "zone_names": [z for z, _ in common.ZONES] + ["D"]}

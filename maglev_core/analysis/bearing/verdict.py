@@ -77,6 +77,12 @@ def effective_switches(v: Mapping[str, Any]) -> tuple[bool, bool]:
     return cg, rc
 
 
+def enabled_as_simulated(v: Mapping[str, Any]) -> frozenset:
+    """The chain's enabled set of the loop the kernel runs at ``v`` (RC held off without C_g
+    under the lift-off logic): what every view of "the loop as simulated" must use."""
+    return _enabled(v, *effective_switches(v))
+
+
 def _enabled(v: Mapping[str, Any], cg: bool, rc: bool) -> frozenset:
     """The chain's enabled set of the loop as simulated (every switchable block as set —
     the notch too —, with C_g and RC as the kernel runs them)."""
