@@ -57,9 +57,10 @@ REFINE_ABOVE = 0.8
 PHASE_STEP = math.pi / 8
 #: the coarse grid of θ = ωh on (0, π]: log-spaced near DC (slow modes), linear above
 COARSE_TH = np.unique(np.concatenate([np.geomspace(1e-7, 0.05, 1500), np.linspace(0.0, math.pi, 1500)[1:]]))
-#: Newton steps per start (the named pole converges within about 12 over the verdict grid;
+#: Newton steps per start (the named pole converges within about 12 over the verdict grid, and
+#: 18 names the same pole as 50 in 80 random settings;
 #: starts that wander are dropped after this many)
-NEWTON_STEPS = 25
+NEWTON_STEPS = 18
 #: a start has converged when its Newton step is below this (|z| ≈ 1)
 NEWTON_TOL = 1e-10
 #: blocks whose law follows the rotor speed (the notch may track a multiple of it)
