@@ -45,7 +45,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from ...bearing import chain, plant, repetitive
-from ..common import iso_zone, split_dc_mode, stable_bands
+from ..common import iso_zone, split_dc_mode, stable_bands, stable_interval
 from . import statespace
 from .components import Components, Laws, delay_line
 
@@ -476,35 +476,15 @@ def rc_speed_bands(v: Mapping[str, Any], step_hz: float = 5.0, tol_hz: float = 0
 
 def kg_range(v: Mapping[str, Any], kg_max: float = 5000.0) -> dict:
     """Stable interval of k_g containing the current one (or the nearest) for the loop as
-    switched, by the verdict's count; edges bisected. ``{"range": [lo, hi] | None, "loop"}``."""
-    from scipy.optimize import brentq
+    switched, by the verdict's count (:func:`..common.stable_interval`: grid, then the edges
+    refined on the count, a step function). ``{"range": [lo, hi] | None, "loop"}``."""
 
     def bad(kg: float) -> float:
         return SampledLoop(v, kg=kg).count_outside(1.0) - 0.5
 
-    grid = np.unique(np.concatenate([[1.0], np.linspace(50.0, kg_max, 34), [float(v["kg"])]]))
-    vals = np.array([bad(g) for g in grid])
-    stable = vals < 0
-    name = SampledLoop(v, cg=True, delay=0).name     # k_g acts through C_g
-    if not stable.any():
-        return {"range": None, "loop": name}
-    j = int(np.searchsorted(grid, float(v["kg"])))
-    if not stable[j]:
-        idx = np.flatnonzero(stable)
-        j = int(idx[np.argmin(np.abs(grid[idx] - float(v["kg"])))])
-    lo = j
-    while lo > 0 and stable[lo - 1]:
-        lo -= 1
-    hi = j
-    while hi < grid.size - 1 and stable[hi + 1]:
-        hi += 1
-
-    def edge(a, b):  # the count is a step function: bisect it
-        return float(brentq(bad, grid[a], grid[b], xtol=0.05))
-
-    low = 0.0 if lo == 0 else edge(lo - 1, lo)
-    high = float(grid[-1]) if hi == grid.size - 1 else edge(hi, hi + 1)
-    return {"range": [low, high], "loop": name}
+    grid = np.concatenate([[0.0, 1.0], np.linspace(50.0, kg_max, 34)])
+    return {"range": stable_interval(bad, float(v["kg"]), grid, xtol=2e-5),
+            "loop": SampledLoop(v, cg=True, delay=0).name}     # k_g acts through C_g
 
 
 def full_eigenvalue_count(v: Mapping[str, Any], **override) -> int:
