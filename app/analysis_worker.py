@@ -156,7 +156,7 @@ class AnalysisWorker:
             lane._kill()
 
 
-FAST_JOBS = frozenset({"badge", "bode", "locus", "table_badge"})
+FAST_JOBS = frozenset({"badge", "bode", "locus", "table_badge", "campbell"})
 
 
 class _Lane(threading.Thread):

@@ -38,13 +38,14 @@ from .sim_thread import Event, Happened, Run, SimState, SimThread
 from .startup import PageHead, page_head
 from .validation import ClientValueGuard
 from .view_base import MachineView, Tabs, ViewSettings
+from .view_rotor import RotorView
 from .view_table import TableView
 from .views import BearingView
 
 #: the view class of each machine (a new machine adds its view here)
-VIEWS: dict[str, type[MachineView]] = {"bearing": BearingView, "table": TableView}
+VIEWS: dict[str, type[MachineView]] = {"bearing": BearingView, "table": TableView, "rotor": RotorView}
 #: time plots: 10 revolutions of the rotor at 200 Hz; a step response of the table
-DEFAULT_WINDOW_S = {"bearing": 0.05, "table": 1.0}
+DEFAULT_WINDOW_S = {"bearing": 0.05, "table": 1.0, "rotor": 0.05}
 
 
 def available_systems() -> tuple[dict[str, Any], dict[str, str]]:

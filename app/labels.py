@@ -53,3 +53,8 @@ def help_text(p: Param) -> str:
 def help_line(gui: viser.GuiApi, p: Param):
     """The help sentence of ``p`` as small text under its input (always visible)."""
     return gui.add_html(f'<div style="{HELP_STYLE}">{html.escape(help_text(p))}</div>')
+
+
+def reason_line(gui: viser.GuiApi, reason: str):
+    """Under a disabled input: why this machine does not use it (one line)."""
+    return gui.add_html(f'<div style="{HELP_STYLE}">{html.escape("Not used here: " + reason)}</div>')

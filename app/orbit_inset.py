@@ -24,32 +24,40 @@ NEW = np.array([25, 90, 220], np.uint8)
 CLEARANCE_RGB = (215, 50, 45)
 
 
+def facing_basis() -> tuple[np.ndarray, np.ndarray]:
+    """(right, up): unit vectors of a plane facing the default camera, x to the right, y up."""
+    eye, target = (np.asarray(p, float) for p in DEFAULT_CAMERA)
+    view = (target - eye) / np.linalg.norm(target - eye)
+    right = np.cross(view, (0.0, 0.0, 1.0))
+    right /= np.linalg.norm(right)
+    return right, np.cross(right, view)
+
+
 class OrbitInset:
-    def __init__(self, server: viser.ViserServer, root: str, clearance_um: float):
-        self.server, self.root = server, root
-        self.centre = np.array(CENTRE_M)
-        eye, target = (np.asarray(p, float) for p in DEFAULT_CAMERA)
-        view = (target - eye) / np.linalg.norm(target - eye)
-        right = np.cross(view, (0.0, 0.0, 1.0))
-        self.right = right / np.linalg.norm(right)
-        self.up = np.cross(self.right, view)          # the inset's x and y axes, facing the camera
+    def __init__(self, server: viser.ViserServer, root: str, clearance_um: float,
+                 centre_m: tuple[float, float, float] = CENTRE_M, radius_m: float = RADIUS_M,
+                 name: str = "orbit_inset", title: str = "orbit x–y"):
+        self.server, self.root, self.title = server, root, title
+        self.centre = np.array(centre_m)
+        self.radius_m = float(radius_m)
+        self.right, self.up = facing_basis()          # the inset's x and y axes, facing the camera
         self.clearance_um = float(clearance_um)
-        self.scale_m_per_um = RADIUS_M / self.clearance_um
+        self.scale_m_per_um = self.radius_m / self.clearance_um
         a = np.linspace(0.0, 2 * np.pi, CIRCLE_SEGMENTS + 1)
         ring = self._to_world(self.clearance_um * np.cos(a), self.clearance_um * np.sin(a))
-        server.scene.add_line_segments(f"{root}/orbit_inset/clearance", np.stack([ring[:-1], ring[1:]], axis=1),
+        server.scene.add_line_segments(f"{root}/{name}/clearance", np.stack([ring[:-1], ring[1:]], axis=1),
                                        CLEARANCE_RGB, thickness=2.5, thickness_units="screen")
         cross = np.array([[self._to_world(-self.clearance_um, 0)[0], self._to_world(self.clearance_um, 0)[0]],
                           [self._to_world(0, -self.clearance_um)[0], self._to_world(0, self.clearance_um)[0]]])
-        server.scene.add_line_segments(f"{root}/orbit_inset/axes", cross, (170, 170, 175), thickness=1.0,
+        server.scene.add_line_segments(f"{root}/{name}/axes", cross, (170, 170, 175), thickness=1.0,
                                        thickness_units="screen")
         self.trail = server.scene.add_line_segments(
-            f"{root}/orbit_inset/trail", np.zeros((1, 2, 3), np.float32), NEW, thickness=3.0,
+            f"{root}/{name}/trail", np.zeros((1, 2, 3), np.float32), NEW, thickness=3.0,
             thickness_units="screen")
-        self.dot = server.scene.add_icosphere(f"{root}/orbit_inset/now", radius=0.004, color=(10, 40, 160),
+        self.dot = server.scene.add_icosphere(f"{root}/{name}/now", radius=0.004, color=(10, 40, 160),
                                               position=tuple(self.centre))
-        self.label = server.scene.add_label(f"{root}/orbit_inset/label", self.text(1.0),
-                                            position=tuple(self.centre + (RADIUS_M + 0.004) * self.up),
+        self.label = server.scene.add_label(f"{root}/{name}/label", self.text(1.0),
+                                            position=tuple(self.centre + (self.radius_m + 0.004) * self.up),
                                             font_screen_scale=1.0, anchor="bottom-center")
         self._last_text = self.label.text
 
@@ -59,7 +67,7 @@ class OrbitInset:
                                                      + np.outer(y_um, self.up))).astype(np.float32)
 
     def text(self, exaggeration: float) -> str:
-        return (f"orbit x–y ×{self.scale_m_per_um * 1e6:,.0f} (red: clearance {self.clearance_um:g} µm)\n"
+        return (f"{self.title} ×{self.scale_m_per_um * 1e6:,.0f} (red: clearance {self.clearance_um:g} µm)\n"
                 f"rotor motion drawn ×{exaggeration:,.0f}")
 
     def update(self, x_um: np.ndarray, y_um: np.ndarray, exaggeration: float) -> None:

@@ -15,7 +15,7 @@ import viser
 
 from maglev_core.params import Param, ParamSpace
 
-from .labels import help_line
+from .labels import help_line, reason_line
 from .request_queue import Kind
 from . import number_input
 
@@ -69,8 +69,10 @@ class ParamControls:
     """One input per parameter, in folders by group. ``handles[name]`` is the input."""
 
     def __init__(self, gui: viser.GuiApi, space: ParamSpace, values: dict, requests: Requests,
-                 expand: tuple[str, ...] = (), guard: Any = None):
+                 expand: tuple[str, ...] = (), guard: Any = None, unavailable: dict[str, str] | None = None):
         self.space = space
+        #: name -> why this machine does not run it: shown disabled, with the reason as its help line
+        self.unavailable = dict(unavailable or {})
         self.handles: dict[str, Any] = {}
         self.text_numbers: set[str] = set()   # inputs that are text parsed on the server
         self._guard = guard if guard is not None else getattr(gui, "value_guard", None)
@@ -85,7 +87,11 @@ class ParamControls:
             with folder:
                 for p in shown:
                     self.handles[p.name] = self._add(gui, p, values[p.name])
-                    help_line(gui, p)   # the help, visible without hovering (labels.py)
+                    if p.name in self.unavailable:
+                        self.handles[p.name].disabled = True
+                        reason_line(gui, self.unavailable[p.name])
+                    else:
+                        help_line(gui, p)   # the help, visible without hovering (labels.py)
 
     def _add(self, gui: viser.GuiApi, p: Param, value: Any):
         label, hint = p.label, hint_text(p)
@@ -100,7 +106,9 @@ class ParamControls:
             self.text_numbers.add(p.name)
 
         if self._guard is not None:
-            self._guard.check(h, number_input.param_check(p), typed=p.name in self.text_numbers)
+            why = self.unavailable.get(p.name)   # a disabled input's update (a hostile page) is refused
+            self._guard.check(h, number_input.param_check(p) if why is None else (lambda value, why=why: why),
+                              typed=p.name in self.text_numbers)
 
         @h.on_update
         def _(event, name=p.name, handle=h) -> None:
@@ -133,13 +141,15 @@ class TourStep:
     """One step: its text, and what its *apply* button does — the ``settings`` (parameter,
     value) through the controls, then the simulator ``actions`` (the table's step/push).
     ``watch_s`` is how long to watch for the effect the text claims (tests/test_tour.py checks
-    every step's claim after that long)."""
+    every step's claim after that long). ``reset``: press **reset** after the settings (the run
+    starts again from them; the rotor's tour needs it where a switch would kick the rotor)."""
 
     title: str
     text: str
     settings: tuple[tuple[str, Any], ...] = ()
     actions: tuple[str, ...] = ()
     watch_s: float = 1.5
+    reset: bool = False
 
 
 def _value_text(v: Any) -> str:
@@ -168,6 +178,7 @@ class Tour:
         """What *apply* sets, in the controls' own labels."""
         parts = [f"{self.space[n].label} = {_value_text(v)}" for n, v in s.settings]
         parts += [f"press **{a}**" for a in s.actions]
+        parts += ["press **reset**"] if s.reset else []
         return "; ".join(parts)
 
     def _md(self) -> str:
@@ -193,6 +204,8 @@ def apply_step(controls: "ParamControls", requests: Requests, system: str, step:
     runs the same callback as the user's own input), then the step's actions."""
     for name, value in step.settings:
         controls.handles[name].value = (number_input.shown(value) if name in controls.text_numbers else value)
+    if step.reset:
+        requests.command(Kind.RESET)
     for action in step.actions:
         requests.trigger(system, action)
 

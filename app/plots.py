@@ -315,7 +315,8 @@ class OrbitScope:
     SIZE = 180
     MIN_HALF_UM = 0.05     # never zoom in further than ±0.05 µm
 
-    def __init__(self, gui: viser.GuiApi, limit_um: float):
+    def __init__(self, gui: viser.GuiApi, limit_um: float, title: str = "Rotor orbit x–y"):
+        self.title = title
         self.full_um = float(limit_um)               # the whole clearance view: ±1.2× clearance
         self.clearance_um = self.full_um / 1.2
         self.limit_um = self.full_um                 # current half-width of the view
@@ -355,7 +356,7 @@ class OrbitScope:
     def _label(self) -> str:
         cx, cy = self.center_um
         where = "" if (cx, cy) == (0.0, 0.0) else f" around x = {cx:g}, y = {cy:g} µm"
-        return (f"Rotor orbit x–y: ±{self.limit_um:g} µm{where} (auto scale; "
+        return (f"{self.title}: ±{self.limit_um:g} µm{where} (auto scale; "
                 f"red circle: backup-bearing clearance {self.clearance_um:g} µm)")
 
     def _background(self) -> np.ndarray:

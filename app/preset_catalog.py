@@ -14,7 +14,7 @@ from typing import Any, Iterable
 from maglev_core.presets import load_preset, preset_names
 
 #: the paper's values of each machine ("reset to paper values")
-REFERENCE = {"bearing": "xu2017", "table": "hu2009"}
+REFERENCE = {"bearing": "xu2017", "table": "hu2009", "rotor": "xu2017-rotor"}
 
 
 def system_of(name: str) -> str | None:

@@ -100,7 +100,10 @@ class BearingScene:
         ]), colors.ROTOR)
         self._add("rotor/marker", meshes.radial_box(0.0, 0.6 * g.wheel_radius, g.wheel_radius + 0.001,
                                                     0.012, g.wheel_width + 0.002, 0.0), colors.MARKER)
-        # the orbit magnified above the flywheel, facing the camera, with the exaggeration stated
+        self._add_insets()
+
+    def _add_insets(self) -> None:
+        """The orbit magnified above the flywheel, facing the camera, with the exaggeration stated."""
         self.orbit = OrbitInset(self.server, self.root, self.clearance_um)
 
     # -- per frame (sim thread only) ------------------------------------------------------

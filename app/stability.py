@@ -24,13 +24,18 @@ import traceback
 from typing import Any, Mapping
 
 #: jobs per machine, in the order the worker runs them (fast first)
-JOBS = {"bearing": ("badge", "bode", "locus", "bands", "kg_range"), "table": ("table_badge",)}
+JOBS = {"bearing": ("badge", "bode", "locus", "bands", "kg_range"), "table": ("table_badge",),
+        "rotor": ("campbell",)}
 
 
 def _depends_on(kind: str) -> frozenset | None:
     """Names of the Params a bearing job reads, from the blocks chain.py declares (None: all)."""
     from maglev_core.bearing import chain
 
+    if kind == "campbell":     # the whole rotor (app/campbell_job.py)
+        from .campbell_job import loop_params
+
+        return loop_params()
     return {"badge": chain.linear_params(), "bode": chain.linear_params(),
             "locus": chain.linear_params(),         # the loop as simulated (with RC when on; issue 8)
             "bands": chain.linear_params(without_params=("speed_hz",)),    # sweeps the speed itself
@@ -151,8 +156,15 @@ def bearing_bode(v: Mapping[str, Any]) -> dict:
     return bode_view(v)
 
 
+def rotor_campbell(v: Mapping[str, Any]) -> dict:
+    """The whole rotor's live Campbell diagram (app/campbell_job.py)."""
+    from .campbell_job import rotor_campbell as job
+
+    return job(v)
+
+
 RUNNERS = {"badge": bearing_badge, "bode": bearing_bode, "locus": bearing_locus, "bands": bearing_bands, "kg_range": bearing_kg_range,
-           "table_badge": table_badge}
+           "table_badge": table_badge, "campbell": rotor_campbell}
 
 
 def render_message(text: str) -> Any:

@@ -67,3 +67,41 @@ TABLE = [
              "independent — exact only for identical pairs.",
              settings=(("pair1_strength_pct", 20.0), ("decoupling", False)), actions=("step",), watch_s=1.0),
 ]
+
+ROTOR = [
+    TourStep("The whole rotor",
+             "Xu 2017's rotor as a rigid body in bearings A and B (J_p/J_t = 0.90, from the drawn geometry), "
+             "200 Hz, the paper's PID, C_g and RC on each of the four channels, and velocity cross-feedback "
+             "(c_v = 0.6). Both orbits (3D insets above each bearing, and the plots) sit ≈ 60 µm off-centre "
+             "where C_g puts them; the p-p current is ≈ 0.03 A and the supply current ≈ 0.24 A. The "
+             "*Campbell diagram* shows no unstable speed up to 400 Hz.",
+             settings=(("enable_cross", True),), watch_s=2.0),
+    TourStep("Gimbal the wheel",
+             "Gimbal rate 5.73 deg/s (0.1 rad/s): the bearings must react the gyroscopic moment "
+             "J_p·Ω·ω_g ≈ 7 N·m, ≈ ±27 N each. C_g keeps the DC currents at zero, so the rotor tilts "
+             "instead: x at bearing A moves from ≈ 60 to ≈ 90 µm, at B to ≈ 31 µm (≈ 230 µrad) — watch the "
+             "two orbits part, and the rotor tilt in 3D.",
+             settings=(("gimbal_rate_deg_s", 5.73),), watch_s=2.0),
+    TourStep("PID + C_g, no cross-feedback",
+             "Gimbal back to 0, RC and cross-feedback off, and a reset (the rotor switches RC as a step, and "
+             "RC carries part of the DC current: switching it off while running throws the rotor onto its "
+             "backup bearing; the bearing's ramped switching is not in the rotor yet). At 200 Hz the loop "
+             "holds (p-p current ≈ 0.37 A), but the *Campbell diagram* now shades the speeds from ≈ 227 Hz: "
+             "the backward conical whirl (precession, ≈ 38 Hz) turns unstable at 224.3 Hz.",
+             settings=(("gimbal_rate_deg_s", 0.0), ("enable_rc", False), ("enable_cross", False)),
+             reset=True, watch_s=2.0),
+    TourStep("Spin up until a whirl mode is lost",
+             "Speed 300 Hz: the green marker is in the shaded stretch. The precession (≈ 34 Hz) grows at "
+             "≈ 32 /s and the rotor touches down within 0.5 s, whirling on its backup bearings (red); the "
+             "orbits fill the clearance circle.",
+             settings=(("speed_hz", 300.0),), watch_s=1.0),
+    TourStep("Cross-feedback fixes it",
+             "Cross-feedback on (c_v = 0.6 of J_p·Ω times the other plane's tilt rate): the rotor lifts off "
+             "at once and settles at 300 Hz; the *Campbell diagram* has no unstable speed any more.",
+             settings=(("enable_cross", True),), watch_s=1.5),
+    TourStep("Back to the paper's speed, RC on",
+             "200 Hz and RC on: the p-p current falls back to ≈ 0.03 A and the supply current to ≈ 0.24 A. "
+             "Without cross-feedback this RC (k_rc = 0.8) would destabilise the conical whirl at 197.7 Hz "
+             "on the whole rotor (docs/rotor.md); c_v ≥ 0.52 fixes that too.",
+             settings=(("speed_hz", 200.0), ("enable_rc", True)), watch_s=2.0),
+]

@@ -7,6 +7,43 @@ from pathlib import Path
 from ..figure import save as _save
 
 
+STYLES = {("cylindrical", "forward"): ("tab:blue", "o"), ("cylindrical", "backward"): ("tab:blue", "x"),
+          ("conical", "forward"): ("tab:red", "o"), ("conical", "backward"): ("tab:red", "x")}
+
+
+def draw_campbell(ax, speed_hz: float | None, camp: dict, fontsize: float = 8.0) -> None:
+    """The Campbell diagram on ``ax``: every rotor mode (colour: shape, marker: whirl, black:
+    unstable, size ∝ lightly damped), the 1×/2×/3× lines, the unstable speeds shaded, the
+    current speed as a green line (none when ``speed_hz`` is None). Used by ``maglev analyze
+    --plots`` and the dashboard."""
+    pts: dict = {}
+    for row in camp["rows"]:
+        for m in row["modes"]:
+            key = (m["shape"], m["whirl"], m["stable"])
+            pts.setdefault(key, []).append((row["speed_hz"], m["freq_hz"],
+                                            10 + 60 * max(0.0, min(1.0, 1 - m["damping"])) ** 2))
+    for (shape, whirl, stable), p in sorted(pts.items(), key=lambda kv: (not kv[0][2], kv[0])):
+        color, marker = STYLES[(shape, whirl)]
+        xs, ys, ss = zip(*p)
+        ax.scatter(xs, ys, s=ss, c=color if stable else "black", marker=marker,
+                   label=f"{shape} {whirl}" + ("" if stable else " (unstable)"))
+    speeds = camp["speeds_hz"]
+    for order in camp["excitation_orders"]:
+        ax.plot(speeds, [order * s for s in speeds], "k--", lw=0.7)
+        ax.text(speeds[-1] / order * 0.98 if order > 1 else speeds[-1] * 0.9,
+                min(400, speeds[-1]) * 0.98, f"{order}×", fontsize=fontsize)
+    for lo, hi in camp["unstable_stretches_hz"]:
+        ax.axvspan(lo, hi, color="tab:red", alpha=0.12, lw=0)
+    if speed_hz is not None:
+        ax.axvline(speed_hz, color="tab:green", lw=1.2)
+    ax.set_xlim(0, speeds[-1])
+    ax.set_ylim(0, 450)
+    ax.set_xlabel("rotor speed Ω/2π [Hz]", fontsize=fontsize)
+    ax.set_ylabel("closed-loop mode frequency [Hz]", fontsize=fontsize)
+    ax.tick_params(labelsize=fontsize)
+    ax.legend(fontsize=fontsize, loc="upper left")
+
+
 def campbell_figure(v, camp: dict, path: Path) -> str:
     import matplotlib
 
@@ -14,32 +51,9 @@ def campbell_figure(v, camp: dict, path: Path) -> str:
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(7.5, 5.0))
-    styles = {("cylindrical", "forward"): ("tab:blue", "o"), ("cylindrical", "backward"): ("tab:blue", "x"),
-              ("conical", "forward"): ("tab:red", "o"), ("conical", "backward"): ("tab:red", "x")}
-    seen = set()
-    for row in camp["rows"]:
-        for m in row["modes"]:
-            key = (m["shape"], m["whirl"])
-            color, marker = styles[key]
-            ax.scatter(row["speed_hz"], m["freq_hz"], s=10 + 60 * max(0.0, min(1.0, 1 - m["damping"])) ** 2,
-                       c=color if m["stable"] else "black", marker=marker,
-                       label=f"{key[0]} {key[1]}" if key not in seen else None)
-            seen.add(key)
-    speeds = camp["speeds_hz"]
-    for order in camp["excitation_orders"]:
-        ax.plot(speeds, [order * s for s in speeds], "k--", lw=0.7)
-        ax.text(speeds[-1] / order * 0.98 if order > 1 else speeds[-1] * 0.9,
-                min(400, speeds[-1]) * 0.98, f"{order}×", fontsize=8)
-    for lo, hi in camp["unstable_stretches_hz"]:
-        ax.axvspan(lo, hi, color="tab:red", alpha=0.12, lw=0)
-    ax.axvline(v["speed_hz"], color="tab:green", lw=1.0)
-    ax.set_xlim(0, speeds[-1])
-    ax.set_ylim(0, 450)
-    ax.set_xlabel("rotor speed Ω/2π [Hz]")
-    ax.set_ylabel("closed-loop mode frequency [Hz]")
+    draw_campbell(ax, v["speed_hz"], camp)
     title = "Campbell diagram, sampled closed loop" + (" + cross-feedback" if camp["cross_feedback"] else "")
     ax.set_title(title + "\n(marker size ∝ lightly damped; black = unstable; shaded = unstable speeds)", fontsize=9)
-    ax.legend(fontsize=8, loc="upper left")
     return _save(fig, path)
 
 

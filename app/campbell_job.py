@@ -1,0 +1,120 @@
+"""The dashboard's Campbell job, run in the analysis child process (``python -m app.stability``).
+
+Every number comes from :func:`maglev_core.analysis.rotor.campbell.campbell` (31 speeds
+0–400 Hz, every rotor mode of the sampled closed loop, forward/backward whirl, unstable
+stretches) and :func:`~maglev_core.analysis.rotor.campbell.modes_at` (the modes at the set
+speed); the picture is :func:`maglev_core.analysis.rotor.plots.draw_campbell`, the same drawing
+as ``maglev analyze xu2017-rotor --plots``, rendered to a small RGB array.
+
+The diagram does not depend on the set speed, only its marker does: the 31-speed computation is
+kept per set of the other values (:data:`_MEMO`), so a speed change only redraws (and computes
+the modes at the new speed): the picture is kept with it and the marker painted on a copy.
+No viser here.
+"""
+
+from __future__ import annotations
+
+import functools
+import time
+from collections import OrderedDict
+from typing import Any, Mapping
+
+MEMO_SIZE = 8
+_MEMO: OrderedDict = OrderedDict()
+IMAGE_INCHES = (4.6, 3.5)
+IMAGE_DPI = 90
+
+
+@functools.cache
+def ignored_params() -> frozenset:
+    """Names of the rotor's Params the diagram does not depend on: the groups that do not enter the
+    linear loop (disturbances, gimbal moment, run-up, power model, limits) and what the rotor does
+    not run. ``speed_hz`` is not among them: it moves the diagram's marker."""
+    from maglev_core.bearing.params import DISTURBANCE, LIMITS, POWER
+    from maglev_core.rotor.params import GIMBAL, NOT_RUN, RUNUP, SPACE
+
+    groups = (DISTURBANCE, GIMBAL, RUNUP, POWER, LIMITS)
+    return frozenset(p.name for p in SPACE if p.group in groups and p.name != "speed_hz") | set(NOT_RUN)
+
+
+@functools.cache
+def loop_params() -> frozenset:
+    """Names of the rotor's Params the panel depends on (its cache key, app/stability.py)."""
+    from maglev_core.rotor.params import SPACE
+
+    return frozenset(p.name for p in SPACE) - ignored_params()
+
+
+def _diagram(v: Mapping[str, Any]) -> tuple[tuple, float]:
+    """((Campbell data, picture, its axes), seconds it took; 0 when kept from an earlier request)."""
+    from maglev_core.analysis.rotor import campbell
+
+    skip = ignored_params() | {"speed_hz"}
+    key = tuple(sorted((k, val) for k, val in v.items() if k not in skip))
+    if key in _MEMO:
+        _MEMO.move_to_end(key)
+        return _MEMO[key], 0.0
+    t0 = time.perf_counter()
+    camp = campbell.campbell(v)
+    _MEMO[key] = (camp, *render(camp))
+    while len(_MEMO) > MEMO_SIZE:
+        _MEMO.popitem(last=False)
+    return _MEMO[key], time.perf_counter() - t0
+
+
+#: the marker of the set speed, painted on the kept picture (RGB, px wide)
+MARKER_RGB = (47, 158, 68)
+MARKER_PX = 2
+
+
+def render(camp: dict) -> tuple[Any, tuple[float, float, int, int]]:
+    """The diagram without the speed marker as an RGB array (matplotlib, Agg), and where its
+    axes are: (pixel column of 0 Hz, pixels per Hz, top row, bottom row)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    from maglev_core.analysis.rotor.plots import draw_campbell
+
+    fig = plt.figure(figsize=IMAGE_INCHES, dpi=IMAGE_DPI)
+    try:
+        ax = fig.add_axes((0.13, 0.11, 0.84, 0.76))   # fixed: tight_layout doubled the drawing time
+        draw_campbell(ax, None, camp, fontsize=6.5)
+        ax.set_title("Campbell diagram, sampled closed loop" + (" + cross-feedback" if camp["cross_feedback"] else "")
+                     + "\nblack: unstable · shaded: unstable speeds · green: set speed", fontsize=7)
+        fig.canvas.draw()
+        img = np.asarray(fig.canvas.buffer_rgba())[:, :, :3].copy()
+        h = img.shape[0]
+        (x0, y0), (x1, y1) = ax.transData.transform([(0.0, 0.0), (camp["speeds_hz"][-1], 450.0)])
+        return img, (float(x0), float((x1 - x0) / camp["speeds_hz"][-1]), int(round(h - y1)), int(round(h - y0)))
+    finally:
+        plt.close(fig)
+
+
+def mark_speed(img: Any, where: tuple[float, float, int, int], speed_hz: float) -> Any:
+    """A copy of the picture with the set speed as a green vertical line."""
+    x0, px_per_hz, top, bottom = where
+    out = img.copy()
+    col = int(round(x0 + px_per_hz * speed_hz))
+    lo, hi = max(col - MARKER_PX // 2, 0), min(col - MARKER_PX // 2 + MARKER_PX, out.shape[1])
+    out[top:bottom, lo:hi] = MARKER_RGB
+    return out
+
+
+def rotor_campbell(v: Mapping[str, Any]) -> dict:
+    """The Campbell panel's result: the picture, the unstable stretches and the modes at the set speed."""
+    from maglev_core.analysis.rotor import campbell
+
+    (camp, picture, where), t_diagram = _diagram(v)
+    t0 = time.perf_counter()
+    now = campbell.modes_at(v, float(v["speed_hz"]))
+    image = mark_speed(picture, where, float(v["speed_hz"]))
+    return {"image": image, "unstable_stretches_hz": camp["unstable_stretches_hz"],
+            "speeds_hz": camp["speeds_hz"], "cross_feedback": camp["cross_feedback"],
+            "n_modes": sum(len(r["modes"]) for r in camp["rows"]), "at_speed": now,
+            "diagram_s": t_diagram, "speed_s": time.perf_counter() - t0, "recomputed": t_diagram > 0}
+
+
+__all__ = ["rotor_campbell", "render", "mark_speed", "ignored_params", "loop_params"]

@@ -1,0 +1,155 @@
+"""The whole rotor's view (issue 12): the tilting rotor in 3D, an orbit per bearing, the four
+channels' currents and displacements, the power, the live Campbell panel, the controls of the
+rotor's SPACE (gimbal rate, cross-feedback and its gains among them) and its tour.
+
+Parameters the rotor does not run here are shown disabled with the reason
+(:data:`maglev_core.rotor.params.NOT_RUN`, and the run-up, which runs from the CLI).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Callable
+
+import numpy as np
+import viser
+
+from maglev_core import metrics
+from maglev_core.bearing import params as BP
+from maglev_core.rotor import params as RP
+
+from . import tours
+from .panels import ParamControls, Requests, tour_in_controls
+from .plots import OrbitScope, Series, TimePlot, TimePlotSpec
+from .scene_rotor import RotorFrame, RotorScene, rigid_pose
+from .sim_thread import Run
+from .views import AnalysisFeed, Tabs, ViewSettings, _fmt
+
+#: what the dashboard does not run of the rotor's SPACE, and why (the model's own list first)
+RUNUP_WHY = ("the run-up runs from the command line (maglev simulate xu2017-rotor --set scenario=run-up); "
+             "the dashboard runs the rotor at the set speed")
+UNAVAILABLE = {**RP.NOT_RUN, **{p.name: RUNUP_WHY for p in RP.SPACE if p.group == RP.RUNUP},
+               "rc_fade_s": RUNUP_WHY}
+CHANNELS = ("ax", "ay", "bx", "by")
+COLORS = ("#1971c2", "#e8590c", "#2f9e44", "#9c36b5")
+#: each frame's contact flag: the samples of about one frame
+FRAME_S = 1.0 / 30.0
+
+
+class RotorView(AnalysisFeed):
+    name = "rotor"
+    FIGURE_WINDOW_S = 0.05   # as the bearing's (and the CLI report's) windows
+
+    def __init__(self, server: viser.ViserServer, tabs: Tabs, run: Run, requests: Requests):
+        gui = server.gui
+        values = run.values
+        self.scene = RotorScene(server, values)
+        self.analysis_hooks: list[Callable[[dict], None]] = []
+        with tabs.controls:
+            self.controls = ParamControls(gui, run.system.space, values, requests,
+                                          expand=(RP.CROSS, RP.GIMBAL, BP.DISTURBANCE), unavailable=UNAVAILABLE)
+            self.tour = tour_in_controls(gui, tours.ROTOR, self.controls, requests, "rotor")
+        with tabs.plots:
+            self.figures = gui.add_markdown("*waiting for data*")
+            #: the live Campbell panel (filled by attach_analysis)
+            self.analysis_folder = gui.add_folder("Campbell diagram (linear analysis)", expand_by_default=True,
+                                                  visible=False)
+            limit = 1.2 * float(values["clearance_um"])
+            self.orbits = {end: OrbitScope(gui, limit, title=f"Orbit at bearing {end}") for end in "AB"}
+            available = {c.name for c in run.system.Simulator.channels}
+            self.time_plots = [
+                TimePlot(gui, TimePlotSpec("Coil currents [A]", tuple(
+                    Series(f"i_{c}_A", f"i {c[0].upper()}-{c[1]} [A]", col) for c, col in zip(CHANNELS, COLORS))),
+                         available),
+                TimePlot(gui, TimePlotSpec("Displacement at bearings A and B [µm]", tuple(
+                    Series(f"{c[1]}_{c[0]}_um", f"{c[1]} {c[0].upper()} [µm]", col) for c, col in zip(CHANNELS, COLORS))),
+                         available),
+                TimePlot(gui, TimePlotSpec("Supply power [W]", (Series("power_W", "P [W]", "#2f9e44"),)), available),
+            ]
+        self._angle = 0.0
+        self._t_last: float | None = None
+        self._frame = 0
+        self._gui = gui
+        self.stability: Any = None
+        self._analysed: dict | None = None
+
+    def attach_analysis(self, worker: Any) -> None:
+        """The live Campbell panel in its folder (main thread, before the sim thread starts)."""
+        from .campbell_panel import CampbellPanel
+
+        self._attach_panel(CampbellPanel(self._gui, self.analysis_folder, worker), worker)
+
+    def set_visible(self, visible: bool) -> None:
+        self.scene.set_visible(visible)
+        self.controls.set_visible(visible)
+        self.tour.set_visible(visible)
+        self.analysis_folder.visible = visible and self.stability is not None
+        for p in self.time_plots:
+            p.handle.visible = visible
+        for o in self.orbits.values():
+            o.handle.visible = visible
+        self.figures.visible = visible
+
+    def show_values(self, run: Run) -> None:
+        self.controls.show(run.values)
+        self._t_last = None
+        self._offer_values(run)
+
+    def publish(self, run: Run, settings: ViewSettings) -> None:
+        self._feed_analysis(run)
+        sim, buf = run.sim, run.buffer
+        if sim is None or buf is None or len(buf) == 0:
+            return
+        self._frame += 1
+        dt = sim.dt_s
+        w = buf.latest(int(round(max(settings.window_s, self.FIGURE_WINDOW_S) / dt)))
+        t_now = float(w["t_s"][-1])
+        if self._t_last is not None:   # slowed visual spin, in simulated time
+            self._angle += 2 * math.pi * run.values["speed_hz"] / self.scene.g.spin_slowdown * (t_now - self._t_last)
+            self._angle %= 2 * math.pi
+        self._t_last = t_now
+        self.scene.exaggeration = settings.exaggeration or self.scene.default_exaggeration
+        n_frame = max(1, int(round(FRAME_S / dt)))
+        self.scene.update(RotorFrame(*(float(w[k][-1]) for k in ("x_a_um", "y_a_um", "x_b_um", "y_b_um")),
+                                     tuple(float(w[f"i_{c}_A"][-1]) for c in CHANNELS), self._angle,
+                                     bool(np.any(w["contact"][-n_frame:] > 0))))
+        n_win = int(round(settings.window_s / dt))
+        tw = {k: v[-n_win:] for k, v in w.items()}
+        for p in self.time_plots:
+            p.set_window(settings.window_s)
+            p.update(tw)
+        if self._frame % 3 == 0:
+            for end, o in self.orbits.items():
+                o.update(tw[f"x_{end.lower()}_um"], tw[f"y_{end.lower()}_um"])
+            self.scene.update_orbits(tw)
+        if self._frame % 6 == 0:
+            self.figures.content = self._figures(w, dt, sim.status(), run.values)
+
+    def _figures(self, w: dict, dt: float, status: dict, values: dict) -> str:
+        n = int(round(self.FIGURE_WINDOW_S / dt))
+        last = {k: v[-n:] for k, v in w.items()}
+        za, zb = float(values["bearing_a_z_m"]), float(values["bearing_b_z_m"])
+        _, tilt = rigid_pose(np.array([metrics.dc(last["x_a_um"]), metrics.dc(last["y_a_um"])]),
+                             np.array([metrics.dc(last["x_b_um"]), metrics.dc(last["y_b_um"])]), za, zb)
+        rows = [f"| {c[0].upper()}-{c[1]} current DC / p-p | {_fmt(metrics.dc(last[f'i_{c}_A']), 'A')} / "
+                f"{_fmt(metrics.peak_to_peak(last[f'i_{c}_A']), 'A')} |" for c in CHANNELS]
+        rows += [f"| offset at {e} x / y | {_fmt(metrics.dc(last[f'x_{e.lower()}_um']), 'µm')} / "
+                 f"{_fmt(metrics.dc(last[f'y_{e.lower()}_um']), 'µm')} |" for e in "AB"]
+        rows += [f"| tilt x / y (mean) | {_fmt(tilt[0], 'µrad')} / {_fmt(tilt[1], 'µrad')} |",
+                 f"| supply current | {_fmt(metrics.dc(last['supply_A']), 'A')} |",
+                 f"| supply power | {_fmt(metrics.dc(last['power_W']), 'W')} |"]
+        flags = []
+        if status.get("cg_active"):
+            flags.append("C_g on")
+        if status.get("rc_active"):
+            flags.append(f"RC on (delay {status.get('rc_delay_samples', float('nan')):.2f} samples)")
+        if values.get("enable_cross"):
+            flags.append(f"cross-feedback c_v = {values['cross_velocity_gain']:g}")
+        if status.get("saturated"):
+            flags.append("**amplifier saturated**")
+        return (f"**Last {self.FIGURE_WINDOW_S * 1000:.0f} ms**, whole rotor (maglev_core.metrics; tilt = "
+                f"(B − A)/(z_B − z_A))\n\n| | |\n|---|---|\n" + "\n".join(rows) + "\n\n"
+                + (" · ".join(flags) or "PID only"))
+
+
+__all__ = ["RotorView", "UNAVAILABLE"]

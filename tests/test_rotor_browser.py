@@ -1,0 +1,123 @@
+"""Issue 12 in a real browser at 1280×720: a user picks the whole rotor in the machine list, sees
+the Campbell panel and the two orbits, and a change of speed or gimbal rate changes them (and the
+rotor's axis in the 3D view)."""
+
+from __future__ import annotations
+
+import re
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+sync_api = pytest.importorskip("playwright.sync_api")
+CHROMIUM = Path("/usr/bin/chromium")
+if not CHROMIUM.exists():  # pragma: no cover
+    pytest.skip("needs /usr/bin/chromium", allow_module_level=True)
+
+from app.scene_rotor import RotorFrame  # noqa: E402
+from maglev_core.rotor.params import SPACE as ROTOR  # noqa: E402
+
+from test_app_teaching_browser import _canvas_png  # noqa: E402
+from test_app_browser import CEILING_MS, browser, live, set_number, wait_until  # noqa: E402,F401 - fixtures
+
+VIEW = {"width": 1280, "height": 720}
+IMG_SRC_JS = """(label) => {
+  const el = [...document.querySelectorAll('*')].find(e => e.childElementCount === 0 && e.textContent.startsWith(label));
+  if (!el) return null;
+  let p = el;
+  for (let k = 0; k < 6 && p; k++, p = p.parentElement) {
+    const img = p.querySelector('img');
+    if (img) return img.src.length + ':' + img.src.slice(-64);
+  }
+  return null;
+}"""
+
+
+@pytest.fixture(scope="module")
+def page(live, browser):
+    server, dash = live
+    pg = browser.new_page(viewport=VIEW)
+    pg.set_default_timeout(CEILING_MS)
+    pg.goto(f"http://127.0.0.1:{server.get_port()}/")
+    pg.get_by_text(re.compile(r"· running ·")).first.wait_for(timeout=CEILING_MS)
+    yield pg
+    pg.close()
+
+
+def _image(pg, label: str) -> str | None:
+    return pg.evaluate(IMG_SRC_JS, label)
+
+
+def test_pick_the_rotor_see_campbell_and_two_orbits_that_follow_speed_and_gimbal(live, page):
+    server, dash = live
+    box = page.get_by_role("textbox", name="machine")        # the machine list, as a user picks from it
+    (box if box.count() else page.get_by_label("machine")).first.click()
+    page.get_by_role("option", name="rotor", exact=True).click()
+    assert wait_until(lambda: dash.sim.active == "rotor" and dash.runs["rotor"].sim is not None)
+    page.get_by_text(re.compile(r"\*\*rotor\*\*|rotor · t = .* · running")).first.wait_for(timeout=CEILING_MS)
+    # the Campbell panel: its picture and what it says at the set speed
+    page.get_by_text(re.compile(r"stable at 200 Hz")).first.wait_for(timeout=CEILING_MS)
+    page.get_by_text("No unstable speed on the grid", exact=False).first.wait_for(timeout=CEILING_MS)
+    assert wait_until(lambda: _image(page, "Campbell diagram: mode frequency") is not None)
+    campbell0 = _image(page, "Campbell diagram: mode frequency")
+    # the two orbits (plots) and their 3D insets
+    for end in "AB":
+        page.get_by_text(f"Orbit at bearing {end}", exact=False).first.wait_for(timeout=CEILING_MS)
+    page.get_by_text("tilt x / y (mean)").first.wait_for(timeout=CEILING_MS)   # the figures (3D labels are canvas text)
+    # the speed: the Campbell marker moves and the verdict follows
+    page.get_by_role("tab", name="controls").click()
+    set_number(page, ROTOR["speed_hz"].label, 260)
+    assert wait_until(lambda: dash.runs["rotor"].values["speed_hz"] == 260.0)
+    page.get_by_text(re.compile(r"stable at 260 Hz")).first.wait_for(timeout=CEILING_MS)
+    assert wait_until(lambda: _image(page, "Campbell diagram: mode frequency") != campbell0)
+    # the gimbal rate: the rotor tilts (A and B part); the orbits and the axis' side view follow
+    orbits0 = {e: _image(page, f"Orbit at bearing {e}") for e in "AB"}
+    set_number(page, ROTOR["gimbal_rate_deg_s"].label, 5.73)
+    assert wait_until(lambda: dash.runs["rotor"].values["gimbal_rate_deg_s"] == 5.73)
+    page.get_by_text(re.compile(r"^−\d{3} µrad /")).first.wait_for(timeout=CEILING_MS)   # tilt x in the figures
+    assert wait_until(lambda: all(_image(page, f"Orbit at bearing {e}") != orbits0[e] for e in "AB"))
+    view = dash.views["rotor"]
+    assert wait_until(lambda: view.scene.tilt.ends_um["x"][0] - view.scene.tilt.ends_um["x"][1] > 40.0)
+
+
+def test_3d_view_pixels_show_the_tilt(live, page):
+    """At the default camera, with the simulation stopped (nothing else moves): the tilt of the
+    gimbal step (A +30 µm, B −30 µm in x) changes a measurable region — the axis' side view at the
+    default exaggeration, and the rotor itself at ×60."""
+    server, dash = live
+    dash.sim.stop()      # the last test of the module: nothing else writes the scene from here on
+    assert wait_until(lambda: not dash.sim.is_alive())
+    scene = dash.views["rotor"].scene
+
+    def diff(a, b):
+        return int((np.abs(a - b).sum(axis=2) > 60).sum())
+
+    def show(xa, xb, exaggeration, previous=None):
+        """Draw the pose; the canvas once two shots in a row agree and differ from ``previous``
+        (the pose has arrived and software WebGL has rendered it)."""
+        scene.exaggeration = exaggeration
+        frame = RotorFrame(xa, 60.5, xb, 60.5, (0.0, 0.0, 0.0, 0.0), 0.0, False)
+        window = {"x_a_um": np.full(4, xa), "y_a_um": np.full(4, 60.5), "x_b_um": np.full(4, xb),
+                  "y_b_um": np.full(4, 60.5)}
+        with server.atomic():
+            scene.update(frame)
+            scene.update_orbits(window)
+        shots = [_canvas_png(page)]
+
+        def settled() -> bool:
+            time.sleep(0.3)     # poll interval
+            shots.append(_canvas_png(page))
+            return diff(shots[-1], shots[-2]) == 0 and (previous is None or diff(shots[-1], previous) > 0)
+        assert wait_until(settled, timeout=60.0)
+        return shots[-1]
+
+    ex = scene.default_exaggeration
+    flat = show(60.5, 60.5, ex)
+    tilted = show(90.5, 30.5, ex, flat)
+    flat60 = show(60.5, 60.5, 60.0, tilted)
+    tilted60 = show(90.5, 30.5, 60.0, flat60)
+    d_default, d_60 = diff(flat, tilted), diff(flat60, tilted60)
+    print(f"3D pixels changed by the tilt: {d_default} at ×{ex:g}, {d_60} at ×60")
+    assert d_default > 150 and d_60 > d_default
