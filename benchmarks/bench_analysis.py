@@ -3,7 +3,10 @@
 Prints the median and worst time of ``stability_badge`` and ``kg_root_locus`` for xu2017,
 and of the RC speed sweep (cached by the dashboard), the one verdict per call as every bearing
 scenario runs it (issue 8; target ≤ 2 ms for the sweep engine), and the whole rotor's Campbell diagram
-(31 speeds × all modes, xu2017-rotor; target for the dashboard ≤ 0.5 s). Run: ``python benchmarks/bench_analysis.py``.
+(31 speeds × all modes, xu2017-rotor; target for the dashboard ≤ 0.5 s): in-process, then as the
+dashboard gets it — values submitted to the analysis worker, the Campbell panel's result back from
+its child process (a gain change recomputes and redraws; a speed change moves the marker).
+Run: ``python benchmarks/bench_analysis.py``.
 """
 
 from __future__ import annotations
@@ -61,6 +64,44 @@ def main() -> None:
 
     med, worst = measure(campbell, load_preset("xu2017-rotor").values, 5)
     print(f"{'rotor campbell':<18} median {1e3 * med:7.1f} ms   worst {1e3 * worst:7.1f} ms  (31 speeds, target 500 ms)")
+    campbell_live(load_preset("xu2017-rotor").values)
+
+
+def campbell_live(values, repeat: int = 6) -> None:
+    """Submit → the Campbell panel's result, through the dashboard's analysis worker (child process)."""
+    import os
+    import sys
+
+    sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
+    from app.analysis_worker import AnalysisWorker
+    from app.stability import cache_key
+
+    worker = AnalysisWorker()
+    worker.start()
+    try:
+        if not worker.ready.wait(300):
+            raise RuntimeError("the analysis child did not start")
+
+        def one(v) -> float:
+            t0 = time.perf_counter()
+            worker.submit("rotor", v)
+            key = cache_key("campbell", v)
+            while True:
+                r = worker.snapshot("rotor")[0].get("campbell")
+                if r is not None and r.values_key == key:
+                    if r.error:
+                        raise RuntimeError(r.error)
+                    return time.perf_counter() - t0
+                time.sleep(0.002)
+
+        one(dict(values))     # first job: the child's first campbell (numba/scipy warm-up)
+        for label, change in (("gain change", lambda k: {"kp": values["kp"] * (1 + 0.013 * (k + 1))}),
+                              ("speed change", lambda k: {"speed_hz": 200.0 + 7.0 * (k + 1)})):
+            times = [one({**values, **change(k)}) for k in range(repeat)]
+            print(f"{'campbell panel':<18} median {1e3 * statistics.median(times):7.1f} ms   worst "
+                  f"{1e3 * max(times):7.1f} ms  ({label}: submit → picture back from the analysis process)")
+    finally:
+        worker.stop()
 
 
 if __name__ == "__main__":

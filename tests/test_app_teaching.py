@@ -13,6 +13,7 @@ from servers import unstarted_dashboard  # noqa: E402
 
 from app.dashboard import Dashboard  # noqa: E402
 from app.plots import BIG_FONT_PX  # noqa: E402
+from app.preset_catalog import system_of  # noqa: E402
 from app.sim_thread import Happened  # noqa: E402
 from maglev_core.presets import load_preset  # noqa: E402
 
@@ -37,7 +38,10 @@ def run_for(d: Dashboard, seconds: float, tick: float = 0.05) -> None:
 
 
 def test_preset_list_is_the_active_machines(dash):
-    assert set(dash.controls.preset.options) == {n for n in dash.presets.labels if n.startswith("xu2017")}
+    # the bearing's presets: xu2017*, but not xu2017-rotor (the whole rotor is its own machine)
+    assert set(dash.controls.preset.options) == {n for n in dash.presets.labels if n.startswith("xu2017")
+                                                 and system_of(n) == "bearing"}
+    assert "xu2017-rotor" in dash.presets.labels and "xu2017-rotor" not in dash.controls.preset.options
     if "table" not in dash.runs:
         pytest.skip("no table model")
     seen = []

@@ -1,5 +1,7 @@
 """Screenshots of the dashboard at 1280×720 in presentation mode (docs/ and README):
-``python tools/screenshots.py`` writes docs/present-bearing.png and docs/present-table.png.
+``python tools/screenshots.py`` writes docs/present-bearing.png and docs/present-table.png;
+``python tools/screenshots.py --rotor`` writes docs/dashboard-rotor.png (the whole rotor, normal
+mode, at the gimbal step of its tour).
 
 Headless Debian Chromium (software WebGL). viser's "software WebGL rendering detected"
 notice is closed first (it is the browser's state, not the dashboard's).
@@ -63,5 +65,36 @@ def main() -> int:
     return 0
 
 
+def rotor() -> int:
+    """The whole rotor after its tour's gimbal step (normal mode: Campbell panel and orbits in view)."""
+    server, dash = start(port=0, preset="xu2017-rotor")
+    try:
+        with sync_playwright() as p:
+            b = p.chromium.launch(executable_path="/usr/bin/chromium", args=ARGS)
+            pg = b.new_page(viewport={"width": 1280, "height": 720})
+            pg.goto(f"http://127.0.0.1:{server.get_port()}/")
+            pg.get_by_text("Coil currents [A]").first.wait_for(timeout=90000)
+            view = dash.views["rotor"]
+            tour = view.tour
+            tour.go(1)
+            with server.atomic():
+                tour.apply_current()                  # the gimbal step, as its button does
+            deadline = time.monotonic() + 180
+            while ("stable at" not in view.stability.caption.content
+                   or dash.runs["rotor"].sim.t_s < 2.5 or view.scene.tilt.ends_um.get("x", (0, 0))[0] < 85):
+                if time.monotonic() > deadline:
+                    raise RuntimeError("the rotor did not get there")
+                time.sleep(0.1)
+            close_notices(pg)
+            pg.get_by_text("Orbit at bearing A", exact=False).first.scroll_into_view_if_needed()
+            time.sleep(1.0)
+            pg.screenshot(path=str(ROOT / "docs" / "dashboard-rotor.png"))
+            b.close()
+    finally:
+        shutdown(server, dash)
+    print("wrote docs/dashboard-rotor.png")
+    return 0
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(rotor() if "--rotor" in sys.argv[1:] else main())
