@@ -9,7 +9,7 @@ Parameters the rotor does not run here are shown disabled with the reason
 from __future__ import annotations
 
 import math
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 import viser
@@ -23,7 +23,7 @@ from .panels import ParamControls, Requests, tour_in_controls
 from .plots import OrbitScope, Series, TimePlot, TimePlotSpec
 from .scene_rotor import RotorFrame, RotorScene, rigid_pose
 from .sim_thread import Run
-from .views import AnalysisFeed, Tabs, ViewSettings, _fmt
+from .view_base import MachineView, Tabs, ViewSettings, _fmt
 
 #: what the dashboard does not run of the rotor's SPACE, and why (the model's own list first)
 RUNUP_WHY = ("the run-up runs from the command line (maglev simulate xu2017-rotor --set scenario=run-up); "
@@ -36,7 +36,7 @@ COLORS = ("#1971c2", "#e8590c", "#2f9e44", "#9c36b5")
 FRAME_S = 1.0 / 30.0
 
 
-class RotorView(AnalysisFeed):
+class RotorView(MachineView):
     name = "rotor"
     FIGURE_WINDOW_S = 0.05   # as the bearing's (and the CLI report's) windows
 
@@ -44,7 +44,6 @@ class RotorView(AnalysisFeed):
         gui = server.gui
         values = run.values
         self.scene = RotorScene(server, values)
-        self.analysis_hooks: list[Callable[[dict], None]] = []
         with tabs.controls:
             self.controls = ParamControls(gui, run.system.space, values, requests,
                                           expand=(RP.CROSS, RP.GIMBAL, BP.DISTURBANCE), unavailable=UNAVAILABLE)
@@ -70,33 +69,24 @@ class RotorView(AnalysisFeed):
         self._t_last: float | None = None
         self._frame = 0
         self._gui = gui
-        self.stability: Any = None
-        self._analysed: dict | None = None
 
     def attach_analysis(self, worker: Any) -> None:
         """The live Campbell panel in its folder (main thread, before the sim thread starts)."""
         from .campbell_panel import CampbellPanel
 
-        self._attach_panel(CampbellPanel(self._gui, self.analysis_folder, worker), worker)
+        self._attach_panel(CampbellPanel(self._gui, self.analysis_folder, worker))
 
     def set_visible(self, visible: bool) -> None:
-        self.scene.set_visible(visible)
-        self.controls.set_visible(visible)
-        self.tour.set_visible(visible)
-        self.analysis_folder.visible = visible and self.stability is not None
-        for p in self.time_plots:
-            p.handle.visible = visible
+        super().set_visible(visible)
         for o in self.orbits.values():
             o.handle.visible = visible
-        self.figures.visible = visible
 
     def show_values(self, run: Run) -> None:
-        self.controls.show(run.values)
+        super().show_values(run)
         self._t_last = None
-        self._offer_values(run)
 
     def publish(self, run: Run, settings: ViewSettings) -> None:
-        self._feed_analysis(run)
+        self._update_stability(run.values)
         sim, buf = run.sim, run.buffer
         if sim is None or buf is None or len(buf) == 0:
             return
