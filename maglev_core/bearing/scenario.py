@@ -81,7 +81,7 @@ def loop_verdict(v: Mapping[str, Any]) -> dict:
     """``maglev_core.analysis.bearing.verdict`` of the loop as switched at the end of the run."""
     from ..analysis.bearing.verdict import verdict  # python-control is imported only when a report is made
 
-    r = verdict(v, forecast=False)
+    r = verdict(v, forecast=False, pole=False)   # the report's fields; the pole only where the reason names it
     return {"level": r["level"], "reason": r["reason"], "loop": r["loop"], "expect": r["expect"],
             "clearance": r["clearance"]["text"] if r["clearance"] else None}
 

@@ -5,7 +5,7 @@ computation delay as switched and set now — built from the kernel's own blocks
 builders as :mod:`.loops` and :mod:`.frequency`). Its cost does not grow with the length of
 the RC delay line (≈ 1000 samples at 20 Hz), because the delay is never put into a matrix:
 
-* The loop without RC is small (≤ 9 states): its closed-loop poles come from eigenvalues.
+* The loop without RC is small (≤ 12 states): its closed-loop poles come from eigenvalues.
   This part carries the open-loop unstable pole of the magnetic plant (negative stiffness)
   and the integrators; the eigenvalues count its unstable modes exactly.
 * With RC, the closed-loop characteristic polynomial factors exactly as
@@ -339,24 +339,27 @@ def _memo_key(v: Mapping[str, Any], override: Mapping[str, Any]) -> tuple:
     return tuple(v.get(k) for k in _LINEAR_KEYS) + tuple(sorted(override.items()))
 
 
-def linear_verdict(v: Mapping[str, Any], loop: SampledLoop | None = None, **override) -> dict:
+def linear_verdict(v: Mapping[str, Any], loop: SampledLoop | None = None, pole: bool = True, **override) -> dict:
     """The linear verdict for the loop as simulated at ``v`` (``override``: cg, rc, kg, krc,
     speed_hz, delay). JSON-ready: ``level``, ``reason``, ``unstable_poles``, ``pole``
     (frequency, growth, |z|), ``sensitivity_peak_db``, ``iso_zone``, ``loop``, ``method``.
 
-    Remembered per set of the values it reads (a sweep of the unbalance, the clearance or the
-    duration asks the same question at every point); a copy is returned."""
-    key = _memo_key(v, override)
+    With ``pole=False`` the slowest pole is located only where the reason names it (not when
+    the verdict is marginal by the ISO zone alone): the scenario report's use, which needs the
+    level and the reason only. Remembered per set of the values it reads (a sweep of the
+    unbalance, the clearance or the duration asks the same question at every point); a copy
+    is returned."""
+    key = _memo_key(v, override) + (bool(pole),)
     hit = _memo.get(key)
     if hit is None:
-        hit = _linear_verdict(v, SampledLoop(v, **override) if loop is None else loop, override)
+        hit = _linear_verdict(v, SampledLoop(v, **override) if loop is None else loop, override, bool(pole))
         if len(_memo) >= 256:
             _memo.clear()
         _memo[key] = hit
     return copy.deepcopy(hit)
 
 
-def _linear_verdict(v: Mapping[str, Any], lp: SampledLoop, override: Mapping[str, Any]) -> dict:
+def _linear_verdict(v: Mapping[str, Any], lp: SampledLoop, override: Mapping[str, Any], pole: bool) -> dict:
     dt = lp.dt
     name = lp.name
     out: dict[str, Any] = {"level": "stable", "reason": "", "loop": name,
@@ -389,16 +392,6 @@ def _linear_verdict(v: Mapping[str, Any], lp: SampledLoop, override: Mapping[str
     # slowest mode: decaying slower than SLOW_DECAY_PER_S?
     r_slow = math.exp(-SLOW_DECAY_PER_S * dt)
     n_slow = lp.count_outside(r_slow) - (1 if lp.dc_zero else 0)
-    if lp.rc:
-        # the slowest mode: starts on circles a little inside the unit circle, and the poles
-        # of the loop without RC (RC moves them, it does not create the slow integrator modes)
-        circles = [lp.chi_on_circle(rr) + (rr,) for rr in (math.exp(-sigma * dt) for sigma in (SLOW_DECAY_PER_S, 20.0, 60.0))]
-        z = lp.locate(circles, 0.0, extra=1.0001 * lp.poles0[np.abs(lp.poles0) < 1.0])
-    else:
-        z = _slowest_eig(lp.poles0, dt, False)
-    if z is not None:
-        f_hz, growth = _pole_words(z, dt)
-        out["pole"] = {"f_hz": f_hz, "growth_per_s": growth, "z_abs": abs(z)}
     # sensitivity peak at u (ISO 14839-3), on the grid of the count
     th = np.unique(np.concatenate([np.geomspace(2 * math.pi * 1.0 * dt, math.pi, 1500),
                                    np.linspace(0.01, math.pi, 500)]))
@@ -408,6 +401,20 @@ def _linear_verdict(v: Mapping[str, Any], lp: SampledLoop, override: Mapping[str
     sens = sens[np.isfinite(sens)]
     peak_db = 20 * math.log10(float(np.max(sens)))
     out["sensitivity_peak_db"], out["iso_zone"] = peak_db, iso_zone(peak_db)
+    # the slowest pole: the reason names it unless the verdict is marginal by the ISO zone alone
+    if pole or n_slow > 0 or out["iso_zone"] != "D":
+        if lp.rc:
+            # starts on circles a little inside the unit circle, and the poles of the loop
+            # without RC (RC moves them, it does not create the slow integrator modes)
+            circles = [lp.chi_on_circle(rr) + (rr,) for rr in (math.exp(-sigma * dt) for sigma in (SLOW_DECAY_PER_S, 20.0, 60.0))]
+            z = lp.locate(circles, 0.0, extra=1.0001 * lp.poles0[np.abs(lp.poles0) < 1.0])
+        else:
+            z = _slowest_eig(lp.poles0, dt, False)
+        if z is not None:
+            f_hz, growth = _pole_words(z, dt)
+            out["pole"] = {"f_hz": f_hz, "growth_per_s": growth, "z_abs": abs(z)}
+    else:
+        out["pole_note"] = "not located (pole=False; the reason does not name it)"
     msgs = []
     if n_slow > 0:
         msgs.append(f"{n_slow} mode{'s' if n_slow > 1 else ''} decay slower than {SLOW_DECAY_PER_S:g} 1/s"
@@ -425,7 +432,7 @@ def _linear_verdict(v: Mapping[str, Any], lp: SampledLoop, override: Mapping[str
     return out
 
 
-def verdict(v: Mapping[str, Any], forecast: bool = True, live: bool = False, **override) -> dict:
+def verdict(v: Mapping[str, Any], forecast: bool = True, live: bool = False, pole: bool = True, **override) -> dict:
     """The one verdict: :func:`linear_verdict` plus the clearance margin (:func:`clearance`)
     and, with ``forecast``, the simulated switch-on transient (:func:`switch_on_forecast`;
     ``live``: as a user's tick while running, else as the scheduled switch-on).
@@ -434,7 +441,7 @@ def verdict(v: Mapping[str, Any], forecast: bool = True, live: bool = False, **o
     ``"touches down"`` (stable, but the steady offset + orbit or the switch-on transient
     reaches the backup bearing), ``"settles"`` otherwise. ``level`` stays the linear one;
     ``warning`` is the text to show before the setting or the switch-on touches down."""
-    out = linear_verdict(v, **override)
+    out = linear_verdict(v, pole=pole, **override)
     out["clearance"] = clearance(v, **override) if out["level"] != "unstable" else None
     out["forecast"] = None
     if forecast and out["level"] != "unstable" and (v["enable_cg"] or v["enable_rc"]) and not override:
