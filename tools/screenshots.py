@@ -85,8 +85,9 @@ def rotor() -> int:
                 if time.monotonic() > deadline:
                     raise RuntimeError("the rotor did not get there")
                 time.sleep(0.1)
-            close_notices(pg)
             pg.get_by_text("Orbit at bearing A", exact=False).first.scroll_into_view_if_needed()
+            pg.get_by_text("Software WebGL rendering detected").first.wait_for(timeout=30000)
+            close_notices(pg)
             time.sleep(1.0)
             pg.screenshot(path=str(ROOT / "docs" / "dashboard-rotor.png"))
             b.close()
