@@ -1,8 +1,8 @@
 """The "parameter map" folder: a 25 × 25 map of two parameters around the current values.
 
 Pick two parameters (x, y), a span and the metric; **compute map** runs the 625 scenario
-runs in a worker process (:class:`MapWorker`: the sweep engine's local pool, one spawned
-process, so neither the sim thread nor the dashboard process does the work). Each point is
+runs in worker processes (:class:`MapWorker`: the sweep engine's local pool, two spawned
+processes, so neither the sim thread nor the dashboard process does the work). Each point is
 ``maglev simulate`` exactly (:mod:`maglev_core.sweep.live_map`): its colour is the simulated
 metric where the point is stable, red where the linear analysis says unstable, black where
 the simulation touched down, orange where it grew or clipped otherwise. The current point
@@ -99,9 +99,11 @@ def render(res: live_map.MapResult, current: tuple[float, float] | None) -> np.n
 
 
 class MapWorker:
-    """One thread and one worker process computing maps; the newest request wins."""
+    """One thread and (by default) two worker processes computing maps, the rows split
+    between them; the newest request wins. Two because one took 9.6 s for 625 runs at load
+    ≈ 10 and two 4.2 s (benchmarks/bench_live_map.py); a map is asked for, not continuous."""
 
-    def __init__(self, workers: int = 1):
+    def __init__(self, workers: int = 2):
         self.workers = workers
         self._lock = threading.Lock()
         self._wake = threading.Event()
