@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import contextlib
 import os
+import secrets
 import tempfile
 from pathlib import Path
 from typing import IO, Iterator
@@ -48,11 +49,23 @@ def atomic_write(path: Path, mode: str = "w", **open_kwargs) -> Iterator[IO]:
     tmp: str | None = None
     ok = False
     try:
-        with _sigint_deferred():   # the temporary file exists only once its name is known here
+        # The name is known *before* the file exists, so a Ctrl-C at any bytecode in between
+        # still finds it in ``finally`` (blocking SIGINT in the main thread is not enough: the
+        # kernel may hand a process-directed SIGINT to another thread, and Python raises
+        # KeyboardInterrupt in the main thread at its next bytecode, e.g. inside mkstemp
+        # after the file was created but before its name was returned).
+        for _ in range(100):
+            tmp = os.path.join(folder, f".{path.name}.{secrets.token_hex(6)}.part")
             try:
-                fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part", dir=folder)
+                fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
+                break
+            except FileExistsError:
+                tmp = None
             except OSError as exc:
+                tmp = None
                 raise OutputError(f"cannot write {path}: {exc.strerror or exc}") from None
+        else:
+            raise OutputError(f"cannot write {path}: no free temporary name in {folder}")
         with os.fdopen(fd, mode, **open_kwargs) as fh:
             yield fh
             fh.flush()
@@ -70,23 +83,6 @@ def atomic_write(path: Path, mode: str = "w", **open_kwargs) -> Iterator[IO]:
         if not ok and tmp is not None:
             with contextlib.suppress(OSError):
                 os.unlink(tmp)
-
-
-@contextlib.contextmanager
-def _sigint_deferred() -> Iterator[None]:
-    """Hold SIGINT (Ctrl-C) for a moment: it is delivered when the block ends (main thread,
-    POSIX; elsewhere a no-op)."""
-    import signal
-    import threading
-
-    if not hasattr(signal, "pthread_sigmask") or threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
-    try:
-        yield
-    finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, old)
 
 
 def _umask() -> int:
