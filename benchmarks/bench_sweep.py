@@ -110,8 +110,9 @@ def _overhead_ms(values) -> dict:
     for co in cos:
         K.run(n, co, st0.copy(), buf0.copy(), out)
     kernel = (time.perf_counter() - t0) / len(pts)
+    fresh = [{"kg": p["kg"] + 0.5, "krc": p["krc"]} for p in pts[:50]]   # values the verdict's memo has not seen
     t0 = time.perf_counter()
-    for p in pts[:50]:
+    for p in fresh:
         S.loop_verdict({**values, **p})
     verdict = (time.perf_counter() - t0) / 50
     return {"point": per_point * 1e3, "kernel": kernel * 1e3, "overhead": (per_point - kernel) * 1e3,

@@ -12,6 +12,7 @@ from pathlib import Path
 
 import pytest
 
+from interruptible import sigint_default
 from maglev_core import cli
 from maglev_core.numbers import NumberError, format_number, parse_number
 
@@ -157,7 +158,7 @@ def test_sigint_during_csv_write_leaves_no_file(tmp_path):
     target = tmp_path / "out.csv"
     proc = subprocess.Popen([sys.executable, "-m", "maglev_core", "simulate", "xu2017", "--duration", "20",
                              "--csv", str(target)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                            env={**os.environ, "PYTHONPATH": str(ROOT)})
+                            env={**os.environ, "PYTHONPATH": str(ROOT)}, preexec_fn=sigint_default)
     try:
         end = time.monotonic() + CEILING_S
         while time.monotonic() < end and not list(tmp_path.glob(".out.csv.*.part")) and proc.poll() is None:

@@ -14,6 +14,7 @@ import time
 import numpy as np
 import pytest
 
+from interruptible import sigint_default
 from maglev_core.cli import main
 from maglev_core.sweep import engine, stats
 
@@ -209,7 +210,8 @@ def test_ctrl_c_keeps_finished_points_and_resume_completes(tmp_path):
     args = [sys.executable, "-m", "maglev_core", "sweep", "xu2017", "--grid", "kg=0:900:40",
             "--grid", "krc=0:0.8:25", "--duration", "0.15", "--set", "warmup_s=0.02", "--workers", "1",
             "--out", str(out), "--metric", "metrics.after.power_W"]
-    proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=sigint_default)
     journal = out / "points.jsonl"
     deadline = time.monotonic() + 240
     while time.monotonic() < deadline and proc.poll() is None:
