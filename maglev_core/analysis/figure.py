@@ -9,13 +9,15 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+from ..atomic import atomic_write  # noqa: E402
 from ..params import ParamError  # noqa: E402
 
 
 def save(fig, path: Path) -> str:
     """Write ``fig`` to ``path`` (a one-line ParamError if it cannot be written) and close it."""
-    try:
-        fig.savefig(path, dpi=120)
+    try:   # complete or absent: a failure or Ctrl-C leaves no half-written PNG
+        with atomic_write(Path(path), "wb") as fh:
+            fig.savefig(fh, dpi=120, format=Path(path).suffix.lstrip(".") or "png")
     except OSError as exc:
         raise ParamError(f"--plots: cannot write {path}: {exc.strerror}") from None
     finally:

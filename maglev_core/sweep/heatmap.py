@@ -3,12 +3,12 @@ the linear stability boundary (margin = 0 from :mod:`.stability`) drawn over it.
 
 from __future__ import annotations
 
-import os
-import tempfile
 from pathlib import Path
 from typing import Sequence
 
 import numpy as np
+
+from ..atomic import atomic_write
 
 
 def _edges(x: np.ndarray) -> np.ndarray:
@@ -66,12 +66,8 @@ def draw(path: Path, names: Sequence[str], labels: Sequence[str], x: np.ndarray,
         ax.legend(handles, names_, loc="upper center", bbox_to_anchor=(0.5, -0.11), ncol=2, fontsize=7,
                   frameon=False)
     fig.tight_layout()
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".png")
-    os.close(fd)
     try:
-        fig.savefig(tmp)
-        os.replace(tmp, path)
+        with atomic_write(path, "wb") as fh:
+            fig.savefig(fh, format="png")
     finally:
         plt.close(fig)
-        if os.path.exists(tmp):
-            os.unlink(tmp)

@@ -13,12 +13,12 @@ import io
 import json
 import math
 import os
-import tempfile
 from pathlib import Path
 from typing import Any, Iterable, Mapping, Sequence
 
 import numpy as np
 
+from .. import atomic
 from ..params import ParamError
 
 JOURNAL = "points.jsonl"
@@ -29,24 +29,10 @@ NC_NAME = "result.nc"
 
 
 def atomic_write(path: Path, data: bytes | str) -> None:
-    raw = data.encode("utf-8") if isinstance(data, str) else data
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(raw)
-        os.replace(tmp, path)
-    except BaseException:
-        with _suppress():
-            os.unlink(tmp)
-        raise
-
-
-class _suppress:
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        return exc[0] is not None and issubclass(exc[0], OSError)
+    """``data`` to ``path``, complete or not at all (:func:`maglev_core.atomic.atomic_write`)."""
+    raw = data.encode("utf-8") if isinstance(data, str) else bytes(data)
+    with atomic.atomic_write(path, "wb") as fh:
+        fh.write(raw)
 
 
 def json_text(obj: Any) -> str:
@@ -174,15 +160,7 @@ def write_netcdf(path: Path, dims: Sequence[str], shape: Sequence[int], coords: 
     data["done"] = (tuple(dims), np.array([r is not None for r in rows], dtype=np.int8).reshape(shape))
     data.update(extra_vars)
     ds = xr.Dataset(data, coords=dict(coords), attrs={k: _attr(v) for k, v in attrs.items()})
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    os.close(fd)
-    try:
-        ds.to_netcdf(tmp, engine="scipy")
-        os.replace(tmp, path)
-    except BaseException:
-        with _suppress():
-            os.unlink(tmp)
-        raise
+    atomic_write(path, ds.to_netcdf(engine="scipy"))   # netCDF 3 bytes in memory, then one atomic write
 
 
 def _attr(v: Any) -> Any:
