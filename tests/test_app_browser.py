@@ -3,66 +3,27 @@
 from __future__ import annotations
 
 import re
-import socket
 import statistics
-import time
 from pathlib import Path
 
-import polling
 import pytest
+from browsers import CEILING_MS, CEILING_S, open_page, wait_until   # skips the module without Chromium
 
-sync_api = pytest.importorskip("playwright.sync_api")
-CHROMIUM = Path("/usr/bin/chromium")
-if not CHROMIUM.exists():  # pragma: no cover
-    pytest.skip("needs /usr/bin/chromium", allow_module_level=True)
-
-from app.server import shutdown, start  # noqa: E402
-from maglev_core.bearing.params import SPACE as BEARING  # noqa: E402
+from maglev_core.bearing.params import SPACE as BEARING
 
 
 def L(name: str) -> str:
     """The label the page shows for a bearing parameter (Param.label)."""
     return BEARING[name].label
 
-ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
-        "--disable-component-update", "--disable-sync", "--no-first-run"]
+
 ARTIFACTS = Path(__file__).resolve().parents[1] / "artifacts"
-#: ceiling of every wait, in seconds: CI shares its cores with other work, so a condition is
-#: polled until it holds, and only a run that never gets there fails (a page load under software
-#: WebGL on a machine with both cores busy takes tens of seconds)
-CEILING_S = 90.0
-CEILING_MS = int(CEILING_S * 1000)
-
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-@pytest.fixture(scope="module")
-def live():
-    server, dash = start(port=free_port())
-    yield server, dash
-    shutdown(server, dash)
-
-
-@pytest.fixture(scope="module")
-def browser():
-    with sync_api.sync_playwright() as p:
-        b = p.chromium.launch(executable_path=str(CHROMIUM), args=ARGS)
-        yield b
-        b.close()
 
 
 @pytest.fixture(scope="module")
 def shared_page(live, browser):
     server, dash = live
-    pg = browser.new_page(viewport={"width": 1400, "height": 1000})
-    pg.set_default_timeout(CEILING_MS)
-    pg.goto(f"http://127.0.0.1:{server.get_port()}/")
-    pg.get_by_text("Maglev Lab").first.wait_for(timeout=CEILING_MS)
-    pg.get_by_text(re.compile(r"· running ·")).first.wait_for(timeout=CEILING_MS)
+    pg = open_page(browser, server)
     yield pg
     pg.close()
 
@@ -77,10 +38,6 @@ def page(live, shared_page):
     shared_page.get_by_role("tab", name="controls").click()
     number_input(shared_page, L("kp")).wait_for(state="visible", timeout=CEILING_MS)
     return shared_page
-
-
-def wait_until(cond, timeout=CEILING_S, dt=0.05):
-    return polling.wait_until(cond, timeout, dt)
 
 
 def number_input(pg, label: str):
@@ -230,11 +187,7 @@ def test_tabs_share_one_run_late_joiner_gets_state_and_closing_leaks_nothing(liv
     clients_before = len(server.get_clients())
     extra = []
     for _ in range(2):  # two more tabs join late
-        pg = browser.new_page(viewport={"width": 1000, "height": 700})
-        pg.set_default_timeout(CEILING_MS)
-        pg.goto(f"http://127.0.0.1:{server.get_port()}/")
-        pg.get_by_text(re.compile(r"· running ·")).first.wait_for(timeout=CEILING_MS)
-        extra.append(pg)
+        extra.append(open_page(browser, server, {"width": 1000, "height": 700}))
     assert wait_until(lambda: len(server.get_clients()) == clients_before + 2, timeout=CEILING_S)
     # a late joiner sees the run in progress, not a fresh one, and the same one as the first tab
     assert _shown_time(extra[-1]) > 1.0

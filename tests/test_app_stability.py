@@ -8,7 +8,6 @@ the module (the child imports python-control once); each test starts from the pa
 from __future__ import annotations
 
 import os
-import socket
 import subprocess
 import sys
 import time
@@ -18,15 +17,12 @@ import pytest
 
 viser = pytest.importorskip("viser")
 
+from polling import wait_until  # noqa: E402
+from servers import free_port  # noqa: E402
+
 from app.dashboard import Dashboard  # noqa: E402
 from app.stability_panel import ICON  # noqa: E402
 from maglev_core.presets import load_preset  # noqa: E402
-
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 @pytest.fixture(scope="module")
@@ -73,14 +69,11 @@ def test_slider_change_updates_the_badge(dash):
     assert "stable" in before and "ISO zone C" in before
     view.controls.handles["kp"].value = 0.55
     dash.sim.tick(0.01)                        # applies the request; the publish submits the values
-    t0 = time.monotonic()
-    while time.monotonic() - t0 < 120.0:          # worker: submit -> badge result stored
+    def badge_for_new_kp() -> bool:                # worker: submit -> badge result stored
         r = dash.analysis.snapshot("bearing")[0].get("badge")
-        if r is not None and dict(r.values_key[1:]).get("kp") == 0.55:
-            break
-        time.sleep(0.005)
-    else:
-        pytest.fail("no badge for the new kp")
+        return r is not None and dict(r.values_key[1:]).get("kp") == 0.55
+
+    assert wait_until(badge_for_new_kp, 120.0, 0.005), "no badge for the new kp"
     dash.sim.tick(0.01)                        # the next publish writes it
     from app.stability import bearing_badge    # the one verdict (issue 8)
 
@@ -153,16 +146,17 @@ def test_simulation_keeps_running_while_the_analysis_works(dash):
     frames0 = dash.sim.frames
     durations = []
     busy_seen = False
-    t_end = time.monotonic() + 120
     dash.sim.tick(0.02)
-    while time.monotonic() < t_end:
+
+    def frame_then_idle() -> bool:          # a frame every ~20 ms until the analysis is idle
+        nonlocal busy_seen
         t = time.monotonic()
         dash.sim.tick(0.02)
         durations.append(time.monotonic() - t)
         busy_seen |= dash.analysis.snapshot("bearing")[1]
-        if dash.analysis.wait_idle("bearing", 0.0) and len(durations) > 10:
-            break
-        time.sleep(max(0.0, 0.02 - (time.monotonic() - t)))
+        return dash.analysis.wait_idle("bearing", 0.0) and len(durations) > 10
+
+    wait_until(frame_then_idle, 120.0, 0.02)
     assert busy_seen
     assert dash.analysis.wait_idle("bearing", 0.0)
     assert sim.t_s - t_sim0 == pytest.approx(0.02 * (len(durations) + 1), rel=0.05)

@@ -8,37 +8,23 @@ import json
 import re
 import subprocess
 import sys
-import threading
 import time
 from pathlib import Path
 
 import numpy as np
 import pytest
+from browsers import CEILING_MS, CEILING_S, RUNNING, live_server, open_page, wait_until   # skips without Chromium
 
-sync_api = pytest.importorskip("playwright.sync_api")
-CHROMIUM = Path("/usr/bin/chromium")
-if not CHROMIUM.exists():  # pragma: no cover
-    pytest.skip("needs /usr/bin/chromium", allow_module_level=True)
+from app.scene_bearing import BearingFrame
+from maglev_core.bearing.params import SPACE as BEARING
+from maglev_core.presets import load_preset
+from maglev_core.table.params import SPACE as TABLE
 
-from app.scene_bearing import BearingFrame  # noqa: E402
-from app.server import shutdown, start  # noqa: E402
-from maglev_core.bearing.params import SPACE as BEARING  # noqa: E402
-from maglev_core.presets import load_preset  # noqa: E402
-from maglev_core.table.params import SPACE as TABLE  # noqa: E402
-
-from test_app_browser import ARGS, CEILING_MS, CEILING_S, free_port, set_number, wait_until  # noqa: E402
+from test_app_browser import set_number
 
 ROOT = Path(__file__).resolve().parents[1]
 VIEW = {"width": 1280, "height": 720}
 SNAKE = re.compile(r"^[a-z]{2,}_[A-Za-z0-9_]+( \[.*\])?$")
-
-
-@pytest.fixture(scope="module")
-def browser():
-    with sync_api.sync_playwright() as p:
-        b = p.chromium.launch(executable_path=str(CHROMIUM), args=ARGS)
-        yield b
-        b.close()
 
 
 def test_title_and_starting_state_before_the_simulator_exists(browser):
@@ -55,29 +41,19 @@ def test_title_and_starting_state_before_the_simulator_exists(browser):
         seen["seconds"] = time.perf_counter() - t0    # the benchmark reports this figure
         seen["dashboard_built"] = "dash" in seen
 
-    server, dash = start(port=free_port(), on_listening=listening)
-    seen["dash"] = dash
-    try:
-        assert seen["dashboard_built"] is False and seen["seconds"] > 0
-        page.get_by_text(re.compile(r"· running ·")).first.wait_for(timeout=CEILING_MS)
-    finally:
-        page.close()
-        shutdown(server, dash)
-
-
-@pytest.fixture(scope="module")
-def live():
-    server, dash = start(port=free_port())
-    yield server, dash
-    shutdown(server, dash)
+    with live_server(on_listening=listening) as (server, dash):
+        seen["dash"] = dash
+        try:
+            assert seen["dashboard_built"] is False and seen["seconds"] > 0
+            page.get_by_text(RUNNING).first.wait_for(timeout=CEILING_MS)
+        finally:
+            page.close()
 
 
 @pytest.fixture(scope="module")
 def page(live, browser):
     server, dash = live
-    pg = browser.new_page(viewport=VIEW, accept_downloads=True)
-    pg.goto(f"http://127.0.0.1:{server.get_port()}/")
-    pg.get_by_text(re.compile(r"· running ·")).first.wait_for(timeout=CEILING_MS)
+    pg = open_page(browser, server, VIEW, accept_downloads=True)
     yield pg
     pg.close()
 
@@ -239,14 +215,14 @@ def _canvas_png(pg) -> np.ndarray:
 def _settled_canvas(pg) -> np.ndarray:
     """The 3D view once two screenshots in a row are equal (software WebGL draws a few frames
     after a change), polled up to the ceiling."""
-    shot = _canvas_png(pg)
-    end = time.monotonic() + CEILING_S
-    while time.monotonic() < end:
-        again = _canvas_png(pg)
-        if again.shape == shot.shape and np.array_equal(again, shot):
-            return again
-        shot = again
-    return shot
+    shots = [_canvas_png(pg)]
+
+    def settled() -> bool:
+        shots[:] = [shots[-1], _canvas_png(pg)]
+        return shots[0].shape == shots[1].shape and np.array_equal(shots[0], shots[1])
+
+    wait_until(settled, CEILING_S, dt=0.0)
+    return shots[-1]
 
 
 def test_3d_view_pixels_change_with_coil_current_and_orbit(live, fresh):

@@ -10,6 +10,7 @@ import sys
 import time
 from pathlib import Path
 
+import polling
 import pytest
 
 from interruptible import sigint_default
@@ -160,9 +161,7 @@ def test_sigint_during_csv_write_leaves_no_file(tmp_path):
                              "--csv", str(target)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                             env={**os.environ, "PYTHONPATH": str(ROOT)}, preexec_fn=sigint_default)
     try:
-        end = time.monotonic() + CEILING_S
-        while time.monotonic() < end and not list(tmp_path.glob(".out.csv.*.part")) and proc.poll() is None:
-            time.sleep(0.01)
+        polling.wait_until(lambda: list(tmp_path.glob(".out.csv.*.part")) or proc.poll() is not None, CEILING_S, 0.01)
         assert list(tmp_path.glob(".out.csv.*.part")), "the CSV write never started"
         proc.send_signal(signal.SIGINT)
         out, err = proc.communicate(timeout=CEILING_S)

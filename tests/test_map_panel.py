@@ -5,13 +5,12 @@ the current point is marked and follows the inputs, and "go to the best point" /
 
 from __future__ import annotations
 
-import time
-
 import numpy as np
 import pytest
 
 viser = pytest.importorskip("viser")
 
+from polling import wait_until  # noqa: E402
 from servers import unstarted_dashboard  # noqa: E402
 
 from app import map_panel  # noqa: E402
@@ -25,13 +24,12 @@ def dash():
 
 
 def tick_until(d, cond, timeout=240.0):
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
+    """Tick the sim thread by hand until ``cond()`` holds (``tests/polling.py``'s ceiling)."""
+    def ticked() -> bool:
         d.sim.tick(0.02)
-        if cond():
-            return True
-        time.sleep(0.01)
-    return False
+        return cond()
+
+    return wait_until(ticked, timeout, 0.01)
 
 
 def ring_centre(img: np.ndarray) -> tuple[float, float]:

@@ -5,22 +5,16 @@ rotor's axis in the 3D view)."""
 from __future__ import annotations
 
 import re
-import time
-from pathlib import Path
 
 import numpy as np
 import pytest
+from browsers import CEILING_MS, open_page, wait_until   # skips the module without Chromium
 
-sync_api = pytest.importorskip("playwright.sync_api")
-CHROMIUM = Path("/usr/bin/chromium")
-if not CHROMIUM.exists():  # pragma: no cover
-    pytest.skip("needs /usr/bin/chromium", allow_module_level=True)
+from app.scene_rotor import RotorFrame
+from maglev_core.rotor.params import SPACE as ROTOR
 
-from app.scene_rotor import RotorFrame  # noqa: E402
-from maglev_core.rotor.params import SPACE as ROTOR  # noqa: E402
-
-from test_app_teaching_browser import _canvas_png  # noqa: E402
-from test_app_browser import CEILING_MS, browser, live, set_number, wait_until  # noqa: E402,F401 - fixtures
+from test_app_browser import set_number
+from test_app_teaching_browser import _canvas_png
 
 VIEW = {"width": 1280, "height": 720}
 IMG_SRC_JS = """(label) => {
@@ -38,10 +32,7 @@ IMG_SRC_JS = """(label) => {
 @pytest.fixture(scope="module")
 def page(live, browser):
     server, dash = live
-    pg = browser.new_page(viewport=VIEW)
-    pg.set_default_timeout(CEILING_MS)
-    pg.goto(f"http://127.0.0.1:{server.get_port()}/")
-    pg.get_by_text(re.compile(r"· running ·")).first.wait_for(timeout=CEILING_MS)
+    pg = open_page(browser, server, VIEW)
     yield pg
     pg.close()
 
@@ -104,13 +95,13 @@ def test_3d_view_pixels_show_the_tilt(live, page):
         with server.atomic():
             scene.update(frame)
             scene.update_orbits(window)
-        shots = [_canvas_png(page)]
+        shots = []
 
-        def settled() -> bool:
-            time.sleep(0.3)     # poll interval
+        def settled() -> bool:     # polled every 0.3 s: a shot each time, the last two compared
             shots.append(_canvas_png(page))
-            return diff(shots[-1], shots[-2]) == 0 and (previous is None or diff(shots[-1], previous) > 0)
-        assert wait_until(settled, timeout=60.0)
+            return (len(shots) > 1 and diff(shots[-1], shots[-2]) == 0
+                    and (previous is None or diff(shots[-1], previous) > 0))
+        assert wait_until(settled, timeout=60.0, dt=0.3)
         return shots[-1]
 
     ex = scene.default_exaggeration

@@ -11,7 +11,7 @@ import pytest
 viser = pytest.importorskip("viser")
 
 from servers import unstarted_dashboard  # noqa: E402
-from test_tour import apply, last, watch  # noqa: E402
+from test_tour import apply, contact_span_s, last, take_step, watch  # noqa: E402
 
 from app import campbell_job, tours  # noqa: E402
 from app.analysis_worker import AnalysisWorker  # noqa: E402
@@ -156,14 +156,12 @@ def test_rotor_tour(dash):
         return float(np.mean(last(tr, key, dt)))
 
     # 1 the whole rotor at the paper's values, cross-feedback on
-    apply(d, "rotor", 0)
-    tr = watch(d, steps[0].watch_s)
+    tr = take_step(d, "rotor", 0)
     assert not tr["contact"].any()
     assert all(mean(tr, k) == pytest.approx(60.5, abs=3.0) for k in ("x_a_um", "y_a_um", "x_b_um", "y_b_um"))
     assert pp(tr) < 0.05 and mean(tr, "supply_A") == pytest.approx(0.24, abs=0.01)
     # 2 gimbal rate: the rotor tilts, A and B part (DC currents stay at zero)
-    apply(d, "rotor", 1)
-    tr = watch(d, steps[1].watch_s)
+    tr = take_step(d, "rotor", 1)
     assert mean(tr, "x_a_um") == pytest.approx(90.0, abs=5.0) and mean(tr, "x_b_um") == pytest.approx(31.0, abs=5.0)
     assert all(abs(mean(tr, c)) < 0.01 for c in chans) and not tr["contact"].any()
     # 3 PID + C_g without cross-feedback, reset: holds at 200 Hz
@@ -174,18 +172,15 @@ def test_rotor_tour(dash):
     camp = campbell_job.rotor_campbell(d.runs["rotor"].values)      # what the Campbell panel shows
     assert camp["unstable_stretches_hz"][0][0] == pytest.approx(227.0, abs=1.0) and camp["at_speed"]["stable"]
     # 4 spin up to 300 Hz: the backward conical whirl grows, touchdown within 0.5 s
-    apply(d, "rotor", 3)
-    tr = watch(d, steps[3].watch_s)
-    hit = np.flatnonzero(tr["contact"] > 0)
-    assert hit.size and tr["t_s"][hit[0]] - tr["t_s"][0] < 0.5
+    tr = take_step(d, "rotor", 3)
+    span = contact_span_s(tr)
+    assert span is not None and span[0] < 0.5
     # 5 cross-feedback: lifts off at once and settles
-    apply(d, "rotor", 4)
-    tr = watch(d, steps[4].watch_s)
-    hit = np.flatnonzero(tr["contact"] > 0)
-    assert not hit.size or tr["t_s"][hit[-1]] - tr["t_s"][0] < 0.1
+    tr = take_step(d, "rotor", 4)
+    span = contact_span_s(tr)
+    assert span is None or span[1] < 0.1
     assert all(mean(tr, k) == pytest.approx(60.5, abs=3.0) for k in ("x_a_um", "x_b_um"))
     assert campbell_job.rotor_campbell(d.runs["rotor"].values)["unstable_stretches_hz"] == []
     # 6 back to 200 Hz with RC: the paper's figures again
-    apply(d, "rotor", 5)
-    tr = watch(d, steps[5].watch_s)
+    tr = take_step(d, "rotor", 5)
     assert not tr["contact"].any() and pp(tr) < 0.05 and mean(tr, "supply_A") == pytest.approx(0.24, abs=0.01)

@@ -5,13 +5,13 @@ is one line with exit 2 and nothing written, and Ctrl-C keeps the finished point
 import csv
 import json
 import math
-import os
 import signal
 import subprocess
 import sys
 import time
 
 import numpy as np
+import polling
 import pytest
 
 from interruptible import sigint_default
@@ -213,11 +213,8 @@ def test_ctrl_c_keeps_finished_points_and_resume_completes(tmp_path):
     proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                             preexec_fn=sigint_default)
     journal = out / "points.jsonl"
-    deadline = time.monotonic() + 240
-    while time.monotonic() < deadline and proc.poll() is None:
-        if journal.is_file() and journal.read_text().count("\n") >= 1:
-            break
-        time.sleep(0.02)
+    polling.wait_until(lambda: proc.poll() is not None or (journal.is_file() and journal.read_text().count("\n") >= 1),
+                       240, 0.02)
     assert proc.poll() is None, "the sweep ended before it could be interrupted"
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=120)

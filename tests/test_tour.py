@@ -44,6 +44,12 @@ def last(tr: dict, key: str, dt: float, seconds: float = 0.05) -> np.ndarray:
     return tr[key][-int(round(seconds / dt)):]
 
 
+def contact_span_s(tr: dict) -> tuple[float, float] | None:
+    """(first, last) time of backup-bearing contact in ``tr``, from its start; None without contact."""
+    hit = np.flatnonzero(tr["contact"] > 0)
+    return (tr["t_s"][hit[0]] - tr["t_s"][0], tr["t_s"][hit[-1]] - tr["t_s"][0]) if hit.size else None
+
+
 def apply(d: Dashboard, system: str, index: int) -> None:
     tour = d.views[system].tour
     tour.go(index - tour.index)
@@ -60,6 +66,13 @@ def apply(d: Dashboard, system: str, index: int) -> None:
     assert {k for k, v in d.runs[system].values.items() if before.get(k) != v} <= {n for n, _ in step.settings}
 
 
+def take_step(d: Dashboard, system: str, index: int) -> dict:
+    """Apply tour step ``index`` of ``system`` (:func:`apply`) and watch it for its ``watch_s``:
+    the traces of that time."""
+    apply(d, system, index)
+    return watch(d, getattr(tours, system.upper())[index].watch_s)
+
+
 def test_bearing_tour(dash):
     d = dash
     d.sim.command("paper_values")
@@ -68,8 +81,7 @@ def test_bearing_tour(dash):
     dt = d.runs["bearing"].sim.dt_s
     steps = tours.BEARING
     # 1 PID only
-    apply(d, "bearing", 0)
-    tr = watch(d, steps[0].watch_s)
+    tr = take_step(d, "bearing", 0)
     ix = last(tr, "ix_A", dt)
     assert np.mean(ix) == pytest.approx(0.25, abs=0.01) and np.ptp(ix) == pytest.approx(0.36, abs=0.02)
     assert not tr["contact"].any()
@@ -78,35 +90,30 @@ def test_bearing_tour(dash):
     supply_pid = float(np.mean(last(tr, "supply_A", dt)))
     assert supply_pid == pytest.approx(0.49, abs=0.01)
     # 2 C_g
-    apply(d, "bearing", 1)
-    tr = watch(d, steps[1].watch_s)
+    tr = take_step(d, "bearing", 1)
     assert abs(np.mean(last(tr, "ix_A", dt))) < 0.01
     assert np.mean(last(tr, "x_um", dt)) == pytest.approx(60.5, abs=3.0)
     assert np.mean(last(tr, "supply_A", dt)) == pytest.approx(0.29, abs=0.01)
     assert not tr["contact"].any()
     # 3 RC
-    apply(d, "bearing", 2)
-    tr = watch(d, steps[2].watch_s)
+    tr = take_step(d, "bearing", 2)
     drop_db = 20 * np.log10(harmonics_A(tr, 200.0, dt) / h_pid)
     assert drop_db[0] <= -27 and drop_db[1] <= -15 and drop_db[2] <= -9, drop_db
     assert np.ptp(last(tr, "ix_A", dt)) < 0.12 * pp_pid
     assert np.mean(last(tr, "supply_A", dt)) == pytest.approx(0.24, abs=0.01)
     # 4 speed 300 Hz
-    apply(d, "bearing", 3)
-    tr = watch(d, steps[3].watch_s)
+    tr = take_step(d, "bearing", 3)
     assert np.ptp(last(tr, "ix_A", dt)) < 0.1 and not tr["contact"].any()
     # 5 too much k_g: touches down within 1 s (the verdict says unstable beforehand: tests/test_verdict_grid.py)
-    apply(d, "bearing", 4)
-    tr = watch(d, steps[4].watch_s)
-    hit = np.flatnonzero(tr["contact"] > 0)
-    assert hit.size and tr["t_s"][hit[0]] - tr["t_s"][0] < 1.0
+    tr = take_step(d, "bearing", 4)
+    span = contact_span_s(tr)
+    assert span is not None and span[0] < 1.0
     # 6 lift-off: k_g back, the rotor lifts off and settles within 1 s, no reset
-    apply(d, "bearing", 5)
-    tr = watch(d, steps[5].watch_s)
+    tr = take_step(d, "bearing", 5)
     t0 = tr["t_s"][0]
     r = np.hypot(tr["x_um"], tr["y_um"])
-    hit = np.flatnonzero(tr["contact"] > 0)
-    assert not hit.size or tr["t_s"][hit[-1]] - t0 < 1.0
+    span = contact_span_s(tr)
+    assert span is None or span[1] < 1.0
     settled = np.flatnonzero(np.abs(r - 85.6) > 15.0)
     assert not settled.size or tr["t_s"][settled[-1]] - t0 < 1.0
     assert d.runs["bearing"].sim.status()["levitating"]
@@ -130,14 +137,12 @@ def test_table_tour(dash):
     apply(d, "table", 0)
     m = step_metrics(watch(d, steps[0].watch_s))
     assert 2.0 < m["overshoot_pct"] < 8.0 and 0.05 < m["rise_time_s"] < 0.15, m
-    apply(d, "table", 1)
-    tr = watch(d, steps[1].watch_s)
+    tr = take_step(d, "table", 1)
     dz = tr["z_um"] - tr["ref_um"]
     assert 150.0 < np.max(np.abs(dz)) < 250.0
     assert np.max(np.abs(dz[-int(0.1 / dt):])) < 20.0 and not d.runs["table"].sim.status()["diverged"]
     apply(d, "table", 2)
     m_pid = step_metrics(watch(d, steps[2].watch_s))
     assert m_pid["overshoot_pct"] > m["overshoot_pct"] + 3.0 and 8.0 < m_pid["overshoot_pct"] < 14.0, m_pid
-    apply(d, "table", 3)
-    tr = watch(d, steps[3].watch_s)
+    tr = take_step(d, "table", 3)
     assert np.max(np.abs(tr["roll_mrad"])) + np.max(np.abs(tr["pitch_mrad"])) > 0.05

@@ -4,38 +4,23 @@ same values. Every wait polls a condition with a generous ceiling."""
 
 from __future__ import annotations
 
-import re
-from pathlib import Path
-
 import pytest
+from browsers import CEILING_MS, open_page, sync_api, wait_until   # skips the module without Chromium
 
-sync_api = pytest.importorskip("playwright.sync_api")
-CHROMIUM = Path("/usr/bin/chromium")
-if not CHROMIUM.exists():  # pragma: no cover
-    pytest.skip("needs /usr/bin/chromium", allow_module_level=True)
+from app import tours
+from maglev_core.bearing.params import SPACE as BEARING
+from maglev_core.table.params import SPACE as TABLE
 
-from app import tours  # noqa: E402
-from app.server import shutdown, start  # noqa: E402
-from maglev_core.bearing.params import SPACE as BEARING  # noqa: E402
-from maglev_core.table.params import SPACE as TABLE  # noqa: E402
-
-from test_app_browser import ARGS, CEILING_MS, free_port, number_input, wait_until  # noqa: E402
+from test_app_browser import number_input
 
 
 @pytest.fixture(scope="module")
-def live():
-    server, dash = start(port=free_port())
-    try:
-        with sync_api.sync_playwright() as p:
-            browser = p.chromium.launch(executable_path=str(CHROMIUM), args=ARGS)
-            page = browser.new_page(viewport={"width": 1400, "height": 1000})
-            page.goto(f"http://127.0.0.1:{server.get_port()}/")
-            page.get_by_text(re.compile(r"· running ·")).first.wait_for(timeout=CEILING_MS)
-            page.get_by_role("tab", name="controls").click()
-            yield page, dash
-            browser.close()
-    finally:
-        shutdown(server, dash)
+def page(live, browser):
+    server, dash = live
+    pg = open_page(browser, server)
+    pg.get_by_role("tab", name="controls").click()
+    yield pg
+    pg.close()
 
 
 def _button(page, name: str):
@@ -74,8 +59,8 @@ def _shown_number(page, label: str) -> float | None:
         return None
 
 
-def test_bearing_tour_apply_buttons_change_the_controls(live):
-    page, dash = live
+def test_bearing_tour_apply_buttons_change_the_controls(live, page):
+    server, dash = live
     def values():
         return dash.runs["bearing"].values
 
@@ -99,8 +84,8 @@ def test_bearing_tour_apply_buttons_change_the_controls(live):
                       and _shown_number(page, BEARING["speed_hz"].label) == 200.0)
 
 
-def test_table_tour_apply_buttons_change_the_controls(live):
-    page, dash = live
+def test_table_tour_apply_buttons_change_the_controls(live, page):
+    server, dash = live
     dash.sim.command("system", "table")
     assert wait_until(lambda: dash.sim.active == "table")
     _title(page, tours.TABLE, 0).first.wait_for(timeout=CEILING_MS)
