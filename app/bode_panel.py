@@ -22,40 +22,39 @@ ZONE_COLORS = ("#2b8a3e", "#f59f00", "#e8590c")      # limits A|B, B|C, C|D
 ZONE_CHIP = {"A": "green", "B": "green", "C": "yellow", "D": "red"}
 
 
-def _log_x() -> dict:
-    return {"x": viser.uplot.Scale(time=False, distr=3), "y": viser.uplot.Scale(auto=True)}
+def _chart(gui: viser.GuiApi, title: str, *series: viser.uplot.Series):
+    """A uPlot chart over f [Hz] on a log axis (placeholder data until the first result)."""
+    return gui.add_uplot(
+        data=(np.array([1.0, 10.0]), *[np.zeros(2)] * len(series)),
+        series=(viser.uplot.Series(label="f [Hz]"), *series), title=title,
+        scales={"x": viser.uplot.Scale(time=False, distr=3), "y": viser.uplot.Scale(auto=True)}, aspect=1.9,
+        axes=(viser.uplot.Axis(), viser.uplot.Axis(size=62)), legend=viser.uplot.Legend(show=True))
+
+
+def _line(label: str, color: str, width: float = 1.5) -> viser.uplot.Series:
+    return viser.uplot.Series(label=label, stroke=color, width=width)
+
+
+def _guide(label: str, color: str = "#868e96", width: float = 1.0, dash: tuple = (5.0, 4.0)) -> viser.uplot.Series:
+    """A dashed reference line (0 dB, −180°, a zone limit)."""
+    return viser.uplot.Series(label=label, stroke=color, width=width, dash=dash)
 
 
 class BodePanel:
     def __init__(self, gui: viser.GuiApi, tab: Any, worker: Any, system: str = "bearing"):
         self.worker, self.system = worker, system
         self._shown_key: tuple | None = None
-        empty = (np.array([1.0, 10.0]), np.zeros(2))
         with tab:
             self.text = gui.add_markdown("*Bode / ISO: waiting for the linear analysis…*")
-            self.mag = gui.add_uplot(
-                data=(*empty, np.zeros(2)),
-                series=(viser.uplot.Series(label="f [Hz]"),
-                        viser.uplot.Series(label="|L| [dB]", stroke="#1971c2", width=1.5),
-                        viser.uplot.Series(label="0 dB", stroke="#868e96", width=1.0, dash=(5.0, 4.0))),
-                title="Open loop |L(jω)| at the amplifier input", scales=_log_x(), aspect=1.9,
-                axes=(viser.uplot.Axis(), viser.uplot.Axis(size=62)), legend=viser.uplot.Legend(show=True))
-            self.phase = gui.add_uplot(
-                data=(*empty, np.zeros(2)),
-                series=(viser.uplot.Series(label="f [Hz]"),
-                        viser.uplot.Series(label="∠L [deg]", stroke="#9c36b5", width=1.5),
-                        viser.uplot.Series(label="−180° (+k·360°)", stroke="#868e96", width=1.0, dash=(5.0, 4.0))),
-                title="Open loop phase ∠L(jω)", scales=_log_x(), aspect=1.9,
-                axes=(viser.uplot.Axis(), viser.uplot.Axis(size=62)), legend=viser.uplot.Legend(show=True))
-            self.sens = gui.add_uplot(
-                data=(*empty, *[np.zeros(2)] * 3),
-                series=(viser.uplot.Series(label="f [Hz]"),
-                        viser.uplot.Series(label="|S| [dB]", stroke="#d9480f", width=1.8),
-                        *[viser.uplot.Series(label=f"zone {a}|{b} {lim:g} dB", stroke=c, width=1.2, dash=(6.0, 4.0))
-                          for (a, b), lim, c in zip((("A", "B"), ("B", "C"), ("C", "D")), (9.5, 12.0, 14.0),
-                                                    ZONE_COLORS)]),
-                title="Sensitivity |S(jω)| with ISO 14839-3 zone limits", scales=_log_x(), aspect=1.9,
-                axes=(viser.uplot.Axis(), viser.uplot.Axis(size=62)), legend=viser.uplot.Legend(show=True))
+            self.mag = _chart(gui, "Open loop |L(jω)| at the amplifier input",
+                              _line("|L| [dB]", "#1971c2"), _guide("0 dB"))
+            self.phase = _chart(gui, "Open loop phase ∠L(jω)",
+                                _line("∠L [deg]", "#9c36b5"), _guide("−180° (+k·360°)"))
+            self.sens = _chart(gui, "Sensitivity |S(jω)| with ISO 14839-3 zone limits",
+                               _line("|S| [dB]", "#d9480f", 1.8),
+                               *[_guide(f"zone {a}|{b} {lim:g} dB", c, 1.2, (6.0, 4.0))
+                                 for (a, b), lim, c in zip((("A", "B"), ("B", "C"), ("C", "D")), (9.5, 12.0, 14.0),
+                                                           ZONE_COLORS)])
         self.charts = [self.mag, self.phase, self.sens]
 
     def update(self) -> bool:

@@ -94,6 +94,34 @@ class Styled:
         self.handle.aspect = PRESENT_ASPECT if big else NORMAL_ASPECT
 
 
+class Held(Styled):
+    """A chart that can hold its last drawn data as a faded reference ("compare runs",
+    app/reference.py). Subclasses keep ``_last = (x, [y, ...])`` of the last drawn frame and
+    build ``handle.series`` in ``_series_specs()`` (with the ghost series while ``reference``)."""
+
+    _last: tuple[np.ndarray, list[np.ndarray]] | None
+    reference: tuple[np.ndarray, list[np.ndarray]] | None
+
+    def _series_specs(self) -> tuple:
+        raise NotImplementedError
+
+    def hold(self) -> bool:
+        """Freeze the last drawn data as ghost traces (drawn until :meth:`clear_reference`)."""
+        if self._last is None:
+            return False
+        x, ys = self._last
+        self.reference = (x.copy(), [y.copy() for y in ys])
+        self.handle.series = self._series_specs()
+        return True
+
+    def clear_reference(self) -> None:
+        if self.reference is not None:
+            self.reference = None
+            self.handle.series = self._series_specs()
+            if self._last is not None:
+                self.handle.data = (self._last[0], *self._last[1])
+
+
 @dataclass(frozen=True)
 class Series:
     key: str        # trace channel (unit in the name)
@@ -107,7 +135,7 @@ class TimePlotSpec:
     series: tuple[Series, ...]
 
 
-class TimePlot(Styled):
+class TimePlot(Held):
     """One uPlot chart of several channels over the plot window."""
 
     def __init__(self, gui: viser.GuiApi, spec: TimePlotSpec, available: set[str], window_s: float = 0.2):
@@ -135,23 +163,7 @@ class TimePlot(Styled):
         ghosts = [ghost_series(s.label, s.color) for s in self.series] if self.reference is not None else []
         return (viser.uplot.Series(label="t − now [s]"), *live, *ghosts)
 
-    # -- compare runs (app/reference.py) --------------------------------------------------
-    def hold(self) -> bool:
-        """Freeze the current window as ghost traces (drawn until :meth:`clear_reference`)."""
-        if self._last is None:
-            return False
-        tx, ys = self._last
-        self.reference = (tx.copy(), [y.copy() for y in ys])
-        self.handle.series = self._series_specs()
-        return True
-
-    def clear_reference(self) -> None:
-        if self.reference is not None:
-            self.reference = None
-            self.handle.series = self._series_specs()
-            if self._last is not None:
-                self.handle.data = (self._last[0], *self._last[1])
-
+    # -- compare runs (app/reference.py; hold / clear_reference: Held) --------------------
     def _ghosts(self, tx: np.ndarray) -> list[np.ndarray]:
         if self.reference is None:
             return []
@@ -208,7 +220,7 @@ class TimePlot(Styled):
         self.handle.data = (tx, *shown)
 
 
-class SpectrumPlot(Styled):
+class SpectrumPlot(Held):
     """Amplitude spectrum of one channel over the last ``seconds`` (log amplitude).
 
     The y scale is *held*: it only grows (to the next decade above the largest line seen
@@ -228,8 +240,8 @@ class SpectrumPlot(Styled):
         self.label = label
         self.floor = 1e-3 if self.gain != 1.0 else 1e-6
         self.top = 10 * self.floor
-        self.reference: tuple[np.ndarray, np.ndarray] | None = None
-        self._last: tuple[np.ndarray, np.ndarray] | None = None
+        self.reference: tuple[np.ndarray, list[np.ndarray]] | None = None   # held: (f, [amplitude])
+        self._last: tuple[np.ndarray, list[np.ndarray]] | None = None
         self.handle = gui.add_uplot(
             data=(np.array([0.0, f_max_hz]), np.array([self.floor, self.floor])),
             series=self._series_specs(),
@@ -254,20 +266,6 @@ class SpectrumPlot(Styled):
         self.top = 10 * self.floor
         self.handle.scales = self._scales()
 
-    def hold(self) -> bool:
-        if self._last is None:
-            return False
-        self.reference = (self._last[0].copy(), self._last[1].copy())
-        self.handle.series = self._series_specs()
-        return True
-
-    def clear_reference(self) -> None:
-        if self.reference is not None:
-            self.reference = None
-            self.handle.series = self._series_specs()
-            if self._last is not None:
-                self.handle.data = self._last
-
     def update(self, window: Traces, dt: float) -> None:
         x = window.get(self.key)
         if x is None:
@@ -278,10 +276,10 @@ class SpectrumPlot(Styled):
         f, a = amplitude_spectrum(x[-n:], dt)
         keep = (f > 0) & (f <= self.f_max_hz)
         f, a = f[keep], np.maximum(self.gain * a[keep], self.floor)
-        self._last = (f, a)
+        self._last = (f, [a])
         data = [f, a]
         if self.reference is not None:
-            data.append(np.maximum(np.interp(f, *self.reference), self.floor))
+            data.append(np.maximum(np.interp(f, self.reference[0], self.reference[1][0]), self.floor))
         peak = max(float(y.max()) for y in data[1:])
         if peak > self.top:        # the held scale only grows, in decades
             self.top = 10.0 ** math.ceil(math.log10(peak * 1.05))

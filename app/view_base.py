@@ -13,6 +13,7 @@ A new machine (a view class) subclasses :class:`MachineView`, builds its handles
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -33,8 +34,31 @@ class ViewSettings:
     window_s: float = 0.2
 
 
+@dataclass
+class Frame:
+    """What :meth:`MachineView._frame` reads for one published frame."""
+    sim: Any        # the simulator (``dt_s``, ``status()``)
+    dt: float       # its sample time [s]
+    w: dict         # the newest max(plot window, the view's history) of every channel
+    tw: dict        # the newest plot window of every channel (what the time plots draw)
+
+
 def _fmt(x: float, unit: str, digits: int = 3) -> str:
     return fmt(x, unit, digits)   # meaningful digits, 0 below the model's resolution (numbers.py)
+
+
+def _status_flags(status: dict, *extra: str) -> str:
+    """The controller's state under the live figures, from the simulator's ``status()``: C_g
+    and RC (with its delay) when active, ``extra`` flags, amplifier saturation."""
+    flags = []
+    if status.get("cg_active"):
+        flags.append("C_g on")
+    if status.get("rc_active"):
+        flags.append(f"RC on (delay {status.get('rc_delay_samples', float('nan')):.2f} samples)")
+    flags += extra
+    if status.get("saturated"):
+        flags.append("**amplifier saturated**")
+    return " · ".join(flags) or "PID only"
 
 
 class MachineView:
@@ -50,6 +74,24 @@ class MachineView:
     spectrum: Any = None              # app.plots.SpectrumPlot, if the view has one
     analysis_folder: Any = None       # where attach_analysis puts the stability panel
     stability: Any = None             # the stability panel (update(values) every frame)
+    _frames = 0                       # frames published (figures and orbits every few)
+    _angle = 0.0                      # the drawn spin angle [rad]
+    _t_last: float | None = None      # simulated time of the last spin step (None: start again)
+
+    def _begin(self, server: Any, scene_class: Any, run: Any) -> Any:
+        """The start of every ``__init__``: the scene of ``run.values``; the GUI (returned)."""
+        self._gui = server.gui
+        self.scene = scene_class(server, run.values)
+        return self._gui
+
+    def _param_controls(self, run: Any, requests: Any, **kwargs: Any) -> ParamControls:
+        """The controls of the machine's SPACE at ``run.values`` (:class:`ParamControls`)."""
+        return ParamControls(self._gui, run.system.space, run.values, requests, **kwargs)
+
+    @staticmethod
+    def _channels(run: Any) -> set[str]:
+        """The simulator's trace channels (a time plot draws the series it has)."""
+        return {c.name for c in run.system.Simulator.channels}
 
     @property
     def charts(self) -> list:
@@ -72,10 +114,11 @@ class MachineView:
 
     def show_values(self, run: Any) -> None:
         """Sim thread, after a reset or a preset: the controls show ``run.values``; a held
-        spectrum scale starts again."""
+        spectrum scale starts again, and so does the spin angle's clock."""
         self.controls.show(run.values)
         if self.spectrum is not None:
             self.spectrum.reset_scale()
+        self._t_last = None
 
     def on_action(self, run: Any, action: str) -> None:
         """Sim thread: ``action`` was triggered on ``run`` (default: nothing to show)."""
@@ -94,5 +137,35 @@ class MachineView:
         if self.stability is not None:
             self.stability.update(values)
 
+    def _frame(self, run: Any, settings: ViewSettings, history_s: float = 0.0) -> Frame | None:
+        """The start of every :meth:`publish`: the stability panel, then (None before the first
+        samples) the frame's windows of the trace buffer — ``history_s`` is how much more than
+        the plot window the view reads (a spectrum, the figures) — and the scene's exaggeration."""
+        self._update_stability(run.values)
+        sim, buf = run.sim, run.buffer
+        if sim is None or buf is None or len(buf) == 0:
+            return None
+        self._frames += 1
+        dt = sim.dt_s
+        w = buf.latest(int(round(max(settings.window_s, history_s) / dt)))
+        n_win = int(round(settings.window_s / dt))
+        self.scene.exaggeration = settings.exaggeration or self.scene.default_exaggeration
+        return Frame(sim, dt, w, {k: v[-n_win:] for k, v in w.items()})
 
-__all__ = ["MachineView", "Tabs", "ViewSettings"]
+    def _spin(self, speed_hz: float, t_now: float) -> float:
+        """The drawn rotor angle at simulated time ``t_now``: the spin slowed down by the
+        scene's ``g.spin_slowdown``, advanced in simulated time (so it stops with the run)."""
+        if self._t_last is not None:
+            self._angle += 2 * math.pi * speed_hz / self.scene.g.spin_slowdown * (t_now - self._t_last)
+            self._angle %= 2 * math.pi
+        self._t_last = t_now
+        return self._angle
+
+    def _plot(self, tw: dict, settings: ViewSettings) -> None:
+        """Every time plot over the plot window."""
+        for p in self.time_plots:
+            p.set_window(settings.window_s)
+            p.update(tw)
+
+
+__all__ = ["Frame", "MachineView", "Tabs", "ViewSettings"]

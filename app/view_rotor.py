@@ -8,7 +8,6 @@ Parameters the rotor does not run here are shown disabled with the reason
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 import numpy as np
@@ -19,11 +18,11 @@ from maglev_core.bearing import params as BP
 from maglev_core.rotor import params as RP
 
 from . import tours
-from .panels import ParamControls, Requests, tour_in_controls
+from .panels import Requests, tour_in_controls
 from .plots import OrbitScope, Series, TimePlot, TimePlotSpec
 from .scene_rotor import RotorFrame, RotorScene, rigid_pose
 from .sim_thread import Run
-from .view_base import MachineView, Tabs, ViewSettings, _fmt
+from .view_base import MachineView, Tabs, ViewSettings, _fmt, _status_flags
 
 #: what the dashboard does not run of the rotor's SPACE, and why (the model's own list first)
 RUNUP_WHY = ("the run-up runs from the command line (maglev simulate xu2017-rotor --set scenario=run-up); "
@@ -41,12 +40,11 @@ class RotorView(MachineView):
     FIGURE_WINDOW_S = 0.05   # as the bearing's (and the CLI report's) windows
 
     def __init__(self, server: viser.ViserServer, tabs: Tabs, run: Run, requests: Requests):
-        gui = server.gui
+        gui = self._begin(server, RotorScene, run)
         values = run.values
-        self.scene = RotorScene(server, values)
         with tabs.controls:
-            self.controls = ParamControls(gui, run.system.space, values, requests,
-                                          expand=(RP.CROSS, RP.GIMBAL, BP.DISTURBANCE), unavailable=UNAVAILABLE)
+            self.controls = self._param_controls(run, requests, expand=(RP.CROSS, RP.GIMBAL, BP.DISTURBANCE),
+                                                 unavailable=UNAVAILABLE)
             self.tour = tour_in_controls(gui, tours.ROTOR, self.controls, requests, "rotor")
         with tabs.plots:
             self.figures = gui.add_markdown("*waiting for data*")
@@ -55,7 +53,7 @@ class RotorView(MachineView):
                                                   visible=False)
             limit = 1.2 * float(values["clearance_um"])
             self.orbits = {end: OrbitScope(gui, limit, title=f"Orbit at bearing {end}") for end in "AB"}
-            available = {c.name for c in run.system.Simulator.channels}
+            available = self._channels(run)
             self.time_plots = [
                 TimePlot(gui, TimePlotSpec("Coil currents [A]", tuple(
                     Series(f"i_{c}_A", f"i {c[0].upper()}-{c[1]} [A]", col) for c, col in zip(CHANNELS, COLORS))),
@@ -65,10 +63,6 @@ class RotorView(MachineView):
                          available),
                 TimePlot(gui, TimePlotSpec("Supply power [W]", (Series("power_W", "P [W]", "#2f9e44"),)), available),
             ]
-        self._angle = 0.0
-        self._t_last: float | None = None
-        self._frame = 0
-        self._gui = gui
 
     def attach_analysis(self, worker: Any) -> None:
         """The live Campbell panel in its folder (main thread, before the sim thread starts)."""
@@ -81,39 +75,23 @@ class RotorView(MachineView):
         for o in self.orbits.values():
             o.handle.visible = visible
 
-    def show_values(self, run: Run) -> None:
-        super().show_values(run)
-        self._t_last = None
-
     def publish(self, run: Run, settings: ViewSettings) -> None:
-        self._update_stability(run.values)
-        sim, buf = run.sim, run.buffer
-        if sim is None or buf is None or len(buf) == 0:
+        f = self._frame(run, settings, self.FIGURE_WINDOW_S)
+        if f is None:
             return
-        self._frame += 1
-        dt = sim.dt_s
-        w = buf.latest(int(round(max(settings.window_s, self.FIGURE_WINDOW_S) / dt)))
-        t_now = float(w["t_s"][-1])
-        if self._t_last is not None:   # slowed visual spin, in simulated time
-            self._angle += 2 * math.pi * run.values["speed_hz"] / self.scene.g.spin_slowdown * (t_now - self._t_last)
-            self._angle %= 2 * math.pi
-        self._t_last = t_now
-        self.scene.exaggeration = settings.exaggeration or self.scene.default_exaggeration
-        n_frame = max(1, int(round(FRAME_S / dt)))
+        w, tw = f.w, f.tw
+        angle = self._spin(run.values["speed_hz"], float(w["t_s"][-1]))
+        n_frame = max(1, int(round(FRAME_S / f.dt)))
         self.scene.update(RotorFrame(*(float(w[k][-1]) for k in ("x_a_um", "y_a_um", "x_b_um", "y_b_um")),
-                                     tuple(float(w[f"i_{c}_A"][-1]) for c in CHANNELS), self._angle,
+                                     tuple(float(w[f"i_{c}_A"][-1]) for c in CHANNELS), angle,
                                      bool(np.any(w["contact"][-n_frame:] > 0))))
-        n_win = int(round(settings.window_s / dt))
-        tw = {k: v[-n_win:] for k, v in w.items()}
-        for p in self.time_plots:
-            p.set_window(settings.window_s)
-            p.update(tw)
-        if self._frame % 3 == 0:
+        self._plot(tw, settings)
+        if self._frames % 3 == 0:
             for end, o in self.orbits.items():
                 o.update(tw[f"x_{end.lower()}_um"], tw[f"y_{end.lower()}_um"])
             self.scene.update_orbits(tw)
-        if self._frame % 6 == 0:
-            self.figures.content = self._figures(w, dt, sim.status(), run.values)
+        if self._frames % 6 == 0:
+            self.figures.content = self._figures(w, f.dt, f.sim.status(), run.values)
 
     def _figures(self, w: dict, dt: float, status: dict, values: dict) -> str:
         n = int(round(self.FIGURE_WINDOW_S / dt))
@@ -128,18 +106,10 @@ class RotorView(MachineView):
         rows += [f"| tilt x / y (mean) | {_fmt(tilt[0], 'µrad')} / {_fmt(tilt[1], 'µrad')} |",
                  f"| supply current | {_fmt(metrics.dc(last['supply_A']), 'A')} |",
                  f"| supply power | {_fmt(metrics.dc(last['power_W']), 'W')} |"]
-        flags = []
-        if status.get("cg_active"):
-            flags.append("C_g on")
-        if status.get("rc_active"):
-            flags.append(f"RC on (delay {status.get('rc_delay_samples', float('nan')):.2f} samples)")
-        if values.get("enable_cross"):
-            flags.append(f"cross-feedback c_v = {values['cross_velocity_gain']:g}")
-        if status.get("saturated"):
-            flags.append("**amplifier saturated**")
+        cross = (f"cross-feedback c_v = {values['cross_velocity_gain']:g}",) if values.get("enable_cross") else ()
         return (f"**Last {self.FIGURE_WINDOW_S * 1000:.0f} ms**, whole rotor (maglev_core.metrics; tilt = "
                 f"(B − A)/(z_B − z_A))\n\n| | |\n|---|---|\n" + "\n".join(rows) + "\n\n"
-                + (" · ".join(flags) or "PID only"))
+                + _status_flags(status, *cross))
 
 
 __all__ = ["RotorView", "UNAVAILABLE"]

@@ -14,7 +14,7 @@ from maglev_core.table import params as TP
 from maglev_core.table.scenario import RECOVERY_BAND_MM, push_figures
 
 from . import tours
-from .panels import ParamControls, Requests, action_buttons, group_folder, tour_in_controls
+from .panels import Requests, action_buttons, group_folder, tour_in_controls
 from .plots import Series, TimePlot, TimePlotSpec
 from .scene_table import TableFrame, TableScene
 from .sim_thread import Run
@@ -27,16 +27,13 @@ class TableView(MachineView):
     name = "table"
 
     def __init__(self, server: viser.ViserServer, tabs: Tabs, run: Run, requests: Requests):
-        gui = server.gui
-        values = run.values
-        self.scene = TableScene(server, values)
+        gui = self._begin(server, TableScene, run)
         with tabs.controls:
             with gui.add_folder("actions", expand_by_default=True) as self.actions_folder:
                 self.buttons = action_buttons(gui, "table", run.system.Simulator.actions, requests,
                                               {"step": "set-point step (lift-off / back)",
                                                "push": "push (force pulse, ≈ 0.2 mm)"})
-            self.controls = ParamControls(gui, run.system.space, values, requests,
-                                          expand=(TP.CONTROL, TP.GAINS_Z, TP.MISMATCH))
+            self.controls = self._param_controls(run, requests, expand=(TP.CONTROL, TP.GAINS_Z, TP.MISMATCH))
             self.analysis_folder = gui.add_folder(
                 "stability (linear analysis) ", expand_by_default=True, visible=False,
                 order=group_folder(self.controls, TP.GAINS_P).order + 0.5)
@@ -45,7 +42,7 @@ class TableView(MachineView):
                                          above=self.actions_folder)
         with tabs.plots:
             self.figures = gui.add_markdown("*press step or push*")
-            available = {c.name for c in run.system.Simulator.channels}
+            available = self._channels(run)
             self.time_plots = [
                 TimePlot(gui, TimePlotSpec("Heave z [µm]", (Series("z_um", "z [µm]", "#1971c2"),
                                                             Series("ref_um", "set-point [µm]", "#868e96"))),
@@ -62,8 +59,6 @@ class TableView(MachineView):
         self._step: tuple[float, float, float] | None = None   # (t, from µm, to µm)
         self._push_t: float | None = None
         self._push_wall = -math.inf
-        self._frame = 0
-        self._gui = gui
 
     def attach_analysis(self, worker: Any) -> None:
         """Per-axis stability badge in the analysis folder (main thread, before the sim starts)."""
@@ -90,24 +85,18 @@ class TableView(MachineView):
             self._push_wall = time.monotonic()
 
     def publish(self, run: Run, settings: ViewSettings) -> None:
-        self._update_stability(run.values)
-        sim, buf = run.sim, run.buffer
-        if sim is None or buf is None or len(buf) == 0:
+        f = self._frame(run, settings)
+        if f is None:
             return
-        self._frame += 1
-        dt = sim.dt_s
-        w = buf.latest(int(round(settings.window_s / dt)))
-        status = sim.status()
-        self.scene.exaggeration = settings.exaggeration or self.scene.default_exaggeration
+        w = f.tw
+        status = f.sim.status()
         self.scene.update(TableFrame(float(w["z_um"][-1]), float(w["roll_mrad"][-1]), float(w["pitch_mrad"][-1]),
                                      tuple(float(w[f"i{k}_A"][-1]) for k in range(1, 5)),
                                      bool(status.get("touchdown")),
                                      time.monotonic() - self._push_wall < PUSH_SHOWN_S))
-        for p in self.time_plots:
-            p.set_window(settings.window_s)
-            p.update(w)
-        if self._frame % 6 == 0:
-            self.figures.content = self._figures(buf, w, status)
+        self._plot(w, settings)
+        if self._frames % 6 == 0:
+            self.figures.content = self._figures(run.buffer, w, status)
 
     def _figures(self, buf: Any, w: dict, status: dict) -> str:
         rows = [f"| heave z now | {_fmt(float(w['z_um'][-1]), 'µm')} |",

@@ -3,7 +3,6 @@
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 import viser
@@ -12,11 +11,11 @@ from maglev_core.bearing import params as P
 from maglev_core.bearing.scenario import live_metrics
 
 from . import tours
-from .panels import ParamControls, Requests, group_folder, tour_in_controls
+from .panels import Requests, group_folder, tour_in_controls
 from .plots import OrbitScope, Series, SpectrumPlot, TimePlot, TimePlotSpec
 from .scene_bearing import BearingFrame, BearingScene
 from .sim_thread import Run
-from .view_base import MachineView, Tabs, ViewSettings, _fmt
+from .view_base import MachineView, Tabs, ViewSettings, _fmt, _status_flags
 
 
 class BearingView(MachineView):
@@ -24,12 +23,10 @@ class BearingView(MachineView):
     FIGURE_WINDOW_S = 0.05   # the CLI report's windows are 50 ms too
 
     def __init__(self, server: viser.ViserServer, tabs: Tabs, run: Run, requests: Requests):
-        gui = server.gui
+        gui = self._begin(server, BearingScene, run)
         values = run.values
-        self.scene = BearingScene(server, values)
         with tabs.controls:
-            self.controls = ParamControls(gui, run.system.space, values, requests,
-                                          expand=(P.PID, P.LOW_POWER, P.DISTURBANCE))
+            self.controls = self._param_controls(run, requests, expand=(P.PID, P.LOW_POWER, P.DISTURBANCE))
             #: the linear analysis (issue 5), right after the gains (filled by attach_analysis)
             self.analysis_folder = gui.add_folder(
                 "stability (linear analysis)", expand_by_default=True, visible=False,
@@ -38,7 +35,7 @@ class BearingView(MachineView):
             self.tour = tour_in_controls(gui, tours.BEARING, self.controls, requests, "bearing")
         with tabs.plots:
             self.figures = gui.add_markdown("*waiting for data*")
-            available = {c.name for c in run.system.Simulator.channels}
+            available = self._channels(run)
             self.time_plots = [
                 TimePlot(gui, TimePlotSpec("Coil current [A]", (Series("ix_A", "i_x [A]", "#1971c2"),
                                                                 Series("iy_A", "i_y [A]", "#e8590c"))), available),
@@ -48,10 +45,6 @@ class BearingView(MachineView):
             ]
             self.spectrum = SpectrumPlot(gui, "ix_A", "i_x [A]", seconds=0.1, f_max_hz=1500.0)
             self.orbit = OrbitScope(gui, limit_um=1.2 * float(values["clearance_um"]))
-        self._angle = 0.0
-        self._t_last: float | None = None
-        self._frame = 0
-        self._gui = gui
 
     def attach_analysis(self, worker: Any) -> None:
         """Fill the analysis folder (main thread, before the sim thread starts): badge,
@@ -67,48 +60,25 @@ class BearingView(MachineView):
         super().set_visible(visible)
         self.orbit.handle.visible = visible
 
-    def show_values(self, run: Run) -> None:
-        super().show_values(run)
-        self._t_last = None
-
     def publish(self, run: Run, settings: ViewSettings) -> None:
-        self._update_stability(run.values)
-        sim, buf = run.sim, run.buffer
-        if sim is None or buf is None or len(buf) == 0:
+        f = self._frame(run, settings, self.spectrum.seconds)
+        if f is None:
             return
-        self._frame += 1
-        dt = sim.dt_s
-        w = buf.latest(int(round(max(settings.window_s, self.spectrum.seconds) / dt)))
-        t_now = float(w["t_s"][-1])
-        if self._t_last is not None:   # slowed visual spin, in simulated time
-            self._angle += 2 * math.pi * run.values["speed_hz"] / self.scene.g.spin_slowdown * (t_now - self._t_last)
-            self._angle %= 2 * math.pi
-        self._t_last = t_now
-        status = sim.status()
-        self.scene.exaggeration = settings.exaggeration or self.scene.default_exaggeration
+        w, tw = f.w, f.tw
+        angle = self._spin(run.values["speed_hz"], float(w["t_s"][-1]))
+        status = f.sim.status()
         self.scene.update(BearingFrame(float(w["x_um"][-1]), float(w["y_um"][-1]), float(w["ix_A"][-1]),
-                                       float(w["iy_A"][-1]), self._angle, bool(status.get("touchdown"))))
-        n_win = int(round(settings.window_s / dt))
-        tw = {k: v[-n_win:] for k, v in w.items()}
-        for p in self.time_plots:
-            p.set_window(settings.window_s)
-            p.update(tw)
-        self.spectrum.update(w, dt)
-        if self._frame % 3 == 0:
+                                       float(w["iy_A"][-1]), angle, bool(status.get("touchdown"))))
+        self._plot(tw, settings)
+        self.spectrum.update(w, f.dt)
+        if self._frames % 3 == 0:
             self.orbit.update(tw["x_um"], tw["y_um"])
             self.scene.orbit.update(tw["x_um"], tw["y_um"], self.scene.exaggeration)   # 3D inset
-        if self._frame % 6 == 0:
+        if self._frames % 6 == 0:
             self.figures.content = self._figures(w, status)
 
     def _figures(self, w: dict, status: dict) -> str:
         m = live_metrics(w, self.FIGURE_WINDOW_S)
-        flags = []
-        if status.get("cg_active"):
-            flags.append("C_g on")
-        if status.get("rc_active"):
-            flags.append(f"RC on (delay {status.get('rc_delay_samples', float('nan')):.2f} samples)")
-        if status.get("saturated"):
-            flags.append("**amplifier saturated**")
         return (
             f"**Last {self.FIGURE_WINDOW_S * 1000:.0f} ms** (maglev_core.bearing.scenario, as the CLI report)\n\n"
             f"| | |\n|---|---|\n"
@@ -119,7 +89,7 @@ class BearingView(MachineView):
             f"| supply power | {_fmt(m['power_W'], 'W')} |\n"
             f"| offset x / y | {_fmt(m['offset_x_um'], 'µm')} / {_fmt(m['offset_y_um'], 'µm')} |\n"
             f"| orbit p-p x | {_fmt(m['orbit_pp_x_um'], 'µm')} |\n\n"
-            + (" · ".join(flags) or "PID only")
+            + _status_flags(status)
         )
 
 
