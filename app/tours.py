@@ -83,13 +83,13 @@ ROTOR = [
              "two orbits part, and the rotor tilt in 3D.",
              settings=(("gimbal_rate_deg_s", 5.73),), watch_s=2.0),
     TourStep("PID + C_g, no cross-feedback",
-             "Gimbal back to 0, RC and cross-feedback off, and a reset (the rotor switches RC as a step, and "
-             "RC carries part of the DC current: switching it off while running throws the rotor onto its "
-             "backup bearing; the bearing's ramped switching is not in the rotor yet). At 200 Hz the loop "
-             "holds (p-p current ≈ 0.37 A), but the *Campbell diagram* now shades the speeds from ≈ 227 Hz: "
-             "the backward conical whirl (precession, ≈ 38 Hz) turns unstable at 224.3 Hz.",
+             "Gimbal back to 0, RC and cross-feedback off, no reset: RC ramps out over 0.5 s (bumpless, as "
+             "in the bearing), and the gimbal moment that stops at once swings bearing A out to ≈ 140 µm "
+             "for a moment, short of the 150 µm backup bearing. At 200 Hz the loop holds (p-p current "
+             "≈ 0.37 A), but the *Campbell diagram* now shades the speeds from ≈ 227 Hz: the backward "
+             "conical whirl (precession, ≈ 38 Hz) turns unstable at 224.3 Hz.",
              settings=(("gimbal_rate_deg_s", 0.0), ("enable_rc", False), ("enable_cross", False)),
-             reset=True, watch_s=2.0),
+             watch_s=2.0),
     TourStep("Spin up until a whirl mode is lost",
              "Speed 300 Hz: the green marker is in the shaded stretch. The precession (≈ 34 Hz) grows at "
              "≈ 32 /s and the rotor touches down within 0.5 s, whirling on its backup bearings (red); the "

@@ -7,8 +7,9 @@ the preset's simulator once; the parent then asks the workers in turn, many shor
 time the kernel alone over ``--seconds`` of simulated time. Alternating short rounds makes a
 shared, busy machine slow both sides alike; the best of the rounds is compared.
 
-Prints per machine (bearing xu2017 ``kernel.run``; table hu2009 ``kernel.step``) the best
-ns/sample of A (the other tree) and B (this tree) and B/A − 1.
+Prints per machine (bearing xu2017 ``kernel.run``; table hu2009 ``kernel.step``; the whole
+rotor xu2017-rotor ``kernel.run``, the preset's blocks) the best ns/sample of A (the other
+tree) and B (this tree) and B/A − 1.
 """
 
 from __future__ import annotations
@@ -35,6 +36,14 @@ if machine == "bearing":
     out = np.empty((n, len(K.COLUMNS)))
     def once():
         K.run(n, sim._co, sim._st.copy(), sim._buf.copy(), out)
+elif machine == "rotor":
+    from maglev_core.rotor import Simulator, kernel as K
+    sim = Simulator(load_preset("xu2017-rotor").values)   # the preset's blocks (notch off: older trees refuse it)
+    sim.advance(100)
+    n = int(seconds * sim._values["sample_rate_hz"])
+    out = np.empty((n, len(K.COLUMNS)))
+    def once():
+        K.run(n, sim._co, sim._st.copy(), sim._buf.copy(), sim._grid_rows, out)
 else:
     from maglev_core.table import Simulator
     from maglev_core.table import kernel as K
@@ -85,8 +94,10 @@ def main() -> None:
     ap.add_argument("other_tree", type=Path, help="source tree to compare against (A), e.g. a worktree of HEAD~1")
     ap.add_argument("--rounds", type=int, default=15)
     ap.add_argument("--seconds", type=float, default=0.5, help="simulated seconds per timed call")
+    ap.add_argument("--machines", nargs="+", default=("bearing", "table", "rotor"),
+                    choices=("bearing", "table", "rotor"))
     args = ap.parse_args()
-    for machine in ("bearing", "table"):
+    for machine in args.machines:
         a, b = compare(args.other_tree.resolve(), HERE, machine, args.rounds, args.seconds)
         print(f"{machine:8s} kernel: A {a:6.1f} ns/sample, B (this tree) {b:6.1f} ns/sample, B/A - 1 = {b / a - 1:+.1%}")
 

@@ -71,12 +71,14 @@ def main() -> None:
 
 
 def rotor_whole(sim_s: float) -> None:
-    """xu2017-rotor: 4 DOF, four channels, every block on (C_g, RC, cross-feedback, gimbal rate)."""
+    """xu2017-rotor: 4 DOF, four channels, every block on (C_g, RC, a 2x speed-tracking notch,
+    cross-feedback, gimbal rate; the supervisor's lift-off logic and ramps as in the preset)."""
     from maglev_core.presets import load_preset
     from maglev_core.rotor import Simulator as RotorSimulator
     from maglev_core.rotor import kernel as rk
 
-    v = dict(load_preset("xu2017-rotor").values, enable_cross=True, gimbal_rate_deg_s=1.0, enable_at_s=0.0)
+    v = dict(load_preset("xu2017-rotor").values, enable_cross=True, gimbal_rate_deg_s=1.0, enable_at_s=0.0,
+             enable_notch=True, notch_track_order=2.0)
     fs = v["sample_rate_hz"]
     sim = RotorSimulator(v)
     sim.advance(100)

@@ -9,12 +9,15 @@ from maglev_core.bearing import chain as bearing_chain
 from maglev_core.bearing import kernel as bearing_kernel
 from maglev_core.bearing.params import SPACE as BEARING_SPACE
 from maglev_core.layout import Block, Layout, ensure_current
+from maglev_core.rotor import chain as rotor_chain
+from maglev_core.rotor import kernel as rotor_kernel
+from maglev_core.rotor.params import SPACE as ROTOR_SPACE
 from maglev_core.table import chain as table_chain
 from maglev_core.table import kernel as table_kernel
 from maglev_core.table.params import SPACE as TABLE_SPACE
 
 
-@pytest.mark.parametrize("chain", [bearing_chain, table_chain], ids=["bearing", "table"])
+@pytest.mark.parametrize("chain", [bearing_chain, table_chain, rotor_chain], ids=["bearing", "table", "rotor"])
 def test_slots_tile_the_arrays_without_overlap(chain):
     L = chain.LAYOUT
     for table, size in ((L._coef, L.n_coef), (L._glob, L.n_state)):
@@ -26,8 +29,8 @@ def test_slots_tile_the_arrays_without_overlap(chain):
         assert np.all(used == 1)
 
 
-@pytest.mark.parametrize("chain,space", [(bearing_chain, BEARING_SPACE), (table_chain, TABLE_SPACE)],
-                         ids=["bearing", "table"])
+@pytest.mark.parametrize("chain,space", [(bearing_chain, BEARING_SPACE), (table_chain, TABLE_SPACE),
+                                         (rotor_chain, ROTOR_SPACE)], ids=["bearing", "table", "rotor"])
 def test_every_declared_param_exists(chain, space):
     assert set(chain.LAYOUT.params()) <= set(space.names)
 
@@ -37,6 +40,16 @@ def test_kernel_indices_come_from_the_layout():
     assert bearing_kernel.AXIS == L.stride and bearing_kernel.N_STATE == L.n_state
     assert bearing_kernel.GI == L.state("cg", "gi") and bearing_kernel.CG_ON == L.coef("cg", "on")
     assert table_kernel.S_INT == table_chain.LAYOUT.glob("pid", "int") and table_kernel.N_COEF == table_chain.LAYOUT.n_coef
+    R = rotor_chain.LAYOUT
+    assert R.channels == 4 and rotor_kernel.CH == R.stride and rotor_kernel.N_STATE == R.n_state
+    assert rotor_kernel.NS1 == R.state("notch", "s1") and rotor_kernel.W_RC == R.glob("supervisor", "w_rc")
+
+
+def test_the_rotor_reuses_the_bearing_blocks():
+    """Where a rotor block is the bearing's, it is the very same declaration (not a copy)."""
+    for name in ("clock", "supervisor", "sensor", "cg", "pid", "rc", "notch", "delay", "amplifier"):
+        assert rotor_chain.LAYOUT.block(name) is bearing_chain.LAYOUT.block(name), name
+    assert rotor_chain.SWITCHABLE == ("cg", "rc", "notch", "cross")
 
 
 def test_coefficient_count_is_checked():

@@ -84,16 +84,18 @@ def test_the_rotor_tilts_in_3d_and_each_bearing_has_its_orbit(dash):
 
 def test_what_the_rotor_does_not_run_is_disabled_with_its_reason(dash):
     view = dash.views["rotor"]
-    assert {"enable_notch", "notch_hz", "switch_ramp_s", "liftoff_logic", "scenario"} <= set(UNAVAILABLE)
+    assert {"scenario", "runup_rate_hz_s", "rc_fade_s"} <= set(UNAVAILABLE)
     assert set(NOT_RUN) <= set(UNAVAILABLE)
     for name in UNAVAILABLE:
         assert view.controls.handles[name].disabled, name
+    # the rotor kernel runs the bearing's notch and supervisor blocks: their controls are live
     for name in ("gimbal_rate_deg_s", "enable_cross", "cross_velocity_gain", "cross_disp_gain_Nm_s_per_rad",
-                 "speed_hz", "kp"):
-        assert not view.controls.handles[name].disabled, name
+                 "speed_hz", "kp", "enable_notch", "notch_hz", "notch_track_order", "switch_ramp_s",
+                 "liftoff_logic", "liftoff_hold_s"):
+        assert name not in UNAVAILABLE and not view.controls.handles[name].disabled, name
     # a page that sends a value anyway is refused (the guard), the simulation never sees it
-    h = view.controls.handles["enable_notch"]
-    assert "notch" in dash.guard.refusal(h, {"value": True})
+    h = view.controls.handles["scenario"]
+    assert "run-up" in dash.guard.refusal(h, {"value": "run-up"})
 
 
 def test_campbell_job_marks_the_speed_and_the_unstable_stretch():
@@ -164,11 +166,14 @@ def test_rotor_tour(dash):
     tr = take_step(d, "rotor", 1)
     assert mean(tr, "x_a_um") == pytest.approx(90.0, abs=5.0) and mean(tr, "x_b_um") == pytest.approx(31.0, abs=5.0)
     assert all(abs(mean(tr, c)) < 0.01 for c in chans) and not tr["contact"].any()
-    # 3 PID + C_g without cross-feedback, reset: holds at 200 Hz
+    # 3 PID + C_g without cross-feedback, no reset (RC ramps out): holds at 200 Hz
+    t_before = d.runs["rotor"].sim.t_s
     apply(d, "rotor", 2)
-    assert d.runs["rotor"].sim.t_s < 0.01        # the reset happened
+    assert not steps[2].reset and d.runs["rotor"].sim.t_s >= t_before     # no reset
     tr = watch(d, steps[2].watch_s)
     assert not tr["contact"].any() and pp(tr) == pytest.approx(0.37, abs=0.04)
+    assert max(np.hypot(tr["x_a_um"], tr["y_a_um"]).max(), np.hypot(tr["x_b_um"], tr["y_b_um"]).max()) > 120.0
+    assert d.runs["rotor"].sim.status()["rc_weight"] == 0.0
     camp = campbell_job.rotor_campbell(d.runs["rotor"].values)      # what the Campbell panel shows
     assert camp["unstable_stretches_hz"][0][0] == pytest.approx(227.0, abs=1.0) and camp["at_speed"]["stable"]
     # 4 spin up to 300 Hz: the backward conical whirl grows, touchdown within 0.5 s

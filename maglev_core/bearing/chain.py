@@ -182,11 +182,19 @@ SWITCHABLE = tuple(b.name for b in BLOCKS if b.switch)
 
 def enabled(v: Mapping[str, Any], on: Iterable[str] = (), off: Iterable[str] = ()) -> frozenset[str]:
     """Switchable blocks that are on in ``v``, with ``on`` forced on and ``off`` forced off."""
+    return enabled_in(BLOCKS, v, on, off)
+
+
+def enabled_in(blocks: Iterable[Block], v: Mapping[str, Any], on: Iterable[str] = (),
+               off: Iterable[str] = ()) -> frozenset[str]:
+    """:func:`enabled` over any chain's ``blocks`` (the rotor's reuses it)."""
+    blocks = tuple(blocks)
+    switchable = [b.name for b in blocks if b.switch]
     on, off = set(on), set(off)
-    unknown = (on | off) - set(SWITCHABLE)
+    unknown = (on | off) - set(switchable)
     if unknown:
-        raise ValueError(f"unknown switchable blocks {sorted(unknown)} (known: {', '.join(SWITCHABLE)})")
-    return frozenset(b.name for b in BLOCKS if b.switch and (b.name in on or (bool(v[b.switch]) and b.name not in off)))
+        raise ValueError(f"unknown switchable blocks {sorted(unknown)} (known: {', '.join(switchable)})")
+    return frozenset(b.name for b in blocks if b.switch and (b.name in on or (bool(v[b.switch]) and b.name not in off)))
 
 
 def fold(enabled: frozenset, leaf, gain, stack):

@@ -26,7 +26,8 @@ import numpy as np
 from numba import njit
 
 from ..layout import ensure_current
-from . import integral_feedback, notch, pid, repetitive
+from . import contact as contact_law
+from . import integral_feedback, notch, pid, repetitive, supervisor
 from .chain import LAYOUT
 
 # ---- indices, all derived from the declared chain (chain.py); numba folds them as constants
@@ -56,7 +57,7 @@ RAMP_DW, LIFTOFF, HOLD_N, I_LIFT = (_c("supervisor", n) for n in ("ramp_dw", "li
 W_CG, W_RC, MODE, FREE_N, SAT_PREV, SCHEDULED = (_g("supervisor", n) for n in ("w_cg", "w_rc", "mode", "free_n",
                                                                               "sat_prev", "scheduled"))
 #: MODE values of the touchdown / levitation state machine (the lift-off logic)
-LEVITATING, TOUCHED_DOWN = 0.0, 1.0
+LEVITATING, TOUCHED_DOWN = supervisor.LEVITATING, supervisor.TOUCHED_DOWN
 AXIS = L.stride
 N_COEF, N_STATE = L.n_coef, L.n_state
 #: compiled into :func:`run` and returned by it: detects a cached kernel built for another layout
@@ -75,24 +76,22 @@ def run(n_steps, co, st, buf, out):
     size = buf.shape[1]
     st_out = st
     st = st.copy()  # a private copy the compiler knows is not aliased by buf or out
+    lift = co[LIFTOFF] > 0.5          # the lift-off logic: anti-windup + touchdown state machine
     for k in range(n_steps):
         t = st[T]
         theta = st[THETA]
         on = t >= co[T_ENABLE]
-        lift = co[LIFTOFF] > 0.5          # the lift-off logic: anti-windup + touchdown state machine
-        # ---- supervisor (chain.py): what C_g and RC should do; with the lift-off logic they are
-        # off while touched down, and RC runs only with C_g (alone its DC integration ramps)
-        up = (not lift) or st[MODE] == LEVITATING
-        cg_want = on and co[CG_ON] > 0.5 and up
-        rc_want = on and co[RC_ON] > 0.5 and up and (co[CG_ON] > 0.5 or not lift)
+        # ---- supervisor (chain.py, supervisor.py): what C_g and RC should do; with the lift-off
+        # logic they are off while touched down, and RC runs only with C_g (alone its DC integration ramps)
+        cg_want, rc_want = supervisor.wants(on, co[CG_ON] > 0.5, co[RC_ON] > 0.5, lift, st[MODE])
         if on and st[SCHEDULED] < 0.5:
             # the scheduled switch-on at enable_at_s is a step, as in the paper's experiment
             st[SCHEDULED] = 1.0
             st[W_CG] = 1.0 if cg_want else 0.0
             st[W_RC] = 1.0 if rc_want else 0.0
         # ---- switch hooks: C_g and RC on_switch_on/off = bumpless, their contribution ramps
-        st[W_CG] = _ramp(st[W_CG], cg_want, co[RAMP_DW])
-        st[W_RC] = _ramp(st[W_RC], rc_want, co[RAMP_DW])
+        st[W_CG] = supervisor.ramp(st[W_CG], cg_want, co[RAMP_DW])
+        st[W_RC] = supervisor.ramp(st[W_RC], rc_want, co[RAMP_DW])
         cg_on = cg_want or st[W_CG] > 0.0
         rc_on = rc_want or st[W_RC] > 0.0
         # once its ramp is at zero a block forgets its state, so switching on again starts clean
@@ -112,64 +111,30 @@ def run(n_steps, co, st, buf, out):
         st[ACTIVE_RC] = 1.0 if rc_on else 0.0
         # notch, on_switch_on / on_switch_off = bumpless: a fresh start begins at the steady
         # state of its input, and the output fades between u and N(u) (mix ramps 0 <-> 1)
-        mix = st[NMIX]
-        notch_start = False
-        if co[NOTCH_ON] > 0.5:
-            notch_start = mix <= 0.0
-            mix = min(1.0, mix + co[NFADE])
-            st[NMIX] = mix
-            st[ACTIVE_NOTCH] = 1.0
-        elif mix > 0.0:
-            mix = max(0.0, mix - co[NFADE])
-            st[NMIX] = mix
-            st[ACTIVE_NOTCH] = 0.0
+        mix, notch_start = notch.fade(co[NOTCH_ON] > 0.5, st[NMIX], co[NFADE])
+        st[NMIX] = mix
+        st[ACTIVE_NOTCH] = 1.0 if co[NOTCH_ON] > 0.5 else 0.0
         # anti-windup (PID on_touchdown = hold): while the amplifier clipped last sample, or while
         # in contact, the integrators hold instead of winding up against their clamps
-        hold = lift and (st[SAT_PREV] > 0.5 or (st[MODE] == TOUCHED_DOWN and st[FREE_N] == 0.0))
+        hold = supervisor.hold(lift, st[SAT_PREV], st[MODE], st[FREE_N])
 
-        # ---- backup-bearing contact (radial), from the state at t, and the touchdown hooks
-        xg = st[X]
-        yg = st[AXIS + X]
-        r2 = xg * xg + yg * yg
-        fcx = 0.0
-        fcy = 0.0
-        contact = 0.0
-        if r2 > co[CLEAR] * co[CLEAR]:
-            r = math.sqrt(r2)
-            nx = xg / r
-            ny = yg / r
-            vr = st[V] * nx + st[AXIS + V] * ny
-            fn = co[KC] * (r - co[CLEAR]) + co[CC] * vr
-            if fn > 0.0:
-                # Coulomb friction on the whirl (tangential) velocity, capped so that it can
-                # stop but never reverse the whirl within one sample
-                vt = -st[V] * ny + st[AXIS + V] * nx
-                ft = min(co[MU] * fn, 0.5 * co[M] * abs(vt) / dt)
-                if vt < 0.0:
-                    ft = -ft
-                fcx = -fn * nx + ft * ny
-                fcy = -fn * ny - ft * nx
-            contact = 1.0
+        # ---- backup-bearing contact (radial, contact.py), from the state at t, and the touchdown hooks
+        fcx, fcy, touch = contact_law.force(st[X], st[AXIS + X], st[V], st[AXIS + V],
+                                            co[CLEAR], co[KC], co[CC], co[MU], co[M], dt)
+        contact = 1.0 if touch else 0.0
+        if touch:
             st[N_TOUCH] += 1.0
         if lift:
-            if contact > 0.5:
-                if st[MODE] == LEVITATING:
-                    # touchdown: the PID integrator restarts from the PID-only levitation value
-                    # (wound up, it would keep the rotor down once the gains are good again);
-                    # C_g and RC (on_touchdown = reset) drop out at once
-                    st[PI] = co[I_LIFT]
-                    st[AXIS + PI] = co[I_LIFT]
-                    st[W_CG] = 0.0
-                    st[W_RC] = 0.0
-                st[MODE] = TOUCHED_DOWN
-                st[FREE_N] = 0.0
-            elif st[MODE] == TOUCHED_DOWN:
-                if st[SAT_PREV] > 0.5:
-                    st[FREE_N] = 0.0
-                else:
-                    st[FREE_N] += 1.0
-                    if st[FREE_N] >= co[HOLD_N]:
-                        st[MODE] = LEVITATING    # levitated long enough: C_g and RC ramp back in
+            st[MODE], st[FREE_N], landed = supervisor.touchdown(touch, st[MODE], st[FREE_N], st[SAT_PREV],
+                                                                co[HOLD_N])
+            if landed:
+                # touchdown: the PID integrator restarts from the PID-only levitation value
+                # (wound up, it would keep the rotor down once the gains are good again);
+                # C_g and RC (on_touchdown = reset) drop out at once
+                st[PI] = co[I_LIFT]
+                st[AXIS + PI] = co[I_LIFT]
+                st[W_CG] = 0.0
+                st[W_RC] = 0.0
         # harmonics of the rotor angle θ by angle addition (one sin/cos per sample)
         c1 = math.cos(theta)
         s1 = math.sin(theta)
@@ -209,26 +174,14 @@ def run(n_steps, co, st, buf, out):
                 st[b + PI] = integ
             st[b + EPREV] = e
             if rc_on:
-                p, d = repetitive.step(-i, buf[a], widx, co[NDELAY], st[b + RP], st[b + RD],
-                                       co[FL_A], co[FL_B], umax)
-                st[b + RP] = p
-                st[b + RD] = d
-                x_lead = co[KRC] * p
-                y_lead = repetitive.lead_step(x_lead, st[b + CFX], st[b + CFY],
-                                              co[CF_B0], co[CF_B1], co[CF_A1])
-                if y_lead > umax:
-                    y_lead = umax
-                elif y_lead < -umax:
-                    y_lead = -umax
-                st[b + CFX] = x_lead
+                y_lead, st[b + RP], st[b + RD], st[b + CFX] = repetitive.plug_in_step(
+                    i, buf[a], widx, co[NDELAY], st[b + RP], st[b + RD], st[b + CFX], st[b + CFY],
+                    co[KRC], co[FL_A], co[FL_B], co[CF_B0], co[CF_B1], co[CF_A1], umax)
                 st[b + CFY] = y_lead
                 u += st[W_RC] * y_lead
             if mix > 0.0:
-                if notch_start:
-                    st[b + NS1], st[b + NS2] = notch.steady_state(u, co[NB0], co[NB1], co[NB2], co[NA1], co[NA2])
-                y_n, st[b + NS1], st[b + NS2] = notch.step(u, st[b + NS1], st[b + NS2],
-                                                          co[NB0], co[NB1], co[NB2], co[NA1], co[NA2])
-                u += mix * (y_n - u)
+                u, st[b + NS1], st[b + NS2] = notch.channel(u, notch_start, mix, st[b + NS1], st[b + NS2],
+                                                           co[NB0], co[NB1], co[NB2], co[NA1], co[NA2])
             if co[DELAY1] > 0.5:
                 u, st[b + UPREV] = st[b + UPREV], u
             icmd = co[KW] * u
@@ -255,14 +208,6 @@ def run(n_steps, co, st, buf, out):
         st[THETA] = theta
     st_out[:] = st
     return LAYOUT_KEY
-
-
-@njit(cache=True, nogil=True)
-def _ramp(w, want, dw):
-    """One sample of a part's contribution weight towards 1 (wanted) or 0; dw ≥ 1 is a step."""
-    if want:
-        return 1.0 if w + dw >= 1.0 else w + dw
-    return 0.0 if w - dw <= 0.0 else w - dw
 
 
 def new_state() -> np.ndarray:

@@ -47,9 +47,20 @@ def _polys(v: Mapping[str, Any], f0: float) -> tuple[list[float], list[float]]:
 
 def coefficients(v: Mapping[str, Any], dt: float) -> tuple[float, float, float, float, float, float]:
     """(b0, b1, b2, a1, a2, fade step) of the prewarped Tustin biquad (a0 = 1)."""
-    f0 = centre_hz(v, dt)
+    return (*biquad.py_func(centre_hz(v, dt), float(v["notch_width_hz"]), float(v["notch_depth_db"]), dt),
+            dt / FADE_S)
+
+
+@njit(cache=True, nogil=True)
+def biquad(f0, width_hz, depth_db, dt):
+    """(b0, b1, b2, a1, a2): :func:`_polys`'s N(s) at centre ``f0`` by Tustin prewarped at ω₀.
+    Compiled, so that a kernel can retune a speed-tracking notch every sample (the rotor's
+    run-up); :func:`coefficients` runs the same lines in Python."""
     w0 = 2.0 * math.pi * f0
-    (n0, n1, n2), (d0, d1, d2) = _polys(v, f0)
+    zp = width_hz / (2.0 * f0)
+    zz = zp * 10.0 ** (-depth_db / 20.0)
+    n0, n1, n2 = 1.0, 2.0 * zz * w0, w0 * w0
+    d0, d1, d2 = 1.0, 2.0 * zp * w0, w0 * w0
     k = w0 / math.tan(0.5 * w0 * dt)          # s = k·(z − 1)/(z + 1), exact at ω₀
     kk = k * k
     den = d0 * kk + d1 * k + d2
@@ -58,7 +69,7 @@ def coefficients(v: Mapping[str, Any], dt: float) -> tuple[float, float, float, 
     b2 = (n0 * kk - n1 * k + n2) / den
     a1 = 2.0 * (d2 - d0 * kk) / den
     a2 = (d0 * kk - d1 * k + d2) / den
-    return b0, b1, b2, a1, a2, dt / FADE_S
+    return b0, b1, b2, a1, a2
 
 
 def continuous_tf(v: Mapping[str, Any]):
@@ -93,3 +104,24 @@ def step(x, s1, s2, b0, b1, b2, a1, a2):
 def steady_state(x, b0, b1, b2, a1, a2):
     """(s1, s2) at which a constant input ``x`` gives output ``x`` (N(1) = 1): the bumpless start."""
     return (1.0 - b0) * x, (b2 - a2) * x
+
+
+@njit(cache=True, nogil=True)
+def fade(switch_on, mix, dmix):
+    """One sample of the switch-on / switch-off blend weight m (0 ↔ 1 by ``dmix`` per sample).
+    Returns (m, start): ``start`` when the filter starts fresh this sample (m was 0)."""
+    if switch_on:
+        return min(1.0, mix + dmix), mix <= 0.0
+    if mix > 0.0:
+        return max(0.0, mix - dmix), False
+    return mix, False
+
+
+@njit(cache=True, nogil=True)
+def channel(u, start, mix, s1, s2, b0, b1, b2, a1, a2):
+    """One channel's notched output u + m·(N(u) − u); a fresh start begins at u's steady state.
+    Returns (output, s1, s2)."""
+    if start:
+        s1, s2 = steady_state(u, b0, b1, b2, a1, a2)
+    y, s1, s2 = step(u, s1, s2, b0, b1, b2, a1, a2)
+    return u + mix * (y - u), s1, s2

@@ -128,6 +128,21 @@ def lead_step(x, x_prev, y_prev, b0, b1, a1):
     return b0 * x + b1 * x_prev - a1 * y_prev
 
 
+@njit(cache=True, nogil=True)
+def plug_in_step(i, buf, widx, n_delay, p_prev, d_prev, lead_x, lead_y, krc, fl_a, fl_b, b0, b1, a1, limit):
+    """One sample of one channel's whole plug-in path k_rc·C_f·R(−i): the internal model
+    (:func:`step`), the gain, the lead (:func:`lead_step`), clamped at ±``limit``.
+    Returns (y, p, d, x_lead): the output, the internal model's (p, d) and the lead's input."""
+    p, d = step(-i, buf, widx, n_delay, p_prev, d_prev, fl_a, fl_b, limit)
+    x_lead = krc * p
+    y = lead_step(x_lead, lead_x, lead_y, b0, b1, a1)
+    if y > limit:
+        y = limit
+    elif y < -limit:
+        y = -limit
+    return y, p, d, x_lead
+
+
 def internal_model_tf(speed_hz: float, omega_L: float, dt: float):
     """Discrete p/e = F_L·D_N/(1 − F_L·D_N) as a python-control transfer function."""
     import control

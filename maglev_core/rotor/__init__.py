@@ -3,8 +3,9 @@
 Modules: ``params`` (the bearing's declarations plus the rotor's), ``inertia`` (J_p, J_t
 from the drawn geometry with trimesh), ``model`` (4-DOF plant with J_p·Ω coupling),
 ``cross_feedback`` (gyroscopic compensation), ``rc_tuning`` (closed-form fractional delay),
-``kernel`` (the sampled loop, reusing ``bearing.pid``, ``bearing.integral_feedback`` and
-``bearing.repetitive``), ``simulator``, ``scenario`` (steady as xu2017, or run-up).
+``chain`` (the sampled loop declared once: the bearing's blocks per channel around the rotor's
+own, laid out for four channels), ``kernel`` (the compiled loop, its indices from the chain, the
+bearing's block steps), ``simulator``, ``scenario`` (steady as xu2017, or run-up).
 """
 
 from .params import SPACE

@@ -1,20 +1,24 @@
 """Sampled loop of the whole rotor: 4 DOF plant, four channels A-x, A-y, B-x, B-y.
 
-Each sample k:
+Every index comes from the declared chain (``chain.py``, :data:`chain.LAYOUT` with four
+channels); the per-channel blocks are the bearing's, run by the bearing's own compiled
+steps. Each sample k:
 
-1. sensors: s_c = k_s·(displacement at the sensor plane + runout of that sensor);
-2. per channel, the bearing's own blocks in the bearing kernel's order (``bearing.pid``,
-   ``bearing.integral_feedback``, ``bearing.repetitive``): C_g → PID → repetitive + C_f;
-   plus the gyroscopic cross-feedback (``cross_feedback``) on the differential commands;
-3. i_cmd = clip(k_w·u, ±current_limit) per channel (now, or one sample later);
-4. plant: exact ZOH step of the 12 states with the generalised force = gravity + static
-   and couple unbalance (at mid-step) + gimbal moment + the contacts of the two backup
-   bearings (the bearing kernel's contact law, one per backup plane).
+1. supervisor (``bearing.supervisor``, as in the bearing's kernel): what C_g and RC should do,
+   their ramped (bumpless) weights, the notch's fade, anti-windup; the two backup bearings'
+   contacts (``bearing.contact``) and the touchdown / levitation state machine;
+2. sensors: s_c = k_s·(displacement at the sensor plane + runout of that sensor);
+3. per channel, in the bearing kernel's order: C_g → PID → repetitive + C_f → notch; plus the
+   gyroscopic cross-feedback (``cross_feedback``) on the differential commands;
+4. i_cmd = clip(k_w·u, ±current_limit) per channel (now, or one sample later);
+5. plant: exact ZOH step of the 12 states with the generalised force = gravity + static
+   and couple unbalance (at mid-step) + gimbal moment + the contacts of the two backup bearings.
 
-During a run-up (``RAMP_ON``) the speed follows the ramp sample by sample: the ZOH matrices
+During a run-up (``ramp_on``) the speed follows the ramp sample by sample: the ZOH matrices
 are interpolated on a speed grid, the repetitive delay is retuned every sample
-(``rc_tuning``) and the repetitive output fades in only inside its stable speed band and
-fades out outside it (bumpless), its memory cleared once faded out.
+(``rc_tuning``), a speed-tracking notch is retuned every sample (``notch.biquad``), and the
+repetitive output fades in only inside its stable speed band and out outside it (bumpless),
+its memory cleared once faded out.
 
 ``run.py_func`` is the plain-Python reference. Hand-written for the same reason as the
 bearing kernel: no library steps this mixed linear/nonlinear sampled loop at this speed.
@@ -27,65 +31,59 @@ import math
 import numpy as np
 from numba import njit
 
-from ..bearing import integral_feedback, pid, repetitive
+from ..bearing import contact as contact_law
+from ..bearing import integral_feedback, notch, pid, repetitive, supervisor
+from ..layout import ensure_current
 from . import cross_feedback, rc_tuning
+from .chain import LAYOUT, NOTCH_MIN_HZ
 
-# ---- coefficients -------------------------------------------------------------------------
-N_PM = 8 * 20                          # mechanical rows of [Ad | Bd]: 8 × (12 states + 8 inputs)
-PM = 0
-IA, IB = 160, 161                      # amplifier ZOH: i' = IA·i + IB·i_cmd
-KS, KW, ILIM, FGRAV, DT = 162, 163, 164, 165, 166
-KP, KI_DT, KD_DT, ALPHA = 167, 168, 169, 170
-KG_DT = 171
-KRC, FL_A, FL_B, CF_B0, CF_B1, CF_A1, NDELAY = 172, 173, 174, 175, 176, 177, 178
-CG_ON, RC_ON, T_ENABLE, DELAY1, U_MAX = 179, 180, 181, 182, 183
-CLEAR, KC, CC, MEFF_A, MEFF_B, MU = 184, 185, 186, 187, 188, 189
-ZS_A, ZS_B, ZC_A, ZC_B = 190, 191, 192, 193
-RO_A, RO_B = 194, 200                  # per sensor: (x_ri·cos α_ri, x_ri·sin α_ri), i = 1..3
-UNB_ME, UNB_PH, CPL, CPL_PH = 206, 207, 208, 209   # m·ε; χ; (J_t − J_p)·τ; its phase
-GIMBAL_M = 210                         # J_p·Ω·ω_g at the set speed (N·m), scales with Ω in a ramp
-GIMBAL_PER_W = 211                     # J_p·ω_g
-CROSS_ON, CROSS_KV, CROSS_KD = 212, 213, 214
-SPEED, RAMP_ON, RAMP_START, RAMP_TOP, RAMP_RATE, GRID_DHZ = 215, 216, 217, 218, 219, 220
-BAND_LO, BAND_HI, FADE_STEP = 221, 222, 223
-ZB_A, ZB_B = 224, 225
-N_COEF = 226
-
-# ---- state ----------------------------------------------------------------------------------
-QX, QY, PX, PY, VX, VY, WX, WY = range(8)   # plant: q = [x, y, φx, φy], then q̇
-ICUR = 8                                     # currents of channels 0..3 at 8..11
-CH0 = 12                                     # per-channel controller states from here
-PI, PD, EPREV, GI, RP, RD, CFX, CFY, UPREV = range(9)
-CH = 9
-T = CH0 + 4 * CH                             # 48
-THETA, WIDX, N_TOUCH, N_SAT, ACTIVE_CG, ACTIVE_RC = 49, 50, 51, 52, 53, 54
-XS_PREV, YS_PREV, XRATE, YRATE = 55, 56, 57, 58   # cross-feedback: tilt signals and rates
-SPEED_NOW, RC_GAIN, NDELAY_NOW = 59, 60, 61
-N_STATE = 62
+# ---- indices, all derived from the declared chain (chain.py); numba folds them as constants
+L = LAYOUT
+_c, _s, _g = L.coef, L.state, L.glob
+CH = L.stride                                  # channel c's state at c·CH
+DT, T_ENABLE, T = _c("clock", "dt"), _c("clock", "t_enable"), _g("clock", "t")
+RAMP_DW, LIFTOFF, HOLD_N = (_c("supervisor", n) for n in ("ramp_dw", "liftoff", "hold_n"))
+W_CG, W_RC, MODE, FREE_N, SAT_PREV, SCHEDULED = (_g("supervisor", n) for n in ("w_cg", "w_rc", "mode", "free_n",
+                                                                              "sat_prev", "scheduled"))
+SPEED, RAMP_ON, RAMP_START, RAMP_TOP, RAMP_RATE, GRID_DHZ, BAND_LO, BAND_HI, FADE_STEP = (
+    _c("runup", n) for n in ("speed", "ramp_on", "start", "top", "rate", "grid_dhz", "band_lo", "band_hi",
+                             "fade_step"))
+N_TRACK, N_WIDTH, N_DEPTH = _c("runup", "notch_track"), _c("runup", "notch_width"), _c("runup", "notch_depth")
+SPEED_NOW, RC_GAIN, NDELAY_NOW = _g("runup", "speed_now"), _g("runup", "rc_gain"), _g("runup", "ndelay_now")
+PM, IA, IB, FGRAV, I_LIFT = (_c("plant", n) for n in ("pm", "ia", "ib", "fgrav", "i_lift"))
+N_PM = 8 * 20                                  # mechanical rows of [Ad | Bd]: 8 × (12 states + 8 inputs)
+Q = _g("plant", "q")                           # [x, y, φx, φy, ẋ, ẏ, φ̇x, φ̇y]
+QX, QY, PX, PY, VX, VY, WX, WY = range(Q, Q + 8)
+I = _s("plant", "i")
+ZB, ZS, ZC = _c("geometry", "zb"), _c("geometry", "zs"), _c("geometry", "zc")
+UNB_ME, UNB_PH, CPL, CPL_PH, RO = (_c("disturbance", n) for n in ("unb_me", "unb_ph", "cpl", "cpl_ph", "ro"))
+THETA = _g("disturbance", "theta")
+GIMBAL_M, GIMBAL_PER_W = _c("gimbal", "m"), _c("gimbal", "per_w")
+CLEAR, KC, CC, MEFF, MU = (_c("contact", n) for n in ("clear", "kc", "cc", "meff", "mu"))
+N_TOUCH = _g("contact", "n_touch")
+KS = _c("sensor", "ks")
+KG_DT, CG_ON, GI, ACTIVE_CG = _c("cg", "kg_dt"), _c("cg", "on"), _s("cg", "gi"), _g("cg", "active")
+KP, KI_DT, KD_DT, ALPHA = (_c("pid", n) for n in ("kp", "ki_dt", "kd_dt", "alpha"))
+PI, PD, EPREV = _s("pid", "integral"), _s("pid", "deriv"), _s("pid", "e_prev")
+KRC, FL_A, FL_B, CF_B0, CF_B1, CF_A1, NDELAY = (_c("rc", n) for n in ("krc", "fl_a", "fl_b", "cf_b0", "cf_b1",
+                                                                     "cf_a1", "ndelay"))
+RC_ON, ACTIVE_RC, WIDX = _c("rc", "on"), _g("rc", "active"), _g("rc", "widx")
+RP, RD, CFX, CFY = (_s("rc", n) for n in ("p", "d", "lead_x", "lead_y"))
+NB0, NB1, NB2, NA1, NA2, NFADE = (_c("notch", n) for n in ("b0", "b1", "b2", "a1", "a2", "fade"))
+NOTCH_ON, ACTIVE_NOTCH, NMIX = _c("notch", "on"), _g("notch", "active"), _g("notch", "mix")
+NS1, NS2 = _s("notch", "s1"), _s("notch", "s2")
+CROSS_ON, CROSS_KV, CROSS_KD = _c("cross", "on"), _c("cross", "kv"), _c("cross", "kd")
+XS_PREV, YS_PREV, XRATE, YRATE = (_g("cross", n) for n in ("xs_prev", "ys_prev", "xrate", "yrate"))
+ACTIVE_CROSS = _g("cross", "active")
+DELAY1, UPREV = _c("delay", "one"), _s("delay", "u_prev")
+KW, ILIM, U_MAX, N_SAT = _c("amplifier", "kw"), _c("amplifier", "ilim"), _c("amplifier", "u_max"), _g("amplifier", "n_sat")
+LEVITATING, TOUCHED_DOWN = supervisor.LEVITATING, supervisor.TOUCHED_DOWN
+N_COEF, N_STATE = L.n_coef, L.n_state
+#: compiled into :func:`run` and returned by it: detects a cached kernel built for another layout
+LAYOUT_KEY = float(L.key())
 
 COLUMNS = ("t_s", "x_a_um", "y_a_um", "x_b_um", "y_b_um", "i_ax_A", "i_ay_A", "i_bx_A", "i_by_A",
            "u_ax_V", "u_ay_V", "u_bx_V", "u_by_V", "contact", "speed_hz", "rc_gain")
-
-
-@njit(cache=True, nogil=True)
-def _contact(dx, dy, vx, vy, clear, kc, cc, mu, meff, dt):
-    """Radial spring-damper beyond the clearance with Coulomb friction on the whirl (the
-    bearing kernel's law). Returns (f_x, f_y, touching)."""
-    r2 = dx * dx + dy * dy
-    if r2 <= clear * clear:
-        return 0.0, 0.0, False
-    r = math.sqrt(r2)
-    nx = dx / r
-    ny = dy / r
-    vr = vx * nx + vy * ny
-    fn = kc * (r - clear) + cc * vr
-    if fn <= 0.0:
-        return 0.0, 0.0, True
-    vt = -vx * ny + vy * nx
-    ft = min(mu * fn, 0.5 * meff * abs(vt) / dt)
-    if vt < 0.0:
-        ft = -ft
-    return -fn * nx + ft * ny, -fn * ny - ft * nx, True
 
 
 @njit(cache=True, nogil=True)
@@ -104,6 +102,7 @@ def run(n_steps, co, st, buf, grid, out):
     """Advance ``n_steps`` samples in place; one row of :data:`COLUMNS` per sample.
 
     ``grid[g]`` holds the mechanical [Ad | Bd] rows at speed g·GRID_DHZ (used while ramping).
+    Returns :data:`LAYOUT_KEY` (see :func:`ready`).
     """
     dt = co[DT]
     umax = co[U_MAX]
@@ -118,13 +117,25 @@ def run(n_steps, co, st, buf, grid, out):
     n_grid = grid.shape[0]
     speed = co[SPEED]
     ndelay = co[NDELAY]
+    nb0, nb1, nb2, na1, na2 = co[NB0], co[NB1], co[NB2], co[NA1], co[NA2]
+    track = co[N_TRACK] > 0.0
     fuc = fus = muc = mus = 0.0
+    lift = co[LIFTOFF] > 0.5          # the lift-off logic: anti-windup + touchdown state machine
     for k in range(n_steps):
         t = st[T]
         theta = st[THETA]
         on = t >= co[T_ENABLE]
-        cg_on = on and co[CG_ON] > 0.5
-        rc_on = on and co[RC_ON] > 0.5
+        # ---- supervisor (bearing.supervisor, as the bearing's kernel): C_g and RC wanted, their
+        # ramped weights; the scheduled switch-on at enable_at_s is a step
+        cg_want, rc_want = supervisor.wants(on, co[CG_ON] > 0.5, co[RC_ON] > 0.5, lift, st[MODE])
+        if on and st[SCHEDULED] < 0.5:
+            st[SCHEDULED] = 1.0
+            st[W_CG] = 1.0 if cg_want else 0.0
+            st[W_RC] = 1.0 if rc_want else 0.0
+        st[W_CG] = supervisor.ramp(st[W_CG], cg_want, co[RAMP_DW])
+        st[W_RC] = supervisor.ramp(st[W_RC], rc_want, co[RAMP_DW])
+        cg_on = cg_want or st[W_CG] > 0.0
+        rc_on = rc_want or st[W_RC] > 0.0
         rc_gain = 1.0
         if ramp:
             t_top = (co[RAMP_TOP] - co[RAMP_START]) / co[RAMP_RATE]
@@ -137,24 +148,28 @@ def run(n_steps, co, st, buf, grid, out):
             wgt = gpos - g0
             for j in range(N_PM):
                 pm[j] = (1.0 - wgt) * grid[g0, j] + wgt * grid[g0 + 1, j]
+            # the run-up's band fade on top of the supervisor's weight: RC only inside its stable band
             in_band = co[BAND_LO] <= speed <= co[BAND_HI]
             rc_gain = st[RC_GAIN]
-            if rc_on and in_band:
+            if rc_want and in_band:
                 rc_gain = min(1.0, rc_gain + co[FADE_STEP])
             else:
                 rc_gain = max(0.0, rc_gain - co[FADE_STEP])
             st[RC_GAIN] = rc_gain
-            rc_on = rc_gain > 0.0 or (rc_on and in_band)
+            rc_on = rc_on and (rc_gain > 0.0 or (rc_want and in_band))
             ndelay = rc_tuning.delay_samples(max(speed, repetitive.MIN_SPEED_HZ), co[FL_A], co[FL_B], dt)
             st[NDELAY_NOW] = ndelay
+            if track:   # a speed-tracking notch follows the speed
+                f0 = min(max(co[N_TRACK] * speed, NOTCH_MIN_HZ), notch.MAX_CENTRE_FRACTION / dt)
+                nb0, nb1, nb2, na1, na2 = notch.biquad(f0, co[N_WIDTH], co[N_DEPTH], dt)
         w = 2.0 * math.pi * speed
-        # a block switched off forgets its state, so switching it on again starts clean
+        # once its weight is at zero a block forgets its state, so switching on again starts clean
         if st[ACTIVE_CG] > 0.5 and not cg_on:
             for c in range(4):
-                st[CH0 + c * CH + GI] = 0.0
+                st[c * CH + GI] = 0.0
         if st[ACTIVE_RC] > 0.5 and not rc_on:
             for c in range(4):
-                b = CH0 + c * CH
+                b = c * CH
                 st[b + RP] = 0.0
                 st[b + RD] = 0.0
                 st[b + CFX] = 0.0
@@ -163,18 +178,23 @@ def run(n_steps, co, st, buf, grid, out):
                     buf[c, j] = 0.0
         st[ACTIVE_CG] = 1.0 if cg_on else 0.0
         st[ACTIVE_RC] = 1.0 if rc_on else 0.0
+        # notch: bumpless, the output fades between u and N(u)
+        mix, notch_start = notch.fade(co[NOTCH_ON] > 0.5, st[NMIX], co[NFADE])
+        st[NMIX] = mix
+        st[ACTIVE_NOTCH] = 1.0 if co[NOTCH_ON] > 0.5 else 0.0
+        hold = supervisor.hold(lift, st[SAT_PREV], st[MODE], st[FREE_N])
 
-        # backup-bearing contacts at the two backup planes, from the state at t
+        # ---- backup-bearing contacts at the two backup planes, from the state at t
         fcx = 0.0
         fcy = 0.0
         mcx = 0.0
         mcy = 0.0
         contact = 0.0
         for j in range(2):
-            z = co[ZC_A + j]
-            fx, fy, touch = _contact(st[QX] + z * st[PX], st[QY] + z * st[PY],
-                                     st[VX] + z * st[WX], st[VY] + z * st[WY],
-                                     co[CLEAR], co[KC], co[CC], co[MU], co[MEFF_A + j], dt)
+            z = co[ZC + j]
+            fx, fy, touch = contact_law.force(st[QX] + z * st[PX], st[QY] + z * st[PY],
+                                              st[VX] + z * st[WX], st[VY] + z * st[WY],
+                                              co[CLEAR], co[KC], co[CC], co[MU], co[MEFF + j], dt)
             if touch:
                 contact = 1.0
             fcx += fx
@@ -183,6 +203,16 @@ def run(n_steps, co, st, buf, grid, out):
             mcy += z * fy
         if contact > 0.0:
             st[N_TOUCH] += 1.0
+        if lift:
+            st[MODE], st[FREE_N], landed = supervisor.touchdown(contact > 0.0, st[MODE], st[FREE_N],
+                                                                st[SAT_PREV], co[HOLD_N])
+            if landed:
+                # touchdown: the PID integrators restart from the PID-only levitation values;
+                # C_g and RC (on_touchdown = reset) drop out at once
+                for c in range(4):
+                    st[c * CH + PI] = co[I_LIFT + c]
+                st[W_CG] = 0.0
+                st[W_RC] = 0.0
         # harmonics of θ by angle addition
         c1 = math.cos(theta)
         s1 = math.sin(theta)
@@ -202,12 +232,12 @@ def run(n_steps, co, st, buf, grid, out):
         out[k, 0] = t
         widx = int(st[WIDX])
         for j in range(2):
-            ro = RO_A + 6 * j
+            ro = RO + 6 * j
             rx = (co[ro] * s1 + co[ro + 3] * c1 + co[ro + 1] * s2 + co[ro + 4] * c2
                   + co[ro + 2] * s3 + co[ro + 5] * c3)
             ry = -(co[ro] * c1 - co[ro + 3] * s1 + co[ro + 1] * c2 - co[ro + 4] * s2
                    + co[ro + 2] * c3 - co[ro + 5] * s3)
-            zs = co[ZS_A + j]
+            zs = co[ZS + j]
             sens[2 * j] = co[KS] * (st[QX] + zs * st[PX] + rx)
             sens[2 * j + 1] = co[KS] * (st[QY] + zs * st[PY] + ry)
         dux = 0.0
@@ -222,31 +252,32 @@ def run(n_steps, co, st, buf, grid, out):
             st[YS_PREV] = dsy
             dux *= w
             duy *= w
+        st[ACTIVE_CROSS] = co[CROSS_ON]
+        sat = 0.0
         for c in range(4):
-            b = CH0 + c * CH
-            i = st[ICUR + c]
+            b = c * CH
+            i = st[b + I]
             e = -sens[c]
             if cg_on:
-                st[b + GI] = integral_feedback.step(i, st[b + GI], co[KG_DT], umax)
-                e += st[b + GI]
+                if cg_want and not hold:
+                    st[b + GI] = integral_feedback.step(i, st[b + GI], co[KG_DT], umax)
+                e += st[W_CG] * st[b + GI]
+            integ = st[b + PI]
             u, st[b + PI], st[b + PD] = pid.step(e, st[b + EPREV], st[b + PI], st[b + PD],
                                                  co[KP], co[KI_DT], co[KD_DT], co[ALPHA], umax)
+            if hold:
+                u -= st[b + PI] - integ
+                st[b + PI] = integ
             st[b + EPREV] = e
             if rc_on:
-                p, d = repetitive.step(-i, buf[c], widx, ndelay, st[b + RP], st[b + RD],
-                                       co[FL_A], co[FL_B], umax)
-                st[b + RP] = p
-                st[b + RD] = d
-                x_lead = co[KRC] * p
-                y_lead = repetitive.lead_step(x_lead, st[b + CFX], st[b + CFY],
-                                              co[CF_B0], co[CF_B1], co[CF_A1])
-                if y_lead > umax:
-                    y_lead = umax
-                elif y_lead < -umax:
-                    y_lead = -umax
-                st[b + CFX] = x_lead
+                y_lead, st[b + RP], st[b + RD], st[b + CFX] = repetitive.plug_in_step(
+                    i, buf[c], widx, ndelay, st[b + RP], st[b + RD], st[b + CFX], st[b + CFY],
+                    co[KRC], co[FL_A], co[FL_B], co[CF_B0], co[CF_B1], co[CF_A1], umax)
                 st[b + CFY] = y_lead
-                u += rc_gain * y_lead
+                u += (st[W_RC] * rc_gain) * y_lead
+            if mix > 0.0:
+                u, st[b + NS1], st[b + NS2] = notch.channel(u, notch_start, mix, st[b + NS1], st[b + NS2],
+                                                           nb0, nb1, nb2, na1, na2)
             # differential cross-feedback: +δ on bearing B, −δ on bearing A
             du = dux if c % 2 == 0 else duy
             u += du if c >= 2 else -du
@@ -255,23 +286,27 @@ def run(n_steps, co, st, buf, grid, out):
             icmd = co[KW] * u
             if icmd > co[ILIM]:
                 icmd = co[ILIM]
-                st[N_SAT] += 1.0
+                sat = 1.0
             elif icmd < -co[ILIM]:
                 icmd = -co[ILIM]
-                st[N_SAT] += 1.0
+                sat = 1.0
             x[12 + c] = icmd
             out[k, 5 + c] = i
             out[k, 9 + c] = u
+        st[N_SAT] += sat
+        st[SAT_PREV] = sat
         # plant: generalised forces [F_x, F_y, M_x, M_y]
         x[16] = -co[FGRAV] + fux + fcx
         x[17] = -co[FGRAV] + fuy + fcy
         x[18] = mux + mcx + mg
         x[19] = muy + mcy
-        for j in range(12):
-            x[j] = st[j]
+        for j in range(8):
+            x[j] = st[Q + j]
+        for c in range(4):
+            x[8 + c] = st[c * CH + I]
         # true displacement at the bearing planes, for the traces
         for j in range(2):
-            z = co[ZB_A + j]
+            z = co[ZB + j]
             out[k, 1 + 2 * j] = (st[QX] + z * st[PX]) * 1e6
             out[k, 2 + 2 * j] = (st[QY] + z * st[PY]) * 1e6
         for r in range(8):
@@ -281,12 +316,12 @@ def run(n_steps, co, st, buf, grid, out):
                 acc += pm[row + j] * x[j]
             mech[r] = acc
         for r in range(8):
-            st[r] = mech[r]
+            st[Q + r] = mech[r]
         for c in range(4):
-            st[ICUR + c] = co[IA] * x[ICUR + c] + co[IB] * x[12 + c]
+            st[c * CH + I] = co[IA] * x[8 + c] + co[IB] * x[12 + c]
         out[k, 13] = contact
         out[k, 14] = speed
-        out[k, 15] = rc_gain if rc_on else 0.0
+        out[k, 15] = st[W_RC] * rc_gain if rc_on else 0.0
         st[WIDX] = (widx + 1) % size
         st[T] = t + dt
         theta += w * dt
@@ -295,7 +330,7 @@ def run(n_steps, co, st, buf, grid, out):
         st[THETA] = theta
         st[SPEED_NOW] = speed
     st_out[:] = st
-    return n_steps
+    return LAYOUT_KEY
 
 
 def new_state() -> np.ndarray:
@@ -304,3 +339,16 @@ def new_state() -> np.ndarray:
 
 def new_coefficients() -> np.ndarray:
     return np.zeros(N_COEF)
+
+
+_checked = False
+
+
+def ready() -> None:
+    """Make sure the compiled :func:`run` was built for :data:`LAYOUT` (numba's cache does not
+    notice a change of the index constants in chain.py); recompiles a stale cached kernel."""
+    global _checked
+    if not _checked:
+        ensure_current(run, int(LAYOUT_KEY), 0, new_coefficients(), new_state(), np.zeros((4, 1)),
+                       np.zeros((2, N_PM)), np.zeros((0, len(COLUMNS))))
+        _checked = True

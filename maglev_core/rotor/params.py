@@ -10,7 +10,7 @@ xu2017-rotor.toml`` (base ``xu2017``); how the inertias were computed: docs/roto
 
 from __future__ import annotations
 
-from ..bearing.params import DISTURBANCE, LOW_POWER, NOTCH, SIM
+from ..bearing.params import DISTURBANCE, LOW_POWER, SIM
 from ..bearing.params import SPACE as BEARING_SPACE
 from ..params import Param, ParamSpace
 
@@ -93,12 +93,6 @@ SPACE = SPACE.labelled(LABELS)
 
 
 #: bearing Params the rotor kernel does not run (name -> why), so that no interface offers them as
-#: live controls: the notch (the simulator refuses enable_notch) and issue 8's supervisor block
-#: (switching ramp, lift-off logic: the rotor's C_g/RC switch as a step, without anti-windup)
-NOT_RUN = {
-    **{p.name: "the whole-rotor kernel has no notch filter yet (the xu2017 bearing presets have it)"
-       for p in BEARING_SPACE if p.group == NOTCH},
-    **{name: "the whole-rotor kernel has no supervisor block yet: C_g and RC switch as a step, without "
-             "lift-off logic (the xu2017 bearing presets have it)"
-       for name in ("switch_ramp_s", "liftoff_logic", "liftoff_hold_s")},
-}
+#: live controls. Empty since the rotor kernel runs the bearing's notch and supervisor blocks per
+#: channel (rotor/chain.py); kept so that a future gap has one place to be declared.
+NOT_RUN: dict[str, str] = {}

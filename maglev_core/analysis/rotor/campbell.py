@@ -77,7 +77,8 @@ def modes_at(v: Mapping[str, Any], speed_hz: float, cross: bool | None = None, c
 def campbell(v: Mapping[str, Any], speeds_hz=None, cross: bool | None = None) -> dict:
     """Modes at every speed, the unstable stretches and the excitation lines (1×, 2×, 3×)."""
     speeds = SPEEDS_HZ if speeds_hz is None else np.asarray(speeds_hz, dtype=float)
-    ctrl = closed_loop.channel_controller(v, False, 0.0)     # speed-independent without RC
+    tracking = bool(v["enable_notch"]) and v["notch_track_order"] > 0   # a notch that follows the speed
+    ctrl = None if tracking else closed_loop.channel_controller(v, False, 0.0)  # speed-independent without RC
     rows = [modes_at(v, float(sp), cross, ctrl) for sp in speeds]
     stretches = []
     for r in rows:

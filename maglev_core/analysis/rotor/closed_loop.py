@@ -4,7 +4,7 @@ Plant: ``rotor.model.discretize`` at the speed (12 states), input i_cmd = k_w·u
 (optionally one sample later), outputs the four sensor-plane displacements and the four
 currents. Controller: four copies of the bearing's per-channel sampled controller
 (``analysis.bearing.loops.controller_sampled`` folded over the bearing's chain
-(``bearing.chain``): PID, C_g, repetitive + C_f, the very blocks the kernel runs) on
+(``bearing.chain``): PID, C_g, repetitive + C_f, notch, the very blocks the kernel runs) on
 [displacement, current] of their channel, plus the cross-feedback block
 (``rotor.cross_feedback``; its filtered rate realised as its difference equation, scaled by Ω).
 Assembled with NumPy (block matrices), because the Campbell diagram needs it at many speeds.
@@ -34,8 +34,8 @@ class RotorLoop:
 
 
 def _channel_controller(v: Mapping[str, Any], dt: float, rc: bool, speed_hz: float):
-    # the rotor kernel runs PID, C_g and RC per channel, not the bearing's notch: keep it out
-    enabled = chain.enabled(v, on=("rc",) if rc else (), off=("notch",) if rc else ("rc", "notch"))
+    # the rotor kernel runs the bearing's per-channel blocks as switched (PID, C_g, RC, notch)
+    enabled = chain.enabled(v, on=("rc",) if rc else (), off=() if rc else ("rc",))
     k = loops.controller_sampled(v, dt, enabled, speed_hz=max(speed_hz, 10.0))
     return (np.atleast_2d(k.A), np.atleast_2d(k.B), np.atleast_2d(k.C), np.atleast_2d(k.D))
 
