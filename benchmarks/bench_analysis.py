@@ -1,8 +1,8 @@
 """Speed of the analysis the dashboard recomputes on every slider change (target: < 200 ms).
 
-Prints the median and worst time of ``stability_badge`` and ``kg_root_locus`` for xu2017,
-and of the RC speed sweep (cached by the dashboard), the one verdict per call as every bearing
-scenario runs it (issue 8; target ≤ 2 ms for the sweep engine), and the whole rotor's Campbell diagram
+Prints the median and worst time of the dashboard's badge (the one verdict, ``verdict(v, live=True)``)
+and ``kg_root_locus`` for xu2017, and of the RC speed sweep (cached by the dashboard), the one
+verdict per call as every bearing scenario runs it (issue 8; target ≤ 2 ms for the sweep engine), and the whole rotor's Campbell diagram
 (31 speeds × all modes, xu2017-rotor; target for the dashboard ≤ 0.5 s): in-process, then as the
 dashboard gets it — values submitted to the analysis worker, the Campbell panel's result back from
 its child process (a gain change recomputes and redraws; a speed change moves the marker).
@@ -14,8 +14,9 @@ from __future__ import annotations
 import statistics
 import time
 
-from maglev_core.analysis import kg_root_locus, stability_badge
+from maglev_core.analysis import kg_root_locus
 from maglev_core.analysis.bearing.speed_sweep import sweep
+from maglev_core.analysis.bearing.verdict import verdict
 from maglev_core.presets import load_preset
 
 
@@ -33,8 +34,6 @@ def verdict_per_call(v, repeat: int = 40) -> None:
     """The one verdict as ``run_scenario`` calls it (``verdict(v, forecast=False)``, pure numpy),
     per call: a new k_p each time (nothing of the loop cached but what k_p does not touch), and
     the same values again (the remembered linear verdict + the clearance), at four speeds."""
-    from maglev_core.analysis.bearing.verdict import verdict
-
     for speed in (20.0, 40.0, 200.0, 400.0):
         vv = {**v, "speed_hz": speed}
         verdict(vv, forecast=False)
@@ -55,7 +54,7 @@ def verdict_per_call(v, repeat: int = 40) -> None:
 
 def main() -> None:
     v = load_preset("xu2017").values
-    for name, fn, repeat in (("stability_badge", stability_badge, 20), ("kg_root_locus", kg_root_locus, 10),
+    for name, fn, repeat in (("verdict (badge)", lambda x: verdict(x, live=True), 20), ("kg_root_locus", kg_root_locus, 10),
                              ("speed_sweep.sweep", sweep, 3)):
         med, worst = measure(fn, v, repeat)
         print(f"{name:<18} median {1e3 * med:7.1f} ms   worst {1e3 * worst:7.1f} ms")

@@ -1,11 +1,12 @@
-"""`maglev analyze`: JSON keys, badge and locus speed, bad input (one line, exit 2)."""
+"""`maglev analyze`: JSON keys, the verdict against the eigenvalues, the locus, bad input (one line, exit 2)."""
 
 import json
 
 import numpy as np
 import pytest
 
-from maglev_core.analysis import analyze, kg_root_locus, stability_badge
+from maglev_core.analysis import analyze, kg_root_locus
+from maglev_core.analysis.bearing.verdict import full_eigenvalue_count, linear_verdict
 from maglev_core.cli import main
 from maglev_core.params import ParamError
 
@@ -31,12 +32,18 @@ def test_analyze_json_has_the_required_keys(capsys, xu2017):
     assert mx[0]["abs"] < 0.1 and mx[0]["abs"] < mx[4]["abs"] < 1.0
 
 
-def test_badge_levels(xu2017):
-    b = stability_badge(xu2017)
-    assert b["level"] == "stable"
-    bad = stability_badge({**xu2017, "krc": 2.5})
-    assert bad["level"] == "unstable" and "Hz" in bad["detail"]
-    assert stability_badge({**xu2017, "enable_cg": False})["level"] == "unstable"   # RC ramps
+def test_verdict_levels_match_the_eigenvalues(xu2017):
+    """The one verdict (the dashboard's badge) against an independent oracle: the eigenvalues
+    of python-control's full sampled loop as simulated (the RC delay line as states)."""
+    for change, level in (({}, "stable"), ({"krc": 2.5}, "unstable"),
+                          ({"enable_cg": False}, "stable")):     # the lift-off logic holds RC off
+        v = {**xu2017, **change}
+        r = linear_verdict(v)
+        assert r["level"] == level, (change, r["reason"])
+        assert (full_eigenvalue_count(v) > 0) == (level == "unstable"), change
+    assert "Hz" in linear_verdict({**xu2017, "krc": 2.5})["reason"]
+    ramp = linear_verdict({**xu2017, "enable_cg": False, "liftoff_logic": False})    # RC alone: DC ramps
+    assert ramp["level"] == "unstable" and "ramps" in ramp["reason"]
 
 
 def test_kg_root_locus_marks_current_kg(xu2017):

@@ -10,7 +10,8 @@ import control
 import numpy as np
 import pytest
 
-from maglev_core.analysis import kg_root_locus, stability_badge
+from maglev_core.analysis import kg_root_locus
+from maglev_core.analysis.bearing.verdict import linear_verdict
 from maglev_core.analysis.bearing import frequency, loops, margins
 from maglev_core.bearing import Simulator, chain, notch
 
@@ -115,6 +116,6 @@ def test_verdict_margins_and_locus_see_the_notch(v):
     off = {**v, "enable_notch": False}
     assert margins.margins(v)["loop"] == "PID + C_g + RC + notch sampled, 0-sample delay"
     assert margins.margins(v)["phase_deg"] != margins.margins(off)["phase_deg"]
-    assert stability_badge(v)["sensitivity_peak_db"] != stability_badge(off)["sensitivity_peak_db"]
+    assert linear_verdict(v)["sensitivity_peak_db"] != linear_verdict(off)["sensitivity_peak_db"]
     a, b = kg_root_locus(v, gains=np.array([500.0])), kg_root_locus(off, gains=np.array([500.0]))
     assert len(a["current_poles"]) == len(b["current_poles"]) + 2       # the notch's two poles

@@ -246,15 +246,17 @@ def test_ctrl_c_keeps_finished_points_and_resume_completes(tmp_path):
     assert (out / "map.png").is_file()
 
 
-def test_analyze_map_matches_the_analysis_badge(capsys):
+def test_analyze_map_matches_the_eigenvalues(capsys):
+    """The map's stable cells against an independent oracle: the eigenvalues of python-control's
+    full sampled loop at each point (the RC delay line as states)."""
     assert main(["analyze", "xu2017", "--map", "kg=0:1500:4,krc=0.4:0.8:2", "--json", "--workers", "1"]) == 0
     m = json.loads(capsys.readouterr().out)["map"]
-    from maglev_core.analysis import stability_badge
+    from maglev_core.analysis.bearing.verdict import full_eigenvalue_count
     from maglev_core.presets import load_preset
 
     v = dict(load_preset("xu2017").values)
     for i, kg in enumerate(m["axes"][0][1]):
         for j, krc in enumerate(m["axes"][1][1]):
-            badge = stability_badge({**v, "kg": kg, "krc": krc})
-            assert m["stable"][i][j] == (badge["level"] != "unstable"), (kg, krc, badge)
+            unstable = full_eigenvalue_count({**v, "kg": kg, "krc": krc})
+            assert m["stable"][i][j] == (unstable == 0), (kg, krc, unstable)
     assert any(any(r) for r in m["stable"]) and not all(all(r) for r in m["stable"])

@@ -1,11 +1,12 @@
 """Linear analysis of the Maglev Lab systems with python-control and scipy (issue 5).
 
 ``analyze(system, values, plots_dir=None) -> dict`` is what ``maglev analyze`` prints.
-For the dashboard (fast, < 100 ms each): :func:`stability_badge` and :func:`kg_root_locus`.
+For the dashboard: :func:`kg_root_locus`; the stability verdict is
+:func:`maglev_core.analysis.bearing.verdict.verdict` (one for the dashboard, the reports and the CLI).
 
 Packages and modules:
 
-``bearing/``     the Xu 2017 bearing (loops, frequency responses, ranges, locus, margins, badge, ...)
+``bearing/``     the Xu 2017 bearing (loops, frequency responses, ranges, locus, margins, verdict, ...)
 ``table/``       the Hu 2009 table (per-axis loops, K_p–K_d map, margins)
 ``rotor/``       the whole Xu 2017 rotor (4-DOF closed loop, Campbell diagram, 1× response)
 ``common``       helpers both use, written once (dB, margins of a loop response, ISO zone,
@@ -21,16 +22,12 @@ from typing import Any, Mapping
 
 from ..params import ParamError
 
-__all__ = ["analyze", "stability_badge", "kg_root_locus"]
+__all__ = ["analyze", "kg_root_locus"]
 
 
 def __getattr__(name: str):
-    """``stability_badge`` and ``kg_root_locus`` on first use: importing this package (the
-    verdict that every bearing scenario runs lives below it) does not import python-control."""
-    if name == "stability_badge":
-        from .bearing.badge import stability_badge
-
-        return stability_badge
+    """``kg_root_locus`` on first use: importing this package (the verdict that every bearing
+    scenario runs lives below it) does not import python-control."""
     if name == "kg_root_locus":
         from .bearing.root_locus import kg_root_locus
 

@@ -9,7 +9,7 @@ Modules, one concept each:
 ``attenuation``  M_x (eq. 11) and the regeneration spectrum
 ``margins``      gain/phase margins, sensitivity peak, ISO 14839-3 zone
 ``speed_sweep``  rotor speeds at which the repetitive controller as set is stable
-``badge``        the dashboard's stability badge
+``verdict``      the one stability verdict (dashboard badge, scenario report, ``maglev analyze``)
 ``report``       the ``maglev analyze`` report
 ``plots``        PNG figures (``--plots DIR``)
 """

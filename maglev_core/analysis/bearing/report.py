@@ -10,7 +10,7 @@ import numpy as np
 from ...bearing import chain
 from ..common import mode_table, progress, stable_interval
 from . import attenuation, loops, margins, ranges, root_locus, speed_sweep
-from .badge import stability_badge
+from .verdict import verdict
 
 #: modes listed per loop (slowest-decaying first); the sampled RC loop has ~100
 MODES_LISTED = 12
@@ -65,7 +65,7 @@ def report(v: dict, plots_dir: Path | None) -> dict:
     progress("poles, margins, attenuation, locus")
     out: dict[str, Any] = {
         "stable": _stable(v),
-        "badge": stability_badge(v),
+        "verdict": verdict(v, forecast=False),   # the one verdict, as the dashboard's badge and the scenario report
         "poles": _poles(v),
         "ranges": rng,
         "paper": {"kg_high_fig4": 934.0,

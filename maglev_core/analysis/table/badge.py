@@ -1,6 +1,6 @@
 """Stability badge of the Hu 2009 table for the dashboard: per axis (z, roll, pitch), the sampled
 closed-loop poles of the base-gain PID loop (:func:`.loops.sampled_poles`, as table/kernel.py
-runs it), with the levels of the bearing's badge (:mod:`..bearing.badge`):
+runs it), with the levels of the bearing's verdict (:mod:`..bearing.verdict`):
 
 * ``unstable`` — a pole on or outside the unit circle;
 * ``marginal`` — the slowest mode decays slower than ``SLOW_DECAY_PER_S``;
@@ -14,7 +14,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from ..bearing.badge import SLOW_DECAY_PER_S
+from ..bearing.verdict import SLOW_DECAY_PER_S
 from ..common import to_s_plane
 from . import loops
 
