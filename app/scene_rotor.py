@@ -21,6 +21,8 @@ from dataclasses import dataclass
 import numpy as np
 import viser
 
+from maglev_core.rotor.figures import rigid_pose
+
 from . import colors, meshes, scene_render
 from .orbit_inset import OrbitInset, facing_basis
 from .scene_bearing import BearingScene
@@ -47,13 +49,6 @@ class RotorFrame:
     currents_A: tuple[float, float, float, float]   # A-x, A-y, B-x, B-y
     spin_angle_rad: float
     touchdown: bool
-
-
-def rigid_pose(d_a: np.ndarray, d_b: np.ndarray, z_a: float, z_b: float) -> tuple[np.ndarray, np.ndarray]:
-    """(shift at z = 0, tilt per metre) of the rigid rotor whose displacement is ``d_a`` at
-    ``z_a`` and ``d_b`` at ``z_b`` (any unit, any number of components): d(z) = c + t·z."""
-    t = (d_b - d_a) / (z_b - z_a)
-    return d_a - t * z_a, t
 
 
 def _quat_mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:

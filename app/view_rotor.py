@@ -13,14 +13,15 @@ from typing import Any
 import numpy as np
 import viser
 
-from maglev_core import metrics
 from maglev_core.bearing import params as BP
 from maglev_core.rotor import params as RP
+from maglev_core.rotor.figures import live_metrics
+from maglev_core.rotor.scenario import CHANNELS
 
 from . import tours
 from .panels import Requests, tour_in_controls
 from .plots import OrbitScope, Series, TimePlot, TimePlotSpec
-from .scene_rotor import RotorFrame, RotorScene, rigid_pose
+from .scene_rotor import RotorFrame, RotorScene
 from .sim_thread import Run
 from .view_base import MachineView, Tabs, ViewSettings, _fmt, _status_flags
 
@@ -29,7 +30,6 @@ RUNUP_WHY = ("the run-up runs from the command line (maglev simulate xu2017-roto
              "the dashboard runs the rotor at the set speed")
 UNAVAILABLE = {**RP.NOT_RUN, **{p.name: RUNUP_WHY for p in RP.SPACE if p.group == RP.RUNUP},
                "rc_fade_s": RUNUP_WHY}
-CHANNELS = ("ax", "ay", "bx", "by")
 COLORS = ("#1971c2", "#e8590c", "#2f9e44", "#9c36b5")
 #: each frame's contact flag: the samples of about one frame
 FRAME_S = 1.0 / 30.0
@@ -94,20 +94,16 @@ class RotorView(MachineView):
             self.figures.content = self._figures(w, f.dt, f.sim.status(), run.values)
 
     def _figures(self, w: dict, dt: float, status: dict, values: dict) -> str:
-        n = int(round(self.FIGURE_WINDOW_S / dt))
-        last = {k: v[-n:] for k, v in w.items()}
-        za, zb = float(values["bearing_a_z_m"]), float(values["bearing_b_z_m"])
-        _, tilt = rigid_pose(np.array([metrics.dc(last["x_a_um"]), metrics.dc(last["y_a_um"])]),
-                             np.array([metrics.dc(last["x_b_um"]), metrics.dc(last["y_b_um"])]), za, zb)
-        rows = [f"| {c[0].upper()}-{c[1]} current DC / p-p | {_fmt(metrics.dc(last[f'i_{c}_A']), 'A')} / "
-                f"{_fmt(metrics.peak_to_peak(last[f'i_{c}_A']), 'A')} |" for c in CHANNELS]
-        rows += [f"| offset at {e} x / y | {_fmt(metrics.dc(last[f'x_{e.lower()}_um']), 'µm')} / "
-                 f"{_fmt(metrics.dc(last[f'y_{e.lower()}_um']), 'µm')} |" for e in "AB"]
+        m = live_metrics(w, values, dt, self.FIGURE_WINDOW_S)
+        rows = [f"| {c[0].upper()}-{c[1]} current DC / p-p | {_fmt(dc, 'A')} / {_fmt(pp, 'A')} |"
+                for c, (dc, pp) in m["current_A"].items()]
+        rows += [f"| offset at {e} x / y | {_fmt(x, 'µm')} / {_fmt(y, 'µm')} |" for e, (x, y) in m["offset_um"].items()]
+        tilt = m["tilt_urad"]
         rows += [f"| tilt x / y (mean) | {_fmt(tilt[0], 'µrad')} / {_fmt(tilt[1], 'µrad')} |",
-                 f"| supply current | {_fmt(metrics.dc(last['supply_A']), 'A')} |",
-                 f"| supply power | {_fmt(metrics.dc(last['power_W']), 'W')} |"]
+                 f"| supply current | {_fmt(m['supply_current_A'], 'A')} |",
+                 f"| supply power | {_fmt(m['power_W'], 'W')} |"]
         cross = (f"cross-feedback c_v = {values['cross_velocity_gain']:g}",) if values.get("enable_cross") else ()
-        return (f"**Last {self.FIGURE_WINDOW_S * 1000:.0f} ms**, whole rotor (maglev_core.metrics; tilt = "
+        return (f"**Last {self.FIGURE_WINDOW_S * 1000:.0f} ms**, whole rotor (maglev_core.rotor.figures; tilt = "
                 f"(B − A)/(z_B − z_A))\n\n| | |\n|---|---|\n" + "\n".join(rows) + "\n\n"
                 + _status_flags(status, *cross))
 
