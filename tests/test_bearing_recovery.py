@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from stepping import after_setting, run
 
 from app.event_banner import CLEAR_AFTER_S, EventBanner
 from maglev_core.bearing.simulator import Simulator
@@ -21,8 +22,6 @@ def paper():
     return dict(load_preset("xu2017").values)
 
 
-def run(sim: Simulator, seconds: float) -> dict:
-    return sim.advance(int(round(seconds / sim.dt_s)))
 
 
 def recovery_s(tr: dict) -> tuple[float, float]:
@@ -38,9 +37,7 @@ def recovery_s(tr: dict) -> tuple[float, float]:
 @pytest.mark.parametrize("name,bad,good", [("kp", 2.0, 0.4), ("kg", 3000.0, 500.0)])
 def test_bad_gains_touch_down_then_lift_off_and_settle_within_1_s(paper, name, bad, good):
     sim = Simulator(paper)
-    run(sim, 0.5)
-    sim.set(name, bad)
-    tr = run(sim, 1.0)
+    tr = after_setting(sim, name, bad, 1.0)
     assert tr["contact"].any(), "the bad gains should touch down"
     sim.set(name, good)
     tr = run(sim, 1.5)
@@ -54,19 +51,14 @@ def test_without_the_lift_off_logic_the_rotor_stays_down(paper):
     """The logic is switchable; off, the wound-up integrators keep the rotor on the backup
     bearing after kp returns (the behaviour issue 8 reported)."""
     sim = Simulator(dict(paper, liftoff_logic=False))
-    run(sim, 0.5)
-    sim.set("kp", 2.0)
-    run(sim, 1.0)
-    sim.set("kp", 0.4)
-    tr = run(sim, 1.5)
+    after_setting(sim, "kp", 2.0, 1.0)
+    tr = after_setting(sim, "kp", 0.4, 1.5, settle_s=0.0)
     assert tr["contact"][-int(0.2 / sim.dt_s):].any()
 
 
 def test_unticking_cg_at_paper_values_does_not_touch_down(paper):
     sim = Simulator(paper)
-    run(sim, 0.5)
-    sim.set("enable_cg", False)            # RC needs C_g: it ramps out with it
-    tr = run(sim, 3.0)
+    tr = after_setting(sim, "enable_cg", False, 3.0)            # RC needs C_g: it ramps out with it
     assert not tr["contact"].any() and sim.status()["saturated_samples"] == 0
     r = np.hypot(tr["x_um"], tr["y_um"])
     assert r.max() < 0.7 * paper["clearance_um"]

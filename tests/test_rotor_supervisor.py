@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from stepping import after_setting, run
 
 from maglev_core.presets import load_preset
 from maglev_core.rotor import Simulator
@@ -19,18 +20,12 @@ def rotor_values():
     return dict(load_preset("xu2017-rotor").values)
 
 
-def run(sim: Simulator, seconds: float) -> dict:
-    return sim.advance(int(round(seconds / sim.dt_s)))
-
-
 @pytest.mark.parametrize("ramp_s", [0.5, 0.0], ids=["ramped", "step"])
 def test_switching_rc_off_while_running(rotor_values, ramp_s):
     """RC off at 200 Hz: ramped (the preset's 0.5 s) it does not touch down; as a step (the rotor
     kernel before the supervisor) RC's share of the DC current drops at once and it does."""
     sim = Simulator(dict(rotor_values, switch_ramp_s=ramp_s))
-    run(sim, 0.6)
-    sim.set("enable_rc", False)
-    tr = run(sim, 1.0)
+    tr = after_setting(sim, "enable_rc", False, 1.0, settle_s=0.6)
     if ramp_s:
         assert not tr["contact"].any() and sim.status()["saturated_samples"] == 0
         assert sim.status()["rc_weight"] == 0.0 and not sim.status()["rc_active"]
@@ -44,9 +39,7 @@ def test_switching_rc_off_while_running(rotor_values, ramp_s):
 @pytest.mark.parametrize("name,bad,good", [("gimbal_rate_deg_s", 60.0, 0.0), ("kp", 2.0, 0.4)])
 def test_forced_touchdown_then_lift_off_without_reset(rotor_values, name, bad, good):
     sim = Simulator(rotor_values)
-    run(sim, 0.5)
-    sim.set(name, bad)
-    tr = run(sim, 0.6)
+    tr = after_setting(sim, name, bad, 0.6)
     assert tr["contact"].any(), "the bad setting should touch down"
     assert not sim.status()["levitating"] or sim.status()["cg_weight"] < 1.0
     sim.set(name, good)
@@ -63,9 +56,6 @@ def test_forced_touchdown_then_lift_off_without_reset(rotor_values, name, bad, g
 
 def test_without_the_lift_off_logic_c_g_winds_up_and_the_rotor_stays_down(rotor_values):
     sim = Simulator(dict(rotor_values, liftoff_logic=False))
-    run(sim, 0.5)
-    sim.set("gimbal_rate_deg_s", 60.0)
-    run(sim, 0.6)
-    sim.set("gimbal_rate_deg_s", 0.0)
-    tr = run(sim, 2.0)
+    after_setting(sim, "gimbal_rate_deg_s", 60.0, 0.6)
+    tr = after_setting(sim, "gimbal_rate_deg_s", 0.0, 2.0, settle_s=0.0)
     assert tr["contact"][-int(0.2 / sim.dt_s):].any()
