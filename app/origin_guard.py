@@ -155,17 +155,20 @@ class OriginPolicy:
 
 _lock = threading.Lock()
 _original_serve: Callable[..., Any] | None = None
-#: policies of servers being constructed, by the (host, port) they asked for
-_pending: dict[tuple[str, int], OriginPolicy] = {}
-#: policy of each started server, by its websocket handler (viser retries other ports with it)
-_by_handler: dict[Any, OriginPolicy] = {}
+#: policies of servers being constructed (and the hook that answers before viser's file
+#: server, if any), by the (host, port) they asked for
+_pending: dict[tuple[str, int], tuple[OriginPolicy, Callable | None]] = {}
+#: the same for each started server, by its websocket handler (viser retries other ports with it)
+_by_handler: dict[Any, tuple[OriginPolicy, Callable | None]] = {}
 
 
-def _chain(policy: OriginPolicy, inner: Callable | None) -> Callable:
+def _chain(policy: OriginPolicy, inner: Callable | None, first: Callable | None = None) -> Callable:
     def process_request(connection: Any, request: Any):
         refused = policy.check(connection, request)
         if refused is not None:
             return refused
+        if first is not None and (own := first(connection, request)) is not None:
+            return own
         return inner(connection, request) if inner is not None else None
     return process_request
 
@@ -206,11 +209,12 @@ def install() -> None:
         def serve(handler: Any, host: Any = None, port: Any = None, *args: Any,
                   process_request: Callable | None = None, **kwargs: Any):
             with _lock:
-                policy = _by_handler.get(handler) or _pending.pop((str(host), int(port or 0)), None)
-                if policy is not None:
-                    _by_handler[handler] = policy
-            if policy is not None:
-                process_request = _chain(policy, process_request)
+                entry = _by_handler.get(handler) or _pending.pop((str(host), int(port or 0)), None)
+                if entry is not None:
+                    _by_handler[handler] = entry
+            if entry is not None:
+                policy, first = entry
+                process_request = _chain(policy, process_request, first)
                 kwargs["max_size"] = policy.max_message_bytes
                 kwargs.setdefault("create_connection", SizeRefusingConnection)
             return original(handler, host, port, *args, process_request=process_request, **kwargs)
@@ -220,14 +224,15 @@ def install() -> None:
 
 
 @contextlib.contextmanager
-def guarded(policy: OriginPolicy, host: str, port: int) -> Iterator[None]:
+def guarded(policy: OriginPolicy, host: str, port: int, first: Callable | None = None) -> Iterator[None]:
     """Construct the ``ViserServer(host=host, port=port)`` inside this block to put ``policy``
     in front of it (viser starts its websocket server on its own thread before the
-    constructor returns)."""
+    constructor returns). ``first(connection, request)``, if given, answers an accepted
+    request before viser's file server does (a Response) or passes it on (None)."""
     install()
     key = (str(host), int(port))
     with _lock:
-        _pending[key] = policy
+        _pending[key] = (policy, first)
     try:
         yield
     finally:
@@ -238,5 +243,5 @@ def guarded(policy: OriginPolicy, host: str, port: int) -> Iterator[None]:
 def forget(policy: OriginPolicy) -> None:
     """Drop a stopped server's entry."""
     with _lock:
-        for h in [h for h, p in _by_handler.items() if p is policy]:
+        for h in [h for h, (p, _) in _by_handler.items() if p is policy]:
             del _by_handler[h]

@@ -13,9 +13,13 @@ job for machined parts: one ambient and the default directional lights, no shado
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
-import trimesh
 import viser
+
+if TYPE_CHECKING:   # trimesh (~0.5 s to import) is not needed before the page's first messages
+    import trimesh
 
 
 def configure(server: viser.ViserServer) -> None:

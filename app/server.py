@@ -18,21 +18,24 @@ import viser
 
 from . import origin_guard, scene_render
 from .binding import BindError, choose_port
-from .startup import page_head
+from .startup import LOADING, Splash, page_head
 
 if TYPE_CHECKING:
     from .dashboard import Dashboard
 
 
 def open_server(host: str = "127.0.0.1", port: int = 8080, allow_origins: tuple[str, ...] = (),
-                next_free_port: bool = False) -> viser.ViserServer:
+                next_free_port: bool = False, splash: Splash | None = None) -> viser.ViserServer:
     """A viser server on exactly ``host:port`` (see :mod:`app.binding`), behind the Origin and
-    Host checks of :mod:`app.origin_guard`. Raises :class:`BindError` (one line)."""
+    Host checks of :mod:`app.origin_guard`; with ``splash``, its page is the one that already
+    shows the title and the start-up state (:mod:`app.startup`). Raises :class:`BindError`
+    (one line)."""
     policy = origin_guard.OriginPolicy(bind_host=host, allow_origins=tuple(allow_origins))
     chosen = choose_port(host, port, next_free_port)
-    with origin_guard.guarded(policy, host, chosen):
+    with origin_guard.guarded(policy, host, chosen, first=splash.respond if splash is not None else None):
         server = viser.ViserServer(host=host, port=chosen, label="Maglev Lab", verbose=False)
     server.origin_policy = policy   # type: ignore[attr-defined] - tests read what was refused
+    server.splash = splash          # type: ignore[attr-defined]
     if chosen != 0 and server.get_port() != chosen:   # taken between the check and viser's bind
         got = server.get_port()
         server.stop()
@@ -46,19 +49,6 @@ def open_server(host: str = "127.0.0.1", port: int = 8080, allow_origins: tuple[
 STARTUP_SWITCH_INTERVAL_S = 0.0005
 
 
-def warm_page(server: viser.ViserServer) -> None:
-    """Fetch the page once ourselves, so viser has gzipped its 0.8 MB client before the first
-    browser asks for it (viser compresses on the first request and caches the result)."""
-    import urllib.request
-
-    req = urllib.request.Request(f"http://127.0.0.1:{server.get_port()}/", headers={"Accept-Encoding": "gzip"})
-    try:
-        with urllib.request.urlopen(req, timeout=5.0) as r:   # noqa: S310 - our own loopback server
-            r.read()
-    except OSError:   # only a head start; a browser gets the page either way
-        pass
-
-
 def start(host: str = "127.0.0.1", port: int = 8080, preset: str | None = None, present: bool = False,
           on_listening: Callable[[viser.ViserServer], None] | None = None,
           allow_origins: tuple[str, ...] = (), next_free_port: bool = False,
@@ -68,16 +58,15 @@ def start(host: str = "127.0.0.1", port: int = 8080, preset: str | None = None, 
     ``on_listening`` is called as soon as the page shows the title and "starting the
     simulator…" (``main`` prints the address then); ``present`` starts in presentation mode.
     A busy port or an address not on this machine raises :class:`BindError` (one line)."""
-    # The server listens first: a browser loads viser's page while the models, scipy and the
-    # kernels' modules are imported (no new messages meanwhile, so the title is all it has to
-    # draw); the scene and the controls reach it as they are built. Importing first was
-    # measured worse: a browser then connects while the page is being built and draws the
-    # title only with the whole backlog of controls and meshes.
-    server = open_server(host, port, allow_origins, next_free_port)
+    # The server listens first, its page already showing the title and "starting the
+    # simulator…" (app/startup.py: Splash): a browser loads it and viser's script while the
+    # models, scipy and the kernels' modules are imported; the scene and the controls reach it
+    # as they are built.
+    splash = Splash(dark=present)
+    server = open_server(host, port, allow_origins, next_free_port, splash=splash)
     switch = sys.getswitchinterval()
     try:
         head = page_head(server, dark=present)   # theme, title, "starting the simulator…" first
-        warm_page(server)
         sys.setswitchinterval(STARTUP_SWITCH_INTERVAL_S)
         if on_listening is not None:
             on_listening(server)
@@ -85,6 +74,7 @@ def start(host: str = "127.0.0.1", port: int = 8080, preset: str | None = None, 
         from .dashboard import Dashboard  # noqa: PLC0415 - see above
 
         dash = Dashboard(server, preset=preset, head=head, present=present)
+        splash.show(LOADING)               # a page loaded from now on: the simulator runs
     except BaseException:
         server.stop()
         raise

@@ -37,7 +37,27 @@ from .request_queue import PAGE_KINDS, Kind, Request, RequestQueue
 PUBLISH_HZ = 30.0
 RECORD_S = 5.0          # seconds of every channel kept for the plots and the CSV
 MAX_BURST_S = 0.25      # never simulate more than this much wall time in one tick (no spiral)
-BUILDING_SEND_S = 0.05  # before a machine's first build: time for "building…" to leave
+#: before a machine's first build, "building…" must have left for every connected page; the
+#: longest wait for that (a page that stopped reading does not hold the build up)
+BUILDING_SEND_CEILING_S = 1.0
+
+
+def wait_sent(server, ceiling_s: float = BUILDING_SEND_CEILING_S) -> bool:
+    """Flush and block until every connected page's connection has taken all the messages queued
+    so far (viser advances a per-connection cursor as it takes a window to send), or
+    ``ceiling_s``. True when they all have (also with no page connected)."""
+    server.flush()
+    ws = getattr(server, "_websock_server", None)
+    buffer = ws.get_message_buffer() if ws is not None else None
+    if buffer is None:
+        return True
+    last = buffer.message_counter - 1
+    deadline = time.monotonic() + ceiling_s
+    while any(cursor < last for cursor in list(buffer.generator_cursors.values())):
+        if time.monotonic() > deadline:
+            return False
+        time.sleep(0.002)      # a poll interval: the event loop thread takes the window meanwhile
+    return True
 
 
 @dataclass
@@ -225,8 +245,7 @@ class SimThread(threading.Thread):
                     self._handlers[r.kind](r)
             if self._build is not None:   # a machine's first simulator, after "building…"
                 name, self._build = self._build, None
-                self.server.flush()       # "building…" goes out now, and stays while it is built
-                time.sleep(BUILDING_SEND_S)   # (the build holds the GIL; let the server thread send it first)
+                wait_sent(self.server)    # "building…" goes out first, and stays while it is built
                 run = self.runs[name]
                 run.rebuild()             # outside atomic(): an atomic block holds every message back
                 with self.server.atomic():

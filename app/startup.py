@@ -1,20 +1,109 @@
 """The first thing a browser sees: theme, title and "starting the simulator…".
 
-:func:`page_head` runs right after the viser server listens, before the models, trimesh and
-the numba kernels are imported (≈ 2 s warm, more cold), so a page opened at the printed
-address shows the Maglev Lab title and a starting state at once instead of viser's empty
-default panel. The :class:`~app.dashboard.Dashboard` then reuses the status line.
+Two layers, because viser's client itself needs 1.5–3 s of a core (its 0.8 MB script is
+unpacked and run, then the page's whole state is replayed) before it draws anything, even
+from an idle server (measured in headless Chromium, software WebGL, this 2-core machine):
+
+* :class:`Splash` -- the page's HTML as the server sends it: viser's ``index.html`` with the
+  Maglev Lab title and the current start-up state already in its ``<body>``, in the theme's
+  colours, so the first paint (~0.1 s after the request) shows them. A few lines of script
+  remove it as soon as viser's own panel shows the title. It is served in front of viser's
+  static file server through the same ``process_request`` hook as the Origin checks
+  (:mod:`app.origin_guard`); every other path is viser's.
+* :func:`page_head` runs right after the viser server listens, before the models, trimesh and
+  the numba kernels are imported (≈ 2 s warm, more cold): theme first, then the title and the
+  status line in its starting state. The :class:`~app.dashboard.Dashboard` then reuses the
+  status line.
 """
 
 from __future__ import annotations
 
+import gzip
+import html
+import http
+import threading
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import viser
+from websockets.datastructures import Headers
+from websockets.http11 import Response
 
 TITLE = "## Maglev Lab\nXu 2017 magnetic bearing · Hu 2009 maglev table — live simulation"
 STARTING = "**starting the simulator…** (loading the models and compiled kernels; a few seconds)"
+#: what the splash says once the simulator runs (the page is then only loading its own script)
+LOADING = "**loading the page…** (the simulator is running)"
+
+#: viser's client page (one self-contained file)
+CLIENT_HTML = Path(viser.__file__).resolve().parent / "client" / "build" / "index.html"
+#: page background and text of viser's light and dark themes (Mantine's defaults)
+COLORS = {False: ("#ffffff", "#212529"), True: ("#1a1b1e", "#c1c2c5")}
+
+_SPLASH = """<div id="maglev-splash" role="status" style="position:fixed;inset:0;z-index:2147483647;
+pointer-events:none;background:{bg};color:{fg};font-family:system-ui,-apple-system,'Segoe UI',Roboto,sans-serif;
+display:flex;flex-direction:column;align-items:flex-end;padding:1.2em 2em;box-sizing:border-box">
+<h1 style="margin:0 0 .3em;font-size:32px">Maglev Lab</h1>
+<p style="margin:0 0 1em;font-size:18px">{subtitle}</p>
+<p style="margin:0;font-size:20px">{status}</p></div>
+<script>(() => {{
+  const splash = document.getElementById("maglev-splash"), root = document.getElementById("root");
+  const done = () => {{ if (root.textContent.includes("Maglev Lab")) {{
+    splash.remove(); obs.disconnect(); window.__maglevSplashGone = performance.now(); }} }};
+  const obs = new MutationObserver(done);
+  obs.observe(root, {{subtree: true, childList: true, characterData: true}});
+}})();</script>"""
+
+
+def _markdown_inline(text: str) -> str:
+    """``**bold** rest`` -> HTML (the only markdown the status lines above use)."""
+    out, bold = [], False
+    for k, part in enumerate(html.escape(text).split("**")):
+        if k:
+            out.append("</b>" if bold else "<b>")
+            bold = not bold
+        out.append(part)
+    return "".join(out)
+
+
+class Splash:
+    """viser's page with the title and the start-up state in it (see the module docstring).
+
+    :meth:`respond` is a websockets ``process_request`` hook: the page for ``/`` and
+    ``/index.html``, None (viser serves it) for anything else. :meth:`show` changes the state
+    a page loaded from now on starts with; the page bytes (plain and gzipped) are built there,
+    never while a browser waits."""
+
+    def __init__(self, dark: bool = False, status: str = STARTING):
+        self._client = CLIENT_HTML.read_text(encoding="utf-8")
+        self._lock = threading.Lock()
+        self.dark = dark
+        self.show(status)
+
+    def show(self, status: str, dark: bool | None = None) -> None:
+        if dark is not None:
+            self.dark = dark
+        bg, fg = COLORS[self.dark]
+        subtitle = TITLE.split("\n", 1)[1]
+        block = _SPLASH.format(bg=bg, fg=fg, subtitle=html.escape(subtitle), status=_markdown_inline(status))
+        page = (self._client.replace("<title>Viser</title>", "<title>Maglev Lab</title>", 1)
+                .replace("</body>", block + "\n</body>", 1).encode("utf-8"))
+        zipped = gzip.compress(page, 6)
+        with self._lock:
+            self.status, self._page, self._zipped = status, page, zipped
+
+    def respond(self, connection: Any, request: Any) -> Response | None:
+        if request.headers.get("Upgrade") == "websocket":
+            return None
+        if request.path.partition("?")[0] not in ("/", "/index.html"):
+            return None
+        use_gzip = "gzip" in request.headers.get("Accept-Encoding", "")
+        with self._lock:
+            body = self._zipped if use_gzip else self._page
+        headers = Headers([("Content-Type", "text/html; charset=utf-8"), ("Content-Length", str(len(body))),
+                           ("Content-Encoding", "gzip" if use_gzip else "identity"),
+                           ("Cache-Control", "no-store")])   # the state in it changes
+        return Response(http.HTTPStatus.OK, "OK", headers, body)
 
 
 @dataclass

@@ -15,12 +15,24 @@ is printed, usable ≤ 3 s warm, machine switch ≤ 2 s warm, presentation mode 
 
 The server runs in this process (its CPU share is this process's, minus nothing: the
 Playwright driver and Chromium are separate processes).
+
+Every numba cache this run uses is its own (a temporary NUMBA_CACHE_DIR, set before numba is
+imported): "cold" is a first start with it empty, "warm" a second start. The machine switch is
+measured warm too: the table's kernels are compiled into that cache by a separate process
+first (a switch that compiles them takes ~4 s more; that is a first run after an install or
+a kernel change, not a warm start).
+
+"time to title" is the page's first paint (the browser's first-contentful-paint entry, which
+is the splash of app/startup.py: the title and "starting the simulator…"), from the moment the
+URL line is printed. Playwright's own polling sees it later when viser's script keeps the
+page's main thread busy, so it is not used for this figure.
 """
 
 from __future__ import annotations
 
 import argparse
 import os
+import shutil
 import socket
 import subprocess
 import sys
@@ -30,6 +42,9 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
+#: this run's own numba cache (see the docstring); numba reads it when first imported, below
+CACHE_DIR = tempfile.mkdtemp(prefix="bench_dashboard_numba_")
+os.environ["NUMBA_CACHE_DIR"] = CACHE_DIR
 
 from playwright.sync_api import sync_playwright  # noqa: E402
 from maglev_core.bearing.params import SPACE as _BEARING  # noqa: E402
@@ -122,20 +137,31 @@ def number_input(pg, label: str):
         "//input[contains(@class,'TextInput-input') or contains(@class,'NumberInput-input')]")   # floats are text inputs
 
 
-def startup_time(browser, cache_dir: str) -> tuple[float, float, float, float]:
+#: (epoch seconds of the page's first contentful paint, of the splash leaving for viser's own
+#: panel or None, whether the splash was on the page at that first paint)
+PAINT_JS = """() => {
+  const fcp = performance.getEntriesByType('paint').find(e => e.name === 'first-contentful-paint');
+  return [fcp ? (performance.timeOrigin + fcp.startTime) / 1000 : null,
+          window.__maglevSplashGone ? (performance.timeOrigin + window.__maglevSplashGone) / 1000 : null];
+}"""
+
+
+def startup_time(browser) -> tuple[float, float, float, float, float]:
     """Seconds from spawning ``python run_dashboard.py`` to (the URL printed, the title and
-    "starting the simulator…" shown -- measured from the URL line --, the page loaded, the page
-    showing a running simulation)."""
+    "starting the simulator…" painted -- measured from the URL line --, the page loaded, the
+    page showing a running simulation, viser's own panel with the title drawn -- from the URL
+    line)."""
     port = free_port()
-    env = {**os.environ, "NUMBA_CACHE_DIR": cache_dir}
     t0 = time.perf_counter()
-    proc = subprocess.Popen([sys.executable, "run_dashboard.py", "--port", str(port)], cwd=ROOT, env=env,
+    proc = subprocess.Popen([sys.executable, "run_dashboard.py", "--port", str(port)], cwd=ROOT,
                             stdout=subprocess.PIPE, stderr=subprocess.DEVNULL)
     t_listen: list[float] = []
+    epoch_listen: list[float] = []
 
-    def watch():   # the server prints its URL line once the page shows the title
+    def watch():   # the server prints its URL line once its page shows the title
         for line in proc.stdout:
             if b"Maglev Lab dashboard:" in line and not t_listen:
+                epoch_listen.append(time.time())
                 t_listen.append(time.perf_counter() - t0)
 
     import threading
@@ -149,11 +175,15 @@ def startup_time(browser, cache_dir: str) -> tuple[float, float, float, float]:
         pg.goto(f"http://127.0.0.1:{port}/", timeout=60000)
         t_loaded = time.perf_counter() - t0
         pg.get_by_text("Maglev Lab").first.wait_for(timeout=300000)
-        t_title = time.perf_counter() - t0 - t_listen[0]
+        pg.get_by_text("starting the simulator…").first.wait_for(timeout=300000)
         pg.get_by_text("· running ·").first.wait_for(timeout=300000)   # a cold numba cache on a loaded machine
         dt = time.perf_counter() - t0
+        fcp, gone = pg.evaluate(PAINT_JS)
         pg.close()
-        return t_listen[0], t_title, t_loaded, dt
+        if fcp is None or (gone is not None and gone < fcp):
+            raise RuntimeError("the page's first paint was not the start-up splash")
+        return (t_listen[0], fcp - epoch_listen[0], t_loaded, dt,
+                float("nan") if gone is None else gone - epoch_listen[0])
     finally:
         proc.send_signal(2)
         try:
@@ -207,9 +237,13 @@ def main() -> int:
 
     with sync_playwright() as p:
         browser = p.chromium.launch(executable_path="/usr/bin/chromium", args=ARGS)
-        with tempfile.TemporaryDirectory() as cache:
-            cold = startup_time(browser, cache)
-            warm = startup_time(browser, cache)
+        cold = startup_time(browser)     # CACHE_DIR empty
+        warm = startup_time(browser)
+        # the table's kernels compiled into this run's cache by another process: a warm switch
+        subprocess.run([sys.executable, "-c", "from maglev_core.systems import get_system; "
+                        "from maglev_core.presets import load_preset; "
+                        "get_system('table').Simulator(dict(load_preset('hu2009').values)).advance(10)"],
+                       cwd=ROOT, check=True)
 
         server, dash = start(port=free_port())
         pg = browser.new_page(viewport={"width": 1400, "height": 1000})
@@ -281,12 +315,13 @@ def main() -> int:
     print(f"slider -> plot, in the page : median {1000 * med(latencies):.0f} ms, max "
           f"{1000 * max(latencies, default=float('nan')):.0f} ms over {len(latencies)} changes (target < 150 ms)")
     print(f"  of which server (request -> frame sent): median {1000 * med(server_lat):.1f} ms")
-    print(f"time to title (URL printed -> title and 'starting the simulator…' in the page): "
-          f"cold {cold[1]:.2f} s, warm {warm[1]:.2f} s  (target ≤ 1 s)")
+    print(f"time to title (URL printed -> title and 'starting the simulator…' painted): "
+          f"cold {cold[1]:.2f} s, warm {warm[1]:.2f} s  (target ≤ 1 s); viser's own panel with the title: "
+          f"cold {cold[4]:.2f} s, warm {warm[4]:.2f} s")
     print(f"startup to usable page      : cold numba cache {cold[3]:.1f} s, warm {warm[3]:.1f} s  (target ≤ 3 s warm)")
-    for name, (a, t, b, c) in (("cold", cold), ("warm", warm)):
+    for name, (a, t, b, c, _) in (("cold", cold), ("warm", warm)):
         print(f"  {name}: URL printed {a:.1f} s, page loaded {b:.1f} s, running simulation shown {c:.1f} s")
-    print(f"machine switch bearing -> table (first use, builds it): 'building…' shown {switch[0]:.2f} s, "
+    print(f"machine switch bearing -> table (first use, builds it; kernels cached): 'building…' shown {switch[0]:.2f} s, "
           f"table running shown {switch[1]:.2f} s  (target ≤ 2 s warm); back to the bearing {back[1]:.2f} s")
     print(f"server process CPU, presentation mode (1280×720, bearing): {100 * cpu_present:.1f} % of one core "
           f"(target < 30 %)")
@@ -299,6 +334,7 @@ def main() -> int:
         print(f"page main thread, {name}: {b['raf']:.1f} animation frames/s, {b['timers']:.1f} timers/s "
               f"(of 50), {100 * b['longtask']:.0f} % of the time in long tasks")
     print(f"machine: {os.cpu_count()} cores, load average {os.getloadavg()[0]:.1f} (other work shares the cores)")
+    shutil.rmtree(CACHE_DIR, ignore_errors=True)
     return 0
 
 

@@ -27,9 +27,20 @@ VIEW = {"width": 1280, "height": 720}
 SNAKE = re.compile(r"^[a-z]{2,}_[A-Za-z0-9_]+( \[.*\])?$")
 
 
+SPLASH_JS = """() => {
+  const fcp = performance.getEntriesByType('paint').find(e => e.name === 'first-contentful-paint');
+  const s = document.getElementById('maglev-splash');
+  return {fcp: fcp ? fcp.startTime : null, gone: window.__maglevSplashGone ?? null,
+          splash: s ? s.textContent : null, title: document.title,
+          root: document.getElementById('root').textContent};
+}"""
+
+
 def test_title_and_starting_state_before_the_simulator_exists(browser):
     """The page shows the title and "starting the simulator…" while the models are still
-    loading: ``on_listening`` runs before the Dashboard is built, and it waits for the page."""
+    loading: ``on_listening`` runs before the Dashboard is built, and it waits for the page.
+    Its first paint is the splash (title and state in the served HTML, app/startup.py), not
+    viser's default panel; the splash gives way to viser's own panel once that shows the title."""
     seen: dict = {}
     page = browser.new_page(viewport=VIEW)
 
@@ -38,14 +49,33 @@ def test_title_and_starting_state_before_the_simulator_exists(browser):
         page.goto(f"http://127.0.0.1:{server.get_port()}/")
         page.get_by_text("Maglev Lab").first.wait_for(timeout=CEILING_MS)
         page.get_by_text("starting the simulator…").first.wait_for(timeout=CEILING_MS)
-        seen["seconds"] = time.perf_counter() - t0    # the benchmark reports this figure
+        seen["seconds"] = time.perf_counter() - t0    # the benchmark reports the speed figure
         seen["dashboard_built"] = "dash" in seen
+        seen["early"] = page.evaluate(SPLASH_JS)
 
     with live_server(on_listening=listening) as (server, dash):
         seen["dash"] = dash
         try:
             assert seen["dashboard_built"] is False and seen["seconds"] > 0
+            early = seen["early"]
+            assert early["title"] == "Maglev Lab"
+            # painted with the splash on the page: title and starting state, nothing of viser's defaults
+            assert early["fcp"] is not None and (early["gone"] is None or early["gone"] > early["fcp"])
+            if early["splash"] is not None:
+                assert "Maglev Lab" in early["splash"] and "starting the simulator…" in early["splash"]
+            assert "ws://" not in early["root"] and "Share" not in early["root"]
             page.get_by_text(RUNNING).first.wait_for(timeout=CEILING_MS)
+            late = page.evaluate(SPLASH_JS)
+            assert late["splash"] is None and late["gone"] is not None and "Maglev Lab" in late["root"]
+            # a page opened now says the simulator runs, not that it is starting
+            fresh_page = browser.new_page(viewport=VIEW)
+            try:
+                fresh_page.goto(f"http://127.0.0.1:{server.get_port()}/")
+                text = fresh_page.evaluate(SPLASH_JS)
+                assert text["splash"] is None or ("starting" not in text["splash"]
+                                                  and "loading the page" in text["splash"])
+            finally:
+                fresh_page.close()
         finally:
             page.close()
 
