@@ -18,7 +18,6 @@ from an idle server (measured in headless Chromium, software WebGL, this 2-core 
 
 from __future__ import annotations
 
-import gzip
 import html
 import http
 import threading
@@ -71,8 +70,9 @@ class Splash:
 
     :meth:`respond` is a websockets ``process_request`` hook: the page for ``/`` and
     ``/index.html``, None (viser serves it) for anything else. :meth:`show` changes the state
-    a page loaded from now on starts with; the page bytes (plain and gzipped) are built there,
-    never while a browser waits."""
+    a page loaded from now on starts with; the page bytes are built there, never while a
+    browser waits. Not gzipped: viser's page is zstd-packed already (gzip gains 18 % and costs
+    30-80 ms of the start-up on this machine; the page comes over loopback)."""
 
     def __init__(self, dark: bool = False, status: str = STARTING):
         self._client = CLIENT_HTML.read_text(encoding="utf-8")
@@ -88,20 +88,17 @@ class Splash:
         block = _SPLASH.format(bg=bg, fg=fg, subtitle=html.escape(subtitle), status=_markdown_inline(status))
         page = (self._client.replace("<title>Viser</title>", "<title>Maglev Lab</title>", 1)
                 .replace("</body>", block + "\n</body>", 1).encode("utf-8"))
-        zipped = gzip.compress(page, 6)
         with self._lock:
-            self.status, self._page, self._zipped = status, page, zipped
+            self.status, self._page = status, page
 
     def respond(self, connection: Any, request: Any) -> Response | None:
         if request.headers.get("Upgrade") == "websocket":
             return None
         if request.path.partition("?")[0] not in ("/", "/index.html"):
             return None
-        use_gzip = "gzip" in request.headers.get("Accept-Encoding", "")
         with self._lock:
-            body = self._zipped if use_gzip else self._page
+            body = self._page
         headers = Headers([("Content-Type", "text/html; charset=utf-8"), ("Content-Length", str(len(body))),
-                           ("Content-Encoding", "gzip" if use_gzip else "identity"),
                            ("Cache-Control", "no-store")])   # the state in it changes
         return Response(http.HTTPStatus.OK, "OK", headers, body)
 
