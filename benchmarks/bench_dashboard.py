@@ -146,6 +146,20 @@ PAINT_JS = """() => {
 }"""
 
 
+def process_cpu_s(pid: int) -> float:
+    """User + system CPU seconds a process has used so far (Linux /proc)."""
+    try:
+        with open(f"/proc/{pid}/stat") as fh:
+            fields = fh.read().rsplit(")", 1)[1].split()
+    except OSError:
+        return float("nan")
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+#: the server's CPU seconds from its start to "simulator ready", one entry per startup_time run
+ready_cpu: list[float] = []
+
+
 def startup_time(browser) -> tuple[float, float, float, float, float]:
     """Seconds from spawning ``python run_dashboard.py`` to (the URL printed, the title and
     "starting the simulator…" painted -- measured from the URL line --, the page loaded, the
@@ -163,6 +177,8 @@ def startup_time(browser) -> tuple[float, float, float, float, float]:
             if b"Maglev Lab dashboard:" in line and not t_listen:
                 epoch_listen.append(time.time())
                 t_listen.append(time.perf_counter() - t0)
+            if b"simulator ready" in line:   # the server's own CPU time until then (load-independent)
+                ready_cpu.append(process_cpu_s(proc.pid))
 
     import threading
     threading.Thread(target=watch, daemon=True).start()
@@ -319,8 +335,10 @@ def main() -> int:
           f"cold {cold[1]:.2f} s, warm {warm[1]:.2f} s  (target ≤ 1 s); viser's own panel with the title: "
           f"cold {cold[4]:.2f} s, warm {warm[4]:.2f} s")
     print(f"startup to usable page      : cold numba cache {cold[3]:.1f} s, warm {warm[3]:.1f} s  (target ≤ 3 s warm)")
-    for name, (a, t, b, c, _) in (("cold", cold), ("warm", warm)):
-        print(f"  {name}: URL printed {a:.1f} s, page loaded {b:.1f} s, running simulation shown {c:.1f} s")
+    for k, (name, (a, t, b, c, _)) in enumerate((("cold", cold), ("warm", warm))):
+        cpu_ready = ready_cpu[k] if k < len(ready_cpu) else float("nan")
+        print(f"  {name}: URL printed {a:.1f} s, page loaded {b:.1f} s, running simulation shown {c:.1f} s; "
+              f"the server used {cpu_ready:.2f} s of CPU until its simulator ran")
     print(f"machine switch bearing -> table (first use, builds it; kernels cached): 'building…' shown {switch[0]:.2f} s, "
           f"table running shown {switch[1]:.2f} s  (target ≤ 2 s warm); back to the bearing {back[1]:.2f} s")
     print(f"server process CPU, presentation mode (1280×720, bearing): {100 * cpu_present:.1f} % of one core "
