@@ -24,7 +24,7 @@ from .analysis_worker import AnalysisWorker
 from .bode_panel import BodePanel
 from .event_banner import EventBanner
 from .export import CsvExporter
-from .geometry import DEFAULT_CAMERA
+from .geometry import CAMERAS, DEFAULT_CAMERA
 from .labels import chip
 from .map_panel import MapPanel
 from .panels import RunControls, group_folder, window_label
@@ -93,6 +93,7 @@ class Dashboard:
         self.settings = {name: ViewSettings(window_s=DEFAULT_WINDOW_S.get(name, 0.2)) for name in systems}
         self.exporter = CsvExporter(server)
         self.last_setup: tuple[str, bytes] | None = None
+        self._camera: tuple | None = None     # the camera last pointed (_point_camera)
         #: linear analysis (issue 5) in its own threads + processes; python-control is imported there
         self.analysis = AnalysisWorker()
         #: the one way GUI callbacks reach the simulation
@@ -136,7 +137,6 @@ class Dashboard:
         self.map = MapPanel(gui, tabs.controls, self.views) if "bearing" in self.views else None
         if present:
             self.presentation.apply(True)
-        server.initial_camera.position, server.initial_camera.look_at = DEFAULT_CAMERA
         self._show_system(first.system)
         self._handlers = {
             Kind.EXPORT: self._export, Kind.DOWNLOAD_SETUP: self._download_setup,
@@ -234,12 +234,24 @@ class Dashboard:
     def _show_system(self, name: str) -> None:
         for n, view in self.views.items():
             view.set_visible(n == name)
+        self._point_camera(CAMERAS.get(name, DEFAULT_CAMERA))
         self.controls.system.value = name
         self.controls.show_presets(self.presets.of_system[name], self.presets.current[name])
         self.controls.exaggeration.value = round(self.settings[name].exaggeration
                                                  or self.views[name].scene.default_exaggeration)
         self.controls.window.value = window_label(self.settings[name].window_s)
         self.reference.show(name)
+
+    def _point_camera(self, camera: tuple) -> None:
+        """The machine's camera for pages opened from now on and for every open page (a machine
+        switch shows a new scene; a camera the user moved is not kept across it)."""
+        if camera == self._camera:
+            return
+        self._camera = camera
+        position, look_at = camera
+        self.server.initial_camera.position, self.server.initial_camera.look_at = position, look_at
+        for client in self.server.get_clients().values():
+            client.camera.position, client.camera.look_at = position, look_at
 
     def _show_error(self, text: str | None) -> None:
         if text is None:

@@ -59,3 +59,8 @@ TABLE = TableGeometry()
 
 #: the default camera of the page (position, look-at), metres; the orbit inset faces it
 DEFAULT_CAMERA = ((0.22, -0.30, 0.20), (0.0, 0.0, 0.0))
+#: the table (about half the bearing's length) seen from the same direction, closer: from the
+#: default camera it filled a quarter of the 3D view's width at 1280×720
+TABLE_CAMERA = ((0.154, -0.21, 0.095), (0.0, 0.0, -0.045))
+#: each machine's camera, set when it is shown (the others use DEFAULT_CAMERA)
+CAMERAS = {"table": TABLE_CAMERA}

@@ -19,9 +19,11 @@ RADIUS_M = 0.05            # drawn radius of the clearance circle
 CENTRE_M = (0.0, 0.02, 0.16)   # above the flywheel (radius 0.085 m)
 TRAIL_POINTS = 120         # the trail: at most this many points of the window
 CIRCLE_SEGMENTS = 96
-OLD = np.array([205, 205, 210], np.uint8)
+OLD = np.array([175, 180, 195], np.uint8)   # the oldest point: still visible on white, from a projector
 NEW = np.array([25, 90, 220], np.uint8)
 CLEARANCE_RGB = (215, 50, 45)
+#: line widths in screen pixels: wide enough to read from the back of a lecture hall
+TRAIL_PX, CLEARANCE_PX = 6.0, 3.5
 
 
 def facing_basis() -> tuple[np.ndarray, np.ndarray]:
@@ -46,15 +48,15 @@ class OrbitInset:
         a = np.linspace(0.0, 2 * np.pi, CIRCLE_SEGMENTS + 1)
         ring = self._to_world(self.clearance_um * np.cos(a), self.clearance_um * np.sin(a))
         server.scene.add_line_segments(f"{root}/{name}/clearance", np.stack([ring[:-1], ring[1:]], axis=1),
-                                       CLEARANCE_RGB, thickness=2.5, thickness_units="screen")
+                                       CLEARANCE_RGB, thickness=CLEARANCE_PX, thickness_units="screen")
         cross = np.array([[self._to_world(-self.clearance_um, 0)[0], self._to_world(self.clearance_um, 0)[0]],
                           [self._to_world(0, -self.clearance_um)[0], self._to_world(0, self.clearance_um)[0]]])
         server.scene.add_line_segments(f"{root}/{name}/axes", cross, (170, 170, 175), thickness=1.0,
                                        thickness_units="screen")
         self.trail = server.scene.add_line_segments(
-            f"{root}/{name}/trail", np.zeros((1, 2, 3), np.float32), NEW, thickness=3.0,
+            f"{root}/{name}/trail", np.zeros((1, 2, 3), np.float32), NEW, thickness=TRAIL_PX,
             thickness_units="screen")
-        self.dot = server.scene.add_icosphere(f"{root}/{name}/now", radius=0.004, color=(10, 40, 160),
+        self.dot = server.scene.add_icosphere(f"{root}/{name}/now", radius=0.006, color=(10, 40, 160),
                                               position=tuple(self.centre))
         self.label = server.scene.add_label(f"{root}/{name}/label", self.text(1.0),
                                             position=tuple(self.centre + (self.radius_m + 0.004) * self.up),

@@ -146,6 +146,19 @@ PAINT_JS = """() => {
 }"""
 
 
+#: records when the page first shows a running simulation (a mutation observer, installed before
+#: the page's scripts): Playwright's polling sees it only when the page's main thread is free,
+#: up to a software-WebGL frame (~0.1-0.3 s) later than it was on screen
+USABLE_JS = """
+window.__usableAt = null;
+new MutationObserver((_, obs) => {
+  if (window.__usableAt === null && document.body && document.body.textContent.includes('· running ·')) {
+    window.__usableAt = performance.now(); obs.disconnect();
+  }
+}).observe(document, {subtree: true, childList: true, characterData: true});
+"""
+
+
 def process_cpu_s(pid: int) -> float:
     """User + system CPU seconds a process has used so far (Linux /proc)."""
     try:
@@ -158,6 +171,8 @@ def process_cpu_s(pid: int) -> float:
 
 #: the server's CPU seconds from its start to "simulator ready", one entry per startup_time run
 ready_cpu: list[float] = []
+#: start -> running simulation as Playwright's polling saw it, one entry per startup_time run
+polled: list[float] = []
 
 
 def startup_time(browser) -> tuple[float, float, float, float, float]:
@@ -166,7 +181,7 @@ def startup_time(browser) -> tuple[float, float, float, float, float]:
     page showing a running simulation, viser's own panel with the title drawn -- from the URL
     line)."""
     port = free_port()
-    t0 = time.perf_counter()
+    t0, epoch0 = time.perf_counter(), time.time()
     proc = subprocess.Popen([sys.executable, "run_dashboard.py", "--port", str(port)], cwd=ROOT,
                             stdout=subprocess.PIPE, stderr=subprocess.DEVNULL)
     t_listen: list[float] = []
@@ -184,6 +199,7 @@ def startup_time(browser) -> tuple[float, float, float, float, float]:
     threading.Thread(target=watch, daemon=True).start()
     try:
         pg = browser.new_page(viewport={"width": 1280, "height": 720})
+        pg.add_init_script(USABLE_JS)
         while not t_listen:            # a user opens the address once it is printed
             if time.perf_counter() - t0 > 120 or proc.poll() is not None:
                 raise RuntimeError("the dashboard did not print its address")
@@ -193,7 +209,10 @@ def startup_time(browser) -> tuple[float, float, float, float, float]:
         pg.get_by_text("Maglev Lab").first.wait_for(timeout=300000)
         pg.get_by_text("starting the simulator…").first.wait_for(timeout=300000)
         pg.get_by_text("· running ·").first.wait_for(timeout=300000)   # a cold numba cache on a loaded machine
-        dt = time.perf_counter() - t0
+        dt_polled = time.perf_counter() - t0
+        usable_at = pg.evaluate("performance.timeOrigin + window.__usableAt") / 1000
+        dt = usable_at - epoch0 if usable_at else dt_polled
+        polled.append(dt_polled)
         fcp, gone = pg.evaluate(PAINT_JS)
         pg.close()
         if fcp is None or (gone is not None and gone < fcp):
@@ -337,8 +356,9 @@ def main() -> int:
     print(f"startup to usable page      : cold numba cache {cold[3]:.1f} s, warm {warm[3]:.1f} s  (target ≤ 3 s warm)")
     for k, (name, (a, t, b, c, _)) in enumerate((("cold", cold), ("warm", warm))):
         cpu_ready = ready_cpu[k] if k < len(ready_cpu) else float("nan")
-        print(f"  {name}: URL printed {a:.1f} s, page loaded {b:.1f} s, running simulation shown {c:.1f} s; "
-              f"the server used {cpu_ready:.2f} s of CPU until its simulator ran")
+        print(f"  {name}: URL printed {a:.1f} s, page loaded {b:.1f} s, running simulation shown {c:.1f} s "
+              f"(seen by Playwright's polling {polled[k]:.1f} s); the server used {cpu_ready:.2f} s of CPU "
+              f"until its simulator ran")
     print(f"machine switch bearing -> table (first use, builds it; kernels cached): 'building…' shown {switch[0]:.2f} s, "
           f"table running shown {switch[1]:.2f} s  (target ≤ 2 s warm); back to the bearing {back[1]:.2f} s")
     print(f"server process CPU, presentation mode (1280×720, bearing): {100 * cpu_present:.1f} % of one core "

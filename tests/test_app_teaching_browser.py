@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 from browsers import CEILING_MS, CEILING_S, RUNNING, live_server, open_page, wait_until   # skips without Chromium
 
+from app.geometry import DEFAULT_CAMERA, TABLE_CAMERA
 from app.scene_bearing import BearingFrame
 from maglev_core.bearing.params import SPACE as BEARING
 from maglev_core.presets import load_preset
@@ -253,6 +254,33 @@ def _settled_canvas(pg) -> np.ndarray:
 
     wait_until(settled, CEILING_S, dt=0.0)
     return shots[-1]
+
+
+def _drawn_px(img: np.ndarray) -> int:
+    """Pixels of the 3D view that are not its background (the corner pixel's colour)."""
+    return int((np.abs(img - img[-1, 0]).sum(axis=2) > 60).sum())
+
+
+def test_the_table_is_drawn_from_its_own_closer_camera(live, fresh):
+    """A switch to the table points the page's camera at it (from the bearing's camera it
+    filled a quarter of the view); the bearing gets its camera back."""
+    server, dash = live
+    dash.sim.command("system", "table")
+    fresh.get_by_text(re.compile(r"^table · t = .* · running")).first.wait_for(timeout=CEILING_MS)
+    dash.sim.command("pause")
+    try:
+        own = _settled_canvas(fresh)
+        client = next(iter(server.get_clients().values()))
+        assert wait_until(lambda: np.allclose(client.camera.position, TABLE_CAMERA[0], atol=1e-3))
+        dash._point_camera(DEFAULT_CAMERA)     # the same table from the bearing's camera
+        default = _settled_canvas(fresh)
+        print(f"table drawn on {_drawn_px(own)} px from its camera, {_drawn_px(default)} px from the bearing's")
+        assert _drawn_px(own) > 1.5 * _drawn_px(default)
+    finally:
+        dash.sim.command("run")
+        dash.sim.command("system", "bearing")
+    fresh.get_by_text(re.compile(r"^bearing · t = .* · running")).first.wait_for(timeout=CEILING_MS)
+    assert np.allclose(server.initial_camera.position, DEFAULT_CAMERA[0])
 
 
 def test_3d_view_pixels_change_with_coil_current_and_orbit(live, fresh):
