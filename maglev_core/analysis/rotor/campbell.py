@@ -1,18 +1,23 @@
-"""Campbell diagram of the rotor's sampled closed loop: every rotor mode vs speed.
+"""Campbell diagram of the rotor's sampled closed loop: every rotor mode vs speed, blocks as switched.
 
-For each speed the closed loop (``closed_loop.build``, blocks as switched; the repetitive
-controller is left out, see below) is formed and its eigenvalues z mapped to s = ln(z)/h.
-The rotor modes are the oscillatory eigenvalues (Im s > 0) whose eigenvector moves the
-rotor: its positions (µm) carry at least :data:`ROTOR_SHARE` of the norm of (positions,
-currents), currents counted as the current that makes the force of 1 µm of magnet stiffness. Each is labelled by its shape,
-cylindrical (centre-of-mass motion) or conical (tilt, as the displacement l·φ at the
-bearings), and by its whirl: decomposing the planar motion x + i·y of the mode into
-e^{+jωt} and e^{−jωt} parts, forward when the +jωt part (the spin's direction) is larger.
+For each speed the closed loop without the repetitive controller (``closed_loop.build``, PID,
+C_g, cross-feedback and — once the rotor kernel runs it — the notch as switched) is formed and
+its eigenvalues z mapped to s = ln(z)/h. The rotor modes are the oscillatory eigenvalues
+(Im s > 0) whose eigenvector moves the rotor: its positions (µm) carry at least
+:data:`ROTOR_SHARE` of the norm of (positions, currents), currents counted as the current that
+makes the force of 1 µm of magnet stiffness. Each is labelled by its shape, cylindrical
+(centre-of-mass motion) or conical (tilt, as the displacement l·φ at the bearings), and by its
+whirl: decomposing the planar motion x + i·y of the mode into e^{+jωt} and e^{−jωt} parts,
+forward when the +jωt part (the spin's direction) is larger.
 
-The repetitive controller's internal model adds a pole pair beside every harmonic of Ω
-(hundreds of states at low speed); the Campbell diagram is therefore of PID + C_g +
-cross-feedback as switched, and the repetitive loop's own stable band comes from
-``analysis.bearing.speed_sweep`` (the cylindrical loop, which is exactly the bearing's).
+With the repetitive controller (RC) switched on, the stability of each speed is that of the
+whole loop *with* RC: its internal model adds a pole pair beside every harmonic of Ω (the delay
+line, ≈ 436 states at 200 Hz), so the count of poles outside the unit circle comes from the
+argument principle on det χ (:mod:`.repetitive_loop`, exact, tens of ms per speed), and an
+RC-loop pole outside the circle is located and drawn as a mode of its own (``"source": "rc"``,
+labelled from its shape like the others). The other modes stay those of the loop without RC
+(RC moves them little away from the harmonics). RC without C_g integrates the gravity current
+(the DC ramps), which the diagram reports as unstable at every speed, like the bearing's verdict.
 """
 
 from __future__ import annotations
@@ -23,7 +28,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from ...rotor import model
-from . import closed_loop
+from . import closed_loop, repetitive_loop
 
 #: default speed grid: 31 speeds over 0 … 400 Hz
 SPEEDS_HZ = np.linspace(0.0, 400.0, 31)
@@ -52,33 +57,72 @@ def _classify(v: Mapping[str, Any], vec: np.ndarray) -> tuple[str, str, float]:
     return shape, whirl, share
 
 
-def modes_at(v: Mapping[str, Any], speed_hz: float, cross: bool | None = None, controller=None) -> dict:
+def _mode(v: Mapping[str, Any], zk: complex, vec: np.ndarray, dt: float, source: str) -> dict | None:
+    s = complex(np.log(complex(zk))) / dt
+    shape, whirl, share = _classify(v, vec)
+    if share < ROTOR_SHARE:
+        return None
+    wn = abs(s)
+    return {"shape": shape, "whirl": whirl, "freq_hz": float(s.imag / (2 * math.pi)),
+            "damping": float(-s.real / wn), "growth_per_s": float(s.real), "stable": bool(abs(zk) < 1.0),
+            "source": source}
+
+
+def rc_as_switched(v: Mapping[str, Any], rc: bool | None = None) -> bool:
+    return bool(v["enable_rc"]) if rc is None else bool(rc)
+
+
+def blocks_label(v: Mapping[str, Any], rc: bool | None = None, cross: bool | None = None) -> str:
+    """"PID + C_g + RC + cross-feedback": the blocks the diagram's loop includes, as switched."""
+    cross = bool(v["enable_cross"]) if cross is None else bool(cross)
+    parts = ["PID"] + [name for name, on in (("C_g", bool(v["enable_cg"])), ("RC", rc_as_switched(v, rc)),
+                                             ("notch", closed_loop.notch_on(v)), ("cross-feedback", cross)) if on]
+    return " + ".join(parts) + (", 1-sample delay" if int(v["compute_delay_samples"]) else "")
+
+
+def modes_at(v: Mapping[str, Any], speed_hz: float, cross: bool | None = None, controller=None,
+             rc: bool | None = None) -> dict:
     """Rotor modes and the stability of the loop at one speed (``controller``: prebuilt,
-    see ``closed_loop.channel_controller``)."""
+    see ``closed_loop.channel_controller``; ``rc``: default as switched)."""
     loop = closed_loop.build(v, speed_hz, rc=False, cross=cross, controller=controller)
-    z, vecs = np.linalg.eig(loop.a)
+    m = repetitive_loop.modal(loop)
+    z, vecs = m.poles, m.vectors
     nz = np.abs(z) > 1e-12                 # z = 0: pure delays (s = −∞), not modes
     s = np.full(z.shape, -np.inf, dtype=complex)
     s[nz] = np.log(z[nz].astype(complex)) / loop.dt
     modes = []
     for k in np.flatnonzero(nz & (s.imag > 1e-3 * np.abs(s))):
-        shape, whirl, share = _classify(v, vecs[:loop.n_plant, k])
-        if share < ROTOR_SHARE:
-            continue
-        wn = abs(s[k])
-        modes.append({"shape": shape, "whirl": whirl, "freq_hz": float(s[k].imag / (2 * math.pi)),
-                      "damping": float(-s[k].real / wn), "growth_per_s": float(s[k].real),
-                      "stable": bool(abs(z[k]) < 1.0)})
-    modes.sort(key=lambda m: m["freq_hz"])
-    return {"speed_hz": float(speed_hz), "stable": bool(np.max(np.abs(z)) < 1.0),
-            "max_abs_z": float(np.max(np.abs(z))), "modes": modes}
+        mode = _mode(v, z[k], vecs[:loop.n_plant, k], loop.dt, "loop without RC")
+        if mode is not None:
+            modes.append(mode)
+    max_z = float(np.max(np.abs(z)))
+    out = {"speed_hz": float(speed_hz), "stable": bool(max_z < 1.0), "max_abs_z": max_z,
+           "unstable_poles": int(np.sum(np.abs(z) > 1.0)), "rc": rc_as_switched(v, rc)}
+    if out["rc"]:
+        rl = repetitive_loop.RCLoop(v, speed_hz, loop, m)
+        n = rl.count_outside()
+        out["unstable_poles"] = n
+        out["stable"] = n == 0
+        out["rc_delay_samples"] = rl.n_delay
+        if n > 0:
+            zp = rl.locate()
+            if zp is not None:
+                out["max_abs_z"] = max(out["max_abs_z"], abs(zp))
+                mode = _mode(v, zp, rl.shape_vector(zp), loop.dt, "RC loop")
+                if mode is not None:
+                    modes.append(mode)
+        if not bool(v["enable_cg"]):
+            out["stable"] = False
+            out["note"] = "RC without C_g integrates the gravity current: the DC ramps"
+    modes.sort(key=lambda md: md["freq_hz"])
+    out["modes"] = modes
+    return out
 
 
 def campbell(v: Mapping[str, Any], speeds_hz=None, cross: bool | None = None) -> dict:
     """Modes at every speed, the unstable stretches and the excitation lines (1×, 2×, 3×)."""
     speeds = SPEEDS_HZ if speeds_hz is None else np.asarray(speeds_hz, dtype=float)
-    tracking = bool(v["enable_notch"]) and v["notch_track_order"] > 0   # a notch that follows the speed
-    ctrl = None if tracking else closed_loop.channel_controller(v, False, 0.0)  # speed-independent without RC
+    ctrl = None if closed_loop.speed_dependent(v, False) else closed_loop.channel_controller(v, False, 0.0)
     rows = [modes_at(v, float(sp), cross, ctrl) for sp in speeds]
     stretches = []
     for r in rows:
@@ -94,26 +138,53 @@ def campbell(v: Mapping[str, Any], speeds_hz=None, cross: bool | None = None) ->
         "unstable_stretches_hz": stretches,
         "excitation_orders": [1, 2, 3],
         "cross_feedback": bool(v["enable_cross"]) if cross is None else bool(cross),
+        "rc": rc_as_switched(v),
+        "blocks": blocks_label(v, cross=cross),
+        "method": ("modes: eigenvalues of the loop without RC; stability with RC: argument principle "
+                   "on det(I − F_L·D·(I − k_rc·C_f·S)) (analysis/rotor/repetitive_loop.py)") if rc_as_switched(v)
+                  else "eigenvalues of the sampled loop",
     }
 
 
 def stability_boundary_hz(v: Mapping[str, Any], lo: float = 0.0, hi: float = 400.0, cross: bool | None = None,
-                          tol_hz: float = 0.1) -> float | None:
-    """Lowest speed in [lo, hi] at which the loop (without repetitive control) loses stability
-    (bisection after a 5 Hz scan), or None when stable throughout."""
+                          tol_hz: float = 0.1, rc: bool = False) -> float | None:
+    """Lowest speed in [lo, hi] at which the loop (without repetitive control unless ``rc``)
+    loses stability (bisection after a 5 Hz scan), or None when stable throughout."""
     grid = np.arange(lo, hi + 1e-9, 5.0)
     prev = lo
     for sp in grid:
-        if not modes_at(v, float(sp), cross)["stable"]:
+        if not modes_at(v, float(sp), cross, rc=rc)["stable"]:
             a, b = prev, float(sp)
             if a == b:
                 return a
             while b - a > tol_hz:
                 m = 0.5 * (a + b)
-                if modes_at(v, m, cross)["stable"]:
+                if modes_at(v, m, cross, rc=rc)["stable"]:
                     a = m
                 else:
                     b = m
             return b
         prev = float(sp)
     return None
+
+
+def rc_speed_bands(v: Mapping[str, Any], step_hz: float = 5.0, tol_hz: float = 0.25,
+                   cross: bool | None = None) -> list[list[float]]:
+    """Speeds (the speed_hz range) at which the whole rotor's loop with RC on (the other blocks as
+    switched) is stable, by :class:`.repetitive_loop.RCLoop`'s count, edges bisected to ``tol_hz``."""
+    from ...bearing.params import SPACE
+
+    from ..common import stable_bands
+
+    if not bool(v["enable_cg"]):
+        return []
+    p = SPACE["speed_hz"]
+    vv = dict(v, enable_rc=True)
+    ctrl = None if closed_loop.speed_dependent(vv, False) else closed_loop.channel_controller(vv, False, 0.0)
+
+    def ok(speed: float) -> bool:
+        loop = closed_loop.build(vv, speed, rc=False, cross=cross, controller=ctrl)
+        return repetitive_loop.RCLoop(vv, speed, loop).count_outside() == 0
+
+    bands, _ = stable_bands(ok, np.arange(p.low, p.high + 1e-9, step_hz), tol_hz)
+    return bands

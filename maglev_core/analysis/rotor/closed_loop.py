@@ -28,14 +28,36 @@ class RotorLoop:
     a: np.ndarray          # closed-loop state matrix (sampled)
     b_force: np.ndarray    # generalised forces [F_x, F_y, M_x, M_y] → state
     b_runout: np.ndarray   # sensor runout (m, channel order) → state
+    b_u: np.ndarray        # a voltage added to each channel's u where the RC output enters → state
     n_plant: int           # the first 12 states are the plant's [q, q̇, i]
     dt: float
     speed_hz: float
 
 
+def runs_notch() -> bool:
+    """Whether the rotor kernel runs the bearing's notch (``rotor.params.NOT_RUN`` says which
+    bearing Params it does not run; today the notch is among them and the simulator refuses it)."""
+    from ...rotor.params import NOT_RUN
+
+    return "enable_notch" not in NOT_RUN
+
+
+def notch_on(v: Mapping[str, Any]) -> bool:
+    """The notch is in the loop as simulated: switched on and run by the rotor kernel."""
+    return bool(v.get("enable_notch", False)) and runs_notch()
+
+
+def speed_dependent(v: Mapping[str, Any], rc: bool) -> bool:
+    """Whether one channel's controller changes with the speed (the RC delay line, a notch that
+    tracks a multiple of the speed)."""
+    return rc or (notch_on(v) and float(v.get("notch_track_order", 0)) > 0)
+
+
 def _channel_controller(v: Mapping[str, Any], dt: float, rc: bool, speed_hz: float):
-    # the rotor kernel runs the bearing's per-channel blocks as switched (PID, C_g, RC, notch)
-    enabled = chain.enabled(v, on=("rc",) if rc else (), off=() if rc else ("rc",))
+    # the blocks the rotor kernel runs per channel: PID, C_g, RC and (once the kernel runs it)
+    # the bearing's notch, in the bearing chain's order
+    off = ("notch",) if not notch_on(v) else ()
+    enabled = chain.enabled(v, on=("rc",) if rc else (), off=off if rc else off + ("rc",))
     k = loops.controller_sampled(v, dt, enabled, speed_hz=max(speed_hz, 10.0))
     return (np.atleast_2d(k.A), np.atleast_2d(k.B), np.atleast_2d(k.C), np.atleast_2d(k.D))
 
@@ -84,8 +106,9 @@ def _cross_block(v: Mapping[str, Any], dt: float, speed_hz: float):
 
 
 def channel_controller(v: Mapping[str, Any], rc: bool, speed_hz: float):
-    """(A, B, C, D) of one channel's sampled controller; without the repetitive part it does
-    not depend on the speed, so callers sweeping the speed build it once."""
+    """(A, B, C, D) of one channel's sampled controller; without the repetitive part (and a
+    tracking notch, :func:`speed_dependent`) it does not depend on the speed, so callers sweeping
+    the speed build it once."""
     return _channel_controller(v, 1.0 / v["sample_rate_hz"], rc, speed_hz)
 
 
@@ -148,4 +171,10 @@ def build(v: Mapping[str, Any], speed_hz: float | None = None, rc: bool | None =
     else:
         b_run[:12] = bu @ Dc @ dcy
         b_run[12:] = Bc @ dcy
-    return RotorLoop(a, b_force, b_run, 12, dt, speed_hz)
+    # the RC output (and the cross-feedback) is added to u before the computation delay
+    b_u = np.zeros((n, 4))
+    if ext:
+        b_u[12:16] = np.eye(4)
+    else:
+        b_u[:12] = bu
+    return RotorLoop(a, b_force, b_run, b_u, 12, dt, speed_hz)
