@@ -2,7 +2,7 @@
 
 Every number comes from :func:`maglev_core.analysis.rotor.campbell.campbell` (31 speeds
 0–400 Hz, every rotor mode of the sampled closed loop, forward/backward whirl, unstable
-stretches) and :func:`~maglev_core.analysis.rotor.campbell.modes_at` (the modes at the set
+stretches with every block as switched, the repetitive controller included) and :func:`~maglev_core.analysis.rotor.campbell.modes_at` (the modes at the set
 speed); the picture is :func:`maglev_core.analysis.rotor.plots.draw_campbell`, the same drawing
 as ``maglev analyze xu2017-rotor --plots``, rendered to a small RGB array.
 
@@ -82,7 +82,7 @@ def render(camp: dict) -> tuple[Any, tuple[float, float, int, int]]:
     try:
         ax = fig.add_axes((0.13, 0.11, 0.84, 0.76))   # fixed: tight_layout doubled the drawing time
         draw_campbell(ax, None, camp, fontsize=6.5)
-        ax.set_title("Campbell diagram, sampled closed loop" + (" + cross-feedback" if camp["cross_feedback"] else "")
+        ax.set_title(f"Campbell diagram, sampled closed loop: {camp['blocks']}"
                      + "\nblack: unstable · shaded: unstable speeds · green: set speed", fontsize=7)
         fig.canvas.draw()
         img = np.asarray(fig.canvas.buffer_rgba())[:, :, :3].copy()
@@ -113,6 +113,7 @@ def rotor_campbell(v: Mapping[str, Any]) -> dict:
     image = mark_speed(picture, where, float(v["speed_hz"]))
     return {"image": image, "unstable_stretches_hz": camp["unstable_stretches_hz"],
             "speeds_hz": camp["speeds_hz"], "cross_feedback": camp["cross_feedback"],
+            "blocks": camp["blocks"], "rc": camp["rc"], "note": now.get("note"),
             "n_modes": sum(len(r["modes"]) for r in camp["rows"]), "at_speed": now,
             "diagram_s": t_diagram, "speed_s": time.perf_counter() - t0, "recomputed": t_diagram > 0}
 

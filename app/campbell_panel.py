@@ -17,13 +17,15 @@ import viser
 from .labels import chip, square
 from .stability_panel import ANALYSING, _Panel
 
-WHAT = ("Every rotor mode of the sampled closed loop (PID, C_g and cross-feedback as switched) at 31 "
-        "speeds 0–400 Hz; forward / backward whirl by the mode's shape. Repetitive control is not in "
-        "the diagram (its internal model adds a pole pair at every harmonic of the speed).")
+WHAT = ("Every rotor mode of the sampled closed loop at 31 speeds 0–400 Hz; forward / backward whirl by "
+        "the mode's shape.")
+WITH_RC = ("With RC the stability of each speed is the whole loop's, repetitive controller included "
+           "(argument principle, no delay-line states); the modes drawn are the loop's without RC, plus "
+           "the growing RC-loop pole where there is one.")
 
 
 def _mode_text(m: dict) -> str:
-    return (f"{m['shape']} {m['whirl']} whirl {m['freq_hz']:.1f} Hz (ζ {m['damping']:.3f}, "
+    return (f"{'RC-loop ' if m.get('source') == 'RC loop' else ''}{m['shape']} {m['whirl']} whirl {m['freq_hz']:.1f} Hz (ζ {m['damping']:.3f}, "
             f"{'grows' if m['growth_per_s'] > 0 else 'decays'} {abs(m['growth_per_s']):.3g} /s)")
 
 
@@ -48,7 +50,8 @@ def caption(d: dict, seconds: float) -> str:
                      + (" (shaded)" if stretches else ""))
     else:
         lines.append(f"No unstable speed on the grid 0–{d['speeds_hz'][-1]:.0f} Hz.")
-    lines.append(f"*{WHAT} {d['n_modes']} mode points; "
+    lines.append(f"Blocks in the diagram (as switched): **{d['blocks']}**." + (f" {d['note']}." if d.get("note") else ""))
+    lines.append(f"*{WHAT}{' ' + WITH_RC if d['rc'] else ''} {d['n_modes']} mode points; "
                  f"{'recomputed' if d['recomputed'] else 'kept, marker moved'} in "
                  f"{seconds * 1000:.0f} ms in the analysis process.*")
     return "  \n".join(lines)

@@ -74,7 +74,8 @@ ROTOR = [
              "200 Hz, the paper's PID, C_g and RC on each of the four channels, and velocity cross-feedback "
              "(c_v = 0.6). Both orbits (3D insets above each bearing, and the plots) sit ≈ 60 µm off-centre "
              "where C_g puts them; the p-p current is ≈ 0.03 A and the supply current ≈ 0.24 A. The "
-             "*Campbell diagram* shows no unstable speed up to 400 Hz.",
+             "*Campbell diagram* (every block as switched, RC included) shades the speeds below ≈ 180 Hz: there "
+             "the RC destabilises a conical whirl beside 1×; 200 Hz lies inside RC's stable band (180–400 Hz).",
              settings=(("enable_cross", True),), watch_s=2.0),
     TourStep("Gimbal the wheel",
              "Gimbal rate 5.73 deg/s (0.1 rad/s): the bearings must react the gyroscopic moment "

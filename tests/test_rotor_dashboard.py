@@ -101,7 +101,11 @@ def test_what_the_rotor_does_not_run_is_disabled_with_its_reason(dash):
 def test_campbell_job_marks_the_speed_and_the_unstable_stretch():
     v = dict(load_preset("xu2017-rotor").values)
     r = campbell_job.rotor_campbell(v)
-    assert r["unstable_stretches_hz"] == [] and r["at_speed"]["stable"]
+    # the preset as switched (RC on, cross-feedback on): RC destabilises a conical whirl below its
+    # band's lower edge (≈ 180 Hz); the set 200 Hz is inside it
+    (lo, hi), = r["unstable_stretches_hz"]
+    assert lo == 0.0 and 160.0 < hi < 180.3 and r["at_speed"]["stable"] and r["rc"]
+    assert r["blocks"] == "PID + C_g + RC + cross-feedback"
     off = campbell_job.rotor_campbell(dict(v, enable_cross=False, enable_rc=False))
     (lo, hi), = off["unstable_stretches_hz"]
     assert 213.4 < lo < 240.0 and hi == 400.0            # the boundary 224.3 Hz lies in the first grid step
@@ -126,12 +130,20 @@ def test_campbell_panel_live_from_the_analysis_process():
         folder = server.gui.add_folder("campbell")
         panel = CampbellPanel(server.gui, folder, worker)
         worker.start()
+        # without cross-feedback, RC on: the RC loop's conical forward whirl grows at 200 Hz (|z| = 1.00045)
         v = dict(load_preset("xu2017-rotor").values, enable_cross=False)
         worker.submit("rotor", v)
         assert worker.wait_idle("rotor", timeout=240.0)
         panel.update(v)
-        assert "stable at 200 Hz" in panel.caption.content and "UNSTABLE SPEEDS" in panel.caption.content
+        text = panel.caption.content
+        assert "unstable at 200 Hz" in text and "RC-loop conical forward whirl" in text and "UNSTABLE SPEEDS" in text
+        assert "**PID + C_g + RC**" in text
         first = panel.image.image
+        v = dict(v, enable_rc=False)
+        worker.submit("rotor", v)
+        assert worker.wait_idle("rotor", timeout=240.0)
+        panel.update(v)
+        assert "stable at 200 Hz" in panel.caption.content and "**PID + C_g**" in panel.caption.content
         v2 = dict(v, speed_hz=300.0)
         worker.submit("rotor", v2)
         assert worker.wait_idle("rotor", timeout=240.0)
@@ -162,6 +174,9 @@ def test_rotor_tour(dash):
     assert not tr["contact"].any()
     assert all(mean(tr, k) == pytest.approx(60.5, abs=3.0) for k in ("x_a_um", "y_a_um", "x_b_um", "y_b_um"))
     assert pp(tr) < 0.05 and mean(tr, "supply_A") == pytest.approx(0.24, abs=0.01)
+    camp = campbell_job.rotor_campbell(d.runs["rotor"].values)      # the step's claim: shaded below ≈ 180 Hz
+    (lo, hi), = camp["unstable_stretches_hz"]
+    assert lo == 0.0 and 160.0 < hi < 180.3 and camp["at_speed"]["stable"]
     # 2 gimbal rate: the rotor tilts, A and B part (DC currents stay at zero)
     tr = take_step(d, "rotor", 1)
     assert mean(tr, "x_a_um") == pytest.approx(90.0, abs=5.0) and mean(tr, "x_b_um") == pytest.approx(31.0, abs=5.0)

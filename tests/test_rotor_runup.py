@@ -40,8 +40,9 @@ def test_rc_fades_in_only_inside_its_band(run):
 
 
 def test_one_x_response_follows_the_linear_prediction(run):
-    """Above 250 Hz (past the transients of the switch-on and fade-in) the 1× displacement at both
-    bearings equals the closed-loop prediction within 10 % while ramping at 400 Hz/s. The 1×
+    """Above 290 Hz (past the transients of the switch-on and of RC's fade-in at the whole rotor's
+    band edge, ≈ 180 Hz) the 1× displacement at both bearings equals the closed-loop prediction
+    within 10 % while ramping at 400 Hz/s. The 1×
     current is not compared: the repetitive controller has not converged at that ramp rate
     (docs/rotor.md)."""
     v, tr, rep = run
@@ -49,7 +50,7 @@ def test_one_x_response_follows_the_linear_prediction(run):
     n = len(p["speed_hz"])
     checked = 0
     for k in range(n):
-        if p["speed_hz"][k] < 250.0:
+        if p["speed_hz"][k] < 290.0:
             continue
         for c in ("ax", "by"):
             assert m[f"{c}_um"][k] == pytest.approx(p[f"{c}_um"][k], rel=0.10), (c, m["speed_hz"][k])

@@ -2,10 +2,11 @@
 
 The speed ramps runup_start_hz → runup_top_hz → runup_start_hz at runup_rate_hz_s from
 enable_at_s. The kernel retunes the repetitive delay every sample and fades the repetitive
-output in (over rc_fade_s) only inside its stable band, out outside it. The band is that of
-``analysis.bearing.speed_sweep`` for the per-channel loop, which is exactly the rotor's cylindrical
-loop; the conical loop's band is not included (its eigenvalues with the repetitive model
-cost minutes at low speeds; see docs/rotor.md).
+output in (over rc_fade_s) only inside its stable band, out outside it. The band is the whole
+rotor's (``analysis.rotor.campbell.rc_speed_bands``: the argument-principle count of
+``analysis.rotor.repetitive_loop`` on a 5 Hz speed grid, edges bisected to 0.25 Hz), computed
+once before the run: one count costs tens of milliseconds, far more than a sample's retune
+(``rc_tuning``), so the kernel gets the band's edges, not a per-sample test.
 
 1× response from the run: the displacement at each bearing plane and each coil current
 demodulated with the rotor angle θ(t) over windows of ``WINDOW_REVS`` revolutions (amplitude
@@ -30,12 +31,13 @@ N_POINTS = 40
 
 
 def rc_band(v: dict) -> tuple[float, float]:
-    """Stable speed band of the repetitive controller (the widest band of the speed sweep)."""
+    """Stable speed band of the repetitive controller on the whole rotor (the widest band of
+    ``analysis.rotor.campbell.rc_speed_bands``: every block as set, RC on, all four channels)."""
     if not v["enable_rc"]:
         return (math.inf, math.inf)
-    from ..analysis.bearing import speed_sweep
+    from ..analysis.rotor import campbell
 
-    bands = speed_sweep.sweep(v)["bands_hz"]
+    bands = campbell.rc_speed_bands(v)
     if not bands:
         return (math.inf, math.inf)
     lo, hi = max(bands, key=lambda b: b[1] - b[0])

@@ -1,30 +1,35 @@
 """Linear analysis of the whole rotor (``maglev analyze xu2017-rotor``).
 
-``closed_loop`` the sampled 4-DOF loop as the rotor kernel runs it; ``campbell`` modes vs
-speed, whirl direction, unstable stretches, stability boundary; ``response`` the 1×
-unbalance/runout response; ``plots`` the Campbell figure.
+``closed_loop`` the sampled 4-DOF loop as the rotor kernel runs it; ``repetitive_loop`` its
+stability with the repetitive controller (argument principle, no delay-line states);
+``campbell`` modes vs speed, whirl direction, unstable stretches (RC as switched), stability
+boundary, the RC's stable speed bands; ``response`` the 1× unbalance/runout response;
+``plots`` the Campbell figure.
 """
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import numpy as np
 
 from ...rotor import model
-from ..bearing import speed_sweep
 from . import campbell, closed_loop
 
 
 def _set_speed_stability(v: dict) -> dict:
-    """Eigenvalues of the loop at the set speed with every block as switched (repetitive included)."""
-    loop = closed_loop.build(v)
-    z = np.linalg.eigvals(loop.a)
-    if bool(v["enable_rc"]):
-        # one structural DC mode per channel's repetitive loop (see analysis.bearing.loops.split_dc_mode)
-        z = z[np.argsort(np.abs(z - 1.0))][4:]
-    return {"stable": bool(np.max(np.abs(z)) < 1.0), "max_abs_z": float(np.max(np.abs(z))),
-            "states": int(loop.a.shape[0])}
+    """The loop at the set speed with every block as switched (repetitive included: its count,
+    :mod:`.repetitive_loop`, not the dense eigenvalues of its ≈ 436 states)."""
+    row = campbell.modes_at(v, float(v["speed_hz"]))
+    loop = closed_loop.build(v, rc=False)
+    n_rc = 4 * (math.floor(row["rc_delay_samples"]) + 4) if row["rc"] else 0
+    out = {"stable": row["stable"], "max_abs_z": row["max_abs_z"], "max_abs_z_of": row["max_abs_z_of"],
+           "unstable_poles": row["unstable_poles"],
+           "states": int(loop.a.shape[0]) + n_rc, "blocks": campbell.blocks_label(v)}
+    if "note" in row:
+        out["note"] = row["note"]
+    return out
 
 
 def report(v: dict, plots_dir: Path | None) -> dict:
@@ -46,7 +51,7 @@ def report(v: dict, plots_dir: Path | None) -> dict:
                                **model.rigid_frequencies_hz(v["mass_kg"], v["transverse_inertia_kg_m2"],
                                                             v["polar_inertia_kg_m2"], k, k, za, zb, 0.0)},
         "stability_boundary_hz": boundaries,
-        "rc_stable_bands_hz": speed_sweep.sweep(v)["bands_hz"] if bool(v["enable_rc"]) else [],
+        "rc_stable_bands_hz": campbell.rc_speed_bands(v) if bool(v["enable_rc"]) else [],
         "gimbal_bearing_load_N": model.gimbal_bearing_load_N(v),
         "campbell": camp,
     }

@@ -97,6 +97,7 @@ def modes_at(v: Mapping[str, Any], speed_hz: float, cross: bool | None = None, c
             modes.append(mode)
     max_z = float(np.max(np.abs(z)))
     out = {"speed_hz": float(speed_hz), "stable": bool(max_z < 1.0), "max_abs_z": max_z,
+           "max_abs_z_of": "loop without RC",
            "unstable_poles": int(np.sum(np.abs(z) > 1.0)), "rc": rc_as_switched(v, rc)}
     if out["rc"]:
         rl = repetitive_loop.RCLoop(v, speed_hz, loop, m)
@@ -107,7 +108,8 @@ def modes_at(v: Mapping[str, Any], speed_hz: float, cross: bool | None = None, c
         if n > 0:
             zp = rl.locate()
             if zp is not None:
-                out["max_abs_z"] = max(out["max_abs_z"], abs(zp))
+                if abs(zp) > out["max_abs_z"]:
+                    out["max_abs_z"], out["max_abs_z_of"] = abs(zp), "RC-loop pole"
                 mode = _mode(v, zp, rl.shape_vector(zp), loop.dt, "RC loop")
                 if mode is not None:
                     modes.append(mode)

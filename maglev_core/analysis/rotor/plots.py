@@ -52,7 +52,7 @@ def campbell_figure(v, camp: dict, path: Path) -> str:
 
     fig, ax = plt.subplots(figsize=(7.5, 5.0))
     draw_campbell(ax, v["speed_hz"], camp)
-    title = "Campbell diagram, sampled closed loop" + (" + cross-feedback" if camp["cross_feedback"] else "")
+    title = f"Campbell diagram, sampled closed loop: {camp.get('blocks', 'PID')}"
     ax.set_title(title + "\n(marker size ∝ lightly damped; black = unstable; shaded = unstable speeds)", fontsize=9)
     return _save(fig, path)
 
