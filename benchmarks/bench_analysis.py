@@ -6,7 +6,7 @@ verdict per call as every bearing scenario runs it (issue 8; target ≤ 2 ms for
 (31 speeds × all modes, xu2017-rotor; target for the dashboard ≤ 0.5 s): in-process, then as the
 dashboard gets it — values submitted to the analysis worker, the Campbell panel's result back from
 its child process (a gain change recomputes and redraws; a speed change moves the marker).
-Run: ``python benchmarks/bench_analysis.py``.
+Run: ``python benchmarks/bench_analysis.py`` (``--campbell``: the rotor's Campbell lines only).
 """
 
 from __future__ import annotations
@@ -53,17 +53,27 @@ def verdict_per_call(v, repeat: int = 40) -> None:
 
 
 def main() -> None:
+    import sys
+
+    if "--campbell" not in sys.argv[1:]:
+        bearing()
+    rotor = load_preset("xu2017-rotor").values
+    from maglev_core.analysis.rotor.campbell import campbell
+
+    for label, vals in (("rotor campbell", rotor), ("  (RC off)", {**rotor, "enable_rc": False})):
+        med, worst = measure(campbell, vals, 5)
+        print(f"{label:<18} median {1e3 * med:7.1f} ms   worst {1e3 * worst:7.1f} ms  (31 speeds, "
+              f"{'RC as switched' if vals['enable_rc'] else 'no RC'}; target 500 ms)")
+    campbell_live(rotor)
+
+
+def bearing() -> None:
     v = load_preset("xu2017").values
     for name, fn, repeat in (("verdict (badge)", lambda x: verdict(x, live=True), 20), ("kg_root_locus", kg_root_locus, 10),
                              ("speed_sweep.sweep", sweep, 3)):
         med, worst = measure(fn, v, repeat)
         print(f"{name:<18} median {1e3 * med:7.1f} ms   worst {1e3 * worst:7.1f} ms")
     verdict_per_call(v)
-    from maglev_core.analysis.rotor.campbell import campbell
-
-    med, worst = measure(campbell, load_preset("xu2017-rotor").values, 5)
-    print(f"{'rotor campbell':<18} median {1e3 * med:7.1f} ms   worst {1e3 * worst:7.1f} ms  (31 speeds, target 500 ms)")
-    campbell_live(load_preset("xu2017-rotor").values)
 
 
 def campbell_live(values, repeat: int = 6) -> None:

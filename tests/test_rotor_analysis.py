@@ -9,9 +9,9 @@ import pytest
 
 from maglev_core.analysis.rotor import campbell, closed_loop, response
 from maglev_core.presets import load_preset
-from maglev_core.rotor import Simulator, model
-from maglev_core.rotor import kernel as K
+from maglev_core.rotor import model
 from maglev_core.rotor import scenario as rotor_scenario
+from rotor_kick import tilt_growth
 
 
 @pytest.fixture(scope="module")
@@ -50,17 +50,7 @@ def test_sampled_eigenvalues_agree_with_simulator_at_the_boundary(v):
     for speed, sign in ((b - 5.0, -1), (b + 5.0, +1)):
         worst = max(campbell.modes_at(q, speed)["modes"], key=lambda m: m["growth_per_s"])
         assert math.copysign(1, worst["growth_per_s"]) == sign
-        sim = Simulator(dict(q, speed_hz=speed))
-        sim.advance(20000)
-        sim._st[K.PX] += 1e-6
-        tr = sim.advance(40000)
-        tilt = tr["x_b_um"] - tr["x_a_um"]
-        n = 1000
-        env = np.array([np.ptp(tilt[i:i + n]) for i in range(0, len(tilt) - n + 1, n)])
-        t = tr["t_s"][n // 2::n][:len(env)]
-        late = slice(len(env) // 4, None)
-        growth = np.polyfit(t[late], np.log(env[late]), 1)[0]
-        assert growth == pytest.approx(worst["growth_per_s"], rel=0.25, abs=0.3)
+        assert tilt_growth(q, speed) == pytest.approx(worst["growth_per_s"], rel=0.25, abs=0.3)
 
 
 def test_table1_rc_destabilises_the_conical_whirl_and_cross_feedback_fixes_it(v):

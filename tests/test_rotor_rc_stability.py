@@ -12,8 +12,8 @@ import pytest
 
 from maglev_core.analysis.rotor import campbell, closed_loop, repetitive_loop
 from maglev_core.presets import load_preset
-from maglev_core.rotor import Simulator, runup
-from maglev_core.rotor import kernel as K
+from maglev_core.rotor import runup
+from rotor_kick import tilt_growth
 
 
 @pytest.fixture(scope="module")
@@ -77,24 +77,10 @@ def test_runup_band_is_the_whole_rotor_band(v):
     assert np.max(np.abs(_dense(v, lo - 2.0))) > 1.0 > np.max(np.abs(_dense(v, lo + 2.0)))
 
 
-def _tilt_growth(vals, speed):
-    """Growth rate (1/s) of the tilt after a 1 µm kick, fitted to the envelope over 4 s (the
-    no-RC boundary test's measure, tests/test_rotor_analysis.py)."""
-    sim = Simulator(dict(vals, speed_hz=speed))
-    sim.advance(20000)
-    sim._st[K.PX] += 1e-6
-    tr = sim.advance(80000)
-    tilt = tr["x_b_um"] - tr["x_a_um"]
-    n = 1000
-    env = np.array([np.ptp(tilt[i:i + n]) for i in range(0, len(tilt) - n + 1, n)])
-    t = tr["t_s"][n // 2::n][:len(env)]
-    late = slice(len(env) // 4, None)
-    return float(np.polyfit(t[late], np.log(env[late]), 1)[0])
-
-
 def test_simulator_settles_inside_and_grows_outside_the_rc_boundary(v):
     """Just below the RC band's lower edge the RC loop's conical whirl grows at the rate of the
-    pole the count locates; just inside it the kicked rotor settles at the dense eigenvalues' rate."""
+    pole the count locates; just inside it the kicked rotor settles at the dense eigenvalues' rate
+    (the kick and envelope fit of the no-RC boundary test, tests/rotor_kick.py)."""
     q = dict(v, couple_unbalance_urad=0.0, unbalance_um=0.0, runout1_um=0.0, runout2_um=0.0, runout3_um=0.0,
              warmup_s=0.0, enable_at_s=0.0, gimbal_rate_deg_s=0.0)
     lo = campbell.rc_speed_bands(q)[0][0]
@@ -103,8 +89,8 @@ def test_simulator_settles_inside_and_grows_outside_the_rc_boundary(v):
     assert not row["stable"]
     grows = max(m["growth_per_s"] for m in row["modes"] if m["source"] == "RC loop")
     assert grows > 0.5
-    assert _tilt_growth(q, outside) == pytest.approx(grows, rel=0.1)
+    assert tilt_growth(q, outside, 80000) == pytest.approx(grows, rel=0.1)
     assert campbell.modes_at(q, inside)["stable"]
     decay = math.log(np.max(np.abs(_dense(q, inside)))) * q["sample_rate_hz"]
     assert decay < -0.3
-    assert _tilt_growth(q, inside) == pytest.approx(decay, rel=0.25)
+    assert tilt_growth(q, inside, 80000) == pytest.approx(decay, rel=0.25)

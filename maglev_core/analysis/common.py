@@ -136,6 +136,15 @@ def mode_table(poles: np.ndarray, dt: float = 0.0, limit: int | None = None) -> 
     return rows[:limit] if limit else rows
 
 
+def newton_step(f: Callable[[np.ndarray], np.ndarray], z: np.ndarray) -> np.ndarray:
+    """Newton steps dz (z − dz is the next iterate) for an analytic f at many points at once,
+    the derivative by a forward difference of 1e-7·max(1, |z|) (one call of f on 2·len(z) points)."""
+    h = 1e-7 * np.maximum(1.0, np.abs(z))
+    f01 = f(np.concatenate([z, z + h]))
+    f0, f1 = f01[:z.size], f01[z.size:]
+    return f0 * h / (f1 - f0)
+
+
 def split_dc_mode(poles: np.ndarray, sampled: bool, tol: float = 1e-7) -> tuple[np.ndarray, complex | None]:
     """Remove the structural DC eigenvalue (s = 0 / z = 1) of a loop with repetitive control.
 

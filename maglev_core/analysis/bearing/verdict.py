@@ -45,7 +45,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from ...bearing import chain, plant, repetitive
-from ..common import iso_zone, split_dc_mode, stable_bands, stable_interval
+from ..common import iso_zone, newton_step, split_dc_mode, stable_bands, stable_interval
 from . import statespace
 from .components import Components, Laws, delay_line
 
@@ -285,10 +285,7 @@ class SampledLoop:
                 if act.size == 0:
                     break
                 za = z[act]
-                h = 1e-7 * np.maximum(1.0, np.abs(za))
-                f = self._char(np.concatenate([za, za + h]))
-                f0, f1 = f[:za.size], f[za.size:]
-                dz = f0 * h / (f1 - f0)
+                dz = newton_step(self._char, za)
                 bad = ~np.isfinite(dz)
                 dz[bad] = 0.0
                 zn = za - dz

@@ -81,9 +81,12 @@ def blocks_label(v: Mapping[str, Any], rc: bool | None = None, cross: bool | Non
 
 
 def modes_at(v: Mapping[str, Any], speed_hz: float, cross: bool | None = None, controller=None,
-             rc: bool | None = None) -> dict:
+             rc: bool | None = None, count: bool = True) -> dict:
     """Rotor modes and the stability of the loop at one speed (``controller``: prebuilt,
-    see ``closed_loop.channel_controller``; ``rc``: default as switched)."""
+    see ``closed_loop.channel_controller``; ``rc``: default as switched). With RC and
+    ``count=False`` an unstable speed is decided by the first growing pole found
+    (:meth:`.repetitive_loop.RCLoop.quick_pole`) and ``unstable_poles`` is then None (≥ 1); the
+    full count runs only when none is found."""
     loop = closed_loop.build(v, speed_hz, rc=False, cross=cross, controller=controller)
     m = repetitive_loop.modal(loop)
     z, vecs = m.poles, m.vectors
@@ -101,12 +104,16 @@ def modes_at(v: Mapping[str, Any], speed_hz: float, cross: bool | None = None, c
            "unstable_poles": int(np.sum(np.abs(z) > 1.0)), "rc": rc_as_switched(v, rc)}
     if out["rc"]:
         rl = repetitive_loop.RCLoop(v, speed_hz, loop, m)
-        n = rl.count_outside()
-        out["unstable_poles"] = n
-        out["stable"] = n == 0
         out["rc_delay_samples"] = rl.n_delay
-        if n > 0:
-            zp = rl.locate()
+        zp = None if count else rl.quick_pole()
+        if zp is not None:
+            n = None
+        else:
+            n = rl.count_outside()
+            zp = rl.locate() if n > 0 else None
+        out["unstable_poles"] = n
+        out["stable"] = zp is None and n == 0
+        if zp is not None or n:
             if zp is not None:
                 if abs(zp) > out["max_abs_z"]:
                     out["max_abs_z"], out["max_abs_z_of"] = abs(zp), "RC-loop pole"
@@ -125,7 +132,7 @@ def campbell(v: Mapping[str, Any], speeds_hz=None, cross: bool | None = None) ->
     """Modes at every speed, the unstable stretches and the excitation lines (1×, 2×, 3×)."""
     speeds = SPEEDS_HZ if speeds_hz is None else np.asarray(speeds_hz, dtype=float)
     ctrl = None if closed_loop.speed_dependent(v, False) else closed_loop.channel_controller(v, False, 0.0)
-    rows = [modes_at(v, float(sp), cross, ctrl) for sp in speeds]
+    rows = [modes_at(v, float(sp), cross, ctrl, count=False) for sp in speeds]
     stretches = []
     for r in rows:
         if not r["stable"]:
@@ -186,7 +193,8 @@ def rc_speed_bands(v: Mapping[str, Any], step_hz: float = 5.0, tol_hz: float = 0
 
     def ok(speed: float) -> bool:
         loop = closed_loop.build(vv, speed, rc=False, cross=cross, controller=ctrl)
-        return repetitive_loop.RCLoop(vv, speed, loop).count_outside() == 0
+        rl = repetitive_loop.RCLoop(vv, speed, loop)
+        return rl.quick_pole() is None and rl.count_outside() == 0
 
     bands, _ = stable_bands(ok, np.arange(p.low, p.high + 1e-9, step_hz), tol_hz)
     return bands

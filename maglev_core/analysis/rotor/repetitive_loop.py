@@ -45,6 +45,7 @@ from scipy.linalg import matrix_balance
 from ...bearing import chain, repetitive
 from ..bearing.components import Laws, delay_line, series_blocks
 from ..bearing.verdict import PHASE_STEP
+from ..common import newton_step
 from . import closed_loop
 
 #: the coarse grid of θ = ωh on (0, π]: log-spaced near DC (the slow modes), linear above (every
@@ -86,10 +87,14 @@ class Modal:
     a: np.ndarray | None = None
     b_u: np.ndarray | None = None
     direct: bool = False             # the modal form failed its check: solve per point
+    w: np.ndarray | None = None      # eigenvectors of the balanced matrix
+    scale: np.ndarray | None = None  # the balancing's diagonal scaling
 
     def s(self, z: np.ndarray) -> np.ndarray:
         """S at the points z: shape (points, 4 currents, 4 inputs)."""
         z = np.asarray(z, dtype=complex)
+        if self.cv is None and not self.direct:
+            self._prepare()
         if self.direct:
             n = self.a.shape[0]
             m = z[:, None, None] * np.eye(n)[None] - self.a[None]
@@ -100,22 +105,25 @@ class Modal:
         return (left @ self.wb).reshape(z.size, 4, 4)
 
 
+    def _prepare(self) -> None:
+        """S's modal form, checked against a direct solve at one point (else solve per point)."""
+        try:
+            self.cv = self.vectors[8:12, :]
+            self.wb = np.linalg.solve(self.w, self.b_u / self.scale[:, None])
+            z0 = np.array([np.exp(0.3j)])
+            ref = Modal(self.poles, self.vectors, a=self.a, b_u=self.b_u, direct=True).s(z0)
+            err = np.max(np.abs(self.s(z0) - ref)) / max(np.max(np.abs(ref)), 1e-300)
+            self.direct = not (err < MODAL_TOL)
+        except np.linalg.LinAlgError:
+            self.direct = True
+
+
 def modal(loop: closed_loop.RotorLoop) -> Modal:
-    """Balanced eigen-decomposition of the loop without RC, with S(z) in modal form (checked)."""
+    """Balanced eigen-decomposition of the loop without RC (S's modal form built when first used)."""
     ab, (t, _) = matrix_balance(loop.a, permute=False, separate=True)
     lam, w = np.linalg.eig(ab)
     vec = t[:, None] * w                        # eigenvectors of A (t is the diagonal scaling)
-    out = Modal(lam, vec, a=loop.a, b_u=loop.b_u)
-    try:
-        out.cv = vec[8:12, :]
-        out.wb = np.linalg.solve(w, loop.b_u / t[:, None])
-        z0 = np.array([np.exp(0.3j)])
-        ref = Modal(lam, vec, a=loop.a, b_u=loop.b_u, direct=True).s(z0)
-        err = np.max(np.abs(out.s(z0) - ref)) / max(np.max(np.abs(ref)), 1e-300)
-        out.direct = not (err < MODAL_TOL)
-    except np.linalg.LinAlgError:
-        out.direct = True
-    return out
+    return Modal(lam, vec, a=loop.a, b_u=loop.b_u, w=w, scale=t)
 
 
 class RCLoop:
@@ -143,6 +151,7 @@ class RCLoop:
         self.dc_zero = v["ki"] != 0 or (bool(v["enable_cg"]) and v["kg"] != 0)
         self._cached: tuple | None = None
         self._starts = np.zeros(0, complex)
+        self._coarse_hit: tuple | None = None
 
     # -- χ ----------------------------------------------------------------------------------
     def _blocks(self, z: np.ndarray, key: Any) -> tuple[np.ndarray, np.ndarray]:
@@ -160,25 +169,75 @@ class RCLoop:
         fl, g = self._blocks(z, None)
         return np.eye(4)[None] - (fl * delay_line(self.n_delay, z))[:, None, None] * g
 
+    def _coarse(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(θ, F_L, G, refine?) on the coarse grid, and the refinement points following z⁻ⁿ where
+        |F_L|·ρ(G) reaches REFINE_ABOVE (ρ(G) ≤ its largest row sum of |G_ij|, an induced norm)."""
+        if self._coarse_hit is None:
+            th_c = COARSE_TH
+            fl_c, g_c = self._blocks(np.exp(1j * th_c), ("rotor-rc-coarse",))
+            big = np.abs(fl_c) * np.max(np.sum(np.abs(g_c), axis=2), axis=1) >= REFINE_ABOVE
+            step = PHASE_STEP / (self.n_delay + self.delay + 2)
+            gap = np.diff(th_c)
+            idx = np.flatnonzero((big[:-1] | big[1:]) & (gap > step))
+            m = np.ceil(gap[idx] / step).astype(int)           # sub-intervals per refined interval
+            if idx.size:
+                owner = np.repeat(np.arange(idx.size), m - 1)
+                k = np.arange(owner.size) - np.repeat(np.cumsum(m - 1) - (m - 1), m - 1) + 1
+                th_e = th_c[idx][owner] + gap[idx][owner] * k / m[owner]
+            else:
+                th_e = np.zeros(0)
+            self._coarse_hit = (th_c, fl_c, g_c, big, th_e)
+        return self._coarse_hit
+
+    def _crossings(self, th: np.ndarray, fd: np.ndarray, big: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(θ₀, grid spacing there) where F_L·D passes the positive real axis (|·| arbitrary) in
+        the refined band: beside each internal-model pole."""
+        ph = np.unwrap(np.angle(fd))
+        turns = np.floor(ph / (2 * math.pi))
+        cross = np.flatnonzero((turns[1:] != turns[:-1]) & (big[1:] | big[:-1]))
+        lev = 2 * math.pi * np.maximum(turns[cross], turns[cross + 1])
+        with np.errstate(all="ignore"):
+            w = np.clip((lev - ph[cross]) / (ph[cross + 1] - ph[cross]), 0.0, 1.0)
+        gap = th[cross + 1] - th[cross]
+        return th[cross] + w * gap, gap
+
+    def _first_order(self, th0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(|F_L·D|·μ_k, first-order zeros e^{jθ₀}·(|F_L·D|·μ_k)^{1/N'}) at the crossings θ₀."""
+        z0 = np.exp(1j * th0)
+        fl, g = self._blocks(z0, None)
+        hk = np.abs(fl * delay_line(self.n_delay, z0, 1.0, th0))[:, None] * np.linalg.eigvals(g)
+        with np.errstate(all="ignore"):
+            est = z0[:, None] * hk ** (1.0 / (self.n_delay + self.delay + 1.0))
+        return hk, est
+
+    def quick_pole(self) -> complex | None:
+        """A closed-loop pole outside the unit circle found without the count: Newton's method on
+        det χ from the first-order zeros beside the internal-model poles that lie outside (the
+        grid follows only F_L·D there, no S). None when none converges outside — then only
+        :meth:`count_outside` can say the loop is stable."""
+        th_c, fl_c, _, big, th_e = self._coarse()
+        th = np.concatenate([th_c, th_e])
+        fl = np.concatenate([fl_c, self.laws.at(np.exp(1j * th_e)).fl]) if th_e.size else fl_c
+        flag = np.concatenate([big, np.ones(th_e.size, bool)])
+        order = np.argsort(th, kind="stable")
+        th, fl, flag = th[order], fl[order], flag[order]
+        th0, _ = self._crossings(th, fl * delay_line(self.n_delay, np.exp(1j * th), 1.0, th), flag)
+        if th0.size == 0:
+            return None
+        _, est = self._first_order(th0)
+        est = est.ravel()
+        est = est[np.abs(est) > 1.0 - 1e-5]
+        if est.size == 0:
+            return None
+        roots = self._newton(est[np.argsort(-np.abs(est))][:LOCATE_STARTS].copy())
+        out = roots[np.abs(roots) > 1.0 + 1e-9] if roots.size else roots
+        return complex(out[int(np.argmax(np.abs(out)))]) if out.size else None
+
     def _grid(self) -> tuple[np.ndarray, np.ndarray]:
         """(θ, det χ) on (0, π]: the coarse grid plus the refinement, sorted."""
         if self._cached is not None:
             return self._cached
-        th_c = COARSE_TH
-        fl_c, g_c = self._blocks(np.exp(1j * th_c), ("rotor-rc-coarse",))
-        # ρ(G) ≤ its largest row sum of |G_ij| (an induced norm): refine where |F_L|·that reaches the threshold
-        rho = np.abs(fl_c) * np.max(np.sum(np.abs(g_c), axis=2), axis=1)
-        big = rho >= REFINE_ABOVE
-        step = PHASE_STEP / (self.n_delay + self.delay + 2)
-        gap = np.diff(th_c)
-        idx = np.flatnonzero((big[:-1] | big[1:]) & (gap > step))
-        m = np.ceil(gap[idx] / step).astype(int)           # sub-intervals per refined interval
-        if idx.size:
-            owner = np.repeat(np.arange(idx.size), m - 1)
-            k = np.arange(owner.size) - np.repeat(np.cumsum(m - 1) - (m - 1), m - 1) + 1
-            th_e = th_c[idx][owner] + gap[idx][owner] * k / m[owner]
-        else:
-            th_e = np.zeros(0)
+        th_c, fl_c, g_c, big, th_e = self._coarse()
         if th_e.size:
             fl_e, g_e = self._blocks(np.exp(1j * th_e), None)
             th = np.concatenate([th_c, th_e])
@@ -195,19 +254,12 @@ class RCLoop:
         # distance ≈ |1 − |F_L·D|·μ_k|/N' from the circle; where that is below a few grid spacings,
         # a geometric cluster of points on both sides resolves the phase turn at every scale
         big_all = np.abs(fl) * np.max(np.sum(np.abs(g), axis=2), axis=1) >= REFINE_ABOVE
-        ph = np.unwrap(np.angle(fd))
-        turns = np.floor(ph / (2 * math.pi))
-        cross = np.flatnonzero((turns[1:] != turns[:-1]) & (big_all[1:] | big_all[:-1]))
+        th0, gap = self._crossings(th, fd, big_all)
         starts = np.zeros(0, complex)
-        if cross.size:
-            lev = 2 * math.pi * np.maximum(turns[cross], turns[cross + 1])
-            w = np.clip((lev - ph[cross]) / (ph[cross + 1] - ph[cross]), 0.0, 1.0)
-            th0 = th[cross] + w * (th[cross + 1] - th[cross])
-            gap = th[cross + 1] - th[cross]
+        if th0.size:
             n_eff = self.n_delay + self.delay + 1.0
-            hk = np.abs(fd[cross])[:, None] * np.linalg.eigvals(g[cross])          # (crossings, 4)
-            with np.errstate(all="ignore"):
-                starts = (np.exp(1j * th0)[:, None] * hk ** (1.0 / n_eff)).ravel()
+            hk, est = self._first_order(th0)
+            starts = est.ravel()
             need = np.min(np.abs(1.0 - hk), axis=1) / n_eff < CLUSTER_BELOW * gap
             off = np.geomspace(HARMONIC_INNER, 1.0, HARMONIC_POINTS)
             th_h = (th0[need, None] + np.concatenate([-off, off])[None, :] * 2.0 * gap[need, None]).ravel()
@@ -250,10 +302,7 @@ class RCLoop:
                 if act.size == 0:
                     break
                 za = z[act]
-                h = 1e-7 * np.maximum(1.0, np.abs(za))
-                f = self._det(np.concatenate([za, za + h]))
-                f0, f1 = f[:za.size], f[za.size:]
-                dz = f0 * h / (f1 - f0)
+                dz = newton_step(self._det, za)
                 dz[~np.isfinite(dz)] = np.nan
                 z[act] = za - dz
                 done[act[np.abs(dz) < 1e-12]] = True
