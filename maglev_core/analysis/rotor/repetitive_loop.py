@@ -55,7 +55,10 @@ COARSE_TH = np.unique(np.concatenate([np.geomspace(1e-7, 0.05, 400), np.linspace
 REFINE_ABOVE = 0.35
 #: the modal S(z) is used when it matches a direct solve at a test point to this relative error
 MODAL_TOL = 1e-7
-NEWTON_STEPS = 25
+#: Newton steps per start, and the step below which a start has converged (Newton converges only
+#: linearly on the double zeros the x/y symmetry gives at Ω = 0: 40 steps halve 1e-4 below 1e-10)
+NEWTON_STEPS = 40
+NEWTON_TOL = 1e-10
 #: around every point where F_L·D = 1 (the internal model's poles, beside each harmonic) the
 #: grid gets this many points per side, geometrically spaced from HARMONIC_INNER up to the
 #: grid's spacing: det χ's zeros there sit at a distance and angle offset of the same order
@@ -305,7 +308,7 @@ class RCLoop:
                 dz = newton_step(self._det, za)
                 dz[~np.isfinite(dz)] = np.nan
                 z[act] = za - dz
-                done[act[np.abs(dz) < 1e-12]] = True
+                done[act[np.abs(dz) < NEWTON_TOL]] = True
         ok = done & np.isfinite(z) & (np.abs(z - 1.0) > 1e-6) & (np.abs(z) < 3.0) & (np.abs(z) > 1e-3)
         roots: list[complex] = []
         for r in z[ok]:
