@@ -69,6 +69,8 @@ HARMONIC_INNER = 1e-9
 CLUSTER_BELOW = 1.0
 #: Newton starts for :meth:`RCLoop.locate`: the deepest minima of |det χ|
 LOCATE_STARTS = 24
+#: Newton starts for :meth:`RCLoop.quick_pole`: the first-order zeros farthest outside
+QUICK_STARTS = 8
 #: Newton starts at these radii beside the grid's minima (growth ≈ 6, 20, 60 1/s at 20 kHz)
 START_RADII = (1.0003, 1.001, 1.003)
 #: neighbours on the grid may differ by at most this phase of det χ (else the interval is subdivided)
@@ -179,18 +181,20 @@ class RCLoop:
             th_c = COARSE_TH
             fl_c, g_c = self._blocks(np.exp(1j * th_c), ("rotor-rc-coarse",))
             big = np.abs(fl_c) * np.max(np.sum(np.abs(g_c), axis=2), axis=1) >= REFINE_ABOVE
-            step = PHASE_STEP / (self.n_delay + self.delay + 2)
-            gap = np.diff(th_c)
-            idx = np.flatnonzero((big[:-1] | big[1:]) & (gap > step))
-            m = np.ceil(gap[idx] / step).astype(int)           # sub-intervals per refined interval
-            if idx.size:
-                owner = np.repeat(np.arange(idx.size), m - 1)
-                k = np.arange(owner.size) - np.repeat(np.cumsum(m - 1) - (m - 1), m - 1) + 1
-                th_e = th_c[idx][owner] + gap[idx][owner] * k / m[owner]
-            else:
-                th_e = np.zeros(0)
-            self._coarse_hit = (th_c, fl_c, g_c, big, th_e)
+            self._coarse_hit = (th_c, fl_c, g_c, big, self._band_points(th_c, big))
         return self._coarse_hit
+
+    def _band_points(self, th_c: np.ndarray, big: np.ndarray) -> np.ndarray:
+        """Points inside the coarse intervals next to a flagged point, π/8 of z⁻ⁿ apart."""
+        step = PHASE_STEP / (self.n_delay + self.delay + 2)
+        gap = np.diff(th_c)
+        idx = np.flatnonzero((big[:-1] | big[1:]) & (gap > step))
+        if idx.size == 0:
+            return np.zeros(0)
+        m = np.ceil(gap[idx] / step).astype(int)           # sub-intervals per refined interval
+        owner = np.repeat(np.arange(idx.size), m - 1)
+        k = np.arange(owner.size) - np.repeat(np.cumsum(m - 1) - (m - 1), m - 1) + 1
+        return th_c[idx][owner] + gap[idx][owner] * k / m[owner]
 
     def _crossings(self, th: np.ndarray, fd: np.ndarray, big: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(θ₀, grid spacing there) where F_L·D passes the positive real axis (|·| arbitrary) in
@@ -215,16 +219,23 @@ class RCLoop:
 
     def quick_pole(self) -> complex | None:
         """A closed-loop pole outside the unit circle found without the count: Newton's method on
-        det χ from the first-order zeros beside the internal-model poles that lie outside (the
-        grid follows only F_L·D there, no S). None when none converges outside — then only
-        :meth:`count_outside` can say the loop is stable."""
-        th_c, fl_c, _, big, th_e = self._coarse()
+        det χ from the first-order zeros beside the internal-model poles that lie outside. The
+        grid follows only F_L·D (no S) up to where |F_L| falls below REFINE_ABOVE; S is evaluated
+        at the crossings only. None when none converges outside — then only
+        :meth:`count_outside` can say the loop is stable (a crossing missed here costs time, not
+        correctness)."""
+        num, den = repetitive.lowpass_polys(self.v["omega_L_rad_s"], self.dt)
+        th_c = COARSE_TH
+        fl_c = np.polyval(num, np.exp(1j * th_c)) / np.polyval(den, np.exp(1j * th_c))
+        big = np.abs(fl_c) >= REFINE_ABOVE
+        th_e = self._band_points(th_c, big)
         th = np.concatenate([th_c, th_e])
-        fl = np.concatenate([fl_c, self.laws.at(np.exp(1j * th_e)).fl]) if th_e.size else fl_c
-        flag = np.concatenate([big, np.ones(th_e.size, bool)])
+        z = np.exp(1j * th)
+        fl = np.polyval(num, z) / np.polyval(den, z)
         order = np.argsort(th, kind="stable")
-        th, fl, flag = th[order], fl[order], flag[order]
-        th0, _ = self._crossings(th, fl * delay_line(self.n_delay, np.exp(1j * th), 1.0, th), flag)
+        th, fl = th[order], fl[order]
+        th0, _ = self._crossings(th, fl * delay_line(self.n_delay, z[order], 1.0, th),
+                                 np.abs(fl) >= REFINE_ABOVE)
         if th0.size == 0:
             return None
         _, est = self._first_order(th0)
@@ -232,7 +243,7 @@ class RCLoop:
         est = est[np.abs(est) > 1.0 - 1e-5]
         if est.size == 0:
             return None
-        roots = self._newton(est[np.argsort(-np.abs(est))][:LOCATE_STARTS].copy())
+        roots = self._newton(est[np.argsort(-np.abs(est))][:QUICK_STARTS].copy())
         out = roots[np.abs(roots) > 1.0 + 1e-9] if roots.size else roots
         return complex(out[int(np.argmax(np.abs(out)))]) if out.size else None
 
