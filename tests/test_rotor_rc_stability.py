@@ -28,9 +28,11 @@ def _dense(v, speed):
 
 
 # (changes to the preset, speed): stable and unstable, with and without cross-feedback, the
-# computation delay, C_g off, a pole 7e-6 outside the circle (k_rc = 0.3) and eight poles out (k_rc = 2)
+# computation delay, C_g off, a pole 7e-6 outside the circle (k_rc = 0.3), eight poles out
+# (k_rc = 2), the notch tracking 1× and a fixed one (series on u after RC, as the kernel runs it)
 CASES = [({}, 170.0), ({}, 200.0), ({"enable_cross": False}, 300.0), ({"compute_delay_samples": 1}, 200.0),
-         ({"krc": 0.3}, 150.0), ({"enable_cg": False}, 250.0), ({"krc": 2.0}, 300.0)]
+         ({"krc": 0.3}, 150.0), ({"enable_cg": False}, 250.0), ({"krc": 2.0}, 300.0),
+         ({"enable_notch": True}, 200.0), ({"enable_notch": True, "notch_track_order": 0.0, "notch_hz": 500.0}, 250.0)]
 
 
 @pytest.mark.parametrize("change,speed", CASES)
@@ -63,9 +65,11 @@ def test_campbell_marks_the_rc_instability_of_the_conical_whirl(v):
     assert camp["unstable_stretches_hz"] == [[100.0, 100.0]]
 
 
-def test_rc_without_cg_is_reported_unstable(v):
-    row = campbell.modes_at(dict(v, enable_cg=False), 300.0)
-    assert not row["stable"] and "gravity" in row["note"]
+def test_rc_without_cg_is_reported_unstable_or_held_off(v):
+    row = campbell.modes_at(dict(v, enable_cg=False, liftoff_logic=False), 300.0)
+    assert not row["stable"] and row["rc"] and "gravity" in row["note"]
+    held = campbell.modes_at(dict(v, enable_cg=False, liftoff_logic=True), 300.0)   # as the kernel runs it
+    assert not held["rc"] and "held off" in held["note"]
 
 
 def test_runup_band_is_the_whole_rotor_band(v):

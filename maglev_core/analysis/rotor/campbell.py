@@ -69,7 +69,11 @@ def _mode(v: Mapping[str, Any], zk: complex, vec: np.ndarray, dt: float, source:
 
 
 def rc_as_switched(v: Mapping[str, Any], rc: bool | None = None) -> bool:
-    return bool(v["enable_rc"]) if rc is None else bool(rc)
+    """RC in the loop as the kernel runs it (the bearing's rule: with the lift-off logic RC runs
+    only together with C_g), or ``rc`` when given."""
+    from ..bearing.verdict import effective_switches
+
+    return effective_switches(v)[1] if rc is None else bool(rc)
 
 
 def blocks_label(v: Mapping[str, Any], rc: bool | None = None, cross: bool | None = None) -> str:
@@ -123,6 +127,8 @@ def modes_at(v: Mapping[str, Any], speed_hz: float, cross: bool | None = None, c
         if not bool(v["enable_cg"]):
             out["stable"] = False
             out["note"] = "RC without C_g integrates the gravity current: the DC ramps"
+    elif rc is None and bool(v["enable_rc"]):
+        out["note"] = "RC is held off while C_g is off (the lift-off logic): alone it would ramp against gravity"
     modes.sort(key=lambda md: md["freq_hz"])
     out["modes"] = modes
     return out
