@@ -20,7 +20,7 @@ from maglev_core.simulator import Traces
 BUCKETS = 140  # envelope buckets per plot: 280 points, the pixel width of a chart in the side panel (≈ 280 px)
 MIN_SPAN = 0.01  # smallest y range of a time plot (in the channel's unit): ticks need ≤ 3 decimals
 SHRINK_FRAMES = 15  # a time plot's y range shrinks at most twice a second
-Y_AXIS_PX = 62  # room for the y tick labels ("-0.0015", "1.5e+3"): uPlot's default 50 px clips them
+Y_AXIS_PX = 74  # room for the y tick labels ("-499.995", "-0.0015", "1.5e+3"): uPlot's default 50 px clips them, 62 px cut the heave chart's minus
 
 
 def envelope(t: np.ndarray, ys: list[np.ndarray], buckets: int = BUCKETS) -> tuple[np.ndarray, list[np.ndarray]]:
