@@ -154,6 +154,9 @@ class Layout:
     def new_state(self) -> np.ndarray:
         return np.zeros(self.n_state)
 
+    def new_coefficients(self) -> np.ndarray:
+        return np.zeros(self.n_coef)
+
     def coefficients(self, values: Mapping[str, Any], dt: float) -> np.ndarray:
         """The coefficient vector: every block's ``coefficients(values, dt)`` in its slots,
         and each switch's ``on`` from its Param.
@@ -268,3 +271,16 @@ def ensure_current(dispatcher, key: int, *probe_args) -> None:
         dispatcher.recompile()
         if int(dispatcher(*probe_args)) != key:  # pragma: no cover - would be a numba bug
             raise RuntimeError("kernel layout key mismatch after recompiling")
+
+
+class Ready:
+    """A kernel module's ``ready()``: :func:`ensure_current` on the first call in a process.
+    ``probe_args()`` builds the zero-step call's arguments."""
+
+    def __init__(self, dispatcher, key: int, probe_args: Callable[[], tuple]):
+        self._dispatcher, self._key, self._probe_args, self._done = dispatcher, key, probe_args, False
+
+    def __call__(self) -> None:
+        if not self._done:
+            ensure_current(self._dispatcher, self._key, *self._probe_args())
+            self._done = True

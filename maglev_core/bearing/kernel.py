@@ -15,7 +15,10 @@ Each sample k, for X and Y:
 Everything is bounded for any gains: the amplifier clips, contact stops the rotor, and the
 controller states are clamped to ±``U_MAX`` volts. ``run.py_func`` is the same loop in
 plain Python (the reference the tests compare against). Written by hand because no library
-steps a mixed linear/nonlinear sampled loop with a fractional delay line at this speed.
+steps a mixed linear/nonlinear sampled loop with a fractional delay line at this speed. The
+block steps it calls (``supervisor``, ``contact``, ``disturbance``, ``amplifier``, the C_g + PID
+``supervisor.cg_pid``, ``repetitive.plug_in_step``, ``notch.fade`` / ``channel``) are the whole
+rotor's kernel's too; what both still write out is each block's place in the loop.
 """
 
 from __future__ import annotations
@@ -25,9 +28,9 @@ import math
 import numpy as np
 from numba import njit
 
-from ..layout import ensure_current
+from ..layout import Ready
 from . import contact as contact_law
-from . import integral_feedback, notch, pid, repetitive, supervisor
+from . import amplifier, disturbance, notch, repetitive, supervisor
 from .chain import LAYOUT
 
 # ---- indices, all derived from the declared chain (chain.py); numba folds them as constants
@@ -135,18 +138,9 @@ def run(n_steps, co, st, buf, out):
                 st[AXIS + PI] = co[I_LIFT]
                 st[W_CG] = 0.0
                 st[W_RC] = 0.0
-        # harmonics of the rotor angle θ by angle addition (one sin/cos per sample)
-        c1 = math.cos(theta)
-        s1 = math.sin(theta)
-        c2 = c1 * c1 - s1 * s1
-        s2 = 2.0 * s1 * c1
-        c3 = c2 * c1 - s2 * s1
-        s3 = s2 * c1 + c2 * s1
-        # runout x_r = Σ x_ri·sin(iθ + α_ri) (eq. 3); on Y the same pattern 90° later
-        rx = (co[RO_C] * s1 + co[RO_S] * c1 + co[RO_C + 1] * s2 + co[RO_S + 1] * c2
-              + co[RO_C + 2] * s3 + co[RO_S + 2] * c3)
-        ry = -(co[RO_C] * c1 - co[RO_S] * s1 + co[RO_C + 1] * c2 - co[RO_S + 1] * s2
-               + co[RO_C + 2] * c3 - co[RO_S + 2] * s3)
+        # harmonics of the rotor angle θ, and the runout x_r (eq. 3) they make (disturbance.py)
+        c1, s1, c2, s2, c3, s3 = disturbance.harmonics(theta)
+        rx, ry = disturbance.runout_xy(co, RO_C, c1, s1, c2, s2, c3, s3)
         # unbalance force m·ε·Ω²·(cos, sin)(θ + χ) at mid-step (eq. 1-2)
         fux = c1 * co[F_UNB_C] - s1 * co[F_UNB_S]
         fuy = s1 * co[F_UNB_C] + c1 * co[F_UNB_S]
@@ -161,18 +155,9 @@ def run(n_steps, co, st, buf, out):
             v = st[b + V]
             i = st[b + I]
             y = co[KS] * (x + (rx if a == 0 else ry))
-            e = -y
-            if cg_on:
-                if cg_want and not hold:
-                    st[b + GI] = integral_feedback.step(i, st[b + GI], co[KG_DT], umax)
-                e += st[W_CG] * st[b + GI]
-            integ = st[b + PI]
-            u, st[b + PI], st[b + PD] = pid.step(e, st[b + EPREV], st[b + PI], st[b + PD],
-                                                 co[KP], co[KI_DT], co[KD_DT], co[ALPHA], umax)
-            if hold:
-                u -= st[b + PI] - integ
-                st[b + PI] = integ
-            st[b + EPREV] = e
+            u, st[b + EPREV], st[b + GI], st[b + PI], st[b + PD] = supervisor.cg_pid(
+                -y, i, st[b + GI], st[b + PI], st[b + PD], st[b + EPREV], cg_on, cg_want and not hold, st[W_CG],
+                hold, co[KG_DT], co[KP], co[KI_DT], co[KD_DT], co[ALPHA], umax)
             if rc_on:
                 y_lead, st[b + RP], st[b + RD], st[b + CFX] = repetitive.plug_in_step(
                     i, buf[a], widx, co[NDELAY], st[b + RP], st[b + RD], st[b + CFX], st[b + CFY],
@@ -184,12 +169,8 @@ def run(n_steps, co, st, buf, out):
                                                            co[NB0], co[NB1], co[NB2], co[NA1], co[NA2])
             if co[DELAY1] > 0.5:
                 u, st[b + UPREV] = st[b + UPREV], u
-            icmd = co[KW] * u
-            if icmd > co[ILIM]:
-                icmd = co[ILIM]
-                sat = 1.0
-            elif icmd < -co[ILIM]:
-                icmd = -co[ILIM]
+            icmd, clipped = amplifier.command(u, co[KW], co[ILIM])
+            if clipped:
                 sat = 1.0
             force = -co[FGRAV] + (fux if a == 0 else fuy) + (fcx if a == 0 else fcy)
             st[b + X] = co[AD + 0] * x + co[AD + 1] * v + co[AD + 2] * i + co[BD + 0] * icmd + co[BD + 1] * force
@@ -210,22 +191,8 @@ def run(n_steps, co, st, buf, out):
     return LAYOUT_KEY
 
 
-def new_state() -> np.ndarray:
-    return np.zeros(N_STATE)
-
-
-def new_coefficients() -> np.ndarray:
-    return np.zeros(N_COEF)
-
-
-_checked = False
-
-
-def ready() -> None:
-    """Make sure the compiled :func:`run` was built for :data:`LAYOUT` (numba's cache does not
-    notice a change of the index constants in chain.py); recompiles a stale cached kernel."""
-    global _checked
-    if not _checked:
-        ensure_current(run, int(LAYOUT_KEY), 0, new_coefficients(), new_state(), np.zeros((2, 1)),
-                       np.zeros((0, len(COLUMNS))))
-        _checked = True
+new_state, new_coefficients = L.new_state, L.new_coefficients
+#: makes sure the compiled :func:`run` was built for :data:`LAYOUT` (numba's cache does not notice a
+#: change of the index constants in chain.py); recompiles a stale cached kernel
+ready = Ready(run, int(LAYOUT_KEY), lambda: (0, new_coefficients(), new_state(), np.zeros((2, 1)),
+                                            np.zeros((0, len(COLUMNS)))))

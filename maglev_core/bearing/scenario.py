@@ -86,30 +86,32 @@ def loop_verdict(v: Mapping[str, Any]) -> dict:
             "clearance": r["clearance"]["text"] if r["clearance"] else None}
 
 
-def run_scenario(values: Mapping[str, Any], duration_s: float | None = None) -> tuple[Traces, dict]:
-    v = dict(values)
-    if duration_s is not None:
-        v["duration_s"] = duration_s
-    sim = Simulator(v)
-    n = int(round(v["duration_s"] / sim.dt_s))
+def run_split(sim, duration_s: float) -> tuple[Traces, int, bool]:
+    """Run ``sim`` for ``duration_s``, the last :data:`WINDOW_S` as a separate advance so that
+    clipping at the end can be told from clipping earlier. Returns (traces, samples, whether the
+    amplifier clipped in that last window). Shared with the whole rotor's scenario."""
+    n = int(round(duration_s / sim.dt_s))
     n_last = min(n, int(round(WINDOW_S / sim.dt_s)))
     head = sim.advance(n - n_last)
     sat_head = sim.status()["saturated_samples"]
     tr = concat_traces([head, sim.advance(n_last)])
-    status = sim.status()
+    return tr, n, sim.status()["saturated_samples"] > sat_head
+
+
+def window_report(tr: Traces, v: Mapping[str, Any], status: Mapping[str, Any], n: int, dt: float, stable: bool,
+                  **fields: Any) -> dict:
+    """The scenario's report from traces with the bearing's names (``x_um``, ``ix_A`` …): stable,
+    ``fields`` (verdict, trend), touchdown, and the window metrics before the switch-on and at the
+    end, the p-p reduction, the power saved, the settling time. Shared with the whole rotor's
+    scenario (which passes its bearing A-x channel under these names)."""
     t_on = v["enable_at_s"]
-    t_end = float(tr["t_s"][-1]) + sim.dt_s
-    period = 1.0 / v["speed_hz"]
-    tnd = trend(tr, v["speed_hz"], t_on)
-    ver = loop_verdict(v)
+    t_end = float(tr["t_s"][-1]) + dt
     report: dict[str, Any] = {
-        "stable": is_stable(ver["level"], status["touchdown"], status["saturated_samples"] > sat_head,
-                            tnd["growing"]),
-        "verdict": ver,
-        "trend": tnd,
+        "stable": stable,
+        **fields,
         "touchdown": status["touchdown"],
         "saturated": status["saturated"],
-        "duration_s": n * sim.dt_s,
+        "duration_s": n * dt,
         "metrics": {},
     }
     m = report["metrics"]
@@ -126,10 +128,23 @@ def run_scenario(values: Mapping[str, Any], duration_s: float | None = None) -> 
             m["pp_reduction_pct"] = 100.0 * (1.0 - after["pp_current_A"] / before["pp_current_A"]) \
                 if before["pp_current_A"] > 0 else math.nan
         m["power_saved_W"] = before["power_W"] - after["power_W"]
-        m["settling_time_s"] = metrics.envelope_settling_time(tr["t_s"], tr["ix_A"], t_on, period)
+        m["settling_time_s"] = metrics.envelope_settling_time(tr["t_s"], tr["ix_A"], t_on, 1.0 / v["speed_hz"])
     else:
         m["settling_time_s"] = math.nan
-    return tr, report
+    return report
+
+
+def run_scenario(values: Mapping[str, Any], duration_s: float | None = None) -> tuple[Traces, dict]:
+    v = dict(values)
+    if duration_s is not None:
+        v["duration_s"] = duration_s
+    sim = Simulator(v)
+    tr, n, sat_end = run_split(sim, v["duration_s"])
+    status = sim.status()
+    tnd = trend(tr, v["speed_hz"], v["enable_at_s"])
+    ver = loop_verdict(v)
+    stable = is_stable(ver["level"], status["touchdown"], sat_end, tnd["growing"])
+    return tr, window_report(tr, v, status, n, sim.dt_s, stable, verdict=ver, trend=tnd)
 
 
 def simulated_outcome(values: Mapping[str, Any], duration_s: float = 1.0) -> dict:

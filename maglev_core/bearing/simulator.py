@@ -36,7 +36,39 @@ def pid_steady_state(v: Mapping[str, Any]) -> np.ndarray:
     return st
 
 
-class Simulator(SimulatorBase):
+class BlockStatus:
+    """``t_s``, ``dt_s`` and the status of the bearing's blocks for a simulator whose kernel
+    module ``_K`` runs them with their index names (this one and the whole rotor's): contact and
+    clipping counts, C_g/RC/notch active, the supervisor's state machine and weights."""
+
+    _K: Any
+
+    @property
+    def t_s(self) -> float:
+        return float(self._st[self._K.T])
+
+    @property
+    def dt_s(self) -> float:
+        return self._dt
+
+    def block_status(self) -> dict[str, Any]:
+        k, st = self._K, self._st
+        return {
+            "touchdown": bool(st[k.N_TOUCH] > 0),
+            "touchdown_samples": int(st[k.N_TOUCH]),
+            "saturated": bool(st[k.N_SAT] > 0),
+            "saturated_samples": int(st[k.N_SAT]),
+            "cg_active": bool(st[k.ACTIVE_CG] > 0.5),
+            "rc_active": bool(st[k.ACTIVE_RC] > 0.5),
+            "notch_active": bool(st[k.ACTIVE_NOTCH] > 0.5),
+            "levitating": bool(st[k.MODE] == k.LEVITATING),
+            "liftoff_logic": bool(self._co[k.LIFTOFF] > 0.5),
+            "cg_weight": float(st[k.W_CG]),
+            "rc_weight": float(st[k.W_RC]),
+        }
+
+
+class Simulator(BlockStatus, SimulatorBase):
     """Both radial axes of the Xu 2017 rotor, sampled at ``sample_rate_hz``.
 
     ``reset()`` starts at the PID-only steady state: the DC equilibrium, then ``warmup_s``
@@ -45,6 +77,7 @@ class Simulator(SimulatorBase):
     """
 
     space = SPACE
+    _K = K
     channels = (
         Channel("t_s", "time [s]"),
         Channel("x_um", "displacement x [µm]"),
@@ -73,8 +106,6 @@ class Simulator(SimulatorBase):
             self._co[K.T_ENABLE] = v["enable_at_s"]
         self._st[K.T] = 0.0
         self._st[K.N_TOUCH] = self._st[K.N_SAT] = 0.0
-        self._touchdown = False
-        self._saturated = False
         self._step_count = 0
 
     def _apply(self, old: Mapping[str, Any], changed: Mapping[str, Any]) -> None:
@@ -104,29 +135,7 @@ class Simulator(SimulatorBase):
         traces = {name: out[:, j] for j, name in enumerate(K.COLUMNS)}
         traces["power_W"] = power.power_W(traces["ix_A"], traces["iy_A"], self._values)
         traces["supply_A"] = power.supply_current_A(traces["power_W"], self._values)
-        self._touchdown = self._st[K.N_TOUCH] > 0
-        self._saturated = self._st[K.N_SAT] > 0
         return traces
 
-    @property
-    def t_s(self) -> float:
-        return float(self._st[K.T])
-
-    @property
-    def dt_s(self) -> float:
-        return self._dt
-
     def status(self) -> dict[str, Any]:
-        return {
-            "touchdown": bool(self._touchdown),
-            "touchdown_samples": int(self._st[K.N_TOUCH]),
-            "saturated": bool(self._saturated),
-            "saturated_samples": int(self._st[K.N_SAT]),
-            "cg_active": bool(self._st[K.ACTIVE_CG] > 0.5),
-            "rc_active": bool(self._st[K.ACTIVE_RC] > 0.5),
-            "rc_delay_samples": float(self._co[K.NDELAY]),
-            "levitating": bool(self._st[K.MODE] == K.LEVITATING),
-            "liftoff_logic": bool(self._co[K.LIFTOFF] > 0.5),
-            "cg_weight": float(self._st[K.W_CG]),
-            "rc_weight": float(self._st[K.W_RC]),
-        }
+        return {**self.block_status(), "rc_delay_samples": float(self._co[K.NDELAY])}

@@ -18,6 +18,8 @@ from __future__ import annotations
 
 from numba import njit
 
+from . import integral_feedback, pid
+
 #: the state machine's mode values
 LEVITATING, TOUCHED_DOWN = 0.0, 1.0
 
@@ -63,3 +65,19 @@ def touchdown(contact, mode, free_n, sat_prev, hold_n):
         if free_n >= hold_n:
             return LEVITATING, free_n, landed   # levitated long enough: C_g and RC ramp back in
     return mode, free_n, landed
+
+
+@njit(cache=True, nogil=True)
+def cg_pid(e, i, gi, integral, deriv, e_prev, cg_on, cg_run, w_cg, hold_now, kg_dt, kp, ki_dt, kd_dt, alpha, umax):
+    """One channel's C_g and PID under the supervisor: while running (``cg_run``) C_g integrates
+    the current, and while on it adds w_cg·gi to the error; the PID's integrator holds
+    (anti-windup) while ``hold_now``. Returns (u, e, gi, integral, deriv)."""
+    if cg_on:
+        if cg_run:
+            gi = integral_feedback.step(i, gi, kg_dt, umax)
+        e += w_cg * gi
+    u, integ, deriv = pid.step(e, e_prev, integral, deriv, kp, ki_dt, kd_dt, alpha, umax)
+    if hold_now:
+        u -= integ - integral
+        integ = integral
+    return u, e, gi, integ, deriv

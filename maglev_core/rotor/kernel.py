@@ -32,8 +32,8 @@ import numpy as np
 from numba import njit
 
 from ..bearing import contact as contact_law
-from ..bearing import integral_feedback, notch, pid, repetitive, supervisor
-from ..layout import ensure_current
+from ..bearing import amplifier, disturbance, notch, repetitive, supervisor
+from ..layout import Ready
 from . import cross_feedback, rc_tuning
 from .chain import LAYOUT, NOTCH_MIN_HZ
 
@@ -213,13 +213,8 @@ def run(n_steps, co, st, buf, grid, out):
                     st[c * CH + PI] = co[I_LIFT + c]
                 st[W_CG] = 0.0
                 st[W_RC] = 0.0
-        # harmonics of θ by angle addition
-        c1 = math.cos(theta)
-        s1 = math.sin(theta)
-        c2 = c1 * c1 - s1 * s1
-        s2 = 2.0 * s1 * c1
-        c3 = c2 * c1 - s2 * s1
-        s3 = s2 * c1 + c2 * s1
+        # harmonics of θ (bearing.disturbance)
+        c1, s1, c2, s2, c3, s3 = disturbance.harmonics(theta)
         # static and couple unbalance at mid-step (phasors recomputed only while the speed ramps)
         if ramp or k == 0:
             fuc, fus, muc, mus = _unbalance_phasors(co, w, dt)
@@ -232,11 +227,7 @@ def run(n_steps, co, st, buf, grid, out):
         out[k, 0] = t
         widx = int(st[WIDX])
         for j in range(2):
-            ro = RO + 6 * j
-            rx = (co[ro] * s1 + co[ro + 3] * c1 + co[ro + 1] * s2 + co[ro + 4] * c2
-                  + co[ro + 2] * s3 + co[ro + 5] * c3)
-            ry = -(co[ro] * c1 - co[ro + 3] * s1 + co[ro + 1] * c2 - co[ro + 4] * s2
-                   + co[ro + 2] * c3 - co[ro + 5] * s3)
+            rx, ry = disturbance.runout_xy(co, RO + 6 * j, c1, s1, c2, s2, c3, s3)
             zs = co[ZS + j]
             sens[2 * j] = co[KS] * (st[QX] + zs * st[PX] + rx)
             sens[2 * j + 1] = co[KS] * (st[QY] + zs * st[PY] + ry)
@@ -257,18 +248,9 @@ def run(n_steps, co, st, buf, grid, out):
         for c in range(4):
             b = c * CH
             i = st[b + I]
-            e = -sens[c]
-            if cg_on:
-                if cg_want and not hold:
-                    st[b + GI] = integral_feedback.step(i, st[b + GI], co[KG_DT], umax)
-                e += st[W_CG] * st[b + GI]
-            integ = st[b + PI]
-            u, st[b + PI], st[b + PD] = pid.step(e, st[b + EPREV], st[b + PI], st[b + PD],
-                                                 co[KP], co[KI_DT], co[KD_DT], co[ALPHA], umax)
-            if hold:
-                u -= st[b + PI] - integ
-                st[b + PI] = integ
-            st[b + EPREV] = e
+            u, st[b + EPREV], st[b + GI], st[b + PI], st[b + PD] = supervisor.cg_pid(
+                -sens[c], i, st[b + GI], st[b + PI], st[b + PD], st[b + EPREV], cg_on, cg_want and not hold,
+                st[W_CG], hold, co[KG_DT], co[KP], co[KI_DT], co[KD_DT], co[ALPHA], umax)
             if rc_on:
                 y_lead, st[b + RP], st[b + RD], st[b + CFX] = repetitive.plug_in_step(
                     i, buf[c], widx, ndelay, st[b + RP], st[b + RD], st[b + CFX], st[b + CFY],
@@ -283,12 +265,8 @@ def run(n_steps, co, st, buf, grid, out):
             u += du if c >= 2 else -du
             if co[DELAY1] > 0.5:
                 u, st[b + UPREV] = st[b + UPREV], u
-            icmd = co[KW] * u
-            if icmd > co[ILIM]:
-                icmd = co[ILIM]
-                sat = 1.0
-            elif icmd < -co[ILIM]:
-                icmd = -co[ILIM]
+            icmd, clipped = amplifier.command(u, co[KW], co[ILIM])
+            if clipped:
                 sat = 1.0
             x[12 + c] = icmd
             out[k, 5 + c] = i
@@ -333,22 +311,8 @@ def run(n_steps, co, st, buf, grid, out):
     return LAYOUT_KEY
 
 
-def new_state() -> np.ndarray:
-    return np.zeros(N_STATE)
-
-
-def new_coefficients() -> np.ndarray:
-    return np.zeros(N_COEF)
-
-
-_checked = False
-
-
-def ready() -> None:
-    """Make sure the compiled :func:`run` was built for :data:`LAYOUT` (numba's cache does not
-    notice a change of the index constants in chain.py); recompiles a stale cached kernel."""
-    global _checked
-    if not _checked:
-        ensure_current(run, int(LAYOUT_KEY), 0, new_coefficients(), new_state(), np.zeros((4, 1)),
-                       np.zeros((2, N_PM)), np.zeros((0, len(COLUMNS))))
-        _checked = True
+new_state, new_coefficients = L.new_state, L.new_coefficients
+#: makes sure the compiled :func:`run` was built for :data:`LAYOUT` (numba's cache does not notice a
+#: change of the index constants in chain.py); recompiles a stale cached kernel
+ready = Ready(run, int(LAYOUT_KEY), lambda: (0, new_coefficients(), new_state(), np.zeros((4, 1)), np.zeros((2, N_PM)),
+                                                np.zeros((0, len(COLUMNS)))))

@@ -13,14 +13,12 @@ prediction of the Campbell model (``analysis.rotor.response``).
 
 from __future__ import annotations
 
-import math
 from typing import Any, Mapping
 
-import numpy as np
 
 from .. import metrics
 from ..bearing import scenario as bearing_scenario
-from ..simulator import Traces, concat_traces
+from ..simulator import Traces
 from .simulator import Simulator
 
 WINDOW_S = bearing_scenario.WINDOW_S
@@ -33,48 +31,22 @@ def _bearing_view(tr: Traces, bearing: str = "a") -> Traces:
 
 
 def run_steady(v: dict) -> tuple[Traces, dict]:
-    """The bearing's scenario and report (``bearing.scenario``) on the whole rotor. Its linear
-    verdict is the single-axis loop's, so it is not used here: "stable" is the simulation's
-    (no touchdown, no clipping at the end, no growing envelope at either bearing); the rotor's
-    own linear stability is ``maglev analyze xu2017-rotor``."""
+    """The bearing's scenario and report (``bearing.scenario.run_split``, ``window_report``, on
+    bearing A's x channel) on the whole rotor. Its linear verdict is the single-axis loop's, so it
+    is not used here: "stable" is the simulation's (no touchdown, no clipping at the end, no
+    growing envelope at either bearing); the rotor's own linear stability is
+    ``maglev analyze xu2017-rotor``."""
     sim = Simulator(v)
-    n = int(round(v["duration_s"] / sim.dt_s))
-    n_last = min(n, int(round(WINDOW_S / sim.dt_s)))
-    head = sim.advance(n - n_last)
-    sat_head = sim.status()["saturated_samples"]
-    tr = concat_traces([head, sim.advance(n_last)])
+    tr, n, sat_end = bearing_scenario.run_split(sim, v["duration_s"])
     status = sim.status()
-    bv = _bearing_view(tr)
-    t_on = v["enable_at_s"]
-    t_end = float(tr["t_s"][-1]) + sim.dt_s
-    trends = {b: bearing_scenario.trend(_bearing_view(tr, b), v["speed_hz"], t_on) for b in ("a", "b")}
+    trends = {b: bearing_scenario.trend(_bearing_view(tr, b), v["speed_hz"], v["enable_at_s"]) for b in ("a", "b")}
     growing = any(t["growing"] for t in trends.values())
-    report: dict[str, Any] = {
-        "stable": bearing_scenario.is_stable(None, status["touchdown"], status["saturated_samples"] > sat_head,
-                                             growing),
-        "trend": trends,
-        "touchdown": status["touchdown"],
-        "saturated": status["saturated"],
-        "duration_s": n * sim.dt_s,
-        "metrics": {},
-    }
-    m = report["metrics"]
-    if t_on - WINDOW_S >= 0 and t_on < t_end:
-        m["before"] = bearing_scenario.window_metrics(bv, t_on - WINDOW_S, t_on)
-    m["after"] = bearing_scenario.window_metrics(bv, t_end - WINDOW_S, t_end)
-    if "before" in m:
-        b, a = m["before"], m["after"]
-        if status["touchdown"]:
-            m["pp_reduction_pct"] = None
-            m["pp_reduction_note"] = "touched down: the current after is not the controller's achievement"
-        else:
-            m["pp_reduction_pct"] = 100.0 * (1.0 - a["pp_current_A"] / b["pp_current_A"]) \
-                if b["pp_current_A"] > 0 else math.nan
-        m["power_saved_W"] = b["power_W"] - a["power_W"]
-        m["settling_time_s"] = metrics.envelope_settling_time(tr["t_s"], tr["i_ax_A"], t_on, 1.0 / v["speed_hz"])
+    stable = bearing_scenario.is_stable(None, status["touchdown"], sat_end, growing)
+    report = bearing_scenario.window_report(_bearing_view(tr), v, status, n, sim.dt_s, stable, trend=trends)
+    t_end = float(tr["t_s"][-1]) + sim.dt_s
     last = metrics.window(tr["t_s"], t_end - WINDOW_S, t_end)
-    m["channels_after"] = {c: {"pp_current_A": metrics.peak_to_peak(tr[f"i_{c}_A"][last]),
-                               "dc_current_A": metrics.dc(tr[f"i_{c}_A"][last])} for c in CHANNELS}
+    report["metrics"]["channels_after"] = {c: {"pp_current_A": metrics.peak_to_peak(tr[f"i_{c}_A"][last]),
+                                               "dc_current_A": metrics.dc(tr[f"i_{c}_A"][last])} for c in CHANNELS}
     return tr, report
 
 

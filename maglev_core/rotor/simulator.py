@@ -16,6 +16,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from ..bearing import repetitive
+from ..bearing.simulator import BlockStatus
 from ..simulator import Channel, Traces
 from ..simulator import Simulator as SimulatorBase
 from . import chain, model
@@ -55,7 +56,7 @@ def channel_power_W(currents: list[np.ndarray], v: Mapping[str, Any]) -> np.ndar
     return v["base_power_W"] + v["coil_resistance_ohm"] * sum(np.square(i) for i in currents)
 
 
-class Simulator(SimulatorBase):
+class Simulator(BlockStatus, SimulatorBase):
     """The rotor in bearings A and B, four channels, sampled at ``sample_rate_hz``.
 
     ``reset()`` starts as the bearing's simulator does: DC equilibrium, then ``warmup_s`` with
@@ -64,6 +65,7 @@ class Simulator(SimulatorBase):
     """
 
     space = SPACE
+    _K = K
     channels = tuple(
         [Channel(f"{a}_{p}_um", f"displacement {a} at bearing {p.upper()} [µm]") for p in "ab" for a in "xy"]
         + [Channel(f"i_{p}{a}_A", f"coil current {p.upper()}-{a} [A]") for p in "ab" for a in "xy"]
@@ -129,27 +131,7 @@ class Simulator(SimulatorBase):
         traces["supply_A"] = traces["power_W"] / self._values["bus_voltage_V"]
         return traces
 
-    @property
-    def t_s(self) -> float:
-        return float(self._st[K.T])
-
-    @property
-    def dt_s(self) -> float:
-        return self._dt
-
     def status(self) -> dict[str, Any]:
-        return {
-            "touchdown": bool(self._st[K.N_TOUCH] > 0),
-            "touchdown_samples": int(self._st[K.N_TOUCH]),
-            "saturated": bool(self._st[K.N_SAT] > 0),
-            "saturated_samples": int(self._st[K.N_SAT]),
-            "cg_active": bool(self._st[K.ACTIVE_CG] > 0.5),
-            "rc_active": bool(self._st[K.ACTIVE_RC] > 0.5),
-            "rc_delay_samples": float(self._st[K.NDELAY_NOW] if self._ramp else self._co[K.NDELAY]),
-            "speed_hz": float(self._st[K.SPEED_NOW]),
-            "levitating": bool(self._st[K.MODE] == K.LEVITATING),
-            "liftoff_logic": bool(self._co[K.LIFTOFF] > 0.5),
-            "cg_weight": float(self._st[K.W_CG]),
-            "rc_weight": float(self._st[K.W_RC]),
-            "notch_active": bool(self._st[K.ACTIVE_NOTCH] > 0.5),
-        }
+        return {**self.block_status(),
+                "rc_delay_samples": float(self._st[K.NDELAY_NOW] if self._ramp else self._co[K.NDELAY]),
+                "speed_hz": float(self._st[K.SPEED_NOW])}
