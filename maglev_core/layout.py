@@ -144,6 +144,10 @@ class Layout:
     def glob(self, block: str, name: str) -> int:
         return self._glob[f"{block}.{name}"][0]
 
+    def size(self, block: str, name: str) -> int:
+        """Number of floats of a (sized) coefficient slot, e.g. 9 for ``"ad[9]"``."""
+        return self._coef[f"{block}.{name}"][1]
+
     def key(self) -> int:
         """A fingerprint of every index (compiled into the kernel to detect a stale cache)."""
         text = repr((sorted(self._coef.items()), sorted(self._state.items()), sorted(self._glob.items()),

@@ -97,7 +97,9 @@ def _runup(v, dt):
 PLANT = Block("plant", params=("mass_kg", "polar_inertia_kg_m2", "transverse_inertia_kg_m2", "bearing_a_z_m",
                                "bearing_b_z_m", "current_stiffness_N_per_A", "position_stiffness_N_per_m",
                                "amp_bandwidth_rad_s", "amp_gain_A_per_V", "speed_hz"),
-              state=("i",), global_state=("q[8]",), coefs=("pm[160]", "ia", "ib", "fgrav", "i_lift[4]"),
+              state=("i",), global_state=(f"q[{model.N_MECH}]",),
+              coefs=(f"pm[{model.N_MECH * (model.N_STATE + model.N_INPUT)}]", "ia", "ib", "fgrav",
+                     f"i_lift[{len(model.CHANNELS)}]"),
               coefficients=_plant,
               doc="4-DOF ZOH at the set speed (model.py): 8 mechanical rows of [Ad | Bd] over [q, q̇, i(4), "
                   "i_cmd(4), F_x, F_y, M_x, M_y], the amplifier lag i' = ia·i + ib·i_cmd, gravity per axis, "
@@ -139,7 +141,7 @@ RUNUP = Block("runup", params=("speed_hz", "runup_start_hz", "runup_top_hz", "ru
 BLOCKS = (bearing.CLOCK, bearing.SUPERVISOR, RUNUP, PLANT, GEOMETRY, DISTURBANCE, GIMBAL, CONTACT, bearing.SENSOR,
           bearing.CG, bearing.PID, bearing.RC, bearing.NOTCH, CROSS, bearing.DELAY, bearing.AMPLIFIER)
 #: the kernel layout: four channels A-x, A-y, B-x, B-y of per-channel state
-LAYOUT = Layout(BLOCKS, channels=4)
+LAYOUT = Layout(BLOCKS, channels=len(model.CHANNELS))
 #: names of the blocks that can be switched on and off
 SWITCHABLE = tuple(b.name for b in BLOCKS if b.switch)
 

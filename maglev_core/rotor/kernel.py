@@ -34,7 +34,7 @@ from numba import njit
 from ..bearing import contact as contact_law
 from ..bearing import amplifier, disturbance, notch, repetitive, supervisor
 from ..layout import Ready
-from . import cross_feedback, rc_tuning
+from . import cross_feedback, model, rc_tuning
 from .chain import LAYOUT, NOTCH_MIN_HZ
 
 # ---- indices, all derived from the declared chain (chain.py); numba folds them as constants
@@ -51,9 +51,13 @@ SPEED, RAMP_ON, RAMP_START, RAMP_TOP, RAMP_RATE, GRID_DHZ, BAND_LO, BAND_HI, FAD
 N_TRACK, N_WIDTH, N_DEPTH = _c("runup", "notch_track"), _c("runup", "notch_width"), _c("runup", "notch_depth")
 SPEED_NOW, RC_GAIN, NDELAY_NOW = _g("runup", "speed_now"), _g("runup", "rc_gain"), _g("runup", "ndelay_now")
 PM, IA, IB, FGRAV, I_LIFT = (_c("plant", n) for n in ("pm", "ia", "ib", "fgrav", "i_lift"))
-N_PM = 8 * 20                                  # mechanical rows of [Ad | Bd]: 8 × (12 states + 8 inputs)
+#: the plant's [state | input] vector (model.py): q, q̇ (8), currents (4) | commands (4), forces (4)
+NXU, NQ = model.N_STATE + model.N_INPUT, model.N_MECH
+XI, XCMD, XF = NQ, model.N_STATE, model.N_STATE + model.N_CMD
+N_PM = L.size("plant", "pm")                   # mechanical rows of [Ad | Bd]: NQ × NXU
+assert N_PM == NQ * NXU
 Q = _g("plant", "q")                           # [x, y, φx, φy, ẋ, ẏ, φ̇x, φ̇y]
-QX, QY, PX, PY, VX, VY, WX, WY = range(Q, Q + 8)
+QX, QY, PX, PY, VX, VY, WX, WY = range(Q, Q + model.N_MECH)
 I = _s("plant", "i")
 ZB, ZS, ZC = _c("geometry", "zb"), _c("geometry", "zs"), _c("geometry", "zc")
 UNB_ME, UNB_PH, CPL, CPL_PH, RO = (_c("disturbance", n) for n in ("unb_me", "unb_ph", "cpl", "cpl_ph", "ro"))
@@ -84,6 +88,8 @@ LAYOUT_KEY = float(L.key())
 
 COLUMNS = ("t_s", "x_a_um", "y_a_um", "x_b_um", "y_b_um", "i_ax_A", "i_ay_A", "i_bx_A", "i_by_A",
            "u_ax_V", "u_ay_V", "u_bx_V", "u_by_V", "contact", "speed_hz", "rc_gain")
+O_T, O_X, O_I, O_U = (COLUMNS.index(n) for n in ("t_s", "x_a_um", "i_ax_A", "u_ax_V"))
+O_CONTACT, O_SPEED, O_RC = (COLUMNS.index(n) for n in ("contact", "speed_hz", "rc_gain"))
 
 
 @njit(cache=True, nogil=True)
@@ -110,8 +116,8 @@ def run(n_steps, co, st, buf, grid, out):
     st_out = st
     st = st.copy()
     pm = co[PM:PM + N_PM].copy()
-    x = np.empty(20)
-    mech = np.empty(8)
+    x = np.empty(NXU)
+    mech = np.empty(NQ)
     sens = np.empty(4)
     ramp = co[RAMP_ON] > 0.5
     n_grid = grid.shape[0]
@@ -224,7 +230,7 @@ def run(n_steps, co, st, buf, grid, out):
         muy = s1 * muc + c1 * mus
         mg = co[GIMBAL_PER_W] * w if ramp else co[GIMBAL_M]
 
-        out[k, 0] = t
+        out[k, O_T] = t
         widx = int(st[WIDX])
         for j in range(2):
             rx, ry = disturbance.runout_xy(co, RO + 6 * j, c1, s1, c2, s2, c3, s3)
@@ -268,38 +274,38 @@ def run(n_steps, co, st, buf, grid, out):
             icmd, clipped = amplifier.command(u, co[KW], co[ILIM])
             if clipped:
                 sat = 1.0
-            x[12 + c] = icmd
-            out[k, 5 + c] = i
-            out[k, 9 + c] = u
+            x[XCMD + c] = icmd
+            out[k, O_I + c] = i
+            out[k, O_U + c] = u
         st[N_SAT] += sat
         st[SAT_PREV] = sat
         # plant: generalised forces [F_x, F_y, M_x, M_y]
-        x[16] = -co[FGRAV] + fux + fcx
-        x[17] = -co[FGRAV] + fuy + fcy
-        x[18] = mux + mcx + mg
-        x[19] = muy + mcy
-        for j in range(8):
+        x[XF] = -co[FGRAV] + fux + fcx
+        x[XF + 1] = -co[FGRAV] + fuy + fcy
+        x[XF + 2] = mux + mcx + mg
+        x[XF + 3] = muy + mcy
+        for j in range(NQ):
             x[j] = st[Q + j]
         for c in range(4):
-            x[8 + c] = st[c * CH + I]
+            x[XI + c] = st[c * CH + I]
         # true displacement at the bearing planes, for the traces
         for j in range(2):
             z = co[ZB + j]
-            out[k, 1 + 2 * j] = (st[QX] + z * st[PX]) * 1e6
-            out[k, 2 + 2 * j] = (st[QY] + z * st[PY]) * 1e6
-        for r in range(8):
+            out[k, O_X + 2 * j] = (st[QX] + z * st[PX]) * 1e6
+            out[k, O_X + 1 + 2 * j] = (st[QY] + z * st[PY]) * 1e6
+        for r in range(NQ):
             acc = 0.0
-            row = r * 20
-            for j in range(20):
+            row = r * NXU
+            for j in range(NXU):
                 acc += pm[row + j] * x[j]
             mech[r] = acc
-        for r in range(8):
+        for r in range(NQ):
             st[Q + r] = mech[r]
         for c in range(4):
-            st[c * CH + I] = co[IA] * x[8 + c] + co[IB] * x[12 + c]
-        out[k, 13] = contact
-        out[k, 14] = speed
-        out[k, 15] = st[W_RC] * rc_gain if rc_on else 0.0
+            st[c * CH + I] = co[IA] * x[XI + c] + co[IB] * x[XCMD + c]
+        out[k, O_CONTACT] = contact
+        out[k, O_SPEED] = speed
+        out[k, O_RC] = st[W_RC] * rc_gain if rc_on else 0.0
         st[WIDX] = (widx + 1) % size
         st[T] = t + dt
         theta += w * dt
