@@ -84,6 +84,15 @@ class Client:
             out.extend(msgspec.msgpack.decode(inner)["messages"])
         return out
 
+    def drain_until(self, cond, ceiling_s: float = CEILING_S) -> list[dict]:
+        """Collect messages until ``cond(messages)`` holds (or the ceiling passes): a loaded
+        machine may take longer than any fixed drain to send them."""
+        out: list[dict] = []
+        end = time.monotonic() + ceiling_s
+        while not cond(out) and time.monotonic() < end:
+            out.extend(self.drain(0.2))
+        return out
+
     def close(self) -> None:
         self.ws.close()
 
@@ -120,7 +129,7 @@ def test_own_and_allowed_origins_connect_and_get_state(live):
     for origin in (f"http://127.0.0.1:{server.get_port()}", f"http://localhost:{server.get_port()}",
                    "http://proxy.example:9000", None):
         c = Client(server, origin=origin)
-        c.drain(1.0)
+        c.drain_until(lambda _: c.received > 10_000)
         assert c.received > 10_000, origin
         c.close()
 
@@ -185,7 +194,11 @@ def hostile(live):
 
 def refused_with_message(dash, client: Client, n_before: int, needle: str) -> list[dict]:
     assert wait_until(lambda: len(dash.guard.refusals) > n_before), "not refused"
-    msgs = client.drain(1.0)
+    def has_note(msgs):
+        return any(needle in (m.get("props", {}).get("body", "") + m.get("props", {}).get("title", ""))
+                   for m in msgs if "Notification" in str(m.get("type")))
+
+    msgs = client.drain_until(has_note)
     notes = [m for m in msgs if "Notification" in str(m.get("type"))]
     assert any(needle in (m.get("props", {}).get("body", "") + m.get("props", {}).get("title", ""))
                for m in notes), (needle, notes)
