@@ -55,7 +55,7 @@ PM, IA, IB, FGRAV, I_LIFT = (_c("plant", n) for n in ("pm", "ia", "ib", "fgrav",
 NXU, NQ = model.N_STATE + model.N_INPUT, model.N_MECH
 XI, XCMD, XF = NQ, model.N_STATE, model.N_STATE + model.N_CMD
 N_PM = L.size("plant", "pm")                   # mechanical rows of [Ad | Bd]: NQ × NXU
-assert N_PM == NQ * NXU
+assert N_PM == NQ * NXU and NQ == 8
 Q = _g("plant", "q")                           # [x, y, φx, φy, ẋ, ẏ, φ̇x, φ̇y]
 QX, QY, PX, PY, VX, VY, WX, WY = range(Q, Q + model.N_MECH)
 I = _s("plant", "i")
@@ -115,10 +115,14 @@ def run(n_steps, co, st, buf, grid, out):
     size = buf.shape[1]
     st_out = st
     st = st.copy()
-    pm = co[PM:PM + N_PM].copy()
+    # the mechanical rows of [Ad | Bd] stored column by column (pm_t[j·NQ + r] = pm[r·NXU + j]), so
+    # that the product below runs over contiguous memory with the eight row sums in step
+    pm_t = np.empty((NXU, NQ))
+    for r in range(NQ):
+        for j in range(NXU):
+            pm_t[j, r] = co[PM + r * NXU + j]
     x = np.empty(NXU)
     mech = np.empty(NQ)
-    sens = np.empty(4)
     ramp = co[RAMP_ON] > 0.5
     n_grid = grid.shape[0]
     speed = co[SPEED]
@@ -127,47 +131,66 @@ def run(n_steps, co, st, buf, grid, out):
     track = co[N_TRACK] > 0.0
     fuc = fus = muc = mus = 0.0
     lift = co[LIFTOFF] > 0.5          # the lift-off logic: anti-windup + touchdown state machine
+    # the coefficients do not change within a call: read once here, not every sample
+    t_enable, ramp_dw, hold_n = co[T_ENABLE], co[RAMP_DW], co[HOLD_N]
+    cg_switch, rc_switch = co[CG_ON] > 0.5, co[RC_ON] > 0.5
+    ramp_start, ramp_rate, grid_dhz = co[RAMP_START], co[RAMP_RATE], co[GRID_DHZ]
+    t_top = (co[RAMP_TOP] - ramp_start) / ramp_rate if ramp else 0.0
+    band_lo, band_hi, fade_step = co[BAND_LO], co[BAND_HI], co[FADE_STEP]
+    n_track, n_width, n_depth = co[N_TRACK], co[N_WIDTH], co[N_DEPTH]
+    notch_on, nfade = co[NOTCH_ON] > 0.5, co[NFADE]
+    clear, kc, cc, mu = co[CLEAR], co[KC], co[CC], co[MU]
+    zc0, zc1, meff0, meff1 = co[ZC], co[ZC + 1], co[MEFF], co[MEFF + 1]
+    zs0, zs1, zb0, zb1, ks = co[ZS], co[ZS + 1], co[ZB], co[ZB + 1], co[KS]
+    gimbal_m, gimbal_per_w = co[GIMBAL_M], co[GIMBAL_PER_W]
+    cross_on, cross_kv, cross_kd, inv_dt = co[CROSS_ON], co[CROSS_KV], co[CROSS_KD], (1.0 / dt if dt > 0.0 else 0.0)
+    kg_dt, kp, ki_dt, kd_dt, alpha = co[KG_DT], co[KP], co[KI_DT], co[KD_DT], co[ALPHA]
+    krc, fl_a, fl_b, cf_b0, cf_b1, cf_a1 = co[KRC], co[FL_A], co[FL_B], co[CF_B0], co[CF_B1], co[CF_A1]
+    delay1, kw, ilim, fgrav, ia, ib = co[DELAY1] > 0.5, co[KW], co[ILIM], co[FGRAV], co[IA], co[IB]
+    # the mechanical state q, q̇ stays in local variables through the loop (stored back at the end)
+    qx, qy, px, py, vx, vy, wx, wy = st[QX], st[QY], st[PX], st[PY], st[VX], st[VY], st[WX], st[WY]
     for k in range(n_steps):
         t = st[T]
         theta = st[THETA]
-        on = t >= co[T_ENABLE]
+        on = t >= t_enable
         # ---- supervisor (bearing.supervisor, as the bearing's kernel): C_g and RC wanted, their
         # ramped weights; the scheduled switch-on at enable_at_s is a step
-        cg_want, rc_want = supervisor.wants(on, co[CG_ON] > 0.5, co[RC_ON] > 0.5, lift, st[MODE])
+        cg_want, rc_want = supervisor.wants(on, cg_switch, rc_switch, lift, st[MODE])
         if on and st[SCHEDULED] < 0.5:
             st[SCHEDULED] = 1.0
             st[W_CG] = 1.0 if cg_want else 0.0
             st[W_RC] = 1.0 if rc_want else 0.0
-        st[W_CG] = supervisor.ramp(st[W_CG], cg_want, co[RAMP_DW])
-        st[W_RC] = supervisor.ramp(st[W_RC], rc_want, co[RAMP_DW])
+        st[W_CG] = supervisor.ramp(st[W_CG], cg_want, ramp_dw)
+        st[W_RC] = supervisor.ramp(st[W_RC], rc_want, ramp_dw)
         cg_on = cg_want or st[W_CG] > 0.0
         rc_on = rc_want or st[W_RC] > 0.0
         rc_gain = 1.0
         if ramp:
-            t_top = (co[RAMP_TOP] - co[RAMP_START]) / co[RAMP_RATE]
-            tr = t - co[T_ENABLE]
+            tr = t - t_enable
             if tr < 0.0 or tr > 2.0 * t_top:
                 tr = 0.0
-            speed = co[RAMP_START] + co[RAMP_RATE] * (t_top - abs(tr - t_top))
-            gpos = speed / co[GRID_DHZ]
+            speed = ramp_start + ramp_rate * (t_top - abs(tr - t_top))
+            gpos = speed / grid_dhz
             g0 = min(int(gpos), n_grid - 2)
             wgt = gpos - g0
-            for j in range(N_PM):
-                pm[j] = (1.0 - wgt) * grid[g0, j] + wgt * grid[g0 + 1, j]
+            for r in range(NQ):
+                for j in range(NXU):
+                    rj = r * NXU + j
+                    pm_t[j, r] = (1.0 - wgt) * grid[g0, rj] + wgt * grid[g0 + 1, rj]
             # the run-up's band fade on top of the supervisor's weight: RC only inside its stable band
-            in_band = co[BAND_LO] <= speed <= co[BAND_HI]
+            in_band = band_lo <= speed <= band_hi
             rc_gain = st[RC_GAIN]
             if rc_want and in_band:
-                rc_gain = min(1.0, rc_gain + co[FADE_STEP])
+                rc_gain = min(1.0, rc_gain + fade_step)
             else:
-                rc_gain = max(0.0, rc_gain - co[FADE_STEP])
+                rc_gain = max(0.0, rc_gain - fade_step)
             st[RC_GAIN] = rc_gain
             rc_on = rc_on and (rc_gain > 0.0 or (rc_want and in_band))
-            ndelay = rc_tuning.delay_samples(max(speed, repetitive.MIN_SPEED_HZ), co[FL_A], co[FL_B], dt)
+            ndelay = rc_tuning.delay_samples(max(speed, repetitive.MIN_SPEED_HZ), fl_a, fl_b, dt)
             st[NDELAY_NOW] = ndelay
             if track:   # a speed-tracking notch follows the speed
-                f0 = min(max(co[N_TRACK] * speed, NOTCH_MIN_HZ), notch.MAX_CENTRE_FRACTION / dt)
-                nb0, nb1, nb2, na1, na2 = notch.biquad(f0, co[N_WIDTH], co[N_DEPTH], dt)
+                f0 = min(max(n_track * speed, NOTCH_MIN_HZ), notch.MAX_CENTRE_FRACTION / dt)
+                nb0, nb1, nb2, na1, na2 = notch.biquad(f0, n_width, n_depth, dt)
         w = 2.0 * math.pi * speed
         # once its weight is at zero a block forgets its state, so switching on again starts clean
         if st[ACTIVE_CG] > 0.5 and not cg_on:
@@ -185,9 +208,9 @@ def run(n_steps, co, st, buf, grid, out):
         st[ACTIVE_CG] = 1.0 if cg_on else 0.0
         st[ACTIVE_RC] = 1.0 if rc_on else 0.0
         # notch: bumpless, the output fades between u and N(u)
-        mix, notch_start = notch.fade(co[NOTCH_ON] > 0.5, st[NMIX], co[NFADE])
+        mix, notch_start = notch.fade(notch_on, st[NMIX], nfade)
         st[NMIX] = mix
-        st[ACTIVE_NOTCH] = 1.0 if co[NOTCH_ON] > 0.5 else 0.0
+        st[ACTIVE_NOTCH] = 1.0 if notch_on else 0.0
         hold = supervisor.hold(lift, st[SAT_PREV], st[MODE], st[FREE_N])
 
         # ---- backup-bearing contacts at the two backup planes, from the state at t
@@ -197,10 +220,9 @@ def run(n_steps, co, st, buf, grid, out):
         mcy = 0.0
         contact = 0.0
         for j in range(2):
-            z = co[ZC + j]
-            fx, fy, touch = contact_law.force(st[QX] + z * st[PX], st[QY] + z * st[PY],
-                                              st[VX] + z * st[WX], st[VY] + z * st[WY],
-                                              co[CLEAR], co[KC], co[CC], co[MU], co[MEFF + j], dt)
+            z = zc0 if j == 0 else zc1
+            fx, fy, touch = contact_law.force(qx + z * px, qy + z * py, vx + z * wx, vy + z * wy,
+                                              clear, kc, cc, mu, meff0 if j == 0 else meff1, dt)
             if touch:
                 contact = 1.0
             fcx += fx
@@ -211,7 +233,7 @@ def run(n_steps, co, st, buf, grid, out):
             st[N_TOUCH] += 1.0
         if lift:
             st[MODE], st[FREE_N], landed = supervisor.touchdown(contact > 0.0, st[MODE], st[FREE_N],
-                                                                st[SAT_PREV], co[HOLD_N])
+                                                                st[SAT_PREV], hold_n)
             if landed:
                 # touchdown: the PID integrators restart from the PID-only levitation values;
                 # C_g and RC (on_touchdown = reset) drop out at once
@@ -228,39 +250,40 @@ def run(n_steps, co, st, buf, grid, out):
         fuy = s1 * fuc + c1 * fus
         mux = c1 * muc - s1 * mus
         muy = s1 * muc + c1 * mus
-        mg = co[GIMBAL_PER_W] * w if ramp else co[GIMBAL_M]
+        mg = gimbal_per_w * w if ramp else gimbal_m
 
         out[k, O_T] = t
         widx = int(st[WIDX])
-        for j in range(2):
-            rx, ry = disturbance.runout_xy(co, RO + 6 * j, c1, s1, c2, s2, c3, s3)
-            zs = co[ZS + j]
-            sens[2 * j] = co[KS] * (st[QX] + zs * st[PX] + rx)
-            sens[2 * j + 1] = co[KS] * (st[QY] + zs * st[PY] + ry)
+        rx, ry = disturbance.runout_xy(co, RO, c1, s1, c2, s2, c3, s3)
+        sens0 = ks * (qx + zs0 * px + rx)
+        sens1 = ks * (qy + zs0 * py + ry)
+        rx, ry = disturbance.runout_xy(co, RO + 6, c1, s1, c2, s2, c3, s3)
+        sens2 = ks * (qx + zs1 * px + rx)
+        sens3 = ks * (qy + zs1 * py + ry)
         dux = 0.0
         duy = 0.0
-        if co[CROSS_ON] > 0.5:
-            dsx = sens[2] - sens[0]
-            dsy = sens[3] - sens[1]
+        if cross_on > 0.5:
+            dsx = sens2 - sens0
+            dsy = sens3 - sens1
             dux, duy, st[XRATE], st[YRATE] = cross_feedback.step(
-                dsx, dsy, st[XS_PREV], st[YS_PREV], st[XRATE], st[YRATE], co[ALPHA], 1.0 / dt,
-                co[CROSS_KV], co[CROSS_KD])
+                dsx, dsy, st[XS_PREV], st[YS_PREV], st[XRATE], st[YRATE], alpha, inv_dt, cross_kv, cross_kd)
             st[XS_PREV] = dsx
             st[YS_PREV] = dsy
             dux *= w
             duy *= w
-        st[ACTIVE_CROSS] = co[CROSS_ON]
+        st[ACTIVE_CROSS] = cross_on
         sat = 0.0
         for c in range(4):
             b = c * CH
             i = st[b + I]
+            s_c = sens0 if c == 0 else (sens1 if c == 1 else (sens2 if c == 2 else sens3))
             u, st[b + EPREV], st[b + GI], st[b + PI], st[b + PD] = supervisor.cg_pid(
-                -sens[c], i, st[b + GI], st[b + PI], st[b + PD], st[b + EPREV], cg_on, cg_want and not hold,
-                st[W_CG], hold, co[KG_DT], co[KP], co[KI_DT], co[KD_DT], co[ALPHA], umax)
+                -s_c, i, st[b + GI], st[b + PI], st[b + PD], st[b + EPREV], cg_on, cg_want and not hold,
+                st[W_CG], hold, kg_dt, kp, ki_dt, kd_dt, alpha, umax)
             if rc_on:
                 y_lead, st[b + RP], st[b + RD], st[b + CFX] = repetitive.plug_in_step(
                     i, buf[c], widx, ndelay, st[b + RP], st[b + RD], st[b + CFX], st[b + CFY],
-                    co[KRC], co[FL_A], co[FL_B], co[CF_B0], co[CF_B1], co[CF_A1], umax)
+                    krc, fl_a, fl_b, cf_b0, cf_b1, cf_a1, umax)
                 st[b + CFY] = y_lead
                 u += (st[W_RC] * rc_gain) * y_lead
             if mix > 0.0:
@@ -269,9 +292,9 @@ def run(n_steps, co, st, buf, grid, out):
             # differential cross-feedback: +δ on bearing B, −δ on bearing A
             du = dux if c % 2 == 0 else duy
             u += du if c >= 2 else -du
-            if co[DELAY1] > 0.5:
+            if delay1:
                 u, st[b + UPREV] = st[b + UPREV], u
-            icmd, clipped = amplifier.command(u, co[KW], co[ILIM])
+            icmd, clipped = amplifier.command(u, kw, ilim)
             if clipped:
                 sat = 1.0
             x[XCMD + c] = icmd
@@ -280,39 +303,46 @@ def run(n_steps, co, st, buf, grid, out):
         st[N_SAT] += sat
         st[SAT_PREV] = sat
         # plant: generalised forces [F_x, F_y, M_x, M_y]
-        x[XF] = -co[FGRAV] + fux + fcx
-        x[XF + 1] = -co[FGRAV] + fuy + fcy
+        x[XF] = -fgrav + fux + fcx
+        x[XF + 1] = -fgrav + fuy + fcy
         x[XF + 2] = mux + mcx + mg
         x[XF + 3] = muy + mcy
-        for j in range(NQ):
-            x[j] = st[Q + j]
+        x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7] = qx, qy, px, py, vx, vy, wx, wy
         for c in range(4):
             x[XI + c] = st[c * CH + I]
         # true displacement at the bearing planes, for the traces
         for j in range(2):
-            z = co[ZB + j]
-            out[k, O_X + 2 * j] = (st[QX] + z * st[PX]) * 1e6
-            out[k, O_X + 1 + 2 * j] = (st[QY] + z * st[PY]) * 1e6
-        for r in range(NQ):
-            acc = 0.0
-            row = r * NXU
-            for j in range(NXU):
-                acc += pm[row + j] * x[j]
-            mech[r] = acc
-        for r in range(NQ):
-            st[Q + r] = mech[r]
+            z = zb0 if j == 0 else zb1
+            out[k, O_X + 2 * j] = (qx + z * px) * 1e6
+            out[k, O_X + 1 + 2 * j] = (qy + z * py) * 1e6
+        # mech = [Ad | Bd]·x, each row summed over j in ascending order (as a row-by-row product)
+        # (eight scalar sums in registers, one per row; NQ == 8 is asserted above)
+        m0 = m1 = m2 = m3 = m4 = m5 = m6 = m7 = 0.0
+        for j in range(NXU):
+            xj = x[j]
+            col = pm_t[j]
+            m0 += col[0] * xj
+            m1 += col[1] * xj
+            m2 += col[2] * xj
+            m3 += col[3] * xj
+            m4 += col[4] * xj
+            m5 += col[5] * xj
+            m6 += col[6] * xj
+            m7 += col[7] * xj
+        qx, qy, px, py, vx, vy, wx, wy = m0, m1, m2, m3, m4, m5, m6, m7
         for c in range(4):
-            st[c * CH + I] = co[IA] * x[XI + c] + co[IB] * x[XCMD + c]
+            st[c * CH + I] = ia * x[XI + c] + ib * x[XCMD + c]
         out[k, O_CONTACT] = contact
         out[k, O_SPEED] = speed
         out[k, O_RC] = st[W_RC] * rc_gain if rc_on else 0.0
-        st[WIDX] = (widx + 1) % size
+        st[WIDX] = widx + 1 if widx + 1 < size else 0   # (widx + 1) mod size, widx in [0, size)
         st[T] = t + dt
         theta += w * dt
         if theta > 2.0 * math.pi:
             theta -= 2.0 * math.pi
         st[THETA] = theta
         st[SPEED_NOW] = speed
+    st[QX], st[QY], st[PX], st[PY], st[VX], st[VY], st[WX], st[WY] = qx, qy, px, py, vx, vy, wx, wy
     st_out[:] = st
     return LAYOUT_KEY
 
