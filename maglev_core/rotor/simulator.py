@@ -14,9 +14,8 @@ import math
 from typing import Any, Mapping
 
 import numpy as np
-from numba import njit
 
-from ..bearing import repetitive
+from ..bearing import power, repetitive
 from ..bearing.simulator import BlockStatus
 from ..simulator import Channel, Traces
 from ..simulator import Simulator as SimulatorBase
@@ -51,27 +50,8 @@ def steady_state(v: Mapping[str, Any]) -> np.ndarray:
     return st
 
 
-def channel_power_W(out: np.ndarray, v: Mapping[str, Any]) -> tuple[np.ndarray, np.ndarray]:
-    """The bearing's power model (``bearing.power``) over the four real channel currents
-    (columns ``I_COLS`` of the kernel's ``out``): P = base_power_W + R·Σ_c i_c², and the supply
-    current P / bus_voltage_V. Returns ``(power_W, supply_A)``."""
-    p, s = np.empty(len(out)), np.empty(len(out))
-    _power(out, *I_COLS, v["base_power_W"], v["coil_resistance_ohm"], v["bus_voltage_V"], p, s)
-    return p, s
-
-
+#: the kernel's ``out`` columns of the four channel currents, in the power model's order
 I_COLS = tuple(K.COLUMNS.index(f"i_{c}_A") for c in ("ax", "ay", "bx", "by"))
-
-
-@njit(cache=True)
-def _power(out, c0, c1, c2, c3, base, r, v_bus, p, s):  # pragma: no cover - compiled
-    # one pass over the rows: numpy's version made ten strided temporaries, 6 ns of the 7-9 ns per
-    # sample Simulator.advance adds to the kernel; same operations in the same order (0 + i0², then
-    # + i1², + i2², + i3²; R·Σ; base + …), so the figures are bit-identical to it
-    for k in range(out.shape[0]):
-        a, b, c, d = out[k, c0], out[k, c1], out[k, c2], out[k, c3]
-        p[k] = base + r * (((0.0 + a * a) + b * b) + c * c + d * d)
-        s[k] = p[k] / v_bus
 
 
 class Simulator(BlockStatus, SimulatorBase):
@@ -145,7 +125,7 @@ class Simulator(BlockStatus, SimulatorBase):
         K.run(n_steps, self._co, self._st, self._buf, self._grid_rows, out)
         self._step_count += n_steps
         traces = {name: out[:, j] for j, name in enumerate(K.COLUMNS)}
-        traces["power_W"], traces["supply_A"] = channel_power_W(out, self._values)
+        traces["power_W"], traces["supply_A"] = power.channel_power_W(out, I_COLS, self._values)
         return traces
 
     def status(self) -> dict[str, Any]:
