@@ -8,7 +8,7 @@ hence the factors 2::
     y = k_s·(x + x_r)                       (sensor with runout x_r, eq. 3)
 
 State ``[x (m), v (m/s), i (A)]``, inputs ``[i_cmd (A), F (N)]``. The sampled plant is the
-exact zero-order-hold discretisation (``scipy.signal.cont2discrete``).
+exact zero-order-hold discretisation (:func:`maglev_core.discretise.zoh`, scipy's formula).
 """
 
 from __future__ import annotations
@@ -17,7 +17,8 @@ import math
 from typing import Any, Mapping
 
 import numpy as np
-from scipy.signal import cont2discrete
+
+from ..discretise import zoh
 
 GRAVITY_M_S2 = 9.81
 #: gravity acts at 45° to both X and Y (paper, eq. 2)
@@ -42,9 +43,8 @@ def state_space(v: Mapping[str, Any]) -> tuple[np.ndarray, np.ndarray, np.ndarra
 
 def discretize(v: Mapping[str, Any], dt: float) -> tuple[np.ndarray, np.ndarray]:
     """Exact ZOH discretisation (Ad, Bd) of :func:`state_space` at sample period ``dt``."""
-    a, b, c, d = state_space(v)
-    ad, bd, *_ = cont2discrete((a, b, c, d), dt, method="zoh")
-    return ad, bd
+    a, b, _, _ = state_space(v)
+    return zoh(a, b, dt)
 
 
 def gravity_force_N(v: Mapping[str, Any]) -> float:

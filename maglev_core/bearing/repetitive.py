@@ -12,9 +12,9 @@ and the output u_rc = k_rc · C_f(s) · p is added to the amplifier command, wit
     T_p = 2π/Ω · [1 − arctan(Ω/ω_L)/(2π)]       (eq. 14, from F_L(jΩ)·e^(−jΩT_p) = 1, eq. 13)
 
 Sampled implementation (what this module's :func:`step` runs): F_L and C_f by Tustin
-(``scipy.signal.cont2discrete``); the delay is a ring buffer read with linear interpolation
-at a *fractional* number of samples N, chosen by :func:`delay_samples` so that the discrete
-F_L times the interpolated delay has phase exactly −2π at the rotor speed (rounding N to a
+(:func:`maglev_core.discretise.tustin`, scipy's formula); the delay is a ring buffer read
+with linear interpolation at a *fractional* number of samples N, chosen by
+:func:`delay_samples` so that the discrete F_L times the interpolated delay has phase exactly −2π at the rotor speed (rounding N to a
 whole number leaves a phase error that grows with harmonic order). N is recomputed whenever
 the speed changes. Because F_L(0) = 1 the loop also integrates DC: alone, without C_g, it
 ramps against gravity.
@@ -28,7 +28,8 @@ from functools import lru_cache
 import numpy as np
 from numba import njit
 from scipy.optimize import brentq
-from scipy.signal import cont2discrete
+
+from ..discretise import tustin
 
 #: lowest rotor speed the delay line is sized for (the speed_hz range starts here)
 MIN_SPEED_HZ = 10.0
@@ -40,22 +41,17 @@ def delay_seconds_continuous(speed_hz: float, omega_L: float) -> float:
     return 2.0 * math.pi / w * (1.0 - math.atan(w / omega_L) / (2.0 * math.pi))
 
 
-def _tustin(num, den, dt) -> tuple[np.ndarray, np.ndarray]:
-    numd, dend, _ = cont2discrete((num, den), dt, method="bilinear")
-    return np.ravel(numd), np.ravel(dend)
-
-
 @lru_cache(maxsize=512)   # pure in its float arguments; the verdict asks for it at every call
 def lowpass_coefficients(omega_L: float, dt: float) -> tuple[float, float]:
     """(a, b) of the Tustin F_L: p[k] = a·p[k-1] + b·(d[k] + d[k-1])."""
-    num, den = _tustin([omega_L], [1.0, omega_L], dt)
+    num, den = tustin([omega_L], [1.0, omega_L], dt)
     return -den[1] / den[0], num[0] / den[0]
 
 
 @lru_cache(maxsize=512)   # pure in its float arguments; the verdict asks for it at every call
 def lead_coefficients(omega_w: float, kop: float, dt: float) -> tuple[float, float, float]:
     """(b0, b1, a1) of the Tustin C_f: y[k] = b0·x[k] + b1·x[k-1] − a1·y[k-1]."""
-    num, den = _tustin([1.0, omega_w], [kop, omega_w], dt)
+    num, den = tustin([1.0, omega_w], [kop, omega_w], dt)
     return num[0] / den[0], num[1] / den[0], den[1] / den[0]
 
 

@@ -16,7 +16,7 @@ frequencies solve J_t·ω² ∓ J_p·Ω·ω − k_θ = 0 (− forward, + backwar
 Each of the four channels (A-x, A-y, B-x, B-y) has the bearing's amplifier
 di/dt = ω_w·(i_cmd − i). State (12): [q, q̇, i_Ax, i_Ay, i_Bx, i_By]; inputs (8): the four
 current commands and the generalised forces [F_x, F_y, M_x, M_y]. The sampled plant is the
-exact ZOH discretisation (``scipy.signal.cont2discrete``) at the current speed.
+exact ZOH discretisation (:func:`maglev_core.discretise.zoh`, scipy's formula) at the current speed.
 
 With a symmetric rotor, colocated sensors and equal channels, x_A = x_B = x and the
 cylindrical motion is exactly ``bearing.plant`` (m·ẍ = 2·k_i·i + 2·k_x·x): the paper's model
@@ -29,9 +29,9 @@ import math
 from typing import Any, Mapping
 
 import numpy as np
-from scipy.signal import cont2discrete
 
 from ..bearing import plant as bearing_plant
+from ..discretise import zoh
 
 N_Q = 4
 N_MECH = 8
@@ -93,10 +93,7 @@ def state_space(v: Mapping[str, Any], speed_hz: float | None = None):
 def discretize(v: Mapping[str, Any], dt: float, speed_hz: float | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Exact ZOH (Ad, Bd) of :func:`state_space` at sample period ``dt``."""
     a, b = state_space(v, speed_hz)
-    c = np.zeros((1, N_STATE))
-    d = np.zeros((1, N_INPUT))
-    ad, bd, *_ = cont2discrete((a, b, c, d), dt, method="zoh")
-    return ad, bd
+    return zoh(a, b, dt)
 
 
 def gravity_force_N(v: Mapping[str, Any]) -> float:

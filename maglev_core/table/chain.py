@@ -19,8 +19,8 @@ import math
 from typing import Any, Mapping
 
 import numpy as np
-from scipy.signal import cont2discrete
 
+from ..discretise import zoh
 from ..layout import RUN, Block, Layout
 from .force_law import pair_constant
 from .geometry import corners, gravity_load, kinematics, mass_matrix, point_load
@@ -60,8 +60,7 @@ def _clock(v, dt):
 def _amplifier(v, dt):
     nsub = substeps_needed(v, _mass(v), dt)
     tau = 1.0 / (2.0 * math.pi * v["amp_bandwidth_hz"])
-    ad, bd, _, _, _ = cont2discrete((np.array([[-1.0 / tau]]), np.array([[1.0 / tau]]),
-                                     np.array([[1.0]]), np.array([[0.0]])), dt / nsub, method="zoh")
+    ad, bd = zoh(np.array([[-1.0 / tau]]), np.array([[1.0 / tau]]), dt / nsub)
     return ad[0, 0], bd[0, 0], v["amp_gain_A_per_V"], v["current_limit_A"]
 
 
