@@ -1,10 +1,11 @@
 """The page: shared controls, one view per machine, and the sim thread that drives them.
 
-:class:`Dashboard` builds every GUI and scene handle on the calling thread, then starts
-:class:`~app.sim_thread.SimThread`; from then on only that thread writes handles, through the
-dashboard's :class:`~app.sim_thread.Page` methods (``render``, ``changed``, ``view``). GUI
-callbacks only queue named requests (:mod:`app.request_queue`); nothing here calls the sim
-thread.
+:class:`Dashboard` builds the shared GUI and the first machine's view on the calling thread,
+then starts :class:`~app.sim_thread.SimThread`; from then on only that thread writes handles,
+through the dashboard's :class:`~app.sim_thread.Page` methods (``render``, ``changed``,
+``view``) -- it also builds another machine's view when that machine is first shown
+(:meth:`Dashboard.machine_view`). GUI callbacks only queue named requests
+(:mod:`app.request_queue`); nothing here calls the sim thread.
 """
 
 from __future__ import annotations
@@ -116,25 +117,22 @@ class Dashboard:
         with plots_tab:    # compare runs: hold / clear a reference (above the figures and charts)
             self.reference = ReferenceControls(gui, self.requests)
         tab_group = gui.add_tab_group()
-        tabs = Tabs(tab_group.add_tab("controls"), plots_tab, None)   # the tour is at the top of the controls tab
-        self.views: dict[str, MachineView] = {name: VIEWS[name](server, tabs, self.runs[name], self.requests)
-                                              for name in systems}
-        for view in self.views.values():
-            self.presentation.register(view.charts, [view.figures])
-            view.attach_analysis(self.analysis)
+        self._tabs = Tabs(tab_group.add_tab("controls"), plots_tab, None)   # the tour is at the top of the controls tab
+        #: the views built so far: the first machine's now, another one when it is first shown
+        #: (:meth:`machine_view`; building all three at start cost ~0.1 s of the start-up's CPU)
+        self.views: dict[str, MachineView] = {}
         #: touchdown / saturation episodes, about the present (issue 8)
         self.banners = {name: EventBanner() for name in systems}
         #: beside the table's payload slider: what the magnets can lift (maglev_core.table.payload)
-        self.payload_note = None
-        if "table" in self.views:
-            tv = self.views["table"]
-            self.payload_note = PayloadNote(gui, group_folder(tv.controls, TP_MISMATCH), tv.controls.handles["payload_kg"])
+        self.payload_note: PayloadNote | None = None
         #: the "Bode / ISO" tab (bearing loop), computed in the analysis child like the badge
         self.bode = BodePanel(gui, self.bode_tab, self.analysis) if "bearing" in systems else None
         if self.bode is not None:
             self.presentation.register([self.bode], [])
-        #: a 25 × 25 map of two parameters around the current values (issue 13), in its own process
-        self.map = MapPanel(gui, tabs.controls, self.views) if "bearing" in self.views else None
+        #: a 25 × 25 map of two parameters around the current values (issue 13), in its own
+        #: process; built with the bearing's view
+        self.map: MapPanel | None = None
+        self.machine_view(first.system)
         if present:
             self.presentation.apply(True)
         self._show_system(first.system)
@@ -185,7 +183,8 @@ class Dashboard:
         """What the sim thread did: values replaced, machine switched, building, error, action."""
         run, name = event.run, event.run.system.name
         if event.what is Happened.VALUES:
-            self.views[name].show_values(run)
+            if name in self.views:     # else it shows run.values when it is built
+                self.views[name].show_values(run)
             if name == state.active:
                 self.controls.show_presets(self.presets.of_system[name], self.presets.current[name])
         elif event.what is Happened.SYSTEM:
@@ -195,7 +194,8 @@ class Dashboard:
         elif event.what is Happened.ERROR:
             self._show_error(event.detail)
         elif event.what is Happened.ACTION:
-            self.views[name].on_action(run, event.detail)
+            if name in self.views:
+                self.views[name].on_action(run, event.detail)
         else:
             raise ValueError(f"unknown event {event.what!r}")
 
@@ -231,9 +231,32 @@ class Dashboard:
             line += f"\n\nApplies at the next **reset**: {', '.join(sorted(run.pending_reset))}"
         return line
 
+    def machine_view(self, name: str) -> MachineView:
+        """The view of machine ``name``, built now if it was not shown before (main thread
+        before the sim thread starts, then the sim thread: it writes handles). Built later, a
+        view's elements get later orders than the rest of the page (viser's default order is
+        a process-wide counter), which changes nothing on screen: its controls and charts sit
+        in the tabs after the shared elements, as they did, and the other machines' are hidden."""
+        view = self.views.get(name)
+        if view is not None:
+            return view
+        view = VIEWS[name](self.server, self._tabs, self.runs[name], self.requests)
+        self.presentation.register(view.charts, [view.figures])
+        view.attach_analysis(self.analysis)
+        self.views[name] = view
+        if name == "table":
+            self.payload_note = PayloadNote(self.server.gui, group_folder(view.controls, TP_MISMATCH),
+                                            view.controls.handles["payload_kg"])
+        if name == "bearing":
+            self.map = MapPanel(self.server.gui, self._tabs.controls, self.views)
+        return view
+
     def _show_system(self, name: str) -> None:
+        self.machine_view(name)
         for n, view in self.views.items():
             view.set_visible(n == name)
+        if self.map is not None:   # at once, not at the map's next update (it is the bearing's)
+            self.map.folder.visible = name == self.map.system
         self._point_camera(CAMERAS.get(name, DEFAULT_CAMERA))
         self.controls.system.value = name
         self.controls.show_presets(self.presets.of_system[name], self.presets.current[name])

@@ -76,10 +76,14 @@ class Presentation:
         return cls(server, panel, toggle, dark_cb, style)
 
     def register(self, charts: Iterable[Any], figures: Iterable[Any]) -> None:
+        """Charts and figures to restyle; registered while presentation mode is on (a machine's
+        view is built when it is first shown), they take its style at once."""
         self.charts.extend(charts)
         for f in figures:
             self.figures.append(f)
             self._orders[id(f)] = f.order    # viser's default orders grow process-wide
+        if self.present:
+            self._style_charts(True)
 
     def apply(self, on: bool) -> None:
         """Switch presentation mode (sim thread, or the main thread before it starts)."""
@@ -92,6 +96,9 @@ class Presentation:
             self.server.gui.main_panel.expand()
         self.panel.set_width(PRESENT_WIDTH_PX if on else NORMAL_WIDTH_PX)
         self.style.content = PRESENT_CSS if on else ""
+        self._style_charts(on)
+
+    def _style_charts(self, on: bool) -> None:
         for c in self.charts:
             c.style(on)
         below = max((c.handle.order for c in self.charts if hasattr(c, "handle")), default=0.0) + 1.0

@@ -39,7 +39,8 @@ def test_the_rotor_is_a_machine_with_its_own_presets(dash):
     fresh(d)
     assert {"bearing", "table", "rotor"} <= set(d.controls.system.options)
     assert d.sim.active == "rotor" and d.views["rotor"].scene.frame.visible
-    assert not d.views["bearing"].scene.frame.visible
+    # the bearing's view: hidden, or not built yet (a view is built when it is first shown)
+    assert "bearing" not in d.views or not d.views["bearing"].scene.frame.visible
     assert tuple(d.controls.preset.options) == ("xu2017-rotor",)
     d.sim.command("system", "bearing")
     d.sim.tick(0.05)
@@ -47,6 +48,7 @@ def test_the_rotor_is_a_machine_with_its_own_presets(dash):
     d.sim.command("system", "rotor")
     d.sim.tick(0.05)
     assert tuple(d.controls.preset.options) == ("xu2017-rotor",) and d.views["rotor"].scene.frame.visible
+    assert not d.views["bearing"].scene.frame.visible
 
 
 def test_the_rotor_tilts_in_3d_and_each_bearing_has_its_orbit(dash):
