@@ -18,8 +18,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 import viser
 
-if TYPE_CHECKING:   # trimesh (~0.5 s to import) is not needed before the page's first messages
-    import trimesh
+if TYPE_CHECKING:
+    from .meshes import Mesh
 
 
 def configure(server: viser.ViserServer) -> None:
@@ -47,9 +47,9 @@ def quantized(current_A: float, full_scale_A: float) -> float:
     return round(current_A / full_scale_A * COLOR_STEPS) / COLOR_STEPS * full_scale_A
 
 
-def add_mesh(server: viser.ViserServer, names: list[str], path: str, mesh: trimesh.Trimesh, color,
+def add_mesh(server: viser.ViserServer, names: list[str], path: str, mesh: Mesh, color,
              **kw) -> viser.MeshHandle:
-    """Add a trimesh mesh to the scene with the cheap material settings; record its path in ``names``."""
+    """Add a mesh (app/meshes.py) to the scene with the cheap material settings; record its path in ``names``."""
     names.append(path)
     return server.scene.add_mesh_simple(path, np.asarray(mesh.vertices, np.float32),
                                         np.asarray(mesh.faces, np.uint32), color=color, **{**MESH_KW, **kw})

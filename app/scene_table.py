@@ -13,7 +13,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-import trimesh
 import viser
 
 from . import colors, meshes, scene_render
@@ -49,7 +48,7 @@ class TableScene:
         self._build()
         self._last: dict[str, object] = {}
 
-    def _add(self, name: str, mesh: trimesh.Trimesh, color, **kw) -> viser.MeshHandle:
+    def _add(self, name: str, mesh: meshes.Mesh, color, **kw) -> viser.MeshHandle:
         return scene_render.add_mesh(self.server, self.mesh_names, f"{self.root}/{name}", mesh, color, **kw)
 
     def _build(self) -> None:

@@ -134,7 +134,7 @@ def test_inertia_from_the_drawn_rotor_matches_preset(rotor_values):
              meshes.ring(0.6 * g.wheel_radius, g.wheel_radius, g.wheel_width, 0.0),
              meshes.ring(g.shaft_radius, 0.6 * g.wheel_radius, 0.35 * g.wheel_width, 0.0)]
     for mine, theirs in zip(parts, drawn):
-        assert mine.volume == pytest.approx(theirs.volume, rel=3e-3)
+        assert mine.volume == pytest.approx(theirs.build().volume, rel=3e-3)
     assert rotor_values["bearing_b_z_m"] == pytest.approx(g.bearing_offset)
     assert rotor_values["bearing_a_z_m"] == pytest.approx(-g.bearing_offset)
 
