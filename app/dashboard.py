@@ -183,12 +183,18 @@ class Dashboard:
         """What the sim thread did: values replaced, machine switched, building, error, action."""
         run, name = event.run, event.run.system.name
         if event.what is Happened.VALUES:
-            if name in self.views:     # else it shows run.values when it is built
+            if name == state.active and name not in self.views:
+                self._show_system(name)        # its first simulator is built: its view now
+            if name in self.views:             # (another machine's view shows run.values when built)
                 self.views[name].show_values(run)
             if name == state.active:
                 self.controls.show_presets(self.presets.of_system[name], self.presets.current[name])
         elif event.what is Happened.SYSTEM:
-            self._show_system(name)
+            if name in self.views or run.sim is not None:
+                self._show_system(name)
+            else:   # "building…" goes out first; the view is built with the simulator (VALUES)
+                self._hide_views()
+                self.controls.system.value = name
         elif event.what is Happened.BUILDING:
             self.status.content = f"**{name}** · building the {name} simulator… (its compiled kernels load once)"
         elif event.what is Happened.ERROR:
@@ -233,10 +239,12 @@ class Dashboard:
 
     def machine_view(self, name: str) -> MachineView:
         """The view of machine ``name``, built now if it was not shown before (main thread
-        before the sim thread starts, then the sim thread: it writes handles). Built later, a
-        view's elements get later orders than the rest of the page (viser's default order is
-        a process-wide counter), which changes nothing on screen: its controls and charts sit
-        in the tabs after the shared elements, as they did, and the other machines' are hidden."""
+        before the sim thread starts; then the sim thread, which writes handles: on a first
+        switch right after the machine's first simulator, so "building…" is on the page while
+        both are built). Built later, a view's elements get later orders than the rest of the
+        page (viser's default order is a process-wide counter), which changes nothing on
+        screen: its controls and charts sit in the tabs after the shared elements, as they
+        did, and the other machines' are hidden."""
         view = self.views.get(name)
         if view is not None:
             return view
@@ -253,10 +261,7 @@ class Dashboard:
 
     def _show_system(self, name: str) -> None:
         self.machine_view(name)
-        for n, view in self.views.items():
-            view.set_visible(n == name)
-        if self.map is not None:   # at once, not at the map's next update (it is the bearing's)
-            self.map.folder.visible = name == self.map.system
+        self._hide_views(but=name)
         self._point_camera(CAMERAS.get(name, DEFAULT_CAMERA))
         self.controls.system.value = name
         self.controls.show_presets(self.presets.of_system[name], self.presets.current[name])
@@ -264,6 +269,13 @@ class Dashboard:
                                                  or self.views[name].scene.default_exaggeration)
         self.controls.window.value = window_label(self.settings[name].window_s)
         self.reference.show(name)
+
+    def _hide_views(self, but: str | None = None) -> None:
+        """Every built view but ``but``'s hidden (``but``'s shown)."""
+        for n, view in self.views.items():
+            view.set_visible(n == but)
+        if self.map is not None:   # at once, not at the map's next update (it is the bearing's)
+            self.map.folder.visible = but == self.map.system
 
     def _point_camera(self, camera: tuple) -> None:
         """The machine's camera for pages opened from now on and for every open page (a machine

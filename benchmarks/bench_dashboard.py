@@ -17,10 +17,12 @@ The server runs in this process (its CPU share is this process's, minus nothing:
 Playwright driver and Chromium are separate processes).
 
 Every numba cache this run uses is its own (a temporary NUMBA_CACHE_DIR, set before numba is
-imported): "cold" is a first start with it empty, "warm" a second start. The machine switch is
-measured warm too: the table's kernels are compiled into that cache by a separate process
-first (a switch that compiles them takes ~4 s more; that is a first run after an install or
-a kernel change, not a warm start).
+imported; app/meshes.py keeps its mesh cache there too): "cold" is a first start with it
+empty, "warm" a second start. The machine switch is measured warm too: the table's kernels
+are compiled and its meshes built into that cache by a separate process first (a switch that
+compiles them takes ~4 s more; that is a first run after an install or a kernel change, not
+a warm start). The first switch to the table builds its view and its simulator (only the
+shown machine's are built at start); a later one only shows them.
 
 "time to title" is the page's first paint (the browser's first-contentful-paint entry, which
 is the splash of app/startup.py: the title and "starting the simulator…"), from the moment the
@@ -274,11 +276,14 @@ def main() -> int:
         browser = p.chromium.launch(executable_path="/usr/bin/chromium", args=ARGS)
         cold = startup_time(browser)     # CACHE_DIR empty
         warm = startup_time(browser)
-        # the table's kernels compiled into this run's cache by another process: a warm switch
+        # the table's kernels compiled and its meshes built into this run's caches by another
+        # process: a warm switch
         subprocess.run([sys.executable, "-c", "from maglev_core.systems import get_system; "
-                        "from maglev_core.presets import load_preset; "
-                        "get_system('table').Simulator(dict(load_preset('hu2009').values)).advance(10)"],
-                       cwd=ROOT, check=True)
+                        "from maglev_core.presets import load_preset; import viser; "
+                        "from app.scene_table import TableScene; "
+                        "v = dict(load_preset('hu2009').values); get_system('table').Simulator(v).advance(10); "
+                        "s = viser.ViserServer(host='127.0.0.1', port=0, verbose=False); TableScene(s, v); s.stop()"],
+                       cwd=ROOT, check=True, stdout=subprocess.DEVNULL)
 
         server, dash = start(port=free_port())
         pg = browser.new_page(viewport={"width": 1400, "height": 1000})
@@ -331,6 +336,8 @@ def main() -> int:
         # machine switch (first use of the table: its simulator is built then), and back
         switch = machine_switch(pg, dash, "table")
         back = machine_switch(pg, dash, "bearing")
+        again = machine_switch(pg, dash, "table")      # both machines built now
+        machine_switch(pg, dash, "bearing")
         # presentation mode: the server's CPU share with the large charts
         pg.set_viewport_size({"width": 1280, "height": 720})
         dash.sim.command("present", True)
@@ -359,8 +366,9 @@ def main() -> int:
         print(f"  {name}: URL printed {a:.1f} s, page loaded {b:.1f} s, running simulation shown {c:.1f} s "
               f"(seen by Playwright's polling {polled[k]:.1f} s); the server used {cpu_ready:.2f} s of CPU "
               f"until its simulator ran")
-    print(f"machine switch bearing -> table (first use, builds it; kernels cached): 'building…' shown {switch[0]:.2f} s, "
-          f"table running shown {switch[1]:.2f} s  (target ≤ 2 s warm); back to the bearing {back[1]:.2f} s")
+    print(f"machine switch bearing -> table (first use, builds its view and simulator; kernels and meshes cached): "
+          f"'building…' shown {switch[0]:.2f} s, table running shown {switch[1]:.2f} s  (target ≤ 2 s warm); "
+          f"back to the bearing {back[1]:.2f} s; to the table again (built) {again[1]:.2f} s")
     print(f"server process CPU, presentation mode (1280×720, bearing): {100 * cpu_present:.1f} % of one core "
           f"(target < 30 %)")
     print("per published frame, the server sends:")
