@@ -7,6 +7,7 @@ bundled client.
 
 from __future__ import annotations
 
+import gc
 import os
 import signal
 import sys
@@ -103,8 +104,18 @@ def main(host: str = "127.0.0.1", port: int = 8080, preset: str | None = None, h
         url = f"http://{'127.0.0.1' if host in ('0.0.0.0', '') else host}:{server.get_port()}"
         print(f"Maglev Lab dashboard: {url}   (Ctrl-C to stop)", flush=True)
 
-    server, dash = start(host, port, preset, present=present, on_listening=listening,
-                         allow_origins=allow_origins, next_free_port=next_free_port)
+    # Python's cyclic garbage collector is paused while the page is built: the imports and the
+    # page are ~160k objects that all stay alive, and its two or three full collections over
+    # them cost 0.06-0.13 s of the start-up's CPU. Then they are frozen (they live as long as
+    # this process), so the full collections that come later, on whichever thread allocates
+    # (the sim thread), do not traverse them either.
+    gc.disable()
+    try:
+        server, dash = start(host, port, preset, present=present, on_listening=listening,
+                             allow_origins=allow_origins, next_free_port=next_free_port)
+    finally:
+        gc.freeze()
+        gc.enable()
     print(f"simulator ready in {time.perf_counter() - t0:.1f} s", flush=True)
     done = threading.Event()
     previous = signal.signal(signal.SIGTERM, lambda *_: done.set()) if threading.current_thread() is threading.main_thread() else None
