@@ -3,9 +3,18 @@
 The rotor's real motion is micrometres: at the default exaggeration a 10 µm unbalance orbit
 is a few pixels. Above the flywheel, facing the default camera (x to the right, y up), a
 circle of ``RADIUS_M`` stands for the backup-bearing clearance; the orbit of the last plot
-window is drawn inside it at the same scale (``RADIUS_M / clearance``: 400× for 150 µm), as
-a trail that fades from grey (oldest) to blue (newest), with a dot at the present position. A 150 µm clearance and a 10 µm orbit (1/15 of the circle) are then both
-visible from the default camera. A scene label states both factors.
+window is drawn inside it at the same scale (``RADIUS_M / clearance``: 333× for 150 µm), as
+a trail that fades from grey (oldest) to blue (newest), with a dot at the present position.
+A scene label states both factors.
+
+At that scale the ≈ 10 µm orbit around the bearing's ≈ 60 µm offset is 3 mm: a few pixels
+on a 1280×720 projector, not readable as a trail. So beside the clearance circle a
+**detail** (:class:`OrbitDetail`) draws the same trail magnified again, around the orbit's
+centre, auto-scaled in 1-2-5 steps (:class:`app.plots.OrbitZoom`, the orbit chart's own
+zoom): its grey circle is ±(the stated half-width) around the stated centre, its label
+states its factor. When the orbit needs the whole clearance the detail shows it too (red).
+
+Labels are drawn at :data:`LABEL_SCALE` × viser's screen font (≈ 18 px), for a projector.
 """
 
 from __future__ import annotations
@@ -14,6 +23,7 @@ import numpy as np
 import viser
 
 from .geometry import DEFAULT_CAMERA
+from .plots import OrbitZoom
 
 RADIUS_M = 0.05            # drawn radius of the clearance circle
 CENTRE_M = (0.0, 0.02, 0.16)   # above the flywheel (radius 0.085 m)
@@ -24,6 +34,11 @@ NEW = np.array([25, 90, 220], np.uint8)
 CLEARANCE_RGB = (215, 50, 45)
 #: line widths in screen pixels: wide enough to read from the back of a lecture hall
 TRAIL_PX, CLEARANCE_PX = 6.0, 3.5
+#: scene labels at this × viser's screen font size (1.0 ≈ 11 px): ≈ 18 px, read from a projector
+LABEL_SCALE = 1.6
+#: the detail: to the right of the clearance circle (in the inset's plane), this half-side
+DETAIL_OFFSET_M, DETAIL_RADIUS_M = 0.125, 0.05
+FRAME_RGB = (150, 150, 160)
 
 
 def facing_basis() -> tuple[np.ndarray, np.ndarray]:
@@ -38,7 +53,7 @@ def facing_basis() -> tuple[np.ndarray, np.ndarray]:
 class OrbitInset:
     def __init__(self, server: viser.ViserServer, root: str, clearance_um: float,
                  centre_m: tuple[float, float, float] = CENTRE_M, radius_m: float = RADIUS_M,
-                 name: str = "orbit_inset", title: str = "orbit x–y"):
+                 name: str = "orbit_inset", title: str = "orbit x–y", detail: bool = False):
         self.server, self.root, self.title = server, root, title
         self.centre = np.array(centre_m)
         self.radius_m = float(radius_m)
@@ -47,7 +62,7 @@ class OrbitInset:
         self.scale_m_per_um = self.radius_m / self.clearance_um
         a = np.linspace(0.0, 2 * np.pi, CIRCLE_SEGMENTS + 1)
         ring = self._to_world(self.clearance_um * np.cos(a), self.clearance_um * np.sin(a))
-        server.scene.add_line_segments(f"{root}/{name}/clearance", np.stack([ring[:-1], ring[1:]], axis=1),
+        server.scene.add_line_segments(f"{root}/{name}/clearance", _closed(ring),
                                        CLEARANCE_RGB, thickness=CLEARANCE_PX, thickness_units="screen")
         cross = np.array([[self._to_world(-self.clearance_um, 0)[0], self._to_world(self.clearance_um, 0)[0]],
                           [self._to_world(0, -self.clearance_um)[0], self._to_world(0, self.clearance_um)[0]]])
@@ -60,16 +75,16 @@ class OrbitInset:
                                               position=tuple(self.centre))
         self.label = server.scene.add_label(f"{root}/{name}/label", self.text(1.0),
                                             position=tuple(self.centre + (self.radius_m + 0.004) * self.up),
-                                            font_screen_scale=1.0, anchor="bottom-center")
+                                            font_screen_scale=LABEL_SCALE, anchor="bottom-center")
         self._last_text = self.label.text
+        self.detail = OrbitDetail(server, f"{root}/{name}/detail", self.centre + DETAIL_OFFSET_M * self.right,
+                                  self.right, self.up, self.clearance_um) if detail else None
 
     def _to_world(self, x_um, y_um) -> np.ndarray:
-        x_um, y_um = np.atleast_1d(x_um), np.atleast_1d(y_um)
-        return (self.centre + self.scale_m_per_um * (np.outer(x_um, self.right)
-                                                     + np.outer(y_um, self.up))).astype(np.float32)
+        return _plane(self.centre, self.right, self.up, self.scale_m_per_um, x_um, y_um)
 
     def text(self, exaggeration: float) -> str:
-        return (f"{self.title} ×{self.scale_m_per_um * 1e6:,.0f} (red: clearance {self.clearance_um:g} µm)\n"
+        return (f"{self.title} ×{self.scale_m_per_um * 1e6:,.0f}\n(red: clearance {self.clearance_um:g} µm)\n"
                 f"rotor motion drawn ×{exaggeration:,.0f}")
 
     def update(self, x_um: np.ndarray, y_um: np.ndarray, exaggeration: float) -> None:
@@ -80,13 +95,85 @@ class OrbitInset:
             r = np.hypot(x, y)
             k = np.where(r > self.clearance_um, self.clearance_um / np.maximum(r, 1e-12), 1.0)
             p = self._to_world(x * k, y * k)
-            n = len(p) - 1
-            w = np.linspace(0.0, 1.0, n)[:, None]
-            c = (OLD * (1 - w) + NEW * w).astype(np.uint8)
-            self.trail.points = np.stack([p[:-1], p[1:]], axis=1)
-            self.trail.colors = np.stack([c, c], axis=1)
+            self.trail.points, self.trail.colors = _trail(p)
             self.dot.position = tuple(p[-1])
+            if self.detail is not None:
+                self.detail.update(x, y)
         text = self.text(exaggeration)
         if text != self._last_text:
             self.label.text = text
             self._last_text = text
+
+
+def _plane(centre: np.ndarray, right: np.ndarray, up: np.ndarray, m_per_um: float, x_um, y_um) -> np.ndarray:
+    """World points (float32) of (x, y) µm in a plane through ``centre`` spanned by ``right``, ``up``."""
+    x_um, y_um = np.atleast_1d(x_um), np.atleast_1d(y_um)
+    return (centre + m_per_um * (np.outer(x_um, right) + np.outer(y_um, up))).astype(np.float32)
+
+
+def _closed(ring: np.ndarray) -> np.ndarray:
+    """Segments (N, 2, 3) joining consecutive points of ``ring``."""
+    return np.stack([ring[:-1], ring[1:]], axis=1)
+
+
+def _trail(p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Segments of the polyline ``p`` and their colours, fading from OLD to NEW."""
+    w = np.linspace(0.0, 1.0, len(p) - 1)[:, None]
+    c = (OLD * (1 - w) + NEW * w).astype(np.uint8)
+    return _closed(p), np.stack([c, c], axis=1)
+
+
+class OrbitDetail:
+    """The orbit's trail magnified again around its own centre (see the module docstring):
+    a grey square of half-side ``DETAIL_RADIUS_M`` stands for ±``zoom.limit_um`` around
+    ``zoom.center_um`` (the zoom's view, as in the orbit chart); the label states the factor
+    and the centre. Scale changes (1-2-5
+    steps, hysteresis) are the only times its frame and label are re-sent."""
+
+    def __init__(self, server: viser.ViserServer, path: str, centre: np.ndarray, right: np.ndarray,
+                 up: np.ndarray, clearance_um: float, radius_m: float = DETAIL_RADIUS_M):
+        self.centre, self.right, self.up, self.radius_m = np.asarray(centre, float), right, up, float(radius_m)
+        self.clearance_um = float(clearance_um)
+        self.zoom = OrbitZoom(1.2 * self.clearance_um)
+        a = np.linspace(0.0, 2 * np.pi, CIRCLE_SEGMENTS + 1)
+        self._unit = np.stack([np.cos(a), np.sin(a)], axis=1)
+        corners = _plane(self.centre, self.right, self.up, self.radius_m, [-1, 1, 1, -1, -1], [-1, -1, 1, 1, -1])
+        self.frame = server.scene.add_line_segments(f"{path}/frame", _closed(corners), FRAME_RGB,
+                                                    thickness=2.0, thickness_units="screen")
+        self.clearance = server.scene.add_line_segments(f"{path}/clearance", self._circle(self.radius_m / 1.2),
+                                                        CLEARANCE_RGB, thickness=CLEARANCE_PX,
+                                                        thickness_units="screen", visible=False)
+        self.trail = server.scene.add_line_segments(f"{path}/trail", np.zeros((1, 2, 3), np.float32), NEW,
+                                                    thickness=TRAIL_PX, thickness_units="screen")
+        self.label = server.scene.add_label(f"{path}/label", self.text(),      # below: the inset's is above
+                                            position=tuple(self.centre - (self.radius_m + 0.004) * self.up),
+                                            font_screen_scale=LABEL_SCALE, anchor="top-center")
+        self._key = (self.zoom.limit_um, self.zoom.center_um)
+
+    def _circle(self, r_m: float) -> np.ndarray:
+        return _closed(_plane(self.centre, self.right, self.up, 1.0, r_m * self._unit[:, 0], r_m * self._unit[:, 1]))
+
+    @property
+    def scale_m_per_um(self) -> float:
+        return self.radius_m / self.zoom.limit_um
+
+    def text(self) -> str:
+        cx, cy = self.zoom.center_um
+        if self.zoom.limit_um >= self.zoom.full_um:
+            return f"detail ×{self.scale_m_per_um * 1e6:,.0f}\nthe whole clearance"
+        return (f"detail ×{self.scale_m_per_um * 1e6:,.0f}\n±{self.zoom.limit_um:g} µm around\n"
+                f"x {cx:g}, y {cy:g} µm")
+
+    def update(self, x_um: np.ndarray, y_um: np.ndarray) -> None:
+        """The trail (µm, already held inside the clearance) in the detail's current view."""
+        self.zoom.fit(x_um, y_um)
+        key = (self.zoom.limit_um, self.zoom.center_um)
+        if key != self._key:     # a new scale: its label (and whether the clearance is in view)
+            self._key = key
+            self.label.text = self.text()
+            self.clearance.visible = self.zoom.limit_um >= self.zoom.full_um
+        cx, cy = self.zoom.center_um
+        lim = self.zoom.limit_um
+        p = _plane(self.centre, self.right, self.up, self.scale_m_per_um,
+                   np.clip(x_um - cx, -lim, lim), np.clip(y_um - cy, -lim, lim))
+        self.trail.points, self.trail.colors = _trail(p)

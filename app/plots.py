@@ -299,32 +299,19 @@ def nice_ceil(x: float) -> float:
     return _NICE_UM[-1]
 
 
-class OrbitScope:
-    """The rotor orbit (x, y in µm) as a raster image; every sample of the window is drawn.
+class OrbitZoom:
+    """An auto-scaled view of an orbit (x, y in µm): a half-width in 1-2-5 steps and a centre
+    near the orbit, with hysteresis so it does not breathe every frame; once the orbit needs
+    more than ``full_um`` the view is ``±full_um`` around 0. Used by the orbit chart below and
+    by the 3D orbit detail (app/orbit_inset.py)."""
 
-    The view auto-scales to the orbit (1-2-5 steps, centred near the orbit, with
-    hysteresis so it does not breathe every frame): a 1 µm vibration around a 60 µm offset
-    fills the view instead of being a dot inside the ±150 µm clearance. The red circle
-    is the backup-bearing clearance, drawn where it passes through the view; once the
-    orbit needs more than the clearance the view is the whole clearance (±1.2×), centred.
-    The label says the scale and the centre.
-    """
-
-    SIZE = 180
     MIN_HALF_UM = 0.05     # never zoom in further than ±0.05 µm
 
-    def __init__(self, gui: viser.GuiApi, limit_um: float, title: str = "Rotor orbit x–y"):
-        self.title = title
-        self.full_um = float(limit_um)               # the whole clearance view: ±1.2× clearance
-        self.clearance_um = self.full_um / 1.2
+    def __init__(self, full_um: float):
+        self.full_um = float(full_um)
         self.limit_um = self.full_um                 # current half-width of the view
         self.center_um = (0.0, 0.0)
-        self._bg_key: tuple | None = None
-        self._bg = self._background()
-        self.handle = gui.add_image(self._bg, label=self._label(), format="png")
-        self._label_sent = self.handle.label
 
-    # -- scale --------------------------------------------------------------------------
     def _fits(self, x: np.ndarray, y: np.ndarray, margin: float = 1.0) -> bool:
         cx, cy = self.center_um
         lim = margin * self.limit_um
@@ -350,6 +337,44 @@ class OrbitScope:
             if self._fits(x_um, y_um, 0.95):
                 return
             lim = nice_ceil(lim * 1.01)
+
+
+class OrbitScope:
+    """The rotor orbit (x, y in µm) as a raster image; every sample of the window is drawn.
+
+    The view auto-scales to the orbit (:class:`OrbitZoom`: 1-2-5 steps, centred near the
+    orbit, with hysteresis so it does not breathe every frame): a 1 µm vibration around a
+    60 µm offset fills the view instead of being a dot inside the ±150 µm clearance. The red
+    circle is the backup-bearing clearance, drawn where it passes through the view; once the
+    orbit needs more than the clearance the view is the whole clearance (±1.2×), centred.
+    The label says the scale and the centre.
+    """
+
+    SIZE = 180
+
+    def __init__(self, gui: viser.GuiApi, limit_um: float, title: str = "Rotor orbit x–y"):
+        self.title = title
+        self.zoom = OrbitZoom(limit_um)              # the whole clearance view: ±1.2× clearance
+        self.clearance_um = self.zoom.full_um / 1.2
+        self._bg_key: tuple | None = None
+        self._bg = self._background()
+        self.handle = gui.add_image(self._bg, label=self._label(), format="png")
+        self._label_sent = self.handle.label
+
+    @property
+    def limit_um(self) -> float:
+        return self.zoom.limit_um
+
+    @property
+    def center_um(self) -> tuple[float, float]:
+        return self.zoom.center_um
+
+    @property
+    def full_um(self) -> float:
+        return self.zoom.full_um
+
+    def fit(self, x_um: np.ndarray, y_um: np.ndarray) -> None:
+        self.zoom.fit(x_um, y_um)
 
     def _label(self) -> str:
         cx, cy = self.center_um

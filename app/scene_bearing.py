@@ -103,7 +103,7 @@ class BearingScene:
 
     def _add_insets(self) -> None:
         """The orbit magnified above the flywheel, facing the camera, with the exaggeration stated."""
-        self.orbit = OrbitInset(self.server, self.root, self.clearance_um)
+        self.orbit = OrbitInset(self.server, self.root, self.clearance_um, detail=True)
 
     # -- per frame (sim thread only) ------------------------------------------------------
     def update(self, f: BearingFrame) -> None:

@@ -24,7 +24,7 @@ import viser
 from maglev_core.rotor.figures import rigid_pose
 
 from . import colors, meshes, scene_render
-from .orbit_inset import OrbitInset, facing_basis
+from .orbit_inset import LABEL_SCALE, OrbitInset, facing_basis
 from .scene_bearing import BearingScene
 
 #: the orbit insets: above each bearing, facing the default camera (metres, world)
@@ -94,12 +94,12 @@ class TiltInset:
         self.axes = server.scene.add_line_segments(
             f"{root}/tilt_inset/axis", np.array([[self._p(-1, 0), self._p(1, 0)]] * 2, np.float32),
             np.array([[TILT_RGB["x"]] * 2, [TILT_RGB["y"]] * 2], np.uint8), thickness=3.0, thickness_units="screen")
-        server.scene.add_label(f"{root}/tilt_inset/A", "A", position=tuple(self._p(-1.08, 0)), font_screen_scale=1.0,
+        server.scene.add_label(f"{root}/tilt_inset/A", "A", position=tuple(self._p(-1.08, 0)), font_screen_scale=LABEL_SCALE,
                                anchor="center-right")
-        server.scene.add_label(f"{root}/tilt_inset/B", "B", position=tuple(self._p(1.08, 0)), font_screen_scale=1.0,
+        server.scene.add_label(f"{root}/tilt_inset/B", "B", position=tuple(self._p(1.08, 0)), font_screen_scale=LABEL_SCALE,
                                anchor="center-left")
         self.label = server.scene.add_label(f"{root}/tilt_inset/label", self.text(0.0, 0.0),
-                                            position=tuple(self._p(0, -1.25 * h)), font_screen_scale=1.0,
+                                            position=tuple(self._p(0, -1.25 * h)), font_screen_scale=LABEL_SCALE,
                                             anchor="top-center")
         self._last_text = self.label.text
         self.ends_um: dict[str, tuple[float, float]] = {}

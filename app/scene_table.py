@@ -17,6 +17,7 @@ import viser
 
 from . import colors, meshes, scene_render
 from .geometry import TABLE, TableGeometry
+from .orbit_inset import LABEL_SCALE
 
 
 @dataclass
@@ -86,7 +87,7 @@ class TableScene:
         self.push_arrow = self._add("body/push_arrow", arrow, colors.PUSH, visible=False)
         self.factor_label = self.server.scene.add_label(
             f"{self.root}/factor_label", "", position=(0.0, -(b + g.margin + 0.03), 0.0),
-            font_screen_scale=1.1, anchor="top-center")
+            font_screen_scale=LABEL_SCALE, anchor="top-center")
 
     def update(self, f: TableFrame) -> None:
         e = self.exaggeration

@@ -14,6 +14,8 @@ from an idle server (measured in headless Chromium, software WebGL, this 2-core 
   the numba kernels are imported (≈ 2 s warm, more cold): theme first, then the title and the
   status line in its starting state. The :class:`~app.dashboard.Dashboard` then reuses the
   status line.
+
+The page also carries :data:`app.software_gl.CLIENT_JS` (what it does on software WebGL).
 """
 
 from __future__ import annotations
@@ -28,6 +30,8 @@ from typing import Any
 import viser
 from websockets.datastructures import Headers
 from websockets.http11 import Response
+
+from .software_gl import CLIENT_JS as SOFTWARE_GL_JS
 
 TITLE = "## Maglev Lab\nXu 2017 magnetic bearing · Hu 2009 maglev table — live simulation"
 STARTING = "**starting the simulator…** (loading the models and compiled kernels; a few seconds)"
@@ -87,7 +91,7 @@ class Splash:
         subtitle = TITLE.split("\n", 1)[1]
         block = _SPLASH.format(bg=bg, fg=fg, subtitle=html.escape(subtitle), status=_markdown_inline(status))
         page = (self._client.replace("<title>Viser</title>", "<title>Maglev Lab</title>", 1)
-                .replace("</body>", block + "\n</body>", 1).encode("utf-8"))
+                .replace("</body>", block + SOFTWARE_GL_JS + "\n</body>", 1).encode("utf-8"))
         with self._lock:
             self.status, self._page = status, page
 

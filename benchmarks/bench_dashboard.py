@@ -1,7 +1,8 @@
 """Dashboard benchmark (not a test): one headless Chromium connected for ≥ 20 s.
 
 Prints: achieved real-time factor of the sim thread, publish rate, CPU share of the server
-process, slider-to-plot latency (page input -> the page's chart shows the new data), and the
+process, typed-value-to-plot latency (the server takes a typed number -> the page's chart
+shows the new data; the number is taken after the 1 s typing pause of app/validation.py), and the
 time from ``python run_dashboard.py`` to a usable page with a cold and a warm numba cache
 (split into: process start -> server listening, -> page loaded, -> simulation shown running).
 Diagnostics: what the server sends per published frame (messages by type, bytes), and how
@@ -50,6 +51,7 @@ os.environ["NUMBA_CACHE_DIR"] = CACHE_DIR
 
 from playwright.sync_api import sync_playwright  # noqa: E402
 from maglev_core.bearing.params import SPACE as _BEARING  # noqa: E402
+from app.validation import TYPING_PAUSE_S  # noqa: E402
 
 UNBALANCE_LABEL = _BEARING["unbalance_um"].label
 
@@ -80,17 +82,23 @@ INIT_JS = """
 window.__lt = 0;
 try { new PerformanceObserver(l => { for (const e of l.getEntries()) window.__lt += e.duration; })
         .observe({entryTypes: ['longtask']}); } catch (e) {}
+window.__frames3d = 0;   // 3D frames drawn: three.js clears the colour buffer once per frame
+for (const C of [WebGL2RenderingContext, WebGLRenderingContext]) {
+  const clear = C.prototype.clear;
+  C.prototype.clear = function (mask) { if (mask & 0x4000) window.__frames3d++; return clear.call(this, mask); };
+}
 """
 BUSY_JS = """
 async (secs) => {
-  const lt0 = window.__lt; let frames = 0, run = true, ticks = 0;
+  const lt0 = window.__lt, f3d0 = window.__frames3d; let frames = 0, run = true, ticks = 0;
   const f = () => { frames++; if (run) requestAnimationFrame(f); }; requestAnimationFrame(f);
   const iv = setInterval(() => ticks++, 20);
   const t0 = performance.now();
   await new Promise(r => setTimeout(r, secs * 1000));
   run = false; clearInterval(iv);
   const dt = (performance.now() - t0) / 1000;
-  return {raf: frames / dt, timers: ticks / dt, longtask: (window.__lt - lt0) / 1000 / dt};
+  return {raf: frames / dt, timers: ticks / dt, longtask: (window.__lt - lt0) / 1000 / dt,
+          frames3d: (window.__frames3d - f3d0) / dt};
 }
 """
 HIDE_3D_JS = "document.querySelectorAll('canvas').forEach(c => { if (!c.closest('.uplot')) c.style.display = 'none'; })"
@@ -159,6 +167,31 @@ new MutationObserver((_, obs) => {
   }
 }).observe(document, {subtree: true, childList: true, characterData: true});
 """
+
+
+def gpu_process_cpu_s() -> float:
+    """CPU seconds used so far by this process's Chromium GPU processes: with software WebGL
+    (SwiftShader) that is where a 3D frame is drawn, while the page's main thread waits."""
+    kids: dict[int, list[int]] = {}
+    for d in os.listdir("/proc"):
+        if d.isdigit():
+            try:
+                with open(f"/proc/{d}/stat") as fh:
+                    kids.setdefault(int(fh.read().rsplit(")", 1)[1].split()[1]), []).append(int(d))
+            except OSError:
+                pass
+    total, todo = 0.0, [os.getpid()]
+    while todo:
+        for c in kids.get(todo.pop(), []):
+            todo.append(c)
+            try:
+                with open(f"/proc/{c}/cmdline", "rb") as fh:
+                    gpu = b"--type=gpu-process" in fh.read()
+            except OSError:
+                continue
+            if gpu:
+                total += process_cpu_s(c)
+    return total
 
 
 def process_cpu_s(pid: int) -> float:
@@ -296,7 +329,9 @@ def main() -> int:
         run = dash.runs["bearing"]
         counter.reset()
         t_sim0, f0, c0, w0 = run.sim.t_s, sim.frames, time.process_time(), time.perf_counter()
+        g0 = gpu_process_cpu_s()
         busy = pg.evaluate(BUSY_JS, min(args.seconds, 8.0))   # the page, while the server runs
+        busy["gpu_ms"] = 1000 * (gpu_process_cpu_s() - g0) / max(1.0, busy["frames3d"] * min(args.seconds, 8.0))
         time.sleep(max(0.0, args.seconds - (time.perf_counter() - w0)))
         t_sim1, f1, c1, w1 = run.sim.t_s, sim.frames, time.process_time(), time.perf_counter()
         per_frame = {k: (counter.n[k] / (f1 - f0), counter.bytes[k] / (f1 - f0)) for k in counter.n}
@@ -310,27 +345,43 @@ def main() -> int:
         pubs = (f1 - f0) / wall
         cpu = (c1 - c0) / wall
 
-        # slider -> plot: type a large unbalance in the page, wait until the page's chart shows it
-        latencies = []
+        # typed value -> plot: type a large unbalance in the page, wait until the page's chart
+        # shows it. A typed number is taken by the server once the typing has paused for
+        # app.validation.TYPING_PAUSE_S (issue 10: half-typed numbers are never applied), so the
+        # latency is timed from that moment: the GUI callback queueing the request (stamped
+        # here, same clock). Timed from the tab change instead, it measured that pause minus
+        # however long Playwright's click took in a busy page (0.4-3 s): 244-368 ms "latencies".
+        taken: list[float] = []
+        set_param = dash.requests.set_param
+
+        def stamped(system, name, value):
+            if name == "unbalance_um":
+                taken.append(time.monotonic())
+            return set_param(system, name, value)
+
+        dash.requests.set_param = stamped
+        latencies, pauses = [], []
         for k in range(5):
             value = 2.0
             pg.get_by_role("tab", name="controls").click()
             box = number_input(pg, UNBALANCE_LABEL)
             box.fill(str(value))
             pg.get_by_role("tab", name="plots").click()
-            time.sleep(0.3)
+            time.sleep(TYPING_PAUSE_S + 0.3)
             base = pg.evaluate(PP_JS, ["Displacement [µm]", "x [µm]"])
             pg.get_by_role("tab", name="controls").click()
             box = number_input(pg, UNBALANCE_LABEL)
+            n0 = len(taken)
             box.fill(str(90.0 - k))
+            t_typed = time.monotonic()
             pg.get_by_role("tab", name="plots").click()
-            t0 = time.perf_counter()
-            # the value is committed by the tab change (blur); now watch the chart
-            while time.perf_counter() - t0 < 5:
+            while time.monotonic() - t_typed < TYPING_PAUSE_S + 10:
                 pp = pg.evaluate(PP_JS, ["Displacement [µm]", "x [µm]"])
-                if pp is not None and base is not None and pp > 3 * max(base, 1.0):
-                    latencies.append(time.perf_counter() - t0)
+                if pp is not None and base is not None and pp > 3 * max(base, 1.0) and len(taken) > n0:
+                    latencies.append(time.monotonic() - taken[-1])
+                    pauses.append(taken[-1] - t_typed)
                     break
+        dash.requests.set_param = set_param
         server_lat = sorted(sim.set_latencies)
 
         # machine switch (first use of the table: its simulator is built then), and back
@@ -354,8 +405,10 @@ def main() -> int:
     print(f"sim thread real-time factor : {rtf:.3f}×  at {1 / run.sim.dt_s / 1000:g} kHz  (target 1×)")
     print(f"publish rate                : {pubs:.1f} /s  (target ≥ 25)")
     print(f"server process CPU          : {100 * cpu:.1f} % of one core  (target < 30 %)")
-    print(f"slider -> plot, in the page : median {1000 * med(latencies):.0f} ms, max "
-          f"{1000 * max(latencies, default=float('nan')):.0f} ms over {len(latencies)} changes (target < 150 ms)")
+    print(f"typed value -> plot, in the page: median {1000 * med(latencies):.0f} ms, max "
+          f"{1000 * max(latencies, default=float('nan')):.0f} ms over {len(latencies)} changes (target < 150 ms), "
+          f"timed from the server taking the value, {1000 * med(pauses):.0f} ms (median) after it was typed "
+          f"(the typing pause, {1000 * TYPING_PAUSE_S:.0f} ms)")
     print(f"  of which server (request -> frame sent): median {1000 * med(server_lat):.1f} ms")
     print(f"time to title (URL printed -> title and 'starting the simulator…' painted): "
           f"cold {cold[1]:.2f} s, warm {warm[1]:.2f} s  (target ≤ 1 s); viser's own panel with the title: "
@@ -379,6 +432,8 @@ def main() -> int:
     for name, b in (("3D view shown ", busy), ("3D view hidden", busy_hidden)):
         print(f"page main thread, {name}: {b['raf']:.1f} animation frames/s, {b['timers']:.1f} timers/s "
               f"(of 50), {100 * b['longtask']:.0f} % of the time in long tasks")
+    print(f"3D frames drawn: {busy['frames3d']:.1f} /s, {busy['gpu_ms']:.0f} ms of GPU-process CPU each "
+          f"(software WebGL: SwiftShader draws them on the CPU)")
     print(f"machine: {os.cpu_count()} cores, load average {os.getloadavg()[0]:.1f} (other work shares the cores)")
     shutil.rmtree(CACHE_DIR, ignore_errors=True)
     return 0

@@ -261,6 +261,35 @@ def _drawn_px(img: np.ndarray) -> int:
     return int((np.abs(img - img[-1, 0]).sum(axis=2) > 60).sum())
 
 
+SOFTWARE_GL_JS = """() => {
+  const canvas = [...document.querySelectorAll('canvas')].filter(c => !c.closest('.uplot'))
+    .sort((a, b) => b.width * b.height - a.width * a.height)[0];
+  const gl = canvas.getContext('webgl2') || canvas.getContext('webgl');   // the context viser made
+  const titles = [...document.querySelectorAll('.mantine-Notification-title')].map(e => e.textContent);
+  const note = document.getElementById('maglev-software-gl');
+  return {software: window.__maglevSoftwareGL ?? null, antialias: gl ? gl.getContextAttributes().antialias : null,
+          notices: titles, note: note ? note.textContent : null,
+          seen: window.__maglevNoticeSeen ?? null, closed: window.__maglevNoticeClosed ?? null};
+}"""
+
+
+def test_software_webgl_notice_gives_way_to_a_note_and_the_3d_view_has_no_msaa(page):
+    """Headless Chromium here draws WebGL with SwiftShader: viser's "Software WebGL rendering
+    detected" notice (it covers the top of the 3D view until closed) is closed after
+    NOTICE_S, a one-line note stays, and the 3D view's context was made without MSAA
+    (app/software_gl.py)."""
+    from app.software_gl import NOTE, NOTICE_S
+
+    assert wait_until(lambda: page.evaluate(SOFTWARE_GL_JS)["closed"] is not None)
+    got = page.evaluate(SOFTWARE_GL_JS)
+    assert got["software"] is True and got["antialias"] is False
+    assert got["closed"] - got["seen"] >= 1000 * NOTICE_S - 50
+    assert wait_until(lambda: not any("Software WebGL" in t for t in page.evaluate(SOFTWARE_GL_JS)["notices"]))
+    assert page.evaluate(SOFTWARE_GL_JS)["note"] == NOTE
+    box = page.locator("#maglev-software-gl").bounding_box()
+    assert box is not None and box["y"] > VIEW["height"] / 2 and box["x"] + box["width"] <= VIEW["width"]
+
+
 def test_the_table_is_drawn_from_its_own_closer_camera(live, fresh):
     """A switch to the table points the page's camera at it (from the bearing's camera it
     filled a quarter of the view); the bearing gets its camera back."""

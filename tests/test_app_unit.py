@@ -227,6 +227,37 @@ class _FakeImageGui:
         return type("Image", (), {"image": image, "label": label})()
 
 
+def test_3d_orbit_detail_magnifies_the_orbit_around_its_centre_and_states_its_factor():
+    """The 3D inset's detail (app/orbit_inset.py): a 10 µm orbit at the 60 µm offset, a few
+    pixels at the clearance circle's scale, is drawn ≥ 10× larger around its centre, inside
+    the detail's square, and the label states the factor and the centre; a touchdown-size
+    orbit shows the whole clearance (red)."""
+    import viser
+
+    from app.orbit_inset import OrbitInset
+
+    server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+    try:
+        inset = OrbitInset(server, "/t", 150.0, detail=True)
+        d = inset.detail
+        t = np.arange(0, 0.05, 5e-5)
+        x, y = 60.0 + 5.0 * np.cos(2 * np.pi * 200 * t), 60.0 + 5.0 * np.sin(2 * np.pi * 200 * t)
+        inset.update(x, y, 10.0)
+        assert d.scale_m_per_um >= 10 * inset.scale_m_per_um
+        assert d.zoom.center_um == (60.0, 60.0)
+        assert f"×{d.scale_m_per_um * 1e6:,.0f}" in d.label.text and "x 60, y 60 µm" in d.label.text
+        p = d.trail.points.reshape(-1, 3) - d.centre
+        u, v = p @ inset.right, p @ inset.up
+        assert np.ptp(u) > 0.5 * d.radius_m                        # the orbit spans the detail
+        assert np.all(np.abs(u) <= d.radius_m + 1e-9) and np.all(np.abs(v) <= d.radius_m + 1e-9)
+        assert not d.clearance.visible
+        inset.update(400.0 * np.cos(2 * np.pi * 200 * t), 400.0 * np.sin(2 * np.pi * 200 * t), 10.0)
+        assert d.zoom.limit_um == pytest.approx(180.0) and d.clearance.visible
+        assert "whole clearance" in d.label.text
+    finally:
+        server.stop()
+
+
 def test_orbit_view_zooms_to_the_orbit_and_shows_the_clearance_when_it_fits():
     orbit = plots.OrbitScope(_FakeImageGui(), limit_um=1.2 * 150.0)
     t = np.arange(0, 0.05, 5e-5)
