@@ -27,8 +27,12 @@ from .plots import OrbitZoom
 
 RADIUS_M = 0.05            # drawn radius of the clearance circle
 CENTRE_M = (0.0, 0.02, 0.16)   # above the flywheel (radius 0.085 m)
-TRAIL_POINTS = 120         # the trail: at most this many points of the window
-CIRCLE_SEGMENTS = 96
+#: the trail: the newest TRAIL_SHARE of the window (2.5 turns at 200 Hz in the default 0.05 s)
+#: in at most TRAIL_POINTS points. With software WebGL each drawn segment of a wide line costs:
+#: 120 points over the whole window (10 turns drawn over each other) cost ~15 ms of a ~50 ms
+#: frame for the two trails (benchmarks/bench_frame_cost.py, "no trails")
+TRAIL_POINTS, TRAIL_SHARE = 48, 0.25
+CIRCLE_SEGMENTS = 48    # a 130 px circle: 48 chords are within 0.2 px of it; each segment costs (see TRAIL_POINTS)
 OLD = np.array([175, 180, 195], np.uint8)   # the oldest point: still visible on white, from a projector
 NEW = np.array([25, 90, 220], np.uint8)
 CLEARANCE_RGB = (215, 50, 45)
@@ -88,17 +92,20 @@ class OrbitInset:
                 f"rotor motion drawn ×{exaggeration:,.0f}")
 
     def update(self, x_um: np.ndarray, y_um: np.ndarray, exaggeration: float) -> None:
-        """The trail of the window (sim thread). Points beyond the clearance sit on the circle."""
+        """The trail of the window's newest part (sim thread); points beyond the clearance sit on
+        the circle. The detail's scale follows the whole window."""
         if len(x_um) >= 2:
-            step = max(1, len(x_um) // TRAIL_POINTS)
-            x, y = np.asarray(x_um[::step], float), np.asarray(y_um[::step], float)
+            n = len(x_um)
+            tail = max(2, int(n * TRAIL_SHARE))
+            pick = np.unique(np.linspace(n - tail, n - 1, min(tail, TRAIL_POINTS)).astype(int))
+            x, y = np.asarray(x_um, float)[pick], np.asarray(y_um, float)[pick]
             r = np.hypot(x, y)
             k = np.where(r > self.clearance_um, self.clearance_um / np.maximum(r, 1e-12), 1.0)
             p = self._to_world(x * k, y * k)
             self.trail.points, self.trail.colors = _trail(p)
             self.dot.position = tuple(p[-1])
             if self.detail is not None:
-                self.detail.update(x, y)
+                self.detail.update(np.asarray(x_um, float), np.asarray(y_um, float), x, y)
         text = self.text(exaggeration)
         if text != self._last_text:
             self.label.text = text
@@ -164,8 +171,8 @@ class OrbitDetail:
         return (f"detail ×{self.scale_m_per_um * 1e6:,.0f}\n±{self.zoom.limit_um:g} µm around\n"
                 f"x {cx:g}, y {cy:g} µm")
 
-    def update(self, x_um: np.ndarray, y_um: np.ndarray) -> None:
-        """The trail (µm, already held inside the clearance) in the detail's current view."""
+    def update(self, x_um: np.ndarray, y_um: np.ndarray, trail_x_um: np.ndarray, trail_y_um: np.ndarray) -> None:
+        """The view for the window's orbit (``x_um``, ``y_um``); the trail drawn in it."""
         self.zoom.fit(x_um, y_um)
         key = (self.zoom.limit_um, self.zoom.center_um)
         if key != self._key:     # a new scale: its label (and whether the clearance is in view)
@@ -175,5 +182,5 @@ class OrbitDetail:
         cx, cy = self.zoom.center_um
         lim = self.zoom.limit_um
         p = _plane(self.centre, self.right, self.up, self.scale_m_per_um,
-                   np.clip(x_um - cx, -lim, lim), np.clip(y_um - cy, -lim, lim))
+                   np.clip(trail_x_um - cx, -lim, lim), np.clip(trail_y_um - cy, -lim, lim))
         self.trail.points, self.trail.colors = _trail(p)
