@@ -125,7 +125,7 @@ def steps(root: str):
         "no stator/pm ring": hide("/left/stator", "/right/stator", "/left/pm_ring", "/right/pm_ring"),
         "no coils": hide("/left/coil", "/right/coil"),
         "no rotor": hide("/rotor"),
-        "no stators, poles, coils, sensors, backups": hide("/left", "/right"),
+        "no stators/poles/coils/sensors/backups": hide("/left", "/right"),
         "empty scene": hide(""),
     }
 
