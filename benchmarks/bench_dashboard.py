@@ -298,6 +298,49 @@ def machine_switch(pg, dash, target: str) -> tuple[float, float]:
     return float("nan"), float("nan")
 
 
+def typed_to_plot(pg, dash, n: int = 5) -> tuple[list[float], list[float]]:
+    """Type a large unbalance ``n`` times; seconds from the server taking each value to the
+    page's chart showing it, and from typing it to the server taking it (the typing pause)."""
+    # typed value -> plot: type a large unbalance in the page, wait until the page's chart
+    # shows it. A typed number is taken by the server once the typing has paused for
+    # app.validation.TYPING_PAUSE_S (issue 10: half-typed numbers are never applied), so the
+    # latency is timed from that moment: the GUI callback queueing the request (stamped
+    # here, same clock). Timed from the tab change instead, it measured that pause minus
+    # however long Playwright's click took in a busy page (0.4-3 s): 244-368 ms "latencies".
+    taken: list[float] = []
+    set_param = dash.requests.set_param
+
+    def stamped(system, name, value):
+        if name == "unbalance_um":
+            taken.append(time.monotonic())
+        return set_param(system, name, value)
+
+    dash.requests.set_param = stamped
+    latencies, pauses = [], []
+    for k in range(n):
+        value = 2.0
+        pg.get_by_role("tab", name="controls").click()
+        box = number_input(pg, UNBALANCE_LABEL)
+        box.fill(str(value))
+        pg.get_by_role("tab", name="plots").click()
+        time.sleep(TYPING_PAUSE_S + 0.3)
+        base = pg.evaluate(PP_JS, ["Displacement [µm]", "x [µm]"])
+        pg.get_by_role("tab", name="controls").click()
+        box = number_input(pg, UNBALANCE_LABEL)
+        n0 = len(taken)
+        box.fill(str(90.0 - k))
+        t_typed = time.monotonic()
+        pg.get_by_role("tab", name="plots").click()
+        while time.monotonic() - t_typed < TYPING_PAUSE_S + 10:
+            pp = pg.evaluate(PP_JS, ["Displacement [µm]", "x [µm]"])
+            if pp is not None and base is not None and pp > 3 * max(base, 1.0) and len(taken) > n0:
+                latencies.append(time.monotonic() - taken[-1])
+                pauses.append(taken[-1] - t_typed)
+                break
+    dash.requests.set_param = set_param
+    return latencies, pauses
+
+
 def main() -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("--seconds", type=float, default=20.0)
@@ -345,43 +388,7 @@ def main() -> int:
         pubs = (f1 - f0) / wall
         cpu = (c1 - c0) / wall
 
-        # typed value -> plot: type a large unbalance in the page, wait until the page's chart
-        # shows it. A typed number is taken by the server once the typing has paused for
-        # app.validation.TYPING_PAUSE_S (issue 10: half-typed numbers are never applied), so the
-        # latency is timed from that moment: the GUI callback queueing the request (stamped
-        # here, same clock). Timed from the tab change instead, it measured that pause minus
-        # however long Playwright's click took in a busy page (0.4-3 s): 244-368 ms "latencies".
-        taken: list[float] = []
-        set_param = dash.requests.set_param
-
-        def stamped(system, name, value):
-            if name == "unbalance_um":
-                taken.append(time.monotonic())
-            return set_param(system, name, value)
-
-        dash.requests.set_param = stamped
-        latencies, pauses = [], []
-        for k in range(5):
-            value = 2.0
-            pg.get_by_role("tab", name="controls").click()
-            box = number_input(pg, UNBALANCE_LABEL)
-            box.fill(str(value))
-            pg.get_by_role("tab", name="plots").click()
-            time.sleep(TYPING_PAUSE_S + 0.3)
-            base = pg.evaluate(PP_JS, ["Displacement [µm]", "x [µm]"])
-            pg.get_by_role("tab", name="controls").click()
-            box = number_input(pg, UNBALANCE_LABEL)
-            n0 = len(taken)
-            box.fill(str(90.0 - k))
-            t_typed = time.monotonic()
-            pg.get_by_role("tab", name="plots").click()
-            while time.monotonic() - t_typed < TYPING_PAUSE_S + 10:
-                pp = pg.evaluate(PP_JS, ["Displacement [µm]", "x [µm]"])
-                if pp is not None and base is not None and pp > 3 * max(base, 1.0) and len(taken) > n0:
-                    latencies.append(time.monotonic() - taken[-1])
-                    pauses.append(taken[-1] - t_typed)
-                    break
-        dash.requests.set_param = set_param
+        latencies, pauses = typed_to_plot(pg, dash)
         server_lat = sorted(sim.set_latencies)
 
         # machine switch (first use of the table: its simulator is built then), and back
