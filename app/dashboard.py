@@ -116,6 +116,7 @@ class Dashboard:
                                                self.head.dark)
         with plots_tab:    # compare runs: hold / clear a reference (above the figures and charts)
             self.reference = ReferenceControls(gui, self.requests)
+        self.presentation.register([], [self.reference.text])   # held figures below the charts too
         tab_group = gui.add_tab_group()
         self._tabs = Tabs(tab_group.add_tab("controls"), plots_tab, None)   # the tour is at the top of the controls tab
         #: the views built so far: the first machine's now, another one when it is first shown

@@ -32,11 +32,18 @@ NORMAL_ASPECT = 1.9
 PRESENT_ASPECT = 3.3
 FONT_PX = 16
 
-#: titles, legends and the plots panel's text, large (uPlot's own CSS uses 0.7–0.875 em)
+#: the plots panel in the page: viser docks it left (``dock_left``) and marks its region
+PLOTS_REGION = '[data-dock-region="left"]'
+#: titles, legends and the plots panel's text, large (uPlot's own CSS uses 0.7–0.875 em; viser's
+#: tabs, compact buttons, labels and markdown in the panel are 11–13 px, too small for a room)
 PRESENT_CSS = f"""<style>
 .uplot .u-title {{ font-size: {FONT_PX + 4}px !important; }}
 .uplot .u-legend {{ font-size: {FONT_PX}px !important; margin: 0 !important; }}
 .uplot .u-legend .u-value {{ color: var(--mantine-color-text) !important; }}
+{PLOTS_REGION} [role=tab], {PLOTS_REGION} [role=tab] span,
+{PLOTS_REGION} label, {PLOTS_REGION} .mantine-Button-label,
+{PLOTS_REGION} .mantine-Text-root, {PLOTS_REGION} td, {PLOTS_REGION} th {{ font-size: {FONT_PX}px !important; }}
+{PLOTS_REGION} button.mantine-Button-root {{ height: auto !important; min-height: 30px; padding: 3px 10px !important; }}
 </style>"""
 
 

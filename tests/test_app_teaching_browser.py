@@ -109,6 +109,17 @@ CHARTS_JS = """() => [...document.querySelectorAll('.uplot')].map(c => {
 })"""
 
 
+#: every visible text of the plots panel (viser docks it left) outside the charts, with its font size
+PANEL_TEXT_JS = """() => { const out = [], region = document.querySelector('[data-dock-region="left"]');
+  const w = document.createTreeWalker(region, NodeFilter.SHOW_TEXT);
+  while (w.nextNode()) { const n = w.currentNode, t = n.textContent.trim(), e = n.parentElement;
+    if (!t || e.closest('.uplot')) continue;
+    const r = e.getBoundingClientRect();
+    if (r.width === 0 || r.bottom < 0 || r.top > innerHeight) continue;
+    out.push({text: t, px: parseFloat(getComputedStyle(e).fontSize)}); }
+  return out; }"""
+
+
 def test_presentation_mode_two_charts_in_view_with_16px_text(live, fresh):
     server, dash = live
     fresh.get_by_text("presentation mode", exact=True).first.click()
@@ -124,6 +135,16 @@ def test_presentation_mode_two_charts_in_view_with_16px_text(live, fresh):
     assert ok, fresh.evaluate(CHARTS_JS)
     charts = in_view()
     assert all(c["legend_px"] >= 16 and c["title_px"] >= 16 for c in charts), charts
+    # the plots panel's own text (tab names, the compare-runs row, the figures) is as large:
+    # at viser's sizes (11-13 px) it cannot be read from the back of a room
+    small = fresh.evaluate(PANEL_TEXT_JS)
+    assert not [t for t in small if t["px"] < 16], small
+    assert {"plots", "Bode / ISO", "compare runs", "hold as reference", "clear reference"} <= {t["text"] for t in small}
+    # a held reference keeps two charts in view: its figures go below the charts with the live ones
+    fresh.get_by_role("button", name="hold as reference").click()
+    fresh.get_by_text(re.compile(r"^Reference")).first.wait_for(state="attached", timeout=CEILING_MS)
+    assert wait_until(lambda: len(in_view()) >= 2), fresh.evaluate(CHARTS_JS)
+    dash.sim.command("clear_reference")
     # tick labels are canvas text: their font is the chart's axis option (16 px in this mode)
     assert all(a["font"].startswith("16px") for p in dash.views["bearing"].time_plots for a in p.handle.axes)
     # the dark theme is one click on the main panel (not under viser's dev settings)
