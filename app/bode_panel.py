@@ -20,15 +20,21 @@ from .numbers import fmt
 
 ZONE_COLORS = ("#2b8a3e", "#f59f00", "#e8590c")      # limits A|B, B|C, C|D
 ZONE_CHIP = {"A": "green", "B": "green", "C": "yellow", "D": "red"}
+#: the phase chart: (−360°, 0°] with room above and below, so the end ticks are not cut
+PHASE_RANGE = (-380.0, 20.0)
+PHASE_TICKS = (-360.0, -270.0, -180.0, -90.0, 0.0)
 
 
-def _chart(gui: viser.GuiApi, title: str, *series: viser.uplot.Series):
-    """A uPlot chart over f [Hz] on a log axis (placeholder data until the first result)."""
+def _chart(gui: viser.GuiApi, title: str, *series: viser.uplot.Series, y_range: tuple | None = None):
+    """A uPlot chart over f [Hz] on a log axis (placeholder data until the first result); y
+    auto-ranged, or fixed to ``y_range``."""
+    y = viser.uplot.Scale(auto=True) if y_range is None else viser.uplot.Scale(auto=False, range=y_range)
     return gui.add_uplot(
         data=(np.array([1.0, 10.0]), *[np.zeros(2)] * len(series)),
         series=(viser.uplot.Series(label="f [Hz]"), *series), title=title,
-        scales={"x": viser.uplot.Scale(time=False, distr=3), "y": viser.uplot.Scale(auto=True)}, aspect=1.9,
-        axes=(viser.uplot.Axis(), viser.uplot.Axis(size=62)), legend=viser.uplot.Legend(show=True))
+        scales={"x": viser.uplot.Scale(time=False, distr=3), "y": y}, aspect=1.9,
+        axes=(viser.uplot.Axis(), viser.uplot.Axis(size=62, **({} if y_range is None else {"splits": PHASE_TICKS}))),
+        legend=viser.uplot.Legend(show=True))
 
 
 def _line(label: str, color: str, width: float = 1.5) -> viser.uplot.Series:
@@ -40,6 +46,40 @@ def _guide(label: str, color: str = "#868e96", width: float = 1.0, dash: tuple =
     return viser.uplot.Series(label=label, stroke=color, width=width, dash=dash)
 
 
+def _marker(label: str, color: str) -> viser.uplot.Series:
+    """A margin marked on a curve: one large dot (the series is NaN elsewhere, which draws
+    nothing, and it is left out of the auto range)."""
+    return viser.uplot.Series(label=label, stroke=color, width=0.0, auto=False,
+                              points=viser.uplot.Series_Points(show=True, size=13.0, width=2.5, stroke=color,
+                                                               fill=color + "90"))
+
+
+def wrap_phase(deg: np.ndarray) -> np.ndarray:
+    """Phase in (−360°, 0°]: the −180° line is one line, and a phase margin is the distance to it
+    (the unwrapped phase fell to −15 000° by Nyquist through the repetitive controller's delay)."""
+    w = -np.mod(-np.asarray(deg, float), 360.0)
+    return np.where(w <= -360.0, 0.0, w)
+
+
+def with_markers(f: np.ndarray, curves: list[np.ndarray], marks: list[tuple[float, int]]
+                 ) -> tuple[np.ndarray, list[np.ndarray], list[np.ndarray]]:
+    """``f`` with the marked frequencies inserted (each curve interpolated there, in log f), and
+    one marker series per mark: ``(f_hz, curve index)`` → NaN except the curve's value at f_hz.
+    A mark outside the grid, or not finite, gets an all-NaN series (nothing drawn)."""
+    ok = [(fm, k) for fm, k in marks if np.isfinite(fm) and f[0] <= fm <= f[-1]]
+    fx = np.sort(np.concatenate([f, [fm for fm, _ in ok]]))
+    lf, lfx = np.log(f), np.log(fx)
+    out = [np.interp(lfx, lf, c) for c in curves]
+    series = []
+    for fm, k in marks:
+        m = np.full_like(fx, np.nan)
+        if (fm, k) in ok:
+            j = int(np.searchsorted(fx, fm))
+            m[j] = out[k][j]
+        series.append(m)
+    return fx, out, series
+
+
 class BodePanel:
     def __init__(self, gui: viser.GuiApi, tab: Any, worker: Any, system: str = "bearing"):
         self.worker, self.system = worker, system
@@ -47,14 +87,17 @@ class BodePanel:
         with tab:
             self.text = gui.add_markdown("*Bode / ISO: waiting for the linear analysis…*")
             self.mag = _chart(gui, "Open loop |L(jω)| at the amplifier input",
-                              _line("|L| [dB]", "#1971c2"), _guide("0 dB"))
+                              _line("|L| [dB]", "#1971c2"), _guide("0 dB"),
+                              _marker("gain margin ↑", "#c92a2a"), _marker("gain margin ↓", "#e8590c"))
             self.phase = _chart(gui, "Open loop phase ∠L(jω)",
-                                _line("∠L [deg]", "#9c36b5"), _guide("−180° (+k·360°)"))
+                                _line("∠L [deg]", "#9c36b5"), _guide("−180°"), _marker("phase margin", "#c92a2a"),
+                                y_range=PHASE_RANGE)
             self.sens = _chart(gui, "Sensitivity |S(jω)| with ISO 14839-3 zone limits",
                                _line("|S| [dB]", "#d9480f", 1.8),
                                *[_guide(f"zone {a}|{b} {lim:g} dB", c, 1.2, (6.0, 4.0))
                                  for (a, b), lim, c in zip((("A", "B"), ("B", "C"), ("C", "D")), (9.5, 12.0, 14.0),
-                                                           ZONE_COLORS)])
+                                                           ZONE_COLORS)],
+                               _marker("peak", "#c92a2a"))
         self.charts = [self.mag, self.phase, self.sens]
 
     def update(self) -> bool:
@@ -70,11 +113,16 @@ class BodePanel:
         d = r.data
         f = np.asarray(d["f_hz"], float)
         mag, phase, sens = (np.asarray(d[k], float) for k in ("mag_db", "phase_deg", "sens_db"))
-        ref = -180.0 + 360.0 * np.round((phase + 180.0) / 360.0)       # the nearest −180° + k·360°
-        self.mag.data = (f, mag, np.zeros_like(f))
-        self.phase.data = (f, phase, ref)
-        self.sens.data = (f, sens, *[np.full_like(f, lim) for lim in d["zones_db"]])
         m = d["margins"]
+        # the margins marked where they are read: |L| = −GM at the phase crossings, the phase
+        # at the gain crossover (−180° + PM), the peak of |S|
+        fx, (mag, phase), (g_up, g_lo, pm) = with_markers(
+            f, [mag, wrap_phase(phase)],
+            [(m["gain_f_hz"], 0), (m["gain_lower_f_hz"], 0), (m["phase_f_hz"], 1)])
+        fs, (sens,), (peak,) = with_markers(f, [sens], [(m["sensitivity_peak_f_hz"], 0)])
+        self.mag.data = (fx, mag, np.zeros_like(fx), g_up, g_lo)
+        self.phase.data = (fx, phase, np.full_like(fx, -180.0), pm)
+        self.sens.data = (fs, sens, *[np.full_like(fs, lim) for lim in d["zones_db"]], peak)
         zone = m["iso_zone"]
         self.text.content = (
             f"**{d['loop']}**, sampled as the kernel runs, loop broken at the amplifier input "
@@ -95,5 +143,6 @@ class BodePanel:
         from .presentation import NORMAL_ASPECT, PRESENT_ASPECT  # noqa: PLC0415
 
         for c in self.charts:
-            c.axes = _axes(big)
+            x, y = _axes(big)
+            c.axes = (x, {**y, "splits": PHASE_TICKS}) if c is self.phase else (x, y)
             c.aspect = PRESENT_ASPECT if big else NORMAL_ASPECT

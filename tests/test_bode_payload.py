@@ -53,3 +53,45 @@ def test_payload_limit_separates_lift_off_from_touchdown():
     _, heavy = run_scenario({**v, "payload_kg": round(1.1 * lift, 2)}, 1.0)
     assert not ok["touchdown"] and heavy["touchdown"]
     assert max_payload_kg({**v, "current_limit_A": 0.01}) < 1.0 < hold
+
+
+class _Worker:
+    """The analysis worker as the panel sees it: its newest ``bode`` result."""
+
+    def __init__(self, data):
+        from app.analysis_worker import Result
+
+        self.result = Result(kind="bode", data=data, error=None, values_key=("k",), seconds=0.01, done_at=0.0)
+
+    def snapshot(self, system):
+        return {"bode": self.result}, False
+
+
+def test_bode_panel_marks_the_margins_on_the_curves_and_wraps_the_phase():
+    """The margins are marked where they are read (a dot on |L| at each phase crossing, on the
+    phase at the gain crossover, on |S| at its peak), at the values the table states; the phase
+    lies in (−360°, 0°] (unwrapped it fell to −15 000° through the RC delay and the −180° line was lost)."""
+    import viser
+
+    from app.bode_panel import BodePanel
+
+    d = bode_view(load_preset("xu2017").values)
+    m = d["margins"]
+    server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+    try:
+        panel = BodePanel(server.gui, server.gui.add_folder("bode"), _Worker(d))
+        assert panel.update()
+        f, mag, zero, g_up, g_lo = panel.mag.data
+        f_p, phase, minus180, pm = panel.phase.data
+        f_s, sens, *zones, peak = panel.sens.data
+        assert np.all(phase <= 0) and np.all(phase > -360) and np.all(minus180 == -180)
+        assert np.min(d["phase_deg"]) < -1000          # what the view had to wrap
+        for fx, marker, f_hz, value in ((f, g_up, m["gain_f_hz"], -m["gain_db"]),
+                                        (f, g_lo, m["gain_lower_f_hz"], -m["gain_lower_db"]),
+                                        (f_p, pm, m["phase_f_hz"], -180 + m["phase_deg"]),
+                                        (f_s, peak, m["sensitivity_peak_f_hz"], m["sensitivity_peak_db"])):
+            (j,) = np.flatnonzero(np.isfinite(marker))   # one dot per margin
+            assert fx[j] == pytest.approx(f_hz) and marker[j] == pytest.approx(value, abs=0.5)
+        assert np.all(np.diff(f) >= 0) and np.all(np.isfinite(mag)) and np.all(np.isfinite(phase))
+    finally:
+        server.stop()
