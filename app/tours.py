@@ -49,7 +49,8 @@ BEARING = [
 
 TABLE = [
     TourStep("Lift-off",
-             "Press **step**: the set-point jumps by step_mm (the paper's lift-off). Watch *heave z*: "
+             "Press **step**: the set-point jumps by the *set-point step* (0.5 mm, the paper's lift-off). "
+             "Watch *heave z*: "
              "Hu 2009 reports ≈ 6 % overshoot and ≈ 0.1 s rise; the fuzzy PID here overshoots ≈ 5 % "
              "and rises in ≈ 0.1 s (the figures beside the plots measure it).",
              actions=("step",), watch_s=1.0),
@@ -57,15 +58,26 @@ TABLE = [
              "Press **push**: a downward force pulse at the push point displaces the table ≈ 0.2 mm. "
              "It returns and stays suspended; the four coil currents show the effort.",
              actions=("push",), watch_s=1.0),
+    TourStep("Push at a corner",
+             "The push point moved to a corner (x = 40 mm, y = 30 mm), then **push**: now the pulse also "
+             "turns the table, by ≈ 4 mrad in roll and in pitch (*α, β* plot; in 3D the tilt is drawn "
+             "magnified up to the drawn gap, so it is plain to see). The roll and pitch loops level the "
+             "table again within ≈ 0.1 s, while heave recovers as after the centre push.",
+             settings=(("push_x_mm", 40.0), ("push_y_mm", 30.0)), actions=("push",), watch_s=1.0),
     TourStep("Fuzzy or fixed PID",
              "The fixed PID with the same base gains, then a step: it overshoots more (≈ 11 % against "
-             "the fuzzy PID's ≈ 5 %). Try **push** too, and **payload_kg** (applies at reset).",
+             "the fuzzy PID's ≈ 5 %). Try **push** too, and *payload at the centre* (applies at reset).",
              settings=(("controller", "pid"),), actions=("step",), watch_s=1.0),
-    TourStep("Decoupling",
-             "Pair 1 20 % stronger and decoupling off, then a step: the heave step now also rolls and "
-             "pitches the table (*α, β* plot). With decoupling on, the three loops stay nearly "
-             "independent — exact only for identical pairs.",
-             settings=(("pair1_strength_pct", 20.0), ("decoupling", False)), actions=("step",), watch_s=1.0),
+    TourStep("Decoupling — a small effect",
+             "Pair 1 20 % stronger and decoupling off (four corner loops, one per magnet pair). The switch "
+             "itself tilts the table by ≈ 1 mrad for a moment: the stronger pair pulls harder at once, and "
+             "the loops level it within ≈ 0.3 s. Then press **step**: heave now leaks into tilt, but very "
+             "little — α and β stay below ≈ 0.01 mrad, less than 0.5 µm at the table's edge against the "
+             "500 µm step (*hold as reference* first to compare). With decoupling on and another step it "
+             "is about as small (≈ 0.006 mrad). Both designs hold the tilt this tightly because stiff "
+             "loops correct one pair's force error within milliseconds; what the decoupling of eq. 16–22 "
+             "buys is tuning z, α and β separately, not a smaller tilt (docs/table.md).",
+             settings=(("pair1_strength_pct", 20.0), ("decoupling", False)), watch_s=1.0),
 ]
 
 ROTOR = [

@@ -141,8 +141,32 @@ def test_table_tour(dash):
     dz = tr["z_um"] - tr["ref_um"]
     assert 150.0 < np.max(np.abs(dz)) < 250.0
     assert np.max(np.abs(dz[-int(0.1 / dt):])) < 20.0 and not d.runs["table"].sim.status()["diverged"]
-    apply(d, "table", 2)
-    m_pid = step_metrics(watch(d, steps[2].watch_s))
+    # 3 a push at a corner tilts the table by ≈ 4 mrad; the roll / pitch loops level it within ≈ 0.1 s
+    tr = take_step(d, "table", 2)
+    roll, pitch = np.abs(tr["roll_mrad"]), np.abs(tr["pitch_mrad"])
+    assert 3.0 < roll.max() < 5.0 and 3.0 < pitch.max() < 5.5, (roll.max(), pitch.max())
+    tilted = np.flatnonzero(np.maximum(roll, pitch) > 0.2)
+    assert tr["t_s"][tilted[-1]] - tr["t_s"][0] < 0.15
+    assert np.max(np.abs(tr["z_um"] - tr["ref_um"])[-int(0.1 / dt):]) < 20.0
+    apply(d, "table", 3)
+    m_pid = step_metrics(watch(d, steps[3].watch_s))
     assert m_pid["overshoot_pct"] > m["overshoot_pct"] + 3.0 and 8.0 < m_pid["overshoot_pct"] < 14.0, m_pid
-    tr = take_step(d, "table", 3)
-    assert np.max(np.abs(tr["roll_mrad"])) + np.max(np.abs(tr["pitch_mrad"])) > 0.05
+    # 5 decoupling: the switch tilts the table ≈ 1 mrad for a moment, levelled within ≈ 0.3 s ...
+    tr = take_step(d, "table", 4)
+    tilt = np.maximum(np.abs(tr["roll_mrad"]), np.abs(tr["pitch_mrad"]))
+    assert 0.5 < tilt.max() < 2.0 and tr["t_s"][np.flatnonzero(tilt > 0.05)[-1]] - tr["t_s"][0] < 0.4
+
+    def step_tilt() -> float:
+        d.sim.trigger("table", "step")
+        d.sim.tick(0.0)
+        tr = watch(d, 1.0)
+        return float(max(np.abs(tr["roll_mrad"]).max(), np.abs(tr["pitch_mrad"]).max()))
+
+    # ... and then a step leaks into tilt by < 0.01 mrad (not 0: the pairs differ), decoupled or not
+    off = step_tilt()
+    assert 0.002 < off < 0.01, off
+    d.views["table"].controls.handles["decoupling"].value = True
+    d.sim.tick(0.0)
+    watch(d, 0.5)
+    on = step_tilt()
+    assert 0.003 < on < 0.01 and on < off, (on, off)

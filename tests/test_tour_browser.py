@@ -92,14 +92,14 @@ def test_table_tour_apply_buttons_change_the_controls(live, page):
     def values():
         return dash.runs["table"].values
 
-    # step 3 "Fuzzy or fixed PID": the controller dropdown shows the fixed PID
-    _go_to(page, tours.TABLE, 2)
+    # step 4 "Fuzzy or fixed PID": the controller dropdown shows the fixed PID
+    _go_to(page, tours.TABLE, 3)
     assert _dropdown(page, TABLE["controller"].label) != "pid"
     _button(page, "apply this step").click()
     assert wait_until(lambda: _dropdown(page, TABLE["controller"].label) == "pid")
     assert wait_until(lambda: values()["controller"] == "pid")
-    # step 4 "Decoupling": pair 1 +20 % and decoupling off
-    _go_to(page, tours.TABLE, 3)
+    # step 5 "Decoupling": pair 1 +20 % and decoupling off
+    _go_to(page, tours.TABLE, 4)
     assert _checkbox(page, TABLE["decoupling"].label).is_checked()
     _button(page, "apply this step").click()
     assert wait_until(lambda: _shown_number(page, TABLE["pair1_strength_pct"].label) == 20.0
