@@ -170,3 +170,18 @@ def test_table_tour(dash):
     watch(d, 0.5)
     on = step_tilt()
     assert 0.003 < on < 0.01 and on < off, (on, off)
+
+
+def test_tour_texts_name_controls_by_their_labels_not_their_identifiers():
+    """A student reads "set-point step", not ``step_mm`` (the labels are the controls' own)."""
+    import re
+
+    from maglev_core.bearing.params import SPACE as BEARING
+    from maglev_core.rotor.params import SPACE as ROTOR
+    from maglev_core.table.params import SPACE as TABLE
+
+    names = {p.name for space in (BEARING, TABLE, ROTOR) for p in space if "_" in p.name}
+    for steps in (tours.BEARING, tours.TABLE, tours.ROTOR):
+        for s in steps:
+            found = [n for n in names if re.search(rf"(?<![\w.]){re.escape(n)}(?!\w)", s.title + " " + s.text)]
+            assert not found, (s.title, found)
