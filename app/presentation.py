@@ -83,14 +83,17 @@ class Presentation:
         return cls(server, panel, toggle, dark_cb, style)
 
     def register(self, charts: Iterable[Any], figures: Iterable[Any]) -> None:
-        """Charts and figures to restyle; registered while presentation mode is on (a machine's
-        view is built when it is first shown), they take its style at once."""
+        """Charts to restyle and figures to move below them; registered while presentation mode
+        is on (a machine's view built when first shown), they take its look at once."""
+        charts, figures = list(charts), list(figures)
         self.charts.extend(charts)
         for f in figures:
             self.figures.append(f)
             self._orders[id(f)] = f.order    # viser's default orders grow process-wide
         if self.present:
-            self._style_charts(True)
+            for c in charts:
+                c.style(True)
+            self._place_figures()
 
     def apply(self, on: bool) -> None:
         """Switch presentation mode (sim thread, or the main thread before it starts)."""
@@ -108,9 +111,13 @@ class Presentation:
     def _style_charts(self, on: bool) -> None:
         for c in self.charts:
             c.style(on)
+        self._place_figures()
+
+    def _place_figures(self) -> None:
+        """Below every chart in presentation mode, or back to where each was."""
         below = max((c.handle.order for c in self.charts if hasattr(c, "handle")), default=0.0) + 1.0
-        for k, f in enumerate(self.figures):   # below every chart, or back to where it was
-            f.order = below + 0.01 * k if on else self._orders[id(f)]
+        for k, f in enumerate(self.figures):
+            f.order = below + 0.01 * k if self.present else self._orders[id(f)]
 
     def set_dark(self, dark: bool) -> None:
         self.dark.value = dark
