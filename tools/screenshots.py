@@ -1,5 +1,6 @@
 """Screenshots of the dashboard at 1280×720 in presentation mode (docs/ and README):
-``python tools/screenshots.py`` writes docs/present-bearing.png and docs/present-table.png;
+``python tools/screenshots.py`` writes docs/present-bearing.png (PID only held as the reference,
+then C_g + RC on) and docs/present-table.png (just after a push at a corner: the table tilts);
 ``python tools/screenshots.py --rotor`` writes docs/dashboard-rotor.png (the whole rotor, normal
 mode, at the gimbal step of its tour).
 
@@ -61,20 +62,59 @@ def wait_for(cond, seconds: float, what: str) -> None:
         time.sleep(0.1)
 
 
+def tour_step(server, view, index: int) -> None:
+    """Apply tour step ``index`` of ``view``, as its *apply* button does."""
+    view.tour.go(index - view.tour.index)
+    with server.atomic():
+        view.tour.apply_current()
+
+
+def charts_in_view(pg) -> int:
+    """Charts fully on the 1280×720 page, each as wide as the plots panel (a held reference once
+    redrew them at their legend's width: see /work/notes/audit-checklist.md)."""
+    return pg.evaluate("""() => [...document.querySelectorAll('.uplot')].filter(c => {
+        const r = c.getBoundingClientRect();
+        return r.top >= 0 && r.bottom <= innerHeight && r.width > 600; }).length""")
+
+
 def main() -> int:
+    """The bearing with PID only held as the reference (dashed) and C_g + RC on: the coil
+    current's ripple and DC, the spectrum's lines, the figures before / after. The table just
+    at the end of a 20 ms push at a corner (0.05 s plot window): roll and pitch of ≈ 4 mrad, drawn
+    tilted in 3D."""
     with dashboard_page("Coil current [A]", present=True) as (server, dash, pg):
-        wait_for(lambda: dash.runs["bearing"].sim and dash.runs["bearing"].sim.t_s >= 3.0, 90,
-                 "the bearing did not run")
+        view, run = dash.views["bearing"], dash.runs["bearing"]
+        wait_for(lambda: run.sim and run.sim.t_s >= 1.0, 90, "the bearing did not run")
+        tour_step(server, view, 0)                              # PID only
+        t0 = run.sim.t_s
+        wait_for(lambda: run.sim.t_s >= t0 + 2.0, 90, "PID only did not run")
+        dash.sim.command("hold")
+        pg.get_by_text("Reference", exact=False).first.wait_for(state="attached", timeout=90000)
+        tour_step(server, view, 1)                              # C_g on
+        tour_step(server, view, 2)                              # RC on
+        t0 = run.sim.t_s
+        wait_for(lambda: run.sim.t_s >= t0 + 3.0, 120, "C_g + RC did not run")
         close_notices(pg)
-        time.sleep(2.0)
+        wait_for(lambda: charts_in_view(pg) >= 2, 60, "two charts are not in view")
+        time.sleep(1.0)
         pg.screenshot(path=str(ROOT / "docs" / "present-bearing.png"))
+        dash.sim.command("clear_reference")
         dash.sim.command("system", "table")
         pg.get_by_text("Heave z [µm]").first.wait_for(timeout=90000)
-        time.sleep(1.0)
+        table, trun = dash.views["table"], dash.runs["table"]
+        wait_for(lambda: trun.sim is not None and trun.sim.t_s >= 0.5, 90, "the table did not run")
+        dash.sim.trigger("table", "step")                       # lift-off from the stops
+        t0 = trun.sim.t_s
+        wait_for(lambda: trun.sim.t_s >= t0 + 1.5, 90, "the table did not lift off")
         close_notices(pg)
-        t0 = dash.runs["table"].sim.t_s
-        dash.sim.trigger("table", "step")
-        wait_for(lambda: dash.runs["table"].sim.t_s >= t0 + 0.7, 90, "the table did not run")   # the step inside the 1 s window
+        dash.sim.command("speed", 0.1)                          # slow motion: pause near the largest tilt
+        dash.sim.command("window", 0.05)                        # the 20 ms push over 40 % of each chart
+        tour_step(server, table, 2)                             # push at a corner (x 40, y 30 mm)
+        t0 = trun.sim.t_s
+        wait_for(lambda: trun.sim.t_s >= t0 + 0.02, 90, "the push did not run")
+        dash.sim.command("pause")                               # the tilt in 3D too
+        time.sleep(2.0)
+        wait_for(lambda: charts_in_view(pg) >= 2, 60, "two charts are not in view")
         pg.screenshot(path=str(ROOT / "docs" / "present-table.png"))
     print("wrote docs/present-bearing.png, docs/present-table.png")
     return 0
