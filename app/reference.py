@@ -27,6 +27,7 @@ class ReferenceControls:
 
     def hold(self, name: str, view: Any, t_s: float) -> None:
         if any([c.hold() for c in view.charts]):
+            view.relayout_charts()     # the series changed (see MachineView.relayout_charts)
             figures = view.figures.content
             self.held[name] = (f"**Reference** — held at t = {t_s:.2f} s (dashed, faded in the plots)\n\n"
                                + figures)
@@ -35,6 +36,7 @@ class ReferenceControls:
     def clear(self, name: str, view: Any) -> None:
         for c in view.charts:
             c.clear_reference()
+        view.relayout_charts()
         self.held.pop(name, None)
         self.show(name)
 

@@ -61,6 +61,12 @@ def _status_flags(status: dict, *extra: str) -> str:
     return " · ".join(flags) or "PID only"
 
 
+def relayout_aspect(aspect: float) -> float:
+    """A chart's aspect changed by 1e-4 (alternately up and back), so the page resizes it."""
+    base = round(aspect, 3)
+    return base * (1 + 1e-4) if aspect == base else base
+
+
 class MachineView:
     """The base class of every machine view. Subclasses set the attributes below in
     ``__init__`` and implement :meth:`publish` and :meth:`attach_analysis`."""
@@ -75,6 +81,9 @@ class MachineView:
     analysis_folder: Any = None       # where attach_analysis puts the stability panel
     stability: Any = None             # the stability panel (update(values) every frame)
     _frames = 0                       # frames published (figures and orbits every few)
+    _relayout_at: tuple = ()          # frames at which every held chart is resized once (relayout_charts)
+    #: frames after a hold / clear at which the charts are resized again (see relayout_charts)
+    RELAYOUT_FRAMES = (3, 15, 60)
     _angle = 0.0                      # the drawn spin angle [rad]
     _t_last: float | None = None      # simulated time of the last spin step (None: start again)
 
@@ -98,6 +107,14 @@ class MachineView:
         """Every chart of the view (time plots, then the spectrum if any): presentation mode
         restyles them, "hold as reference" freezes them."""
         return [*self.time_plots, *([self.spectrum] if self.spectrum is not None else [])]
+
+    def relayout_charts(self) -> None:
+        """After "hold as reference" or "clear reference" changed the charts' series: resize every
+        chart a few frames later, and again twice. viser's uPlot component sometimes (≈ 1 change in
+        10, seen at 1280×720 in both modes) leaves a chart drawn at its legend's width, 40–80 px,
+        after a series change; uPlot thinks it is full width, and a resize (a new aspect) redraws
+        it. The resize is a 1e-4 change of the aspect, not visible."""
+        self._relayout_at = tuple(self._frames + k for k in self.RELAYOUT_FRAMES)
 
     def attach_analysis(self, worker: Any) -> None:
         """Main thread, before the sim thread starts: build the stability panel on ``worker``
@@ -146,6 +163,9 @@ class MachineView:
         if sim is None or buf is None or len(buf) == 0:
             return None
         self._frames += 1
+        if self._frames in self._relayout_at:
+            for c in self.charts:
+                c.handle.aspect = relayout_aspect(c.handle.aspect)
         dt = sim.dt_s
         w = buf.latest(int(round(max(settings.window_s, history_s) / dt)))
         n_win = int(round(settings.window_s / dt))

@@ -190,8 +190,20 @@ def test_reference_trace_stays_after_a_gain_change(live, fresh):
     assert wait_until(lambda: dash.sim.frames > f0 + 30)
     assert "i_x [A] ref" in _legend_labels(fresh, "Coil current [A]")
     assert fresh.get_by_text("Reference", exact=False).first.is_visible()
+    # every chart is drawn at the panel's width again after the series change (viser's uPlot
+    # sometimes left one at its legend's width, 40-80 px; MachineView.relayout_charts)
+    assert wait_until(lambda: _chart_widths_ok(fresh)), fresh.evaluate(CHARTS_JS)
     fresh.get_by_role("button", name="clear reference").click()
     assert wait_until(lambda: "i_x [A] ref" not in (_legend_labels(fresh, "Coil current [A]") or ["i_x [A] ref"]))
+    assert wait_until(lambda: _chart_widths_ok(fresh)), fresh.evaluate(CHARTS_JS)
+
+
+def _chart_widths_ok(pg) -> bool:
+    """Every shown chart's drawing is as wide as its box (not a narrow column of title and legend)."""
+    return all(w["chart"] > 0.9 * w["box"] for w in pg.evaluate("""() => [...document.querySelectorAll('.uplot')]
+        .filter(c => c.offsetParent !== null)
+        .map(c => ({chart: c.getBoundingClientRect().width,
+                    box: c.closest('.uplot-container').getBoundingClientRect().width}))"""))
 
 
 def _peak_text(pg):
