@@ -107,11 +107,11 @@ def main() -> int:
         t0 = trun.sim.t_s
         wait_for(lambda: trun.sim.t_s >= t0 + 1.5, 90, "the table did not lift off")
         close_notices(pg)
-        dash.sim.command("speed", 0.1)                          # slow motion: pause near the largest tilt
+        dash.sim.command("speed", 0.01)                         # slow motion: pause near the largest tilt
         dash.sim.command("window", 0.05)                        # the 20 ms push over 40 % of each chart
         tour_step(server, table, 2)                             # push at a corner (x 40, y 30 mm)
         t0 = trun.sim.t_s
-        wait_for(lambda: trun.sim.t_s >= t0 + 0.02, 90, "the push did not run")
+        wait_for(lambda: trun.sim.t_s >= t0 + 0.018, 120, "the push did not run")
         dash.sim.command("pause")                               # the tilt in 3D too
         time.sleep(2.0)
         wait_for(lambda: charts_in_view(pg) >= 2, 60, "two charts are not in view")
