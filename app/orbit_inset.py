@@ -57,7 +57,8 @@ def facing_basis() -> tuple[np.ndarray, np.ndarray]:
 class OrbitInset:
     def __init__(self, server: viser.ViserServer, root: str, clearance_um: float,
                  centre_m: tuple[float, float, float] = CENTRE_M, radius_m: float = RADIUS_M,
-                 name: str = "orbit_inset", title: str = "orbit x–y", detail: bool = False):
+                 name: str = "orbit_inset", title: str = "orbit x–y", detail: bool = False,
+                 label_side: str = "center"):
         self.server, self.root, self.title = server, root, title
         self.centre = np.array(centre_m)
         self.radius_m = float(radius_m)
@@ -77,9 +78,12 @@ class OrbitInset:
             thickness_units="screen")
         self.dot = server.scene.add_icosphere(f"{root}/{name}/now", radius=0.006, color=(10, 40, 160),
                                               position=tuple(self.centre))
+        # above the circle; "left" / "right": starting / ending at the circle's edge (an inset
+        # near the view's edge keeps its label in view)
+        shift = {"left": -1.0, "center": 0.0, "right": 1.0}[label_side] * self.radius_m * self.right
         self.label = server.scene.add_label(f"{root}/{name}/label", self.text(1.0),
-                                            position=tuple(self.centre + (self.radius_m + 0.004) * self.up),
-                                            font_screen_scale=LABEL_SCALE, anchor="bottom-center")
+                                            position=tuple(self.centre + (self.radius_m + 0.004) * self.up + shift),
+                                            font_screen_scale=LABEL_SCALE, anchor=f"bottom-{label_side}")
         self._last_text = self.label.text
         self.detail = OrbitDetail(server, f"{root}/{name}/detail", self.centre + DETAIL_OFFSET_M * self.right,
                                   self.right, self.up, self.clearance_um) if detail else None

@@ -98,7 +98,7 @@ class TableScene:
         limit = 0.9 * self.g.drawn_gap
         ra = float(np.clip(f.roll_mrad * 1e-3 * et, -limit / self.b, limit / self.b))
         pb = float(np.clip(f.pitch_mrad * 1e-3 * et, -limit / self.a, limit / self.a))
-        text = f"heave drawn ×{e:,.0f} · roll/pitch drawn ×{et:,.0f}"
+        text = f"heave drawn ×{e:,.0f}\nroll/pitch drawn ×{et:,.0f}"   # two lines: in view at 1280×720
         if text != self._last.get("label"):
             self.factor_label.text = text
             self._last["label"] = text
