@@ -14,6 +14,10 @@ from __future__ import annotations
 
 import os
 import time
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))   # app/ is not installed: run from the checkout
 
 from app.map_panel import MapWorker
 from maglev_core.bearing.params import SPACE

@@ -8,7 +8,9 @@ worker's badge result was computed from it, and the text no longer says "updatin
 sends that text to the page (the websocket hop is not timed here). **worker** — from the values'
 submit to the badge result stored (the analysis child's compute plus transfer). The badge is the
 first job of the fast lane; the locus image, Bode view, k_g range and RC bands follow as their own
-results and are not waited for.
+results. **Bode** — from the same handle change to the first tick after which the "Bode / ISO"
+view (app/bode_panel.py) has drawn the result computed for the new values (issue 11's target:
+≤ 300 ms after a change).
 
 The verdict (analysis/bearing/verdict.py) counts unstable poles by the argument principle with
 the RC delay z^-n evaluated directly, so its cost does not grow with the delay line (≈ 1000
@@ -20,6 +22,10 @@ import socket
 import statistics
 import sys
 import time
+
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))   # app/ is not installed: run from the checkout
 
 import viser
 
@@ -55,25 +61,31 @@ def main() -> int:
     worst = 0.0
     view = d.views["bearing"]
     run = d.sim.runs["bearing"]
-    print("speed    shown: median     max    worker: median     max   changes")
+    print("speed    shown: median     max    worker: median     max    Bode shown: median     max   changes")
+    bode_worst = 0.0
     for speed in SPEEDS_HZ:
         h["speed_hz"].value = speed
         settle(d, ticks)
-        shown, lat = [], []
+        shown, lat, bode = [], [], []
         for name, value in CHANGES:
             n0 = len(d.analysis.latencies)
             t0 = time.monotonic()
             h[name].value = value
+            badge_seen = False
             while True:
                 t = time.monotonic()
                 d.sim.tick(0.02)
                 ticks.append(time.monotonic() - t)
                 res = d.analysis.snapshot("bearing")[0].get("badge")
-                if (run.values[name] == value and res is not None
+                if (not badge_seen and run.values[name] == value and res is not None
                         and res.values_key == cache_key("badge", run.values)
                         and "updating for the new values" not in view.stability.badge.content):
                     shown.append(time.monotonic() - t0)
-                    break
+                    badge_seen = True
+                if run.values[name] == value and d.bode._shown_key == cache_key("bode", run.values):
+                    bode.append(time.monotonic() - t0)
+                    if badge_seen:
+                        break
                 time.sleep(max(0.0, 0.02 - (time.monotonic() - t)))
             lat += [x for kind, x in d.analysis.latencies[n0:] if kind == "badge"]
             settle(d, ticks)      # let the other jobs (locus, bands, k_g range) finish before the next change
@@ -81,8 +93,11 @@ def main() -> int:
         settle(d, ticks)
         med = statistics.median(shown)
         worst = max(worst, med)
+        bode_med = statistics.median(bode)
+        bode_worst = max(bode_worst, bode_med)
         print(f"{speed:5.0f} Hz  {med * 1e3:9.0f} ms {max(shown) * 1e3:7.0f} ms  "
-              f"{statistics.median(lat) * 1e3:9.0f} ms {max(lat) * 1e3:7.0f} ms   {len(shown)}")
+              f"{statistics.median(lat) * 1e3:9.0f} ms {max(lat) * 1e3:7.0f} ms  "
+              f"{bode_med * 1e3:13.0f} ms {max(bode) * 1e3:7.0f} ms   {len(shown)}")
     others: dict = {}
     for kind, x in d.analysis.latencies:
         others.setdefault(kind, []).append(x)
@@ -91,6 +106,7 @@ def main() -> int:
     print(f"sim ticks of 20 ms wall while analysing: {len(ticks)}, median {statistics.median(ticks) * 1e3:.1f} ms, "
           f"max {max(ticks) * 1e3:.1f} ms")
     print(f"worst median, slider -> verdict shown: {worst * 1e3:.0f} ms (target ≤ 200 ms)")
+    print(f"worst median, slider -> Bode / ISO view shown: {bode_worst * 1e3:.0f} ms (target ≤ 300 ms)")
     d.stop()
     server.stop()
     return 0

@@ -17,6 +17,7 @@ import argparse
 import csv
 import json
 import math
+import os
 import sys
 import time
 from pathlib import Path
@@ -296,13 +297,20 @@ COMMANDS = {
 def main(argv: Sequence[str] | None = None) -> int:
     try:
         args = build_parser().parse_args(argv)
-        return COMMANDS[args.command](args)
+        code = COMMANDS[args.command](args)
+        sys.stdout.flush()      # a closed pipe fails here, inside the handlers below, not at exit
+        return code
     except (UsageError, ParamError, PresetError, OutputError, budget.BudgetError) as exc:
         print(f"maglev: error: {exc}", file=sys.stderr)
         return EXIT_USAGE
     except KeyboardInterrupt:   # output files are atomic: nothing half-written is left
         print("maglev: interrupted (no partial output written)", file=sys.stderr)
         return 130
+    except BrokenPipeError:     # the reader left (`maglev ... | head`): stop quietly, as other tools do
+        # stdout onto /dev/null so the interpreter's final flush does not raise again
+        # (the recipe of Python's signal-module documentation); 141 = 128 + SIGPIPE
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 141
 
 
 if __name__ == "__main__":  # pragma: no cover

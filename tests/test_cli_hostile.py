@@ -215,3 +215,19 @@ def test_busy_port_is_one_line_exit_2_quickly():
     assert "0 … 65535" in line
     line = one_line_exit_2(run("dashboard", "--allow-origin", "evil.example"))
     assert "--allow-origin" in line
+
+
+
+def test_a_reader_that_has_left_gets_no_traceback():
+    """`maglev params xu2017 | head -0`: the reader has closed the pipe, so writing the table fails
+    with EPIPE. That ends the command quietly (exit 141 = 128 + SIGPIPE), with no traceback. The
+    pipe's read end is closed before the command starts, so the failure is certain."""
+    r, w = os.pipe()
+    os.close(r)
+    try:
+        proc = subprocess.run([sys.executable, "-m", "maglev_core", "params", "xu2017"], stdout=w,
+                              stderr=subprocess.PIPE, timeout=CEILING_S, env={**os.environ, "PYTHONPATH": str(ROOT)})
+    finally:
+        os.close(w)
+    assert b"Traceback" not in proc.stderr and b"BrokenPipe" not in proc.stderr, proc.stderr.decode()
+    assert proc.returncode == 141, (proc.returncode, proc.stderr.decode())
