@@ -32,6 +32,24 @@ class TableFrame:
 
 #: roll and pitch are drawn this much more magnified than the heave (app/scene_table.py)
 TILT_EXTRA = 250.0
+#: the tilt factors tried, largest first, when the full one would take a corner past the drawn gap
+_STEPS = tuple(m * 10.0 ** k for k in range(6, -1, -1) for m in (5.0, 2.0, 1.0))
+
+
+def tilt_factor(full: float, tilt_m: float, limit_m: float, shown: float | None = None) -> float:
+    """The factor roll and pitch are drawn with: ``full`` while the largest corner excursion it
+    gives (``tilt_m`` × factor, metres at the table's edge) stays inside ``limit_m``, else the
+    largest 1-2-5 step that keeps it inside. A factor is only raised again once the next one fits
+    with a 20 % margin (``shown``: the factor in use), so the label does not flicker."""
+    def fits(k: float, margin: float = 1.0) -> bool:
+        return tilt_m * k <= margin * limit_m
+    if fits(full):
+        if shown is None or shown >= full or fits(full, 0.8):
+            return full
+    for k in (x for x in _STEPS if x < full):
+        if fits(k) and (shown is None or k <= shown or fits(k, 0.8)):
+            return k
+    return _STEPS[-1]
 
 
 class TableScene:
@@ -92,13 +110,15 @@ class TableScene:
     def update(self, f: TableFrame) -> None:
         e = self.exaggeration
         z = f.z_um * 1e-6 * e
-        # tilt magnified beyond the heave (0.02 mrad is invisible at ×4), corners kept inside
-        # the drawn gap; the label states both factors
-        et = e * TILT_EXTRA
-        limit = 0.9 * self.g.drawn_gap
-        ra = float(np.clip(f.roll_mrad * 1e-3 * et, -limit / self.b, limit / self.b))
-        pb = float(np.clip(f.pitch_mrad * 1e-3 * et, -limit / self.a, limit / self.a))
-        text = f"heave drawn ×{e:,.0f}\nroll/pitch drawn ×{et:,.0f}"   # two lines: in view at 1280×720
+        # tilt magnified beyond the heave (0.02 mrad is invisible at ×4); a larger tilt is drawn
+        # with a smaller factor so the corners stay inside the drawn gap (never clipped: the
+        # drawn tilt is always the real one times the factor the label states)
+        edge_m = abs(f.roll_mrad) * 1e-3 * self.b + abs(f.pitch_mrad) * 1e-3 * self.a
+        et = tilt_factor(e * TILT_EXTRA, edge_m, 0.9 * self.g.drawn_gap, self._last.get("tilt_factor"))
+        self._last["tilt_factor"] = et
+        ra, pb = f.roll_mrad * 1e-3 * et, f.pitch_mrad * 1e-3 * et
+        lowered = " (lowered: large tilt)" if et < e * TILT_EXTRA else ""
+        text = f"heave drawn ×{e:,.0f}\nroll/pitch drawn ×{et:,.0f}{lowered}"   # two lines: in view at 1280×720
         if text != self._last.get("label"):
             self.factor_label.text = text
             self._last["label"] = text
