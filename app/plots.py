@@ -24,22 +24,23 @@ Y_AXIS_PX = 74  # room for the y tick labels ("-499.995", "-0.0015", "1.5e+3"): 
 
 
 def envelope(t: np.ndarray, ys: list[np.ndarray], buckets: int = BUCKETS) -> tuple[np.ndarray, list[np.ndarray]]:
-    """Min/max decimation to at most ``2*buckets`` points per series, aligned to the newest sample."""
+    """Min/max decimation to ``2*buckets`` points per series over *every* sample, oldest to
+    newest: the buckets are ``n/buckets`` samples long, rounded (their lengths differ by at
+    most one sample), so the chart spans the whole window. Each bucket is drawn as its min at
+    its first sample's time and its max at its middle sample's time."""
     n = len(t)
     if n <= 2 * buckets:
         return t, ys
-    m = n // buckets
-    k = buckets * m
-    tt = t[n - k:].reshape(buckets, m)
+    starts = np.round(np.linspace(0, n, buckets + 1)).astype(int)
+    first, ends = starts[:-1], starts[1:]
     tx = np.empty(2 * buckets)
-    tx[0::2] = tt[:, 0]
-    tx[1::2] = tt[:, m // 2]
+    tx[0::2] = t[first]
+    tx[1::2] = t[(first + ends) // 2]
     out = []
     for y in ys:
-        yy = y[n - k:].reshape(buckets, m)
         e = np.empty(2 * buckets)
-        e[0::2] = yy.min(axis=1)
-        e[1::2] = yy.max(axis=1)
+        e[0::2] = np.minimum.reduceat(y, first)
+        e[1::2] = np.maximum.reduceat(y, first)
         out.append(e)
     return tx, out
 

@@ -14,6 +14,7 @@ viser = pytest.importorskip("viser")
 from app import plots  # noqa: E402
 from app.dashboard import Dashboard  # noqa: E402
 from app.panels import SCENARIO_ONLY  # noqa: E402
+from app.request_queue import Kind  # noqa: E402
 from maglev_core.bearing.params import SPACE as BEARING  # noqa: E402
 
 
@@ -310,6 +311,34 @@ def test_time_plots_are_decimated_to_the_chart_width_with_envelopes(dash):
     run_for(dash, 0.3)
     data = current_plot(dash).handle.data
     assert len(data[0]) == 2 * plots.BUCKETS <= 300              # ≈ one point per pixel column
-    ix = dash.runs["bearing"].buffer.latest(int(0.05 / dash.runs["bearing"].sim.dt_s))["ix_A"]
-    covered = ix[-(len(ix) // plots.BUCKETS) * plots.BUCKETS:]   # whole buckets, aligned to the newest sample
-    assert data[1].max() == pytest.approx(covered.max()) and data[1].min() == pytest.approx(covered.min())
+    ix = dash.runs["bearing"].buffer.latest(int(round(0.05 / dash.runs["bearing"].sim.dt_s)))["ix_A"]
+    # every sample of the window is in a bucket, the oldest ones too
+    assert data[1].max() == pytest.approx(ix.max()) and data[1].min() == pytest.approx(ix.min())
+
+
+@pytest.mark.parametrize("window_s", [0.05, 0.2, 1.0, 2.0])
+@pytest.mark.parametrize("dt", [5e-5, 1e-4])
+def test_envelope_spans_the_whole_window(window_s, dt):
+    """The oldest samples are plotted too (the old decimation dropped up to 139 of them: a
+    0.05 s window began at -0.042 s), and each bucket keeps its extremes."""
+    n = int(round(window_s / dt))                       # as app/view_base.py cuts the window
+    t = np.arange(n) * dt
+    t = t - t[-1]
+    y = np.zeros(n)
+    y[0], y[-1], y[n // 2] = -3.0, 2.0, 5.0             # extremes at the oldest, newest, middle sample
+    tx, (e,) = plots.envelope(t, [y])
+    bin_s = window_s / plots.BUCKETS
+    assert len(tx) == 2 * plots.BUCKETS and np.all(np.diff(tx) >= 0)
+    assert -window_s <= tx[0] <= -window_s + bin_s
+    assert tx[-1] >= -bin_s
+    assert e[:2].min() == -3.0 and e.max() == 5.0 and e[-2:].max() == 2.0
+
+
+@pytest.mark.parametrize("window_s", [0.05, 0.2])
+def test_time_plot_starts_at_the_left_edge_of_the_window(dash, window_s):
+    dash.sim.command(Kind.WINDOW, window_s)
+    run_for(dash, window_s + 0.1)
+    assert dash.settings["bearing"].window_s == window_s
+    tx = current_plot(dash).handle.data[0]
+    assert len(tx) == 2 * plots.BUCKETS
+    assert tx[0] <= -window_s + window_s / plots.BUCKETS
