@@ -76,11 +76,36 @@ def ghost_series(label: str, color: str):
     return viser.uplot.Series(label=f"{label} ref", stroke=color + "70", width=2.5, dash=(6.0, 4.0))
 
 
-def _axes(big: bool = False) -> tuple:
+def _axes(big: bool = False, **y) -> tuple:
+    """x and y axis options (``y``: more options of the y axis, e.g. fixed splits)."""
     if not big:
-        return (viser.uplot.Axis(), viser.uplot.Axis(size=Y_AXIS_PX))
+        return (viser.uplot.Axis(), viser.uplot.Axis(size=Y_AXIS_PX, **y))
     font = f"{BIG_FONT_PX}px sans-serif"
-    return (viser.uplot.Axis(font=font, size=44, space=90), viser.uplot.Axis(font=font, size=96, space=40))
+    return (viser.uplot.Axis(font=font, size=44, space=90), viser.uplot.Axis(font=font, size=96, space=40, **y))
+
+
+def decade_label(v: float) -> str:
+    """A decade tick's label as uPlot writes numbers ("0.001", "1", "1,000"), 1e-4 / 1e5 beyond."""
+    k = round(math.log10(v))
+    if -3 <= k < 0:
+        return f"{v:.{-k}f}"
+    if 0 <= k <= 4:
+        return f"{v:,.0f}"
+    return f"1e{k}"
+
+
+def decade_axis(lo: float, hi: float, most: int = 7) -> dict:
+    """y axis options of a log chart from ``lo`` to ``hi`` (decades): a tick and grid line at
+    each decade only, a label on every decade (every 2nd, 3rd… when there are more than
+    ``most``, always the top one). Static ``splits`` and ``values``: uPlot's own log axis
+    draws a tick at 1…9 of every decade (a dense comb) and filters its labels by pixel
+    space; with fixed splits that filter dropped labels (the reviewer-audit)."""
+    k0, k1 = round(math.log10(lo)), round(math.log10(hi))
+    ks = list(range(k0, k1 + 1))
+    every = max(1, math.ceil(len(ks) / most))
+    splits = tuple(10.0 ** k for k in ks)
+    values = tuple(decade_label(10.0 ** k) if (k1 - k) % every == 0 else "" for k in ks)
+    return {"splits": splits, "values": values}
 
 
 class Styled:
@@ -241,13 +266,14 @@ class SpectrumPlot(Held):
         self.label = label
         self.floor = 1e-3 if self.gain != 1.0 else 1e-6
         self.top = 10 * self.floor
+        self._big = False
         self.reference: tuple[np.ndarray, list[np.ndarray]] | None = None   # held: (f, [amplitude])
         self._last: tuple[np.ndarray, list[np.ndarray]] | None = None
         self.handle = gui.add_uplot(
             data=(np.array([0.0, f_max_hz]), np.array([self.floor, self.floor])),
             series=self._series_specs(),
             title=f"Spectrum of {label} (last {seconds:g} s, Hann; held scale)",
-            axes=_axes(),
+            axes=self._axes(),
             scales=self._scales(),
             legend=viser.uplot.Legend(show=True),
             aspect=1.9,
@@ -259,13 +285,28 @@ class SpectrumPlot(Held):
         return (viser.uplot.Series(label="f [Hz]"), live, *extra)
 
     def _scales(self) -> dict:
+        # room above the top decade and below the bottom one (HEADROOM of the log range, as the
+        # time plots): a tick label on the chart's top edge is cut in half
+        room = 10.0 ** (HEADROOM * math.log10(self.top / self.floor))
         return {"x": viser.uplot.Scale(time=False, range=(0.0, self.f_max_hz)),
-                "y": viser.uplot.Scale(distr=3, auto=False, range=(self.floor, self.top))}
+                "y": viser.uplot.Scale(distr=3, auto=False, range=(self.floor / room, self.top * room))}
+
+    def _axes(self) -> tuple:
+        return _axes(self._big, **decade_axis(self.floor, self.top))
+
+    def style(self, big: bool) -> None:
+        self._big = big
+        super().style(big)
+        self.handle.axes = self._axes()
+
+    def _rescale(self) -> None:
+        self.handle.scales = self._scales()
+        self.handle.axes = self._axes()
 
     def reset_scale(self) -> None:
         """Start the held scale again (a reset or a preset)."""
         self.top = 10 * self.floor
-        self.handle.scales = self._scales()
+        self._rescale()
 
     def update(self, window: Traces, dt: float) -> None:
         x = window.get(self.key)
@@ -284,7 +325,7 @@ class SpectrumPlot(Held):
         peak = max(float(y.max()) for y in data[1:])
         if peak > self.top:        # the held scale only grows, in decades
             self.top = 10.0 ** math.ceil(math.log10(peak * 1.05))
-            self.handle.scales = self._scales()
+            self._rescale()
         self.handle.data = tuple(data)
 
 

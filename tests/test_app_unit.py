@@ -342,3 +342,22 @@ def test_time_plot_starts_at_the_left_edge_of_the_window(dash, window_s):
     tx = current_plot(dash).handle.data[0]
     assert len(tx) == 2 * plots.BUCKETS
     assert tx[0] <= -window_s + window_s / plots.BUCKETS
+
+
+def test_spectrum_axis_ticks_only_decades_with_every_label_inside_the_chart(dash):
+    """The log axis: a tick at each decade (uPlot's own drew 1…9 of every decade) and each
+    decade labelled, the top one below the chart's top edge (it was cut in half there)."""
+    sp = dash.views["bearing"].spectrum
+    run_for(dash, 0.3)
+    assert sp.top >= 100 * sp.floor                       # the 200/400/600 Hz lines grew the held scale
+    for big in (False, True):
+        sp.style(big)
+        y = sp.handle.axes[1]
+        assert y["splits"] == tuple(10.0 ** k for k in range(round(math.log10(sp.floor)), round(math.log10(sp.top)) + 1))
+        assert y["values"][0] == "0.001" and y["values"][-1] == plots.decade_label(sp.top) and "" not in y["values"]
+        assert y.get("font", "").startswith("16px") == big
+        lo, hi = sp.handle.scales["y"]["range"]
+        assert lo < sp.floor and hi > sp.top * 1.5       # room for half a label above the top tick
+    assert plots.decade_label(1000.0) == "1,000" and plots.decade_label(0.01) == "0.01"
+    many = plots.decade_axis(1e-3, 1e5)                   # 9 decades: every 2nd labelled, the top one too
+    assert many["values"][-1] == "1e5" and many["values"][1] == "" and sum(v != "" for v in many["values"]) == 5
