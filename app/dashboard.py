@@ -179,6 +179,8 @@ class Dashboard:
             self.payload_note.update(run.values)
         if sim is not None and (changed or state.frames % 6 == 0):
             self.status.content = self._status_text(state)
+            if self.presentation.present:
+                self.presentation.show_status(self._brief_status(state))
 
     def changed(self, event: Event, state: SimState) -> None:
         """What the sim thread did: values replaced, machine switched, building, error, action."""
@@ -197,7 +199,7 @@ class Dashboard:
                 self._hide_views()
                 self.controls.system.value = name
         elif event.what is Happened.BUILDING:
-            self.status.content = f"**{name}** · building the {name} simulator… (its compiled kernels load once)"
+            self._show_status(f"**{name}** · building the {name} simulator… (its compiled kernels load once)")
         elif event.what is Happened.ERROR:
             self._show_error(event.detail)
         elif event.what is Happened.ACTION:
@@ -214,13 +216,31 @@ class Dashboard:
         handler(request, state)
 
     # -- helpers (sim thread) ---------------------------------------------------------------
-    def _status_text(self, state: SimState) -> str:
+    def _show_status(self, text: str) -> None:
+        """The status line, on the main panel and (presentation mode) atop the plots panel."""
+        self.status.content = text
+        self.presentation.show_status(text)
+
+    def _brief_status(self, state: SimState) -> str:
+        """The status line's first line and the banner as one line of chips: what the plots
+        panel has room for above two charts at 1280×720 (presentation mode)."""
+        sim = state.run.sim
+        chips = {("now", "touchdown"): "red", ("now", "current limit"): "orange"}
+        items = [chip(chips.get((kind, what), "grey"), what.upper()) + f" {when}"
+                 for kind, what, when in self.banners[state.run.system.name].brief(sim.dt_s)]
+        return self._status_line(state) + ("\n\n" + " &nbsp; ".join(items) if items else "")
+
+    def _status_line(self, state: SimState) -> str:
         run, sim, stats = state.run, state.run.sim, state.stats
         rtf = stats["real_time_factor"]
         what = "running" if state.running else ("stopped by an error" if state.error else "paused")
-        line = (f"**{run.system.name}** · t = {sim.t_s:.3f} s · {what} · "
+        return (f"**{run.system.name}** · t = {sim.t_s:.3f} s · {what} · "
                 f"{'–' if not math.isfinite(rtf) else f'{rtf:.2f}'}× real time "
                 f"(set {state.speed:g}×) · {1 / sim.dt_s / 1000:g} kHz")
+
+    def _status_text(self, state: SimState) -> str:
+        run, sim = state.run, state.run.sim
+        line = self._status_line(state)
         status = sim.status()
         for kind, text in self.banners[run.system.name].lines(sim.dt_s):
             if text.startswith("in contact"):

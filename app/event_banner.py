@@ -68,14 +68,24 @@ class EpisodeTracker:
 
     def text(self, dt_s: float) -> str | None:
         """The banner text, or None when there is nothing to say."""
+        when = self.when(dt_s)
+        if when is None:
+            return None
+        if self.active:
+            return f"{self.now_text} ({when})"
+        return f"{self.past_text} {when}, {self.after_text}"
+
+    def when(self, dt_s: float, brief: bool = False) -> str | None:
+        """"since t = 2.41 s, 30.0 ms so far" (``brief``: "since t = 2.41 s") while it lasts,
+        then "for 0.03 s at t = 2.41 s"."""
         ep = self.episode
         if ep is None:
             return None
+        if brief and self.active:
+            return f"since t = {ep.start_t_s:.2f} s"
         secs = ep.samples * dt_s
         dur = f"{secs * 1e3:.1f} ms" if secs < 0.01 else f"{secs:.2f} s"
-        if self.active:
-            return f"{self.now_text} (since t = {ep.start_t_s:.2f} s, {dur} so far)"
-        return f"{self.past_text} for {dur} at t = {ep.start_t_s:.2f} s, {self.after_text}"
+        return f"since t = {ep.start_t_s:.2f} s, {dur} so far" if self.active else f"for {dur} at t = {ep.start_t_s:.2f} s"
 
 
 class EventBanner:
@@ -94,6 +104,16 @@ class EventBanner:
     def update(self, t_s: float, status: dict, dt_s: float) -> None:
         self.contact.update(t_s, status.get("touchdown_samples"), dt_s)
         self.saturation.update(t_s, status.get("saturated_samples"), dt_s)
+
+    def brief(self, dt_s: float) -> list[tuple[str, str, str]]:
+        """[(kind, what, when)], one short item per episode, contact first (presentation mode)."""
+        out = []
+        for tr, now, past in ((self.contact, "touchdown", "touched down"),
+                              (self.saturation, "current limit", "saturated")):
+            when = tr.when(dt_s, brief=True)
+            if when is not None:
+                out.append(("now", now, when) if tr.active else ("past", past, when))
+        return out
 
     def lines(self, dt_s: float) -> list[tuple[str, str]]:
         """[(kind, text)] with kind "now" or "past", contact first."""

@@ -11,6 +11,9 @@ request). Presentation mode:
 * chart text is ≥ 16 px: axis tick labels through uPlot's ``font`` (canvas text), titles and
   legends through a style sheet (viser's markdown renders raw HTML, ``<style>`` included);
 * the figures tables move below the charts;
+* the status line (running / paused, machine, speed) and the touchdown / saturation banner,
+  on the folded main panel, are mirrored at the top of the plots panel (:meth:`show_status`,
+  sim thread), so the room sees "paused" or "touchdown" without opening the controls;
 * the theme follows the "dark theme" checkbox, which is on the main panel in both modes.
 """
 
@@ -29,7 +32,7 @@ PRESENT_WIDTH_PX = 700
 #: chart aspect (width / height of the plotting area): two charts with title and legend fit
 #: in 720 px at the presentation width
 NORMAL_ASPECT = 1.9
-PRESENT_ASPECT = 3.3
+PRESENT_ASPECT = 4.2
 FONT_PX = 16
 
 #: the plots panel in the page: viser docks it left (``dock_left``) and marks its region
@@ -64,7 +67,9 @@ class Presentation:
     toggle: Any
     dark: Any
     style: Any
+    status: Any                                     # the status line's copy in the plots panel
     present: bool = False
+    status_text: str = ""                           # the status line's text (written when shown)
     charts: list = field(default_factory=list)      # objects with .style(big: bool)
     figures: list = field(default_factory=list)     # markdown handles shown beside the charts
     _orders: dict = field(default_factory=dict)     # their original order
@@ -75,12 +80,13 @@ class Presentation:
         gui = server.gui
         with plots_tab:    # the style sheet where it is always rendered (the controls may be folded)
             style = gui.add_html("")
+            status = gui.add_markdown("", visible=False)
         toggle = gui.add_checkbox("presentation mode", present,
                                   hint="Large charts and text for a projector (also: maglev dashboard --present).")
         dark_cb = gui.add_checkbox("dark theme", dark, hint="Dark page and charts.")
         toggle.on_update(lambda e: requests.command(Kind.PRESENT, bool(toggle.value)))
         dark_cb.on_update(lambda e: requests.command(Kind.DARK, bool(dark_cb.value)))
-        return cls(server, panel, toggle, dark_cb, style)
+        return cls(server, panel, toggle, dark_cb, style, status)
 
     def register(self, charts: Iterable[Any], figures: Iterable[Any]) -> None:
         """Charts to restyle and figures to move below them; registered while presentation mode
@@ -95,6 +101,12 @@ class Presentation:
                 c.style(True)
             self._place_figures()
 
+    def show_status(self, text: str) -> None:
+        """The status line's text (sim thread): copied to the plots panel while it is shown."""
+        if self.present and text != self.status_text:
+            self.status.content = text
+        self.status_text = text
+
     def apply(self, on: bool) -> None:
         """Switch presentation mode (sim thread, or the main thread before it starts)."""
         self.present = on
@@ -106,6 +118,9 @@ class Presentation:
             self.server.gui.main_panel.expand()
         self.panel.set_width(PRESENT_WIDTH_PX if on else NORMAL_WIDTH_PX)
         self.style.content = PRESENT_CSS if on else ""
+        if on:
+            self.status.content = self.status_text
+        self.status.visible = on
         self._style_charts(on)
 
     def _style_charts(self, on: bool) -> None:

@@ -156,6 +156,50 @@ def test_presentation_mode_two_charts_in_view_with_16px_text(live, fresh):
     dash.sim.command("dark", False)
 
 
+#: the status line's copy in the plots panel: its text, whether it is in view, its font size
+STATUS_JS = """(pattern) => { const region = document.querySelector('[data-dock-region="left"]');
+  const re = new RegExp(pattern), w = document.createTreeWalker(region, NodeFilter.SHOW_TEXT);
+  while (w.nextNode()) { const e = w.currentNode.parentElement, r = e.getBoundingClientRect();
+    if (!re.test(w.currentNode.textContent) || r.width === 0) continue;
+    return {text: w.currentNode.textContent, px: parseFloat(getComputedStyle(e).fontSize),
+            in_view: r.top >= 0 && r.bottom <= innerHeight && r.left >= 0 && r.right <= innerWidth}; }
+  return null; }"""
+
+
+def test_presentation_mode_shows_the_status_and_the_touchdown_banner_above_the_charts(live, fresh):
+    """The controls are folded in presentation mode: the status line (running / paused) and the
+    touchdown banner are shown at the top of the plots panel, large, with two charts still in view."""
+    server, dash = live
+    dash.sim.command("present", True)
+    assert wait_until(lambda: dash.presentation.present)
+
+    def status(pattern):
+        fresh.evaluate("() => document.querySelectorAll('*').forEach(e => { if (e.scrollTop) e.scrollTop = 0; })")
+        return fresh.evaluate(STATUS_JS, pattern)
+
+    def shown(pattern):
+        s = status(pattern)
+        return s is not None and s["in_view"] and s["px"] >= 16
+
+    assert wait_until(lambda: shown(r"running")), status(r"running")
+    dash.sim.command("pause")
+    assert wait_until(lambda: shown(r"paused")), status(r"paused")
+    dash.sim.command("run")
+    # unstable gains (k_g far beyond its limit, no lift-off logic): the rotor stays down
+    dash.requests.set_param("bearing", "liftoff_logic", False)
+    dash.requests.set_param("bearing", "kg", 3000.0)
+    assert wait_until(lambda: shown(r"^TOUCHDOWN$")), status(r"TOUCH")
+    assert "since t = " in fresh.evaluate(STATUS_JS, r"since t = ")["text"]
+    assert wait_until(lambda: len([c for c in fresh.evaluate(CHARTS_JS) if c["top"] >= 0
+                                   and c["bottom"] <= VIEW["height"] and c["bottom"] - c["top"] > 100]) >= 2), \
+        fresh.evaluate(CHARTS_JS)
+    small = [t for t in fresh.evaluate(PANEL_TEXT_JS) if t["px"] < 16]
+    assert not small, small
+    dash.sim.command("paper_values")
+    dash.sim.command("present", False)
+    assert wait_until(lambda: not dash.presentation.present and status(r"TOUCHDOWN|running") is None)
+
+
 def test_labels_contain_no_raw_snake_case_names(live, fresh):
     fresh.get_by_role("tab", name="controls").click()
     texts = set(fresh.evaluate("""() => { const out = [];

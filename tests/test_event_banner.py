@@ -39,3 +39,15 @@ def test_saturation_is_reported_separately_and_reset_clears():
     assert lines == [("now", "amplifier at its current limit now (since t = 1.00 s, 0.10 s so far)")]
     # a reset: counters and time start again
     assert _feed(b, 0.0, 0, 0) == []
+
+
+def test_brief_items_for_presentation_mode_name_the_event_and_its_time():
+    b = EventBanner()
+    _feed(b, 1.0, 0, 0)
+    _feed(b, 2.44, 600, 2000)
+    assert b.brief(DT) == [("now", "touchdown", "since t = 2.41 s"), ("now", "current limit", "since t = 2.34 s")]
+    _feed(b, 2.47, 600, 2000)
+    assert b.brief(DT) == [("past", "touched down", "for 0.03 s at t = 2.41 s"),
+                           ("past", "saturated", "for 0.10 s at t = 2.34 s")]
+    _feed(b, 2.47 + 1.1 * CLEAR_AFTER_S, 600, 2000)
+    assert b.brief(DT) == []
