@@ -67,7 +67,7 @@ def amplitude_spectrum(x: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray
     return np.fft.rfftfreq(n, dt), amp
 
 
-HEADROOM = 0.06       # of the y range, above the top tick and below the bottom one
+HEADROOM = 0.10       # of the y range, above the top tick and below the bottom one (half a 16 px label in a presentation chart's ~117 px plot)
 BIG_FONT_PX = 16       # presentation mode (app/presentation.py): tick labels ≥ 16 px
 
 
@@ -81,7 +81,7 @@ def _axes(big: bool = False, **y) -> tuple:
     if not big:
         return (viser.uplot.Axis(), viser.uplot.Axis(size=Y_AXIS_PX, **y))
     font = f"{BIG_FONT_PX}px sans-serif"
-    return (viser.uplot.Axis(font=font, size=44, space=90), viser.uplot.Axis(font=font, size=96, space=40, **y))
+    return (viser.uplot.Axis(font=font, size=44, space=90), viser.uplot.Axis(font=font, size=96, space=28, **y))   # y: ≥ 3 labelled ticks in a flat presentation chart
 
 
 def decade_label(v: float) -> str:

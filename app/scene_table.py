@@ -117,7 +117,7 @@ class TableScene:
         et = tilt_factor(e * TILT_EXTRA, edge_m, 0.9 * self.g.drawn_gap, self._last.get("tilt_factor"))
         self._last["tilt_factor"] = et
         ra, pb = f.roll_mrad * 1e-3 * et, f.pitch_mrad * 1e-3 * et
-        lowered = " (lowered: large tilt)" if et < e * TILT_EXTRA else ""
+        lowered = "\n(lowered: large tilt)" if et < e * TILT_EXTRA else ""   # own line: stays in view
         text = f"heave drawn ×{e:,.0f}\nroll/pitch drawn ×{et:,.0f}{lowered}"   # two lines: in view at 1280×720
         if text != self._last.get("label"):
             self.factor_label.text = text
