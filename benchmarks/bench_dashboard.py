@@ -169,9 +169,10 @@ new MutationObserver((_, obs) => {
 """
 
 
-def gpu_process_cpu_s() -> float:
-    """CPU seconds used so far by this process's Chromium GPU processes: with software WebGL
-    (SwiftShader) that is where a 3D frame is drawn, while the page's main thread waits."""
+def chromium_cpu_s() -> dict[str, float]:
+    """CPU seconds so far of this process's Chromium processes, by type (gpu, renderer, other).
+    With software WebGL (SwiftShader) the GPU process is where a 3D frame is drawn, while the
+    page's main thread waits."""
     kids: dict[int, list[int]] = {}
     for d in os.listdir("/proc"):
         if d.isdigit():
@@ -180,18 +181,21 @@ def gpu_process_cpu_s() -> float:
                     kids.setdefault(int(fh.read().rsplit(")", 1)[1].split()[1]), []).append(int(d))
             except OSError:
                 pass
-    total, todo = 0.0, [os.getpid()]
+    out: dict[str, float] = {}
+    todo = [os.getpid()]
     while todo:
         for c in kids.get(todo.pop(), []):
             todo.append(c)
             try:
                 with open(f"/proc/{c}/cmdline", "rb") as fh:
-                    gpu = b"--type=gpu-process" in fh.read()
+                    cmd = fh.read()
             except OSError:
                 continue
-            if gpu:
-                total += process_cpu_s(c)
-    return total
+            if b"chromium" not in cmd:
+                continue
+            kind = "gpu" if b"--type=gpu-process" in cmd else "renderer" if b"--type=renderer" in cmd else "other"
+            out[kind] = out.get(kind, 0.0) + process_cpu_s(c)
+    return out
 
 
 def process_cpu_s(pid: int) -> float:
@@ -372,9 +376,9 @@ def main() -> int:
         run = dash.runs["bearing"]
         counter.reset()
         t_sim0, f0, c0, w0 = run.sim.t_s, sim.frames, time.process_time(), time.perf_counter()
-        g0 = gpu_process_cpu_s()
+        g0 = chromium_cpu_s().get("gpu", 0.0)
         busy = pg.evaluate(BUSY_JS, min(args.seconds, 8.0))   # the page, while the server runs
-        busy["gpu_ms"] = 1000 * (gpu_process_cpu_s() - g0) / max(1.0, busy["frames3d"] * min(args.seconds, 8.0))
+        busy["gpu_ms"] = 1000 * (chromium_cpu_s().get("gpu", 0.0) - g0) / max(1.0, busy["frames3d"] * min(args.seconds, 8.0))
         time.sleep(max(0.0, args.seconds - (time.perf_counter() - w0)))
         t_sim1, f1, c1, w1 = run.sim.t_s, sim.frames, time.process_time(), time.perf_counter()
         per_frame = {k: (counter.n[k] / (f1 - f0), counter.bytes[k] / (f1 - f0)) for k in counter.n}

@@ -63,33 +63,6 @@ MEASURE_JS = """async (secs) => {
 }"""
 
 
-def chromium_cpu_s() -> dict[str, float]:
-    """CPU seconds so far of this process's Chromium processes, by type (gpu, renderer, other)."""
-    kids: dict[int, list[int]] = {}
-    for d in os.listdir("/proc"):
-        if d.isdigit():
-            try:
-                with open(f"/proc/{d}/stat") as fh:
-                    kids.setdefault(int(fh.read().rsplit(")", 1)[1].split()[1]), []).append(int(d))
-            except OSError:
-                pass
-    out: dict[str, float] = {}
-    todo = [os.getpid()]
-    while todo:
-        for c in kids.get(todo.pop(), []):
-            todo.append(c)
-            try:
-                with open(f"/proc/{c}/cmdline", "rb") as fh:
-                    cmd = fh.read()
-            except OSError:
-                continue
-            if b"chromium" not in cmd:
-                continue
-            kind = "gpu" if b"--type=gpu-process" in cmd else "renderer" if b"--type=renderer" in cmd else "other"
-            out[kind] = out.get(kind, 0.0) + B.process_cpu_s(c)
-    return out
-
-
 def steps(root: str):
     """(name, change, undo) for each part of the scene."""
     def nodes(handles, prefixes):
@@ -161,9 +134,9 @@ def main() -> int:
                 on, off = table[name]
                 on(handles)
                 time.sleep(1.0)
-                c0 = chromium_cpu_s()
+                c0 = B.chromium_cpu_s()
                 m = pg.evaluate(MEASURE_JS, args.seconds)
-                c1 = chromium_cpu_s()
+                c1 = B.chromium_cpu_s()
                 off(handles)
                 n = max(m["n3d"], 1)
                 gpu = 1000 * (c1.get("gpu", 0) - c0.get("gpu", 0)) / n
