@@ -116,8 +116,12 @@ class Styled:
     def style(self, big: bool) -> None:
         from .presentation import NORMAL_ASPECT, PRESENT_ASPECT  # noqa: PLC0415 - no cycle at import
 
-        self.handle.axes = _axes(big)
+        self.handle.axes = self.axes_for(big)
         self.handle.aspect = PRESENT_ASPECT if big else NORMAL_ASPECT
+
+    def axes_for(self, big: bool) -> tuple:
+        """The chart's axes in the normal (``big`` False) or presentation look."""
+        return _axes(big)
 
 
 class Held(Styled):
@@ -273,7 +277,7 @@ class SpectrumPlot(Held):
             data=(np.array([0.0, f_max_hz]), np.array([self.floor, self.floor])),
             series=self._series_specs(),
             title=f"Spectrum of {label} (last {seconds:g} s, Hann; held scale)",
-            axes=self._axes(),
+            axes=self.axes_for(False),
             scales=self._scales(),
             legend=viser.uplot.Legend(show=True),
             aspect=1.9,
@@ -291,17 +295,16 @@ class SpectrumPlot(Held):
         return {"x": viser.uplot.Scale(time=False, range=(0.0, self.f_max_hz)),
                 "y": viser.uplot.Scale(distr=3, auto=False, range=(self.floor / room, self.top * room))}
 
-    def _axes(self) -> tuple:
-        return _axes(self._big, **decade_axis(self.floor, self.top))
+    def axes_for(self, big: bool) -> tuple:
+        return _axes(big, **decade_axis(self.floor, self.top))
 
     def style(self, big: bool) -> None:
-        self._big = big
+        self._big = big      # the look _rescale keeps
         super().style(big)
-        self.handle.axes = self._axes()
 
     def _rescale(self) -> None:
         self.handle.scales = self._scales()
-        self.handle.axes = self._axes()
+        self.handle.axes = self.axes_for(self._big)
 
     def reset_scale(self) -> None:
         """Start the held scale again (a reset or a preset)."""
