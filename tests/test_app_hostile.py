@@ -192,13 +192,16 @@ def hostile(live):
     c.close()
 
 
-def refused_with_message(dash, client: Client, n_before: int, needle: str) -> list[dict]:
+def refused_with_message(dash, client: Client, n_before: int, needle: str,
+                         also=lambda msgs: True) -> list[dict]:
+    """The messages up to the refusal's notification (and until ``also(messages)`` holds: the
+    snap-back is broadcast, the note is sent to one tab, so they may arrive in either order)."""
     assert wait_until(lambda: len(dash.guard.refusals) > n_before), "not refused"
     def has_note(msgs):
         return any(needle in (m.get("props", {}).get("body", "") + m.get("props", {}).get("title", ""))
                    for m in msgs if "Notification" in str(m.get("type")))
 
-    msgs = client.drain_until(has_note)
+    msgs = client.drain_until(lambda msgs: has_note(msgs) and also(msgs))
     notes = [m for m in msgs if "Notification" in str(m.get("type"))]
     assert any(needle in (m.get("props", {}).get("body", "") + m.get("props", {}).get("title", ""))
                for m in notes), (needle, notes)
@@ -217,10 +220,13 @@ def test_preset_outside_the_list_is_refused(hostile, tmp_path, value):
     kp = dash.runs["bearing"].values["kp"]
     n = len(dash.guard.refusals)
     c.send_value(uuid_of(dash.controls.preset), value)
-    msgs = refused_with_message(dash, c, n, "not one of this list")
+
+    def snaps(msgs):
+        return [m for m in msgs if m.get("type") == "GuiUpdateMessage" and m.get("uuid") == uuid_of(dash.controls.preset)]
+    msgs = refused_with_message(dash, c, n, "not one of this list", also=snaps)
     assert dash.runs["bearing"].values["kp"] == kp
     assert dash.controls.preset.value in dash.presets.labels
-    snap = [m for m in msgs if m.get("type") == "GuiUpdateMessage" and m.get("uuid") == uuid_of(dash.controls.preset)]
+    snap = snaps(msgs)
     assert snap and snap[-1]["updates"]["value"] == dash.controls.preset.value   # snapped back, every tab
     assert "Traceback" not in dash.error.content and not dash.error.visible
 

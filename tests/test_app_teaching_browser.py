@@ -232,8 +232,10 @@ def test_reference_trace_stays_after_a_gain_change(live, fresh):
     fresh.get_by_role("tab", name="plots").click()
     f0 = dash.sim.frames
     assert wait_until(lambda: dash.sim.frames > f0 + 30)
-    assert "i_x [A] ref" in _legend_labels(fresh, "Coil current [A]")
-    assert fresh.get_by_text("Reference", exact=False).first.is_visible()
+    # still there 30 frames on (polled: the page may be mid-redraw of a chart when it is read;
+    # a reference dropped by the gain change would never come back and fail this wait)
+    assert wait_until(lambda: "i_x [A] ref" in (_legend_labels(fresh, "Coil current [A]") or []))
+    assert wait_until(lambda: fresh.get_by_text("Reference", exact=False).first.is_visible())
     # every chart is drawn at the panel's width again after the series change (viser's uPlot
     # sometimes left one at its legend's width, 40-80 px; MachineView.relayout_charts)
     assert wait_until(lambda: _chart_widths_ok(fresh)), fresh.evaluate(CHARTS_JS)

@@ -104,11 +104,23 @@ def test_3d_view_pixels_show_the_tilt(live, page):
         assert wait_until(settled, timeout=60.0, dt=0.3)
         return shots[-1]
 
+    def tilt_diff(exaggeration) -> int:
+        """Pixels the tilt changes at one exaggeration: flat, tilted, flat again; counted only
+        when the second flat matches the first (so the first shot was of this pose, not of the
+        live run still on screen, and nothing else changed meanwhile); else once more."""
+        flat = show(60.5, 60.5, exaggeration)
+        for _ in range(4):
+            tilted = show(90.5, 30.5, exaggeration, flat)
+            again = show(60.5, 60.5, exaggeration, tilted)
+            d, noise = diff(flat, tilted), diff(flat, again)
+            if noise <= max(50, d // 10):
+                return d
+            print(f"×{exaggeration:g}: the flat pose changed by {noise} px between shots; again")
+            flat = again
+        raise AssertionError(f"the 3D view did not come back to the same flat pose at ×{exaggeration:g}")
+
     ex = scene.default_exaggeration
-    flat = show(60.5, 60.5, ex)
-    tilted = show(90.5, 30.5, ex, flat)
-    flat60 = show(60.5, 60.5, 60.0, tilted)
-    tilted60 = show(90.5, 30.5, 60.0, flat60)
-    d_default, d_60 = diff(flat, tilted), diff(flat60, tilted60)
+    d_default = tilt_diff(ex)
+    d_60 = tilt_diff(60.0)
     print(f"3D pixels changed by the tilt: {d_default} at ×{ex:g}, {d_60} at ×60")
     assert d_default > 150 and d_60 > d_default
