@@ -3,7 +3,7 @@
 A frame carries many samples (20 kHz simulation, ~30 frames/s): time plots are
 decimated with min/max envelopes (every bucket keeps its extremes, so a 200 Hz ripple
 never aliases into a slow wave); the spectrum uses a Hann window over a whole window
-of samples; the orbit is a small raster image of every sample of the window.
+of samples. The orbit chart is app/orbit_chart.py (its view: :class:`OrbitZoom`, here).
 """
 
 from __future__ import annotations
@@ -347,7 +347,7 @@ def nice_ceil(x: float) -> float:
 class OrbitZoom:
     """An auto-scaled view of an orbit (x, y in µm): a half-width in 1-2-5 steps and a centre
     near the orbit, with hysteresis so it does not breathe every frame; once the orbit needs
-    more than ``full_um`` the view is ``±full_um`` around 0. Used by the orbit chart below and
+    more than ``full_um`` the view is ``±full_um`` around 0. Used by the orbit chart (app/orbit_chart.py) and
     by the 3D orbit detail (app/orbit_inset.py)."""
 
     MIN_HALF_UM = 0.05     # never zoom in further than ±0.05 µm
@@ -382,82 +382,3 @@ class OrbitZoom:
             if self._fits(x_um, y_um, 0.95):
                 return
             lim = nice_ceil(lim * 1.01)
-
-
-class OrbitScope:
-    """The rotor orbit (x, y in µm) as a raster image; every sample of the window is drawn.
-
-    The view auto-scales to the orbit (:class:`OrbitZoom`: 1-2-5 steps, centred near the
-    orbit, with hysteresis so it does not breathe every frame): a 1 µm vibration around a
-    60 µm offset fills the view instead of being a dot inside the ±150 µm clearance. The red
-    circle is the backup-bearing clearance, drawn where it passes through the view; once the
-    orbit needs more than the clearance the view is the whole clearance (±1.2×), centred.
-    The label says the scale and the centre.
-    """
-
-    SIZE = 180
-
-    def __init__(self, gui: viser.GuiApi, limit_um: float, title: str = "Rotor orbit x–y"):
-        self.title = title
-        self.zoom = OrbitZoom(limit_um)              # the whole clearance view: ±1.2× clearance
-        self.clearance_um = self.zoom.full_um / 1.2
-        self._bg_key: tuple | None = None
-        self._bg = self._background()
-        self.handle = gui.add_image(self._bg, label=self._label(), format="png")
-        self._label_sent = self.handle.label
-
-    @property
-    def limit_um(self) -> float:
-        return self.zoom.limit_um
-
-    @property
-    def center_um(self) -> tuple[float, float]:
-        return self.zoom.center_um
-
-    @property
-    def full_um(self) -> float:
-        return self.zoom.full_um
-
-    def fit(self, x_um: np.ndarray, y_um: np.ndarray) -> None:
-        self.zoom.fit(x_um, y_um)
-
-    def _label(self) -> str:
-        cx, cy = self.center_um
-        where = "" if (cx, cy) == (0.0, 0.0) else f" around x = {cx:g}, y = {cy:g} µm"
-        return (f"{self.title}: ±{self.limit_um:g} µm{where} (auto scale; "
-                f"red circle: backup-bearing clearance {self.clearance_um:g} µm)")
-
-    def _background(self) -> np.ndarray:
-        key = (self.limit_um, self.center_um)
-        if key == self._bg_key:
-            return self._bg
-        n, lim = self.SIZE, self.limit_um
-        cx, cy = self.center_um
-        px_um = 2 * lim / n
-        j, i = np.mgrid[0:n, 0:n]
-        xw = cx - lim + (i + 0.5) * px_um                 # world µm of each pixel column / row
-        yw = cy + lim - (j + 0.5) * px_um
-        bg = np.full((n, n, 3), 250, np.uint8)
-        bg[(i == n // 2) | (j == n // 2)] = (225, 225, 225)                  # centre of the view
-        bg[(np.abs(xw) < 0.5 * px_um) | (np.abs(yw) < 0.5 * px_um)] = (170, 170, 170)   # x = 0, y = 0
-        bg[np.abs(np.hypot(xw, yw) - self.clearance_um) < 0.8 * px_um] = (220, 60, 50)  # clearance
-        self._bg, self._bg_key = bg, key
-        return bg
-
-    def update(self, x_um: np.ndarray, y_um: np.ndarray) -> None:
-        self.fit(x_um, y_um)
-        n, lim = self.SIZE, self.limit_um
-        cx, cy = self.center_um
-        img = self._background().copy()
-        if len(x_um):
-            scale = n / (2 * lim)
-            px = np.clip(((x_um - cx + lim) * scale).astype(int), 0, n - 1)
-            py = np.clip(((cy + lim - y_um) * scale).astype(int), 0, n - 1)
-            img[py, px] = (30, 80, 200)
-            qx, qy = px[-1], py[-1]
-            img[max(qy - 2, 0):qy + 3, max(qx - 2, 0):qx + 3] = (0, 0, 0)
-        self.handle.image = img
-        label = self._label()
-        if label != self._label_sent:          # send only when the scale changed
-            self.handle.label = label
-            self._label_sent = label

@@ -78,6 +78,7 @@ class MachineView:
     figures: Any                      # the live figures (markdown handle)
     time_plots: list                  # app.plots.TimePlot
     spectrum: Any = None              # app.plots.SpectrumPlot, if the view has one
+    orbit_charts: tuple = ()          # app.orbit_chart.OrbitScope: presentation mode restyles them too
     analysis_folder: Any = None       # where attach_analysis puts the stability panel
     stability: Any = None             # the stability panel (update(values) every frame)
     _frames = 0                       # frames published (figures and orbits every few)

@@ -20,7 +20,8 @@ from maglev_core.rotor.scenario import CHANNELS
 
 from . import tours
 from .panels import Requests, tour_in_controls
-from .plots import OrbitScope, Series, TimePlot, TimePlotSpec
+from .orbit_chart import OrbitScope
+from .plots import Series, TimePlot, TimePlotSpec
 from .scene_rotor import RotorFrame, RotorScene
 from .sim_thread import Run
 from .view_base import MachineView, Tabs, ViewSettings, _fmt, _status_flags
@@ -53,6 +54,7 @@ class RotorView(MachineView):
                                                   visible=False)
             limit = 1.2 * float(values["clearance_um"])
             self.orbits = {end: OrbitScope(gui, limit, title=f"Orbit at bearing {end}") for end in "AB"}
+            self.orbit_charts = list(self.orbits.values())
             available = self._channels(run)
             self.time_plots = [
                 TimePlot(gui, TimePlotSpec("Coil currents [A]", tuple(

@@ -12,7 +12,8 @@ from maglev_core.bearing.scenario import live_metrics
 
 from . import tours
 from .panels import Requests, group_folder, tour_in_controls
-from .plots import OrbitScope, Series, SpectrumPlot, TimePlot, TimePlotSpec
+from .orbit_chart import OrbitScope
+from .plots import Series, SpectrumPlot, TimePlot, TimePlotSpec
 from .scene_bearing import BearingFrame, BearingScene
 from .sim_thread import Run
 from .view_base import MachineView, Tabs, ViewSettings, _fmt, _status_flags
@@ -45,6 +46,7 @@ class BearingView(MachineView):
             ]
             self.spectrum = SpectrumPlot(gui, "ix_A", "i_x [A]", seconds=0.1, f_max_hz=1500.0)
             self.orbit = OrbitScope(gui, limit_um=1.2 * float(values["clearance_um"]))
+            self.orbit_charts = [self.orbit]
 
     def attach_analysis(self, worker: Any) -> None:
         """Fill the analysis folder (main thread, before the sim thread starts): badge,

@@ -223,11 +223,6 @@ def test_switch_to_the_table_step_and_push(dash):
     assert dash.sim.active == "bearing" and dash.views["bearing"].scene.frame.visible
 
 
-class _FakeImageGui:
-    def add_image(self, image, label, format):  # noqa: A002 - viser's name
-        return type("Image", (), {"image": image, "label": label})()
-
-
 def test_3d_orbit_detail_magnifies_the_orbit_around_its_centre_and_states_its_factor():
     """The 3D inset's detail (app/orbit_inset.py): a 10 µm orbit at the 60 µm offset, a few
     pixels at the clearance circle's scale, is drawn ≥ 10× larger around its centre, inside
@@ -257,28 +252,6 @@ def test_3d_orbit_detail_magnifies_the_orbit_around_its_centre_and_states_its_fa
         assert "whole clearance" in d.label.text
     finally:
         server.stop()
-
-
-def test_orbit_view_zooms_to_the_orbit_and_shows_the_clearance_when_it_fits():
-    orbit = plots.OrbitScope(_FakeImageGui(), limit_um=1.2 * 150.0)
-    t = np.arange(0, 0.05, 5e-5)
-
-    def circle(cx, cy, r):
-        return cx + r * np.cos(2 * np.pi * 200 * t), cy + r * np.sin(2 * np.pi * 200 * t)
-
-    orbit.update(*circle(60.0, 60.0, 1.0))          # µm vibration around the PM-bias offset
-    assert orbit.limit_um <= 2.0 and orbit.center_um == (60.0, 60.0)
-    px = np.argwhere(np.all(orbit.handle.image == (30, 80, 200), axis=-1))
-    assert np.ptp(px[:, 0]) > 0.3 * orbit.SIZE      # the 2 µm orbit spans the image, not a dot
-    assert "±2 µm" in orbit.handle.label and "x = 60" in orbit.handle.label
-    red = np.all(orbit.handle.image == (220, 60, 50), axis=-1)
-    assert not red.any()                            # the clearance circle is far outside the view
-    label = orbit.handle.label
-    orbit.update(*circle(60.2, 60.0, 1.1))          # small change: the view stays (no breathing)
-    assert orbit.handle.label == label
-    orbit.update(*circle(0.0, 0.0, 400.0))          # touchdown-size orbit: the whole clearance view
-    assert orbit.limit_um == pytest.approx(180.0) and orbit.center_um == (0.0, 0.0)
-    assert np.all(orbit.handle.image == (220, 60, 50), axis=-1).sum() > 200
 
 
 def test_a_published_frame_sends_only_what_changed(dash):
