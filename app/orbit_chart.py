@@ -7,7 +7,8 @@ and in presentation mode), so its text is the size it was drawn at:
   the view is zoomed around the bearing's off-centre orbit), axis titles "x [µm]" and "y [µm]";
 * the backup-bearing clearance circle (red), where it passes through the view;
 * every sample of the plot window as the trail (blue) and the newest one (black);
-* a square plotting area; text 14 px (normal) and 18 px (presentation mode, :meth:`OrbitScope.style`).
+* a square plotting area; text 14 px (normal) and 18 px (presentation mode, :meth:`OrbitScope.style`);
+  the page's light or dark theme (:meth:`OrbitScope.set_dark`: the same indices, another palette).
 
 The view is :class:`app.plots.OrbitZoom` (1-2-5 half-widths, centred near the orbit, with
 hysteresis). Why a raster and not vector lines: the trail is every sample of the window (up
@@ -57,18 +58,27 @@ class Look:
 NORMAL = Look(font_px=14, width_px=376, max_plot_px=300, dot_px=1, now_px=6, circle_px=1.6)
 BIG = Look(font_px=18, width_px=660, max_plot_px=430, dot_px=2, now_px=9, circle_px=2.4)
 
-# -- the palette: one byte per pixel --------------------------------------------------------
+# -- the palette: one byte per pixel, the same indices in the light and the dark theme --------
 N_GREY = 64                    # background (index 0) to text (63)
-BG_RGB, TEXT_RGB, RED_RGB = np.array((255, 255, 255)), np.array((25, 25, 25)), np.array((215, 45, 40))
-RED0, N_RED = N_GREY, 16       # background blended to red
-BLUE, BLACK = RED0 + N_RED, RED0 + N_RED + 1
+RED0, N_RED = N_GREY, 16       # background blended to the clearance's red
+BLUE, BLACK = RED0 + N_RED, RED0 + N_RED + 1     # the trail, the newest sample ("black": the text colour)
 GRID, ZERO, FRAME = 6, 24, 36  # grey indices
-PALETTE = np.zeros((256, 3), np.uint8)
-PALETTE[:N_GREY] = np.round(BG_RGB + np.linspace(0, 1, N_GREY)[:, None] * (TEXT_RGB - BG_RGB))
-PALETTE[RED0:RED0 + N_RED] = np.round(BG_RGB + np.linspace(0, 1, N_RED)[:, None] * (RED_RGB - BG_RGB))
-PALETTE[BLUE] = (30, 80, 200)
-PALETTE[BLACK] = (0, 0, 0)
-_PALETTE_BYTES = PALETTE.tobytes()
+
+
+def palette(dark: bool) -> np.ndarray:
+    """RGB of each index: on the page's white, or on its dark background (Mantine's #242424)."""
+    bg, text, red, trail = (((36, 36, 36), (235, 235, 235), (255, 107, 107), (116, 192, 252)) if dark else
+                            ((255, 255, 255), (25, 25, 25), (215, 45, 40), (30, 80, 200)))
+    bg, text, red = np.array(bg, float), np.array(text, float), np.array(red, float)
+    pal = np.zeros((256, 3), np.uint8)
+    pal[:N_GREY] = np.round(bg + np.linspace(0, 1, N_GREY)[:, None] * (text - bg))
+    pal[RED0:RED0 + N_RED] = np.round(bg + np.linspace(0, 1, N_RED)[:, None] * (red - bg))
+    pal[BLUE], pal[BLACK] = trail, text
+    return pal
+
+
+PALETTES = {False: palette(False), True: palette(True)}
+PALETTE = PALETTES[False]
 PNG_LEVEL = 3                  # zlib level: a few kB per frame at ~1-3 ms (benchmarks/bench_orbit.py)
 
 
@@ -121,6 +131,7 @@ class OrbitScope:
         self.zoom = OrbitZoom(limit_um)              # the whole clearance view: ±1.2× clearance
         self.clearance_um = self.zoom.full_um / 1.2
         self.look = NORMAL
+        self.dark = False
         self._bg_key: tuple | None = None
         self._last: tuple[np.ndarray, np.ndarray] | None = None
         self.pixels = self._background()             # the drawn image (palette indices)
@@ -147,7 +158,7 @@ class OrbitScope:
         cx, cy = self.center_um
         where = "" if (cx, cy) == (0.0, 0.0) else f" around x = {cx:g}, y = {cy:g} µm"
         return (f"{self.title}: ±{self.limit_um:g} µm{where} (auto scale) · red: backup-bearing "
-                f"clearance {self.clearance_um:g} µm · blue: the plot window, black: now")
+                f"clearance {self.clearance_um:g} µm · blue: the plot window · square: now")
 
     # -- layout ----------------------------------------------------------------------------
     def _layout(self) -> None:
@@ -228,6 +239,12 @@ class OrbitScope:
             self.look = look
             self._draw(*(self._last or (np.zeros(0), np.zeros(0))))
 
+    def set_dark(self, dark: bool) -> None:
+        """The page's theme (app/presentation.py): the same picture in the other palette."""
+        if dark != self.dark:
+            self.dark = dark
+            self._send(self.pixels)
+
     def update(self, x_um: np.ndarray, y_um: np.ndarray) -> None:
         """The window's orbit: the view for it (:meth:`fit`), then the chart (sim thread)."""
         x_um, y_um = np.asarray(x_um, float), np.asarray(y_um, float)
@@ -272,7 +289,7 @@ class OrbitScope:
 
     def _send(self, img: np.ndarray) -> None:
         im = Image.fromarray(img, "P")
-        im.putpalette(_PALETTE_BYTES)
+        im.putpalette(PALETTES[self.dark].tobytes())
         buf = io.BytesIO()
         im.save(buf, "PNG", compress_level=PNG_LEVEL)
         self.handle._data = buf.getvalue()
@@ -280,4 +297,4 @@ class OrbitScope:
     @property
     def image(self) -> np.ndarray:
         """The drawn image (RGB, height × width × 3)."""
-        return PALETTE[self.pixels]
+        return PALETTES[self.dark][self.pixels]

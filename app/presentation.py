@@ -93,6 +93,7 @@ class Presentation:
         is on (a machine's view built when first shown), they take its look at once."""
         charts, figures = list(charts), list(figures)
         self.charts.extend(charts)
+        self._theme_charts(charts)
         for f in figures:
             self.figures.append(f)
             self._orders[id(f)] = f.order    # viser's default orders grow process-wide
@@ -137,3 +138,10 @@ class Presentation:
     def set_dark(self, dark: bool) -> None:
         self.dark.value = dark
         theme(self.server, dark)
+        self._theme_charts(self.charts)
+
+    def _theme_charts(self, charts: Iterable[Any]) -> None:
+        """Charts drawn on the server (the orbit chart's picture) take the page's theme."""
+        for c in charts:
+            if hasattr(c, "set_dark"):
+                c.set_dark(bool(self.dark.value))

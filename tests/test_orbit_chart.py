@@ -172,3 +172,16 @@ def test_bad_samples_are_not_drawn_and_never_reach_the_numbers():
     orbit.update(np.full(10, np.nan), np.full(10, np.nan))  # nothing finite: the view, no trail
     assert not (orbit.pixels == oc.BLUE).any() and np.isfinite(orbit.limit_um)
     orbit.update(np.zeros(0), np.zeros(0))
+
+
+def test_the_dark_theme_is_the_same_picture_in_the_dark_palette():
+    orbit = chart()
+    orbit.update(*circle(60.0, 60.0, 5.0))
+    light, pixels = orbit.image, orbit.pixels.copy()
+    orbit.set_dark(True)                                    # app/presentation.py, on the theme's change
+    sent = np.asarray(Image.open(io.BytesIO(orbit.handle._data)).convert("RGB"))
+    assert np.array_equal(orbit.pixels, pixels) and np.array_equal(sent, orbit.image)
+    assert tuple(sent[0, 0]) == (36, 36, 36) and tuple(light[0, 0]) == (255, 255, 255)
+    _, _, _, box = orbit.tick_labels[0]
+    x0, y0, x1, y1 = (int(round(v)) for v in box)
+    assert sent[y0:y1 + 1, x0:x1 + 1].max() > 200          # the numbers light on dark
