@@ -12,10 +12,11 @@ was an empty square.
 from __future__ import annotations
 
 import html
+import re
 
 import viser
 
-from maglev_core.params import Param
+from maglev_core.params import Param, ParamSpace
 
 #: status colours (background, text): readable on the light and on the dark theme
 COLORS = {
@@ -44,15 +45,33 @@ def square(color: str) -> str:
             f'border-radius:2px;vertical-align:-0.1em"></span>')
 
 
-def help_text(p: Param) -> str:
-    unit = "" if not p.unit else f" Unit {p.unit}."
+def help_text(p: Param, space: ParamSpace | None = None) -> str:
+    """The help sentence under an input: the unit is in the label already (unit once), a
+    checkbox needs no "true|false", and another parameter named in the help (``enable_at_s``)
+    reads as that parameter's label words ("switch-on time of the low-power parts")."""
+    text = p.help
+    if space is not None:
+        text = re.sub(r"(?<![\w.])[A-Za-z]\w*_\w+", lambda m: _spoken(space, m.group(0), m.string[:m.start()]), text)
+    rng = "" if p.kind == "bool" else f" Range {p.range_text()}."
     when = "" if p.live else " Applies at the next reset."
-    return f"{p.help[:1].upper()}{p.help[1:]}.{unit} Range {p.range_text()}.{when}".replace("..", ".")
+    return f"{text[:1].upper()}{text[1:]}.{rng}{when}".replace("..", ".")
 
 
-def help_line(gui: viser.GuiApi, p: Param):
+def _spoken(space: ParamSpace, name: str, before: str) -> str:
+    """A parameter's name as people read it: its symbol, else "the" and its label's words
+    (only the words after a sign: "−set-point step")."""
+    if name not in space.names:
+        return name
+    q = space[name]
+    if q.symbol:
+        return q.symbol
+    words = q.label.split(" [")[0]
+    return words if before.endswith(("−", "-")) else f"the {words}"
+
+
+def help_line(gui: viser.GuiApi, p: Param, space: ParamSpace | None = None):
     """The help sentence of ``p`` as small text under its input (always visible)."""
-    return gui.add_html(f'<div style="{HELP_STYLE}">{html.escape(help_text(p))}</div>')
+    return gui.add_html(f'<div style="{HELP_STYLE}">{html.escape(help_text(p, space))}</div>')
 
 
 def reason_line(gui: viser.GuiApi, reason: str):

@@ -91,7 +91,7 @@ class ParamControls:
                         self.handles[p.name].disabled = True
                         reason_line(gui, self.unavailable[p.name])
                     else:
-                        help_line(gui, p)   # the help, visible without hovering (labels.py)
+                        help_line(gui, p, space)   # the help, visible without hovering (labels.py)
 
     def _add(self, gui: viser.GuiApi, p: Param, value: Any):
         label, hint = p.label, hint_text(p)

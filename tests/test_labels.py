@@ -9,6 +9,7 @@ import pytest
 
 from maglev_core.bearing.params import SPACE as BEARING
 from maglev_core.params import Param, ParamSpace
+from maglev_core.rotor.params import SPACE as ROTOR
 from maglev_core.table.params import SPACE as TABLE
 
 SNAKE = re.compile(r"\b[a-z]{2,}_[a-z0-9]+")   # enable_cg, omega_L_rad_s; not k_g or x_r1
@@ -59,3 +60,20 @@ def test_page_labels_and_help_lines():
             assert h.label == BEARING[name].label and not SNAKE.search(h.label)
     finally:
         server.stop()
+
+
+@pytest.mark.parametrize("space", [BEARING, TABLE, ROTOR], ids=lambda s: s.system)
+def test_help_lines_name_no_parameter_and_repeat_no_unit(space):
+    """The grey line under an input: no other parameter by its identifier ("on from
+    enable_at_s" read as code), no second "Unit V/V." under a label that ends in [V/V], no
+    "Range true|false" under a checkbox."""
+    from app.labels import help_text
+
+    names = [n for n in space.names if "_" in n]
+    for p in space:
+        text = help_text(p, space)
+        found = [n for n in names if re.search(rf"(?<![\w.]){re.escape(n)}(?!\w)", text)]
+        assert not found, (p.name, found, text)
+        assert "Unit" not in text and "true|false" not in text, text
+    if "enable_cg" in space.names:
+        assert "the switch-on time of the low-power parts" in help_text(space["enable_cg"], space)
