@@ -10,17 +10,22 @@ from __future__ import annotations
 
 import math
 
-RESOLUTION = {"A": 1e-4, "mA": 0.1, "µm": 1e-3, "mm": 1e-6, "W": 1e-3, "mrad": 1e-4, "s": 1e-5, "%": 1e-3,
-              "V": 1e-4, "Hz": 1e-3}
+RESOLUTION = {"A": 1e-4, "mA": 0.1, "µm": 1e-3, "mm": 1e-6, "W": 1e-3, "mrad": 1e-4, "µrad": 0.1, "s": 1e-5,
+              "%": 1e-3, "V": 1e-4, "Hz": 1e-3}
 
 
 def fmt(x: float | None, unit: str, digits: int = 3) -> str:
-    """``digits`` significant digits, without exponent notation between 1e-4 and 1e6, and
-    ``0`` below the unit's resolution; ``–`` for a missing or non-finite value."""
+    """``digits`` significant digits, without exponent notation between 1e-4 and 1e6 (and
+    down to the unit's resolution: 7.6e-05 mm is "0.000076 mm", to the nanometre), and ``0``
+    below the unit's resolution; ``–`` for a missing or non-finite value."""
     if x is None or not math.isfinite(x):
         return "–"
-    if abs(x) < RESOLUTION.get(unit, 0.0):
+    res = RESOLUTION.get(unit, 0.0)
+    if abs(x) < res:
         return f"0 {unit}".strip()
+    if res and abs(x) < 1e-4:   # between the resolution and 1e-4: decimals down to the resolution
+        decimals = min(math.ceil(-math.log10(res)), digits - 1 - math.floor(math.log10(abs(x))))
+        return f"{f'{x:.{decimals}f}'.replace('-', '−')} {unit}".strip()
     if x == 0 or not 1e-4 <= abs(x) < 1e6:
         text = f"{x:.{digits}g}"
     else:
