@@ -126,7 +126,7 @@ class BodePanel:
         zone = m["iso_zone"]
         self.text.content = (
             f"**{d['loop']}**, sampled as the kernel runs, loop broken at the amplifier input "
-            f"(maglev_core.analysis.bode; {r.seconds * 1000:.0f} ms in the analysis process)\n\n"
+            f"(as `maglev analyze` computes it)\n\n"
             f"| | |\n|---|---|\n"
             f"| gain margin (up) | {fmt(m['gain_db'], 'dB', 3)} at {fmt(m['gain_f_hz'], 'Hz', 3)} |\n"
             f"| gain margin (down) | {fmt(m['gain_lower_db'], 'dB', 3)} at {fmt(m['gain_lower_f_hz'], 'Hz', 3)} |\n"

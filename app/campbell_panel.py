@@ -71,7 +71,7 @@ class CampbellPanel(_Panel):
         results, _busy = self.worker.snapshot(self.system)
         r = results.get("campbell")
         self._set(self.caption, "content",
-                  "**Campbell diagram** (maglev_core.analysis.rotor.campbell)  \n"
+                  "**Campbell diagram** (as `maglev analyze` computes it)  \n"
                   + self._result_text(r, "campbell", values, lambda d: caption(d, r.seconds)), "caption")
         if r is not None and r.error is None and r.data is not None:
             self._set(self.image, "image", r.data["image"], "image")

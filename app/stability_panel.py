@@ -125,8 +125,7 @@ class BearingStabilityPanel(_Panel):
         speed = self._speed_state(results, values)
         if speed is not None and speed[0]:
             text = speed[1] + "\n\n" + text
-        self._set(self.badge, "content", "**Stability** (the sampled loop exactly as simulated, "
-                  "maglev_core.analysis.bearing.verdict)  \n" + text, "badge")
+        self._set(self.badge, "content", "**Stability** (the sampled loop exactly as simulated)  \n" + text, "badge")
 
     def _locus(self, results: dict, values: dict) -> None:
         r = self._fresh(results, "locus", values) or results.get("locus")

@@ -47,18 +47,37 @@ def _fmt(x: float, unit: str, digits: int = 3) -> str:
     return fmt(x, unit, digits)   # meaningful digits, 0 below the model's resolution (numbers.py)
 
 
-def _status_flags(status: dict, *extra: str) -> str:
+def _status_flags(status: dict, *extra: str, saturating: bool = False) -> str:
     """The controller's state under the live figures, from the simulator's ``status()``: C_g
-    and RC (with its delay) when active, ``extra`` flags, amplifier saturation."""
+    and RC (with its delay) when active, ``extra`` flags, and ``saturating``: the amplifier
+    at its current limit lately (:class:`SaturationWatch`; the simulator's own ``saturated``
+    flag stays set from the first such sample until a reset)."""
     flags = []
     if status.get("cg_active"):
         flags.append("C_g on")
     if status.get("rc_active"):
         flags.append(f"RC on (delay {status.get('rc_delay_samples', float('nan')):.2f} samples)")
     flags += extra
-    if status.get("saturated"):
-        flags.append("**amplifier saturated**")
+    if saturating:
+        flags.append("**amplifier at its current limit**")
     return " · ".join(flags) or "PID only"
+
+
+class SaturationWatch:
+    """Whether the amplifier was at its current limit since the last look, from the status's
+    ``saturated_samples`` (a count since the last reset): the figures say so while it happens,
+    not for the rest of the run after one saturated sample."""
+
+    def __init__(self) -> None:
+        self._count: int | None = None
+
+    def __call__(self, status: dict) -> bool:
+        n = status.get("saturated_samples")
+        if n is None:
+            return bool(status.get("saturated"))
+        grew = n > 0 if self._count is None or n < self._count else n > self._count   # (a reset lowers it)
+        self._count = n
+        return grew
 
 
 def relayout_aspect(aspect: float) -> float:

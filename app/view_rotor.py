@@ -24,7 +24,7 @@ from .orbit_chart import OrbitScope
 from .plots import Series, TimePlot, TimePlotSpec
 from .scene_rotor import RotorFrame, RotorScene
 from .sim_thread import Run
-from .view_base import MachineView, Tabs, ViewSettings, _fmt, _status_flags
+from .view_base import MachineView, SaturationWatch, Tabs, ViewSettings, _fmt, _status_flags
 
 #: what the dashboard does not run of the rotor's SPACE, and why (the model's own list first)
 RUNUP_WHY = ("the run-up runs from the command line (maglev simulate xu2017-rotor --set scenario=run-up); "
@@ -41,6 +41,7 @@ class RotorView(MachineView):
     FIGURE_WINDOW_S = 0.05   # as the bearing's (and the CLI report's) windows
 
     def __init__(self, server: viser.ViserServer, tabs: Tabs, run: Run, requests: Requests):
+        self.saturation = SaturationWatch()   # the figures' "at its current limit", while it lasts
         gui = self._begin(server, RotorScene, run)
         values = run.values
         with tabs.controls:
@@ -105,9 +106,9 @@ class RotorView(MachineView):
                  f"| supply current | {_fmt(m['supply_current_A'], 'A')} |",
                  f"| supply power | {_fmt(m['power_W'], 'W')} |"]
         cross = (f"cross-feedback c_v = {values['cross_velocity_gain']:g}",) if values.get("enable_cross") else ()
-        return (f"**Last {self.FIGURE_WINDOW_S * 1000:.0f} ms**, whole rotor (maglev_core.rotor.figures; tilt = "
+        return (f"**Last {self.FIGURE_WINDOW_S * 1000:.0f} ms**, whole rotor (tilt = "
                 f"(B − A)/(z_B − z_A))\n\n| | |\n|---|---|\n" + "\n".join(rows) + "\n\n"
-                + _status_flags(status, *cross))
+                + _status_flags(status, *cross, saturating=self.saturation(status)))
 
 
 __all__ = ["RotorView", "UNAVAILABLE"]

@@ -104,9 +104,10 @@ class TableView(MachineView):
                 f"| p-p current i1 | {_fmt(metrics.peak_to_peak(w['i1_A']), 'A')} |"]
         full = buf.latest()
         t = full["t_s"]
-        if self._step is not None and t.size and t[0] <= self._step[0]:
+        step_t = self._step[0] if self._step is not None else None
+        if self._step is not None and t.size and t[0] <= step_t:
             t0, y0, y1 = self._step
-            sel = t >= t0
+            sel = since_until(t, t0, self._push_t)    # a later push is not part of the step
             if y1 != y0:
                 s = metrics.step_response(t[sel], full["z_um"][sel], t0, y0, y1)
                 rows += [f"| step: overshoot | {_fmt(s['overshoot_pct'], '%')} |",
@@ -114,13 +115,37 @@ class TableView(MachineView):
                          f"| step: settling 2 % | {_fmt(s['settling_time_s'], 's')} |",
                          f"| step: steady-state error | {_fmt(s['steady_state_error_pct'], '%')} |"]
         if self._push_t is not None and t.size and t[0] <= self._push_t:
-            sel = t >= self._push_t
+            sel = since_until(t, self._push_t, step_t)   # nor a later step part of the push
             r = push_figures(t[sel], full["z_um"][sel] * 1e-3, full["ref_um"][sel] * 1e-3, self._push_t)
             rows += [f"| push: peak | {_fmt(r['peak_mm'], 'mm')} |",
                      f"| push: recovery (±{RECOVERY_BAND_MM} mm) | {_fmt(r['recovery_time_s'], 's')} |",
-                     f"| push: final error | {_fmt(r['final_error_mm'], 'mm')} |"]
-        return ("**Live figures** (maglev_core.metrics, as the scenario report)\n\n| | |\n|---|---|\n"
-                + "\n".join(rows) + ("\n\nnot lifted yet: press **step**" if not status.get("lifted", True) else ""))
+                     f"| push: final error | {_fmt(r['final_error_mm'] * 1e3, 'µm')} |"]
+        return ("**Live figures** (as `maglev simulate` reports them)\n\n| | |\n|---|---|\n"
+                + "\n".join(rows) + where_note(status, self._step, touching_now(w)))
 
+
+def since_until(t: Any, start: float, later: float | None) -> Any:
+    """The samples of one event's figures: from ``start`` until the next event, if one came
+    after it (a push after a step would otherwise count as the step's overshoot)."""
+    sel = t >= start
+    return sel & (t < later) if later is not None and later > start else sel
+
+
+def touching_now(w: dict) -> bool:
+    """Whether the newest sample is in contact with the stops (bit 0 of ``flags``; the
+    status's ``touchdown`` stays set from the first contact until a reset)."""
+    f = w.get("flags")
+    return f is not None and len(f) > 0 and int(f[-1]) & 1 == 1
+
+
+def where_note(status: dict, step: tuple | None, touching: bool) -> str:
+    """Below the figures while the table is not at the nominal gap: on its stops (too heavy,
+    or the gains cannot hold it), or levitating at the lowered start set-point."""
+    if status.get("lifted", True):
+        return ""
+    if touching:
+        return "\n\non its stops (the magnets do not hold it): see *payload* and the gains, then **reset**"
+    return ("\n\nlevitating at the lowered set-point, below the nominal gap: press **step** to lift it"
+            if step is None else "\n\nback at the lowered set-point: press **step** to lift it again")
 
 __all__ = ["TableView"]

@@ -16,7 +16,7 @@ from .orbit_chart import OrbitScope
 from .plots import Series, SpectrumPlot, TimePlot, TimePlotSpec
 from .scene_bearing import BearingFrame, BearingScene
 from .sim_thread import Run
-from .view_base import MachineView, Tabs, ViewSettings, _fmt, _status_flags
+from .view_base import MachineView, SaturationWatch, Tabs, ViewSettings, _fmt, _status_flags
 
 
 class BearingView(MachineView):
@@ -24,6 +24,7 @@ class BearingView(MachineView):
     FIGURE_WINDOW_S = 0.05   # the CLI report's windows are 50 ms too
 
     def __init__(self, server: viser.ViserServer, tabs: Tabs, run: Run, requests: Requests):
+        self.saturation = SaturationWatch()   # the figures' "at its current limit", while it lasts
         gui = self._begin(server, BearingScene, run)
         values = run.values
         with tabs.controls:
@@ -82,7 +83,7 @@ class BearingView(MachineView):
     def _figures(self, w: dict, status: dict) -> str:
         m = live_metrics(w, self.FIGURE_WINDOW_S)
         return (
-            f"**Last {self.FIGURE_WINDOW_S * 1000:.0f} ms** (maglev_core.bearing.scenario, as the CLI report)\n\n"
+            f"**Last {self.FIGURE_WINDOW_S * 1000:.0f} ms** (the figures `maglev simulate` reports)\n\n"
             f"| | |\n|---|---|\n"
             f"| i_x DC | {_fmt(m['dc_current_A'], 'A')} |\n"
             f"| i_x p-p | {_fmt(m['pp_current_A'], 'A')} |\n"
@@ -91,7 +92,7 @@ class BearingView(MachineView):
             f"| supply power | {_fmt(m['power_W'], 'W')} |\n"
             f"| offset x / y | {_fmt(m['offset_x_um'], 'µm')} / {_fmt(m['offset_y_um'], 'µm')} |\n"
             f"| orbit p-p x | {_fmt(m['orbit_pp_x_um'], 'µm')} |\n\n"
-            + _status_flags(status)
+            + _status_flags(status, saturating=self.saturation(status))
         )
 
 
