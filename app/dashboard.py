@@ -123,7 +123,7 @@ class Dashboard:
         #: (:meth:`machine_view`; building all three at start cost ~0.1 s of the start-up's CPU)
         self.views: dict[str, MachineView] = {}
         #: touchdown / saturation episodes, about the present (issue 8)
-        self.banners = {name: EventBanner() for name in systems}
+        self.banners = {name: EventBanner(name) for name in systems}
         #: beside the table's payload slider: what the magnets can lift (maglev_core.table.payload)
         self.payload_note: PayloadNote | None = None
         #: the "Bode / ISO" tab (bearing loop), computed in the analysis child like the badge

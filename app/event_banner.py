@@ -47,7 +47,7 @@ class EpisodeTracker:
             # first reading, or the run was reset: start afresh
             self._count, self._t, self.episode, self.active = count, t_s, None, False
             if count > 0:
-                self.episode = Episode(t_s - count * dt_s, t_s, count)
+                self.episode = Episode(max(0.0, t_s - count * dt_s), t_s, count)   # a run starts at 0
                 self.active = True
             return
         grew = count - self._count
@@ -88,11 +88,16 @@ class EpisodeTracker:
         return f"since t = {ep.start_t_s:.2f} s, {dur} so far" if self.active else f"for {dur} at t = {ep.start_t_s:.2f} s"
 
 
-class EventBanner:
-    """Contact and saturation of one run, from its simulator's status counters."""
+#: what a machine touches down on (the table has stops, not a backup bearing)
+CONTACT_WITH = {"table": "its stops"}
 
-    def __init__(self):
-        self.contact = EpisodeTracker("in contact with the backup bearing now", "touched down",
+
+class EventBanner:
+    """Contact and saturation of one run of ``system``, from its simulator's status counters."""
+
+    def __init__(self, system: str = "bearing"):
+        where = CONTACT_WITH.get(system, "the backup bearing")
+        self.contact = EpisodeTracker(f"in contact with {where} now", "touched down",
                                       "levitating again")
         self.saturation = EpisodeTracker("amplifier at its current limit now", "amplifier saturated",
                                          "within its limit again")

@@ -51,3 +51,12 @@ def test_brief_items_for_presentation_mode_name_the_event_and_its_time():
                            ("past", "saturated", "for 0.10 s at t = 2.34 s")]
     _feed(b, 2.47 + 1.1 * CLEAR_AFTER_S, 600, 2000)
     assert b.brief(DT) == []
+
+
+def test_the_table_touches_its_stops_and_a_run_starts_at_zero():
+    """The table has stops, not a backup bearing; contact from the first sample is "since
+    t = 0.00 s", not "since t = -0.00 s"."""
+    b = EventBanner("table")
+    lines = _feed(b, 0.5, int(0.5 / DT) + 3)     # in contact since the run began (a heavy payload)
+    assert lines[0] == ("now", "in contact with its stops now (since t = 0.00 s, 0.50 s so far)"), lines
+    assert "backup bearing" in EventBanner("bearing").contact.now_text
