@@ -65,9 +65,10 @@ TABLE = [
              "table again within ≈ 0.1 s, while heave recovers as after the centre push.",
              settings=(("push_x_mm", 40.0), ("push_y_mm", 30.0)), actions=("push",), watch_s=1.0),
     TourStep("Fuzzy or fixed PID",
-             "The fixed PID with the same base gains, then a step: it overshoots more (≈ 11 % against "
-             "the fuzzy PID's ≈ 5 %). Try **push** too, and *payload at the centre* (applies at reset).",
-             settings=(("controller", "pid"),), actions=("step",), watch_s=1.0),
+             "The fixed PID with the same base gains, a **reset** (the table back at the lowered set-point "
+             "where a run starts) and the same lift-off step: it overshoots more (≈ 11 % against the fuzzy "
+             "PID's ≈ 5 %). Try **push** too, and *payload at the centre* (applies at reset).",
+             settings=(("controller", "pid"),), actions=("step",), watch_s=1.0, reset=True),
     TourStep("Decoupling — a small effect",
              "Pair 1 20 % stronger and decoupling off (four corner loops, one per magnet pair). The switch "
              "itself tilts the table by ≈ 1 mrad for a moment: the stronger pair pulls harder at once, and "

@@ -135,7 +135,9 @@ def test_table_tour(dash):
         return metrics.step_response(tr["t_s"], tr["z_um"], tr["t_s"][0], tr["z_um"][0], tr["ref_um"][-1])
 
     apply(d, "table", 0)
-    m = step_metrics(watch(d, steps[0].watch_s))
+    tr = watch(d, steps[0].watch_s)
+    m_start = tr["z_um"][0]
+    m = step_metrics(tr)
     assert 2.0 < m["overshoot_pct"] < 8.0 and 0.05 < m["rise_time_s"] < 0.15, m
     tr = take_step(d, "table", 1)
     dz = tr["z_um"] - tr["ref_um"]
@@ -149,7 +151,10 @@ def test_table_tour(dash):
     assert tr["t_s"][tilted[-1]] - tr["t_s"][0] < 0.15
     assert np.max(np.abs(tr["z_um"] - tr["ref_um"])[-int(0.1 / dt):]) < 20.0
     apply(d, "table", 3)
-    m_pid = step_metrics(watch(d, steps[3].watch_s))
+    tr = watch(d, steps[3].watch_s)
+    # the same lift-off as step 1 (after a reset), not the step back down from the nominal gap
+    assert tr["ref_um"][-1] == 0.0 and tr["z_um"][0] == m_start, (tr["ref_um"][-1], tr["z_um"][0])
+    m_pid = step_metrics(tr)
     assert m_pid["overshoot_pct"] > m["overshoot_pct"] + 3.0 and 8.0 < m_pid["overshoot_pct"] < 14.0, m_pid
     # 5 decoupling: the switch tilts the table ≈ 1 mrad for a moment, levelled within ≈ 0.3 s ...
     tr = take_step(d, "table", 4)
