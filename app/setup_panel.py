@@ -49,7 +49,8 @@ class SetupControls:
             self.say(f"{chip('red', 'NOT LOADED')} machine {preset.system!r} is not available here — nothing was changed.")
             return
         self._requests.setup(preset.system, preset.values, base_of(content))
-        self.say(f"{chip('green', 'LOADED')} **{preset.name}** ({preset.system}): {preset.description}")
+        about = f": {preset.description}" if preset.description else ""   # a hand-written file may have none
+        self.say(f"{chip('green', 'LOADED')} **{preset.name}** ({preset.system}){about}")
 
     def say(self, text: str) -> None:
         self.message.content = text
