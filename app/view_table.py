@@ -77,9 +77,10 @@ class TableView(MachineView):
     def on_action(self, run: Run, action: str) -> None:
         t = run.sim.t_s
         if action == "step":
-            last = run.buffer.latest(1)
-            ref = float(last["ref_um"][-1]) if len(last.get("ref_um", [])) else 0.0
-            self._step = (t, ref, run.sim.step_target_m(ref * 1e-6) * 1e6)   # the simulator's own toggle
+            # the simulator's own toggle, from its set-point before the queued step applies (not the
+            # recording's last sample: right after a reset there is none, and the step read 0 → −500 µm)
+            low = run.sim.step_target_m(0.0) * 1e6
+            self._step = (t, 0.0, low) if run.sim.status().get("lifted") else (t, low, 0.0)
         elif action == "push":
             self._push_t = t
             self._push_wall = time.monotonic()

@@ -59,6 +59,12 @@ def test_a_push_after_a_step_does_not_change_the_step_figures():
         d.sim.tick(0.0)
         watch(d, 1.0)
         assert "back at the lowered set-point: press **step**" in figures(d, "table")
+        d.sim.command("reset")                       # the tour's "fuzzy or fixed PID": reset, then step
+        d.sim.trigger("table", "step")
+        d.sim.tick(0.0)
+        watch(d, 1.0)
+        again = figures(d, "table")                  # the lift-off again (read 0 % and 100 % error)
+        assert row(again, "step: overshoot") == row(before, "step: overshoot"), again
 
 
 def test_the_saturation_flag_is_about_now_not_the_whole_run():
