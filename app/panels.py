@@ -177,8 +177,8 @@ class Tour:
     def does(self, s: TourStep) -> str:
         """What *apply* sets, in the controls' own labels."""
         parts = [f"{self.space[n].label} = {_value_text(v)}" for n, v in s.settings]
+        parts += ["press **reset**"] if s.reset else []     # in apply_step's order: reset, then the actions
         parts += [f"press **{a}**" for a in s.actions]
-        parts += ["press **reset**"] if s.reset else []
         return "; ".join(parts)
 
     def _md(self) -> str:

@@ -190,3 +190,16 @@ def test_tour_texts_name_controls_by_their_labels_not_their_identifiers():
         for s in steps:
             found = [n for n in names if re.search(rf"(?<![\w.]){re.escape(n)}(?!\w)", s.title + " " + s.text)]
             assert not found, (s.title, found)
+
+
+def test_apply_lists_what_it_does_in_the_order_it_does_it():
+    """The fixed-PID step resets, then steps (apply_step's order); its *apply:* line said
+    "press step; press reset"."""
+    from app.panels import Tour
+    from maglev_core.table.params import SPACE
+
+    tour = Tour.__new__(Tour)   # does() needs only the space, not a page
+    tour.space = SPACE
+    step = next(s for s in tours.TABLE if s.reset and s.actions)
+    text = tour.does(step)
+    assert text.index("press **reset**") < text.index("press **step**"), text
