@@ -21,7 +21,7 @@ from .numbers import fmt
 ZONE_COLORS = ("#2b8a3e", "#f59f00", "#e8590c")      # limits A|B, B|C, C|D
 ZONE_CHIP = {"A": "green", "B": "green", "C": "yellow", "D": "red"}
 #: the phase chart: (−360°, 0°] with room above and below, so the end ticks are not cut
-PHASE_RANGE = (-380.0, 20.0)
+PHASE_RANGE = (-405.0, 45.0)   # 20° cut the top "0" in presentation mode's flat chart
 PHASE_TICKS = (-360.0, -270.0, -180.0, -90.0, 0.0)
 
 
@@ -120,22 +120,28 @@ class BodePanel:
             f, [mag, wrap_phase(phase)],
             [(m["gain_f_hz"], 0), (m["gain_lower_f_hz"], 0), (m["phase_f_hz"], 1)])
         fs, (sens,), (peak,) = with_markers(f, [sens], [(m["sensitivity_peak_f_hz"], 0)])
+        unstable = d.get("verdict_level") == "unstable"
+        if unstable:   # no margins to mark: they read 73° and |S| in zone A for a rotor on its backup bearing
+            g_up, g_lo, pm, peak = (np.full_like(g_up, np.nan),) * 3 + (np.full_like(peak, np.nan),)
         self.mag.data = (fx, mag, np.zeros_like(fx), g_up, g_lo)
         self.phase.data = (fx, phase, np.full_like(fx, -180.0), pm)
         self.sens.data = (fs, sens, *[np.full_like(fs, lim) for lim in d["zones_db"]], peak)
         zone = m["iso_zone"]
+        head = (f"**{d['loop']}**, sampled as the kernel runs, loop broken at the amplifier input "
+                f"(as `maglev analyze` computes it)\n\n")
+        if unstable:
+            self.text.content = head + (f"{chip('red', 'unstable')} The closed loop is unstable (see the stability "
+                                        "badge): it has no margins and no ISO zone. The curves are the open loop's.")
+            return True
         self.text.content = (
-            f"**{d['loop']}**, sampled as the kernel runs, loop broken at the amplifier input "
-            f"(as `maglev analyze` computes it)\n\n"
+            head +
             f"| | |\n|---|---|\n"
             f"| gain margin (up) | {fmt(m['gain_db'], 'dB', 3)} at {fmt(m['gain_f_hz'], 'Hz', 3)} |\n"
             f"| gain margin (down) | {fmt(m['gain_lower_db'], 'dB', 3)} at {fmt(m['gain_lower_f_hz'], 'Hz', 3)} |\n"
             f"| phase margin | {fmt(m['phase_deg'], '°', 3)} at {fmt(m['phase_f_hz'], 'Hz', 3)} |\n"
             f"| peak of \\|S\\| | {fmt(m['sensitivity_peak_db'], 'dB', 3)} at "
             f"{fmt(m['sensitivity_peak_f_hz'], 'Hz', 3)} |\n\n"
-            + (f"{chip('red', 'unstable')} The closed loop is unstable (see the stability badge): the margins "
-               "and the ISO zone of an unstable loop do not apply." if d.get("verdict_level") == "unstable" else
-               f"ISO 14839-3: {chip(ZONE_CHIP[zone], 'zone ' + zone)} (A < 9.5 dB, B < 12 dB, C < 14 dB, D above)"))
+            f"ISO 14839-3: {chip(ZONE_CHIP[zone], 'zone ' + zone)} (A < 9.5 dB, B < 12 dB, C < 14 dB, D above)")
         return True
 
     def style(self, big: bool) -> None:

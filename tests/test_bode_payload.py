@@ -95,3 +95,25 @@ def test_bode_panel_marks_the_margins_on_the_curves_and_wraps_the_phase():
         assert np.all(np.diff(f) >= 0) and np.all(np.isfinite(mag)) and np.all(np.isfinite(phase))
     finally:
         server.stop()
+
+
+def test_an_unstable_loop_shows_no_margins_and_no_zone():
+    """At k_p = 0.1 the rotor sits on its backup bearing; the page listed "phase margin 73.5°" and
+    a |S| peak of 4.79 dB (zone A) beside "the margins do not apply"."""
+    import viser
+
+    from app.bode_panel import BodePanel
+
+    d = bode_view({**load_preset("xu2017").values, "kp": 0.1})
+    assert d["verdict_level"] == "unstable"
+    server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+    try:
+        panel = BodePanel(server.gui, server.gui.add_folder("bode"), _Worker(d))
+        assert panel.update()
+        text = panel.text.content
+        assert "unstable" in text and "phase margin" not in text and "zone A" not in text, text
+        *_, g_up, g_lo = panel.mag.data
+        assert not np.isfinite(g_up).any() and not np.isfinite(g_lo).any() and not np.isfinite(panel.sens.data[-1]).any()
+        assert np.isfinite(panel.mag.data[1]).all()          # the open loop's curve is still drawn
+    finally:
+        server.stop()
