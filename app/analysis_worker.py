@@ -34,15 +34,22 @@ from typing import Any
 
 from .stability import JOBS, cache_key
 
-STALE_KILL_S = 3.0       # abandon a superseded job that has run this long
+STALE_KILL_S = 3.0       # abandon a superseded job the child has spent this much CPU time on
 CACHE_SIZE = 64
 #: the watchdog: how often each lane checks its child (idle or mid-job), so a dead (SIGKILL,
 #: crash) or stopped (SIGSTOP) child is replaced within this plus the kill, well inside 2 s
 WATCH_S = 0.25
-#: a job that has not answered after this long means a hung child (the slowest real job,
-#: the RC speed sweep, takes ~1 s, several under heavy load): it is killed and restarted
+#: a job the child has spent this much CPU time on (seconds) without answering means a hung
+#: child (the slowest real jobs, the RC speed sweep and the rotor's Campbell grid, take 1-3 s of
+#: CPU): it is killed and restarted. CPU time, not wall time: on a loaded machine the child
+#: (at nice 5) waits for a core: the Campbell job, 2.6 s of CPU, took 99 s of wall time at load
+#: 20 on 2 cores, and was killed as hung again and again when this was wall time
 HANG_S = {"fast": 30.0, "slow": 90.0}
-SPAWN_TIMEOUT_S = 120.0  # a child that has not imported the analysis by then is hung
+#: a job not answered after this much wall time, whatever its CPU time, means a blocked child
+HANG_WALL_S = 600.0
+#: a child that has not imported the analysis by then is hung (wall time: the child runs at
+#: nice 5, app/stability.py, so on a loaded machine its imports wait long for a core)
+SPAWN_TIMEOUT_S = 600.0
 
 
 def _stopped(pid: int) -> bool:
@@ -53,6 +60,29 @@ def _stopped(pid: int) -> bool:
     except OSError:
         return False
     return stat[stat.rfind(b")") + 2:][:1] in (b"T", b"t")
+
+
+def _cpu_s(pid: int) -> float | None:
+    """CPU time (user + system, seconds) the process has used so far (None: /proc unreadable)."""
+    try:
+        with open(f"/proc/{pid}/stat", "rb") as fh:
+            fields = fh.read().rsplit(b")", 1)[1].split()
+        return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+    except (OSError, IndexError, ValueError):
+        return None
+
+
+def job_cpu_s(pid: int, t0: float, cpu0: float | None) -> float:
+    """The CPU time the child has spent on a job sent at ``t0`` (``time.monotonic()``), when it
+    had used ``cpu0`` s; wall time where /proc cannot be read."""
+    cpu = _cpu_s(pid) if cpu0 is not None else None
+    return time.monotonic() - t0 if cpu is None else cpu - cpu0
+
+
+def hung(pid: int, t0: float, cpu0: float | None, limit_s: float) -> bool:
+    """True when the child has spent ``limit_s`` of CPU time on a job without answering (a loop),
+    or :data:`HANG_WALL_S` of wall time (blocked)."""
+    return job_cpu_s(pid, t0, cpu0) > limit_s or time.monotonic() - t0 > HANG_WALL_S
 
 
 @dataclass
@@ -284,7 +314,7 @@ class _Lane(threading.Thread):
             return None              # the watchdog replaces the child first
         proc = self._proc
         job_id = next(self._ids)
-        t0 = time.monotonic()
+        t0, cpu0 = time.monotonic(), _cpu_s(proc.pid)
         try:
             pickle.dump((job_id, kind, values), proc.stdin)
             proc.stdin.flush()
@@ -306,12 +336,12 @@ class _Lane(threading.Thread):
                 return None
             if self._health() is not None:
                 return None              # dead or stopped mid-job: the watchdog takes over
-            if time.monotonic() - t0 > HANG_S["fast" if self.kinds is not None else "slow"]:
+            if hung(proc.pid, t0, cpu0, HANG_S["fast" if self.kinds is not None else "slow"]):
                 self._kill()             # alive but not answering: hung
                 return None
             with self.owner._lock:
                 stale = self.owner._machines[system].serial != serial
-            if stale and time.monotonic() - t0 > STALE_KILL_S:
+            if stale and job_cpu_s(proc.pid, t0, cpu0) > STALE_KILL_S:
                 self._kill()             # superseded and slow: restart the child
                 return None
 

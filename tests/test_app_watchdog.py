@@ -70,3 +70,27 @@ def test_a_child_dying_mid_job_reruns_the_job(dash):
     assert wait_until(lambda: healthy(dash) and "k_g = 640" in dash.views["bearing"].stability.locus_caption.content)
     r = dash.analysis.snapshot("bearing")[0]["badge"]
     assert r.error is None and dict(r.values_key[1:])["kg"] == 640.0
+
+
+def test_a_child_waiting_for_a_core_is_not_taken_for_a_hung_one():
+    """The hang check counts the child's CPU time, not wall time: on a loaded machine a job's
+    child waits for a core (the rotor's Campbell job, 2.6 s of CPU, took 30 s of wall time at
+    load 17 and was killed as hung over and over). Here one child sleeps (no CPU, like a child
+    that waits) and one spins: past the limit the spinning one is hung, the sleeping one not."""
+    import subprocess
+    import sys
+
+    from app.analysis_worker import _cpu_s, hung
+
+    sleeper = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(600)"])
+    spinner = subprocess.Popen([sys.executable, "-c", "while True: pass"])
+    try:
+        t0, cpu_sleep0, cpu_spin0 = time.monotonic(), _cpu_s(sleeper.pid), _cpu_s(spinner.pid)
+        assert cpu_sleep0 is not None and cpu_spin0 is not None
+        assert wait_until(lambda: hung(spinner.pid, t0, cpu_spin0, 0.5))
+        assert time.monotonic() - t0 > 0.5       # the limit has passed in wall time too ...
+        assert not hung(sleeper.pid, t0, cpu_sleep0, 0.5)   # ... and the waiting child is not hung
+    finally:
+        for p in (sleeper, spinner):
+            p.kill()
+            p.wait()
