@@ -8,9 +8,11 @@ test module) are in ``tests/conftest.py``; :func:`open_page` opens the dashboard
 from __future__ import annotations
 
 import contextlib
+import io
 import re
 from pathlib import Path
 
+import numpy as np
 import polling
 import pytest
 
@@ -21,10 +23,10 @@ if not CHROMIUM.exists():  # pragma: no cover
 
 ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
         "--disable-component-update", "--disable-sync", "--no-first-run"]
-#: ceiling of every wait, in seconds: CI shares its cores with other work, so a condition is
-#: polled until it holds, and only a run that never gets there fails (a page load under software
-#: WebGL on a machine with both cores busy takes tens of seconds)
-CEILING_S = 90.0
+#: ceiling of every wait, in seconds (the one of tests/polling.py): CI shares its cores with other
+#: work, so a condition is polled until it holds, and only a run that never gets there fails (a
+#: page load under software WebGL on a machine with both cores busy takes tens of seconds)
+CEILING_S = polling.CEILING_S
 CEILING_MS = int(CEILING_S * 1000)
 #: the status line once the simulator runs
 RUNNING = re.compile(r"· running ·")
@@ -66,3 +68,37 @@ def open_page(browser, server, viewport: dict | None = None, until=RUNNING, **kw
 
 def wait_until(cond, timeout: float = CEILING_S, dt: float = 0.05) -> bool:
     return polling.wait_until(cond, timeout, dt)
+
+
+def canvas_png(pg) -> np.ndarray:
+    """A screenshot of the 3D view (the page's largest canvas; uPlot draws on canvases too), RGB."""
+    from PIL import Image
+
+    boxes = [b for b in (c.bounding_box() for c in pg.locator("canvas").all()) if b]
+    box = max(boxes, key=lambda b: b["width"] * b["height"])
+    shot = pg.screenshot(clip=box)
+    return np.asarray(Image.open(io.BytesIO(shot)).convert("RGB")).astype(int)
+
+
+def changed_px(a: np.ndarray, b: np.ndarray) -> int:
+    """Pixels that differ visibly between two shots of the same size (summed RGB change > 60)."""
+    return int((np.abs(a - b).sum(axis=2) > 60).sum())
+
+
+def settled_canvas(pg, differs_from: np.ndarray | None = None, dt: float = 0.3) -> np.ndarray:
+    """The 3D view once two screenshots in a row agree (software WebGL draws a few frames after a
+    change) and, given ``differs_from``, differ from it: two equal shots of the picture from
+    before the change (it has not reached the page yet) are not taken for the new one. Polled up
+    to the ceiling; a view that never gets there fails."""
+    shots: list[np.ndarray] = []
+
+    def settled() -> bool:
+        shots.append(canvas_png(pg))
+        del shots[:-2]
+        return (len(shots) == 2 and shots[0].shape == shots[1].shape and changed_px(shots[0], shots[1]) == 0
+                and (differs_from is None or shots[1].shape != differs_from.shape
+                     or changed_px(shots[1], differs_from) > 0))
+
+    assert wait_until(settled, CEILING_S, dt), "the 3D view never settled" + (
+        "" if differs_from is None else " on a picture other than the one before the change")
+    return shots[-1]

@@ -5,7 +5,9 @@ from __future__ import annotations
 
 import time
 
-CEILING_S = 120.0
+#: seconds. The analysis child runs at nice 5 (app/stability.py): at load 20 on 2 cores the
+#: rotor's Campbell job (2.6 s of CPU) took 99 s of wall time, at load 28 it would take ~115 s
+CEILING_S = 300.0
 
 
 def wait_until(cond, timeout: float = CEILING_S, dt: float = 0.02) -> bool:

@@ -6,6 +6,7 @@ import re
 import statistics
 from pathlib import Path
 
+import numpy as np
 import pytest
 from browsers import CEILING_MS, CEILING_S, open_page, wait_until   # skips the module without Chromium
 
@@ -60,6 +61,7 @@ LEGEND_JS = """
   const over = chart.querySelector('.u-over');
   const row = [...chart.querySelectorAll('.u-series')].find(
       r => r.querySelector('.u-label') && r.querySelector('.u-label').textContent === series);
+  if (!over || !row) return null;
   const b = over.getBoundingClientRect();
   const out = [];
   for (let k = 0; k < n; k++) {   // uPlot updates its legend synchronously on mousemove
@@ -75,16 +77,32 @@ LEGEND_JS = """
 
 def legend_samples(pg, chart_title: str, series: str, n: int = 80) -> list[float]:
     """Sweep the cursor across a chart in the page and read the legend value of ``series``
-    at ``n`` positions: the data the page is plotting right now."""
-    out = pg.evaluate(LEGEND_JS, [chart_title, series, n])
-    assert out is not None, f"no chart titled {chart_title!r}"
-    return out
+    at ``n`` positions: the data the page is plotting right now (empty while the chart or its
+    series is not drawn yet: callers poll)."""
+    return pg.evaluate(LEGEND_JS, [chart_title, series, n]) or []
+
+
+def plotted(pg, chart_title: str, series: str, cond) -> list[float]:
+    """The first legend sweep (:func:`legend_samples`) for which ``cond(samples)`` holds, polled up
+    to the ceiling (the value the condition held for, not a second read that may differ)."""
+    seen: list = [[]]
+
+    def holds() -> bool:
+        seen[0] = legend_samples(pg, chart_title, series)
+        return cond(seen[0])
+
+    assert wait_until(holds, timeout=CEILING_S, dt=0.2), (chart_title, series, seen[0])
+    return seen[0]
+
+
+def swing(samples: list[float]) -> float:
+    return max(samples) - min(samples)
 
 
 def test_page_connects_and_the_scene_has_the_meshes(live, page):
     server, dash = live
     assert wait_until(lambda: len(server.get_clients()) >= 1)
-    assert page.locator("canvas").count() >= 1
+    assert wait_until(lambda: page.locator("canvas").count() >= 1)
     names = " ".join(dash.views["bearing"].scene.mesh_names)
     for part in ("stator", "coil_+X", "pm_ring", "rotor/shaft", "rotor/wheel", "sensor_x", "backup_bearing"):
         assert part in names
@@ -97,33 +115,32 @@ def test_page_connects_and_the_scene_has_the_meshes(live, page):
 
 def test_sliders_for_gains_speed_and_unbalance_exist(page):
     for label in map(L, ("kp", "ki", "kd", "kg", "krc", "speed_hz", "unbalance_um")):
+        page.get_by_text(label, exact=True).first.wait_for(state="visible", timeout=CEILING_MS)
         assert number_input(page, label).count() == 1, label
-        assert page.get_by_text(label, exact=True).first.is_visible()
 
 
 def test_slider_in_the_page_changes_the_simulation_and_the_plot(live, page):
+    """The plotted swing at the paper's unbalance is read once the page plots the settled run:
+    the fixture's reset starts a new run, whose lift-off (0 -> 60 µm in the first 0.35 s) fills
+    the 0.2 s window with a swing of ~60 µm, far more than the settled one (~9 µm)."""
     server, dash = live
+    run = dash.runs["bearing"]
+    assert wait_until(lambda: run.sim.t_s > 1.0)           # past the lift-off and a window more
+    settled = np.ptp(run.buffer.latest(int(round(0.2 / run.sim.dt_s)))["x_um"])
     page.get_by_role("tab", name="plots").click()
-    before = legend_samples(page, "Displacement [µm]", "x [µm]")
+    before = plotted(page, "Displacement [µm]", "x [µm]", lambda s: len(s) > 5 and swing(s) < 1.5 * settled)
     page.get_by_role("tab", name="controls").click()
     set_number(page, L("unbalance_um"), 40)
-    assert wait_until(lambda: dash.runs["bearing"].sim.values["unbalance_um"] == 40.0)
+    assert wait_until(lambda: run.sim.values["unbalance_um"] == 40.0)
     page.get_by_role("tab", name="plots").click()
-    assert len(before) > 5
-
-    def plotted_swing_grew():
-        after = legend_samples(page, "Displacement [µm]", "x [µm]")
-        return len(after) > 5 and max(after) - min(after) > 3 * (max(before) - min(before))
-
-    assert wait_until(plotted_swing_grew, timeout=CEILING_S, dt=0.2)
+    plotted(page, "Displacement [µm]", "x [µm]", lambda s: len(s) > 5 and swing(s) > 3 * swing(before))
 
 
 def test_plots_update(live, page):
     page.get_by_role("tab", name="plots").click()
-    first = legend_samples(page, "Coil current [A]", "i_x [A]")
-    assert len(first) > 40
+    first = plotted(page, "Coil current [A]", "i_x [A]", lambda s: len(s) > 40)
     # new data keeps arriving (polled: a busy software-GL page may skip a beat)
-    assert wait_until(lambda: legend_samples(page, "Coil current [A]", "i_x [A]") != first, timeout=CEILING_S, dt=0.2)
+    plotted(page, "Coil current [A]", "i_x [A]", lambda s: len(s) > 40 and s != first)
     server, dash = live
     f0 = dash.sim.frames
     # frames keep going out (their rate, ~30/s, is measured by benchmarks/bench_dashboard.py)
@@ -139,19 +156,18 @@ def test_enabling_low_power_parts_lowers_the_plotted_current(live, page):
     page.get_by_role("button", name="reset", exact=True).click()
     page.get_by_role("tab", name="plots").click()
 
-    def plotted_mean_current():
-        values = legend_samples(page, "Coil current [A]", "i_x [A]")
+    def mean_current(values):
         return statistics.mean(abs(v) for v in values) if values else float("nan")
 
-    assert wait_until(lambda: plotted_mean_current() > 0.15, timeout=CEILING_S, dt=0.2)   # PID only: DC ≈ 0.25 A
-    pid_only = plotted_mean_current()
+    pid_only = mean_current(plotted(page, "Coil current [A]", "i_x [A]",
+                                    lambda s: mean_current(s) > 0.15))     # PID only: DC ≈ 0.25 A
     page.get_by_role("tab", name="controls").click()
     for name in ("enable_cg", "enable_rc"):
         page.get_by_text(L(name), exact=True).first.locator(
             "xpath=ancestor::div[contains(@class,'mantine-Flex-root')][1]//input[@type='checkbox']").check()
     assert wait_until(lambda: dash.runs["bearing"].sim.values["enable_cg"] and dash.runs["bearing"].sim.values["enable_rc"])
     page.get_by_role("tab", name="plots").click()
-    assert wait_until(lambda: plotted_mean_current() < 0.3 * pid_only, timeout=CEILING_S, dt=0.3)
+    plotted(page, "Coil current [A]", "i_x [A]", lambda s: mean_current(s) < 0.3 * pid_only)
 
 
 def test_csv_export_button_downloads_the_recorded_traces(live, page):
@@ -185,11 +201,13 @@ def _shown_time(pg) -> float:
 def test_tabs_share_one_run_late_joiner_gets_state_and_closing_leaks_nothing(live, browser, page):
     server, dash = live
     clients_before = len(server.get_clients())
+    assert wait_until(lambda: dash.runs["bearing"].sim.t_s > 2.0)
     extra = []
     for _ in range(2):  # two more tabs join late
         extra.append(open_page(browser, server, {"width": 1000, "height": 700}))
     assert wait_until(lambda: len(server.get_clients()) == clients_before + 2, timeout=CEILING_S)
     # a late joiner sees the run in progress, not a fresh one, and the same one as the first tab
+    # (the fixture's reset restarted the run at t = 0: it has run past 2 s before the tabs joined)
     assert _shown_time(extra[-1]) > 1.0
     # (polled: a page busy with software WebGL may draw the newest status line a beat late)
     assert wait_until(lambda: abs(_shown_time(extra[-1]) - _shown_time(page)) < 2.0, dt=0.2)

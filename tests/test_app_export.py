@@ -9,10 +9,11 @@ import pytest
 
 viser = pytest.importorskip("viser")
 
+from polling import CEILING_S  # noqa: E402
+
 import app.export as export  # noqa: E402
 from app.dashboard import Dashboard  # noqa: E402
 
-CEILING_S = 120.0
 
 
 @pytest.fixture()

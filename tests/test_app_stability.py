@@ -17,7 +17,7 @@ import pytest
 
 viser = pytest.importorskip("viser")
 
-from polling import wait_until  # noqa: E402
+from polling import CEILING_S, wait_until  # noqa: E402
 from servers import free_port  # noqa: E402
 
 from app.dashboard import Dashboard  # noqa: E402
@@ -30,7 +30,7 @@ def shared():
     server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
     d = Dashboard(server, preset="xu2017", start=False)
     d.analysis.start()
-    assert d.analysis.ready.wait(120), "analysis process did not start"
+    assert d.analysis.ready.wait(CEILING_S), "analysis process did not start"
     yield d
     d.stop()
     server.stop()
@@ -47,7 +47,7 @@ def dash(shared):
     return d
 
 
-def settle(d: Dashboard, timeout: float = 120.0) -> None:
+def settle(d: Dashboard, timeout: float = CEILING_S) -> None:
     """Tick the sim (publishing) until the worker has analysed the newest values."""
     d.sim.tick(0.01)
     assert d.analysis.wait_idle(d.sim.active, timeout)
@@ -73,7 +73,7 @@ def test_slider_change_updates_the_badge(dash):
         r = dash.analysis.snapshot("bearing")[0].get("badge")
         return r is not None and dict(r.values_key[1:]).get("kp") == 0.55
 
-    assert wait_until(badge_for_new_kp, 120.0, 0.005), "no badge for the new kp"
+    assert wait_until(badge_for_new_kp, CEILING_S, 0.005), "no badge for the new kp"
     dash.sim.tick(0.01)                        # the next publish writes it
     from app.stability import bearing_badge    # the one verdict (issue 8)
 
@@ -156,7 +156,7 @@ def test_simulation_keeps_running_while_the_analysis_works(dash):
         busy_seen |= dash.analysis.snapshot("bearing")[1]
         return dash.analysis.wait_idle("bearing", 0.0) and len(durations) > 10
 
-    wait_until(frame_then_idle, 120.0, 0.02)
+    assert wait_until(frame_then_idle, CEILING_S, 0.02), "the analysis never became idle"
     assert busy_seen
     assert dash.analysis.wait_idle("bearing", 0.0)
     assert sim.t_s - t_sim0 == pytest.approx(0.02 * (len(durations) + 1), rel=0.05)
@@ -211,32 +211,18 @@ def test_preset_values_are_the_ones_analysed(dash):
     assert dict(r.values_key[1:])["kg"] == load_preset("xu2017").values["kg"]
 
 
-CHROMIUM = "/usr/bin/chromium"
-ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
-        "--disable-component-update", "--disable-sync", "--no-first-run"]
-
-
 def test_badge_is_visible_in_a_real_browser():
-    playwright = pytest.importorskip("playwright.sync_api")
-    if not os.path.exists(CHROMIUM):
-        pytest.skip("no Debian chromium")
+    from browsers import CEILING_MS, chromium, open_page   # skips this test without Chromium
+
     server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
     d = Dashboard(server, preset="xu2017", start=True)
     try:
-        with playwright.sync_playwright() as p:
-            browser = p.chromium.launch(executable_path=CHROMIUM, args=ARGS)
-            try:
-                page = browser.new_page(viewport={"width": 1400, "height": 900})
-                page.goto(f"http://127.0.0.1:{server.get_port()}/")
-                page.get_by_text("Maglev Lab").first.wait_for(timeout=90000)
-                badge = page.get_by_text("slowest mode 3.3 Hz decays at 31.8 1/s").first   # the one verdict (issue 8)
-                badge.wait_for(state="visible", timeout=90000)  # child start-up: python-control import
-                assert badge.is_visible()
-                bands = page.get_by_text("65.2–400.0 Hz").first   # the slow lane answers after the badge
-                bands.wait_for(state="visible", timeout=90000)
-                assert bands.is_visible()
-            finally:
-                browser.close()
+        with chromium() as browser:
+            page = open_page(browser, server, {"width": 1400, "height": 900}, until="Maglev Lab")
+            badge = page.get_by_text("slowest mode 3.3 Hz decays at 31.8 1/s").first   # the one verdict (issue 8)
+            badge.wait_for(state="visible", timeout=CEILING_MS)  # child start-up: python-control import
+            bands = page.get_by_text("65.2–400.0 Hz").first   # the slow lane answers after the badge
+            bands.wait_for(state="visible", timeout=CEILING_MS)
     finally:
         d.stop()
         server.stop()

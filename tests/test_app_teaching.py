@@ -9,6 +9,7 @@ import pytest
 
 viser = pytest.importorskip("viser")
 
+from polling import CEILING_S  # noqa: E402
 from servers import unstarted_dashboard  # noqa: E402
 
 from app.dashboard import Dashboard  # noqa: E402
@@ -134,7 +135,7 @@ def test_csv_export_starts_with_the_setup(bearing):
     dash = bearing
     dash.sim.command("export", None)
     dash.sim.tick(0.05)
-    assert dash.exporter.wait_idle(60)          # formatted on its own thread (app/export.py)
+    assert dash.exporter.wait_idle(CEILING_S)          # formatted on its own thread (app/export.py)
     text = dash.last_export[1].decode()
     assert text.startswith("# Maglev Lab ") and "preset xu2017" in text.splitlines()[0]
     assert "# kp = " in text

@@ -3,7 +3,6 @@ labels, compare runs, the Bode / ISO view, save / load setup, and pixels of the 
 
 from __future__ import annotations
 
-import io
 import json
 import re
 import subprocess
@@ -13,7 +12,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from browsers import CEILING_MS, CEILING_S, RUNNING, live_server, open_page, wait_until   # skips without Chromium
+from browsers import (CEILING_MS, CEILING_S, RUNNING, changed_px, live_server, open_page, settled_canvas,  # skips
+                      wait_until)   # the module without Chromium
 
 from app.geometry import DEFAULT_CAMERA, TABLE_CAMERA
 from app.scene_bearing import BearingFrame
@@ -137,9 +137,9 @@ def test_presentation_mode_two_charts_in_view_with_16px_text(live, fresh):
     assert all(c["legend_px"] >= 16 and c["title_px"] >= 16 for c in charts), charts
     # the plots panel's own text (tab names, the compare-runs row, the figures) is as large:
     # at viser's sizes (11-13 px) it cannot be read from the back of a room
-    small = fresh.evaluate(PANEL_TEXT_JS)
-    assert not [t for t in small if t["px"] < 16], small
-    assert {"plots", "Bode / ISO", "compare runs", "hold as reference", "clear reference"} <= {t["text"] for t in small}
+    names = {"plots", "Bode / ISO", "compare runs", "hold as reference", "clear reference"}
+    assert wait_until(lambda: not _small_text(fresh) and names <= {t["text"] for t in fresh.evaluate(PANEL_TEXT_JS)}), \
+        fresh.evaluate(PANEL_TEXT_JS)
     # a held reference keeps two charts in view: its figures go below the charts with the live ones
     fresh.get_by_role("button", name="hold as reference").click()
     fresh.get_by_text(re.compile(r"^Reference")).first.wait_for(state="attached", timeout=CEILING_MS)
@@ -154,6 +154,11 @@ def test_presentation_mode_two_charts_in_view_with_16px_text(live, fresh):
     assert wait_until(lambda: fresh.evaluate(
         "() => document.documentElement.getAttribute('data-mantine-color-scheme')") == "dark", timeout=CEILING_S)
     dash.sim.command("dark", False)
+
+
+def _small_text(pg) -> list:
+    """The plots panel's texts (outside the charts) in a font under 16 px."""
+    return [t for t in pg.evaluate(PANEL_TEXT_JS) if t["px"] < 16]
 
 
 #: the status line's copy in the plots panel: its text, whether it is in view, its font size
@@ -189,12 +194,11 @@ def test_presentation_mode_shows_the_status_and_the_touchdown_banner_above_the_c
     dash.requests.set_param("bearing", "liftoff_logic", False)
     dash.requests.set_param("bearing", "kg", 3000.0)
     assert wait_until(lambda: shown(r"^TOUCHDOWN$")), status(r"TOUCH")
-    assert "since t = " in fresh.evaluate(STATUS_JS, r"since t = ")["text"]
+    assert wait_until(lambda: "since t = " in (fresh.evaluate(STATUS_JS, r"since t = ") or {"text": ""})["text"])
     assert wait_until(lambda: len([c for c in fresh.evaluate(CHARTS_JS) if c["top"] >= 0
                                    and c["bottom"] <= VIEW["height"] and c["bottom"] - c["top"] > 100]) >= 2), \
         fresh.evaluate(CHARTS_JS)
-    small = [t for t in fresh.evaluate(PANEL_TEXT_JS) if t["px"] < 16]
-    assert not small, small
+    assert wait_until(lambda: not _small_text(fresh)), _small_text(fresh)
     dash.sim.command("paper_values")
     dash.sim.command("present", False)
     assert wait_until(lambda: not dash.presentation.present and status(r"TOUCHDOWN|running") is None)
@@ -202,6 +206,10 @@ def test_presentation_mode_shows_the_status_and_the_touchdown_banner_above_the_c
 
 def test_labels_contain_no_raw_snake_case_names(live, fresh):
     fresh.get_by_role("tab", name="controls").click()
+    for name in ("kp", "kg", "enable_cg", "speed_hz", "unbalance_um"):   # the controls are drawn: read them
+        fresh.get_by_text(BEARING[name].label, exact=True).first.wait_for(state="attached", timeout=CEILING_MS)
+    help_line = fresh.get_by_text(re.compile(r"^PID proportional gain k_p")).first   # help visible, no hover
+    help_line.wait_for(state="visible", timeout=CEILING_MS)
     texts = set(fresh.evaluate("""() => { const out = [];
         const w = document.createTreeWalker(document.body, NodeFilter.SHOW_TEXT);
         while (w.nextNode()) { const t = w.currentNode.textContent.trim(); if (t) out.push(t); }
@@ -210,10 +218,6 @@ def test_labels_contain_no_raw_snake_case_names(live, fresh):
     assert not [t for t in texts if t in names or SNAKE.match(t)]
     for name in sorted(names):      # no identifier as a whole label (text split over nodes too)
         assert fresh.get_by_text(name, exact=True).count() == 0, name
-    for name in ("kp", "kg", "enable_cg", "speed_hz", "unbalance_um"):
-        assert fresh.get_by_text(BEARING[name].label, exact=True).count() >= 1, BEARING[name].label
-    help_line = fresh.get_by_text(re.compile(r"^PID proportional gain k_p")).first   # help visible, no hover
-    assert help_line.is_visible()
 
 
 def _legend_labels(pg, title):
@@ -257,16 +261,24 @@ def _peak_text(pg):
     return cell.locator("xpath=following-sibling::td[1]").text_content()
 
 
+def _iso_text(pg) -> str:
+    return pg.get_by_text(re.compile("ISO 14839-3: ")).first.text_content()
+
+
 def test_bode_iso_view_changes_when_kp_changes(live, fresh):
+    """The view is read once it shows the paper values (k_p 0.4: zone C; it may still show the
+    previous test's k_p 0.6 for a while), then it follows k_p 0.8 (zone D, another |S| peak)."""
     server, dash = live
     fresh.get_by_role("tab", name="Bode / ISO").click()
     fresh.get_by_text("peak of |S|", exact=True).first.wait_for(timeout=CEILING_MS)
+    assert wait_until(lambda: "zone C" in _iso_text(fresh)), _iso_text(fresh)
     before = _peak_text(fresh)
-    assert _legend_labels(fresh, "Sensitivity |S(jω)| with ISO 14839-3 zone limits")[2].startswith("zone A|B")
+    assert wait_until(lambda: (_legend_labels(fresh, "Sensitivity |S(jω)| with ISO 14839-3 zone limits")
+                               or ["", "", ""])[2].startswith("zone A|B"))
     fresh.get_by_role("tab", name="controls").click()
     set_number(fresh, BEARING["kp"].label, 0.8)
-    assert wait_until(lambda: _peak_text(fresh) != before, timeout=CEILING_S)
-    assert "zone D" in fresh.get_by_text(re.compile("ISO 14839-3: ")).first.text_content()
+    assert wait_until(lambda: _peak_text(fresh) != before and "zone D" in _iso_text(fresh)), \
+        (before, _peak_text(fresh), _iso_text(fresh))
     fresh.get_by_role("tab", name="plots").click()
 
 
@@ -313,28 +325,6 @@ def test_a_bad_uploaded_file_leaves_the_values_unchanged(live, fresh):
     assert wait_until(lambda: dash.runs["bearing"].sim is not None and dash.runs["bearing"].sim.values["kp"] == 0.45)
 
 
-def _canvas_png(pg) -> np.ndarray:
-    from PIL import Image
-
-    boxes = [b for b in (c.bounding_box() for c in pg.locator("canvas").all()) if b]
-    box = max(boxes, key=lambda b: b["width"] * b["height"])     # the 3D view (uPlot draws on canvases too)
-    shot = pg.screenshot(clip=box)
-    return np.asarray(Image.open(io.BytesIO(shot)).convert("RGB")).astype(int)
-
-
-def _settled_canvas(pg) -> np.ndarray:
-    """The 3D view once two screenshots in a row are equal (software WebGL draws a few frames
-    after a change), polled up to the ceiling."""
-    shots = [_canvas_png(pg)]
-
-    def settled() -> bool:
-        shots[:] = [shots[-1], _canvas_png(pg)]
-        return shots[0].shape == shots[1].shape and np.array_equal(shots[0], shots[1])
-
-    wait_until(settled, CEILING_S, dt=0.0)
-    return shots[-1]
-
-
 def _drawn_px(img: np.ndarray) -> int:
     """Pixels of the 3D view that are not its background (the corner pixel's colour)."""
     return int((np.abs(img - img[-1, 0]).sum(axis=2) > 60).sum())
@@ -377,11 +367,11 @@ def test_the_table_is_drawn_from_its_own_closer_camera(live, fresh):
     fresh.get_by_text(re.compile(r"^table · t = .* · running")).first.wait_for(timeout=CEILING_MS)
     dash.sim.command("pause")
     try:
-        own = _settled_canvas(fresh)
         client = next(iter(server.get_clients().values()))
         assert wait_until(lambda: np.allclose(client.camera.position, TABLE_CAMERA[0], atol=1e-3))
+        own = settled_canvas(fresh)      # (the camera went out before the status line shown above)
         dash._point_camera(DEFAULT_CAMERA)     # the same table from the bearing's camera
-        default = _settled_canvas(fresh)
+        default = settled_canvas(fresh, differs_from=own)   # not two shots from before the move
         print(f"table drawn on {_drawn_px(own)} px from its camera, {_drawn_px(default)} px from the bearing's")
         assert _drawn_px(own) > 1.5 * _drawn_px(default)
     finally:
@@ -400,7 +390,8 @@ def test_3d_view_pixels_change_with_coil_current_and_orbit(live, fresh):
 
     shown = [0]
 
-    def show(ix, orbit_um):
+    def show(ix, orbit_um, previous=None):
+        """Draw the pose; the canvas once it has settled on a picture other than ``previous``."""
         shown[0] += 1
         with server.atomic():     # the scene and a marker text arrive in the page together
             scene.update(BearingFrame(0.0, 0.0, ix, 0.0, 0.0, False))
@@ -408,13 +399,12 @@ def test_3d_view_pixels_change_with_coil_current_and_orbit(live, fresh):
             scene.orbit.update(orbit_um * np.cos(a), orbit_um * np.sin(a), scene.exaggeration)
             dash.status.content = f"pixel probe {shown[0]}"
         fresh.get_by_text(f"pixel probe {shown[0]}", exact=True).first.wait_for(state="attached", timeout=CEILING_MS)
-        return _settled_canvas(fresh)
+        return settled_canvas(fresh, differs_from=previous)
 
     base = show(0.0, 0.0)
-    hot = show(scene.current_full_scale_A, 0.0)
-    moving = show(0.0, 10.0)
-    changed_coils = int((np.abs(hot - base).sum(axis=2) > 60).sum())
-    changed_orbit = int((np.abs(moving - base).sum(axis=2) > 60).sum())
+    hot = show(scene.current_full_scale_A, 0.0, base)
+    moving = show(0.0, 10.0, hot)
+    changed_coils, changed_orbit = changed_px(hot, base), changed_px(moving, base)
     print(f"3D pixels changed: coils at full current {changed_coils}, a 10 µm orbit {changed_orbit}")
     assert changed_coils > 100, changed_coils      # coil colours visible through the stator
     assert changed_orbit > 40, changed_orbit      # a 10 µm orbit inside the 150 µm circle

@@ -11,6 +11,8 @@ import pytest
 
 viser = pytest.importorskip("viser")
 
+from polling import CEILING_S  # noqa: E402
+
 from app import plots  # noqa: E402
 from app.dashboard import Dashboard  # noqa: E402
 from app.panels import SCENARIO_ONLY  # noqa: E402
@@ -139,7 +141,7 @@ def test_exception_in_sim_is_shown_and_server_keeps_serving(dash):
     assert dash.error.visible and "kernel exploded (test)" in dash.error.content
     assert dash.sim.error and not dash.sim.running
     port = dash.server.get_port()
-    assert urllib.request.urlopen(f"http://127.0.0.1:{port}/", timeout=60).status == 200
+    assert urllib.request.urlopen(f"http://127.0.0.1:{port}/", timeout=CEILING_S).status == 200
     dash.sim.command("reset")           # a fresh simulator; the run can start again
     dash.sim.command("run")
     run_for(dash, 0.1)
@@ -150,7 +152,7 @@ def test_csv_export_of_recorded_traces(dash):
     run_for(dash, 0.1)
     dash.sim.command("export", None)
     dash.sim.tick(0.0)
-    assert dash.exporter.wait_idle(120)       # formatted off the sim thread (app/export.py)
+    assert dash.exporter.wait_idle(CEILING_S)       # formatted off the sim thread (app/export.py)
     name, content = dash.last_export
     lines = [ln for ln in content.decode().splitlines() if not ln.startswith("#")]   # setup header
     assert name.startswith("bearing_traces") and name.endswith(".csv")

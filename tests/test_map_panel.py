@@ -10,7 +10,7 @@ import pytest
 
 viser = pytest.importorskip("viser")
 
-from polling import wait_until  # noqa: E402
+from polling import CEILING_S, wait_until  # noqa: E402
 from servers import unstarted_dashboard  # noqa: E402
 
 from app import map_panel  # noqa: E402
@@ -23,7 +23,7 @@ def dash():
         yield d
 
 
-def tick_until(d, cond, timeout=240.0):
+def tick_until(d, cond, timeout=CEILING_S):
     """Tick the sim thread by hand until ``cond()`` holds (``tests/polling.py``'s ceiling)."""
     def ticked() -> bool:
         d.sim.tick(0.02)
@@ -65,8 +65,7 @@ def test_map_marks_the_current_point_and_goes_to_points(dash):
     # ... and follows an input: kg up by a quarter of the span moves it right by one cell
     kg_new = float(res.xs[3])
     dash.views["bearing"].controls.handles["kg"].value = map_panel.number_input.shown(kg_new)
-    assert tick_until(dash, lambda: run.values["kg"] == kg_new and m._shown_current == (kg_new, run.values["krc"]),
-                      timeout=30)
+    assert tick_until(dash, lambda: run.values["kg"] == kg_new and m._shown_current == (kg_new, run.values["krc"]))
     moved = np.asarray(m.image.image)
     assert not np.array_equal(moved, img)
     r0, c0 = ring_centre(render_ring_only(res, (float(res.xs[2]), run.values["krc"])))
@@ -79,7 +78,7 @@ def test_map_marks_the_current_point_and_goes_to_points(dash):
     before = dash.sim.param_changes
     m.best_button.value = True
     want = res.point(*best)
-    assert tick_until(dash, lambda: all(run.values[k] == v for k, v in want.items()), timeout=30), m.text.content
+    assert tick_until(dash, lambda: all(run.values[k] == v for k, v in want.items())), m.text.content
     assert dash.sim.param_changes > before
     ok = res.linear_stable & res.sim_stable & ~res.touchdown
     assert ok[best[1], best[0]] and res.value[best[1], best[0]] == np.min(res.value[ok])
@@ -88,10 +87,10 @@ def test_map_marks_the_current_point_and_goes_to_points(dash):
     m.i.value, m.j.value = 0, 4
     m.goto_button.value = True
     want = res.point(0, 4)
-    assert tick_until(dash, lambda: all(run.values[k] == v for k, v in want.items()), timeout=30)
+    assert tick_until(dash, lambda: all(run.values[k] == v for k, v in want.items()))
     m.i.value = 7
     m.goto_button.value = True
-    assert tick_until(dash, lambda: "no map point (7, 4)" in m.text.content, timeout=30)
+    assert tick_until(dash, lambda: "no map point (7, 4)" in m.text.content)
     assert all(run.values[k] == v for k, v in want.items())
 
 

@@ -8,15 +8,16 @@ import re
 
 import numpy as np
 import pytest
-from browsers import CEILING_MS, open_page, wait_until   # skips the module without Chromium
+from browsers import CEILING_MS, changed_px, open_page, settled_canvas, wait_until   # skips without Chromium
 
 from app.scene_rotor import RotorFrame
 from maglev_core.rotor.params import SPACE as ROTOR
 
 from test_app_browser import set_number
-from test_app_teaching_browser import _canvas_png
 
 VIEW = {"width": 1280, "height": 720}
+#: the rotor itself at ×60 (305 px measured at 1280×720, load 20; ~0 when the rotor is not drawn tilted)
+ONLY_AT_60_PX = 100
 IMG_SRC_JS = """(label) => {
   const el = [...document.querySelectorAll('*')].find(e => e.childElementCount === 0 && e.textContent.startsWith(label));
   if (!el) return null;
@@ -76,17 +77,15 @@ def test_pick_the_rotor_see_campbell_and_two_orbits_that_follow_speed_and_gimbal
 def test_3d_view_pixels_show_the_tilt(live, page):
     """At the default camera, with the simulation stopped (nothing else moves): the tilt of the
     gimbal step (A +30 µm, B −30 µm in x) changes a measurable region — the axis' side view at the
-    default exaggeration, and the rotor itself at ×60."""
+    default exaggeration, and the rotor itself at ×60 (pixels the ×60 tilt changes that the
+    default one does not: the side view and the labels change alike at both)."""
     server, dash = live
     dash.sim.stop()      # the last test of the module: nothing else writes the scene from here on
     assert wait_until(lambda: not dash.sim.is_alive())
     scene = dash.views["rotor"].scene
 
-    def diff(a, b):
-        return int((np.abs(a - b).sum(axis=2) > 60).sum())
-
     def show(xa, xb, exaggeration, previous=None):
-        """Draw the pose; the canvas once two shots in a row agree and differ from ``previous``
+        """Draw the pose; the canvas once it has settled on a picture other than ``previous``
         (the pose has arrived and software WebGL has rendered it)."""
         scene.exaggeration = exaggeration
         frame = RotorFrame(xa, 60.5, xb, 60.5, (0.0, 0.0, 0.0, 0.0), 0.0, False)
@@ -95,32 +94,27 @@ def test_3d_view_pixels_show_the_tilt(live, page):
         with server.atomic():
             scene.update(frame)
             scene.update_orbits(window)
-        shots = []
+        return settled_canvas(page, previous)
 
-        def settled() -> bool:     # polled every 0.3 s: a shot each time, the last two compared
-            shots.append(_canvas_png(page))
-            return (len(shots) > 1 and diff(shots[-1], shots[-2]) == 0
-                    and (previous is None or diff(shots[-1], previous) > 0))
-        assert wait_until(settled, timeout=60.0, dt=0.3)
-        return shots[-1]
-
-    def tilt_diff(exaggeration) -> int:
-        """Pixels the tilt changes at one exaggeration: flat, tilted, flat again; counted only
-        when the second flat matches the first (so the first shot was of this pose, not of the
-        live run still on screen, and nothing else changed meanwhile); else once more."""
+    def tilt_mask(exaggeration) -> np.ndarray:
+        """Pixels the tilt changes at one exaggeration: flat, tilted, flat again; kept only when
+        the second flat matches the first (so the first shot was of this pose, not of the live
+        run or the other exaggeration still on screen, and nothing else changed meanwhile);
+        else once more."""
         flat = show(60.5, 60.5, exaggeration)
         for _ in range(4):
             tilted = show(90.5, 30.5, exaggeration, flat)
             again = show(60.5, 60.5, exaggeration, tilted)
-            d, noise = diff(flat, tilted), diff(flat, again)
+            d, noise = changed_px(flat, tilted), changed_px(flat, again)
             if noise <= max(50, d // 10):
-                return d
+                return np.abs(flat - tilted).sum(axis=2) > 60
             print(f"×{exaggeration:g}: the flat pose changed by {noise} px between shots; again")
             flat = again
         raise AssertionError(f"the 3D view did not come back to the same flat pose at ×{exaggeration:g}")
 
     ex = scene.default_exaggeration
-    d_default = tilt_diff(ex)
-    d_60 = tilt_diff(60.0)
-    print(f"3D pixels changed by the tilt: {d_default} at ×{ex:g}, {d_60} at ×60")
-    assert d_default > 150 and d_60 > d_default
+    m_default = tilt_mask(ex)
+    m_60 = tilt_mask(60.0)
+    d_default, d_60, only_60 = int(m_default.sum()), int(m_60.sum()), int((m_60 & ~m_default).sum())
+    print(f"3D pixels changed by the tilt: {d_default} at ×{ex:g}, {d_60} at ×60, {only_60} of them only at ×60")
+    assert d_default > 150 and only_60 > ONLY_AT_60_PX

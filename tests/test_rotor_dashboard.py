@@ -10,6 +10,7 @@ import pytest
 
 viser = pytest.importorskip("viser")
 
+from polling import CEILING_S  # noqa: E402
 from servers import unstarted_dashboard  # noqa: E402
 from test_tour import apply, contact_span_s, last, take_step, watch  # noqa: E402
 
@@ -135,7 +136,7 @@ def test_campbell_panel_live_from_the_analysis_process():
         # without cross-feedback, RC on: the RC loop's conical forward whirl grows at 200 Hz (|z| = 1.00045)
         v = dict(load_preset("xu2017-rotor").values, enable_cross=False)
         worker.submit("rotor", v)
-        assert worker.wait_idle("rotor", timeout=240.0)
+        assert worker.wait_idle("rotor", timeout=CEILING_S)
         panel.update(v)
         text = panel.caption.content
         assert "unstable at 200 Hz" in text and "RC-loop conical forward whirl" in text and "UNSTABLE SPEEDS" in text
@@ -143,12 +144,12 @@ def test_campbell_panel_live_from_the_analysis_process():
         first = panel.image.image
         v = dict(v, enable_rc=False)
         worker.submit("rotor", v)
-        assert worker.wait_idle("rotor", timeout=240.0)
+        assert worker.wait_idle("rotor", timeout=CEILING_S)
         panel.update(v)
         assert "stable at 200 Hz" in panel.caption.content and "**PID + C_g**" in panel.caption.content
         v2 = dict(v, speed_hz=300.0)
         worker.submit("rotor", v2)
-        assert worker.wait_idle("rotor", timeout=240.0)
+        assert worker.wait_idle("rotor", timeout=CEILING_S)
         panel.update(v2)
         assert "unstable at 300 Hz" in panel.caption.content and "conical backward" in panel.caption.content
         assert panel.image.image is not first

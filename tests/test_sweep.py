@@ -18,7 +18,11 @@ from maglev_core.cli import main
 from maglev_core.sweep import engine, stats
 
 
-def run_cli(*args, timeout=300):
+#: ceiling of one CLI run in a subprocess (a loaded machine: imports alone take tens of seconds)
+CLI_CEILING_S = 300
+
+
+def run_cli(*args, timeout=CLI_CEILING_S):
     proc = subprocess.run([sys.executable, "-m", "maglev_core", *args], capture_output=True, text=True,
                           timeout=timeout)
     return proc.returncode, proc.stdout, proc.stderr
@@ -184,10 +188,10 @@ def test_unreachable_scheduler_is_reported_not_waited_for(tmp_path):
         s.bind(("127.0.0.1", 0))
         port = s.getsockname()[1]
     out = tmp_path / "never"
-    # the ceiling (timeout=120: run_cli raises if the CLI is still waiting) is what fails a hang;
-    # the client's own give-up time (8 s) is a figure, not something a loaded machine can assert
+    # the ceiling (run_cli raises if the CLI is still waiting) is what fails a hang; the client's
+    # own give-up time (8 s) is a figure, not something a loaded machine can assert
     code, _, err = run_cli("sweep", "xu2017", "--grid", "kg=0:100:2", "--scheduler", f"tcp://127.0.0.1:{port}",
-                           "--out", str(out), timeout=120)
+                           "--out", str(out))
     assert code == 2 and "cannot reach the Dask scheduler" in err and len(err.strip().splitlines()) == 1, err
     assert not out.exists()
 
@@ -211,11 +215,16 @@ def test_ctrl_c_keeps_finished_points_and_resume_completes(tmp_path):
     proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                             preexec_fn=sigint_default)
     journal = out / "points.jsonl"
-    polling.wait_until(lambda: proc.poll() is not None or (journal.is_file() and journal.read_text().count("\n") >= 1),
-                       240, 0.02)
-    assert proc.poll() is None, "the sweep ended before it could be interrupted"
-    proc.send_signal(signal.SIGINT)
-    _, err = proc.communicate(timeout=120)
+    try:
+        assert polling.wait_until(lambda: proc.poll() is not None
+                                  or (journal.is_file() and journal.read_text().count("\n") >= 1),
+                                  2 * polling.CEILING_S, 0.02), "no point in the journal"
+        assert proc.poll() is None, "the sweep ended before it could be interrupted"
+        proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=CLI_CEILING_S)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
     assert proc.returncode == 130, err
     assert "interrupted" in err and "--resume" in err
     summary = json.loads((out / "summary.json").read_text())

@@ -32,14 +32,16 @@ def _title(page, steps: list, index: int):
     return page.locator("strong:visible", has_text=f"Tour {index + 1}/{len(steps)} — {steps[index].title}")
 
 
-def _go_to(page, steps: list, index: int) -> None:
-    """Click "next ▶" until the tour shows step ``index`` (0-based) of ``steps``."""
-    for _ in range(len(steps)):
-        if _title(page, steps, index).count():
-            return
+def _go_to(page, tour, index: int) -> None:
+    """Click "next ▶" until the tour shows step ``index`` (0-based) of its steps: after each click,
+    wait (the full ceiling) until the server has moved on, so a slow page is never clicked twice
+    for one step (the tour stops at its last step: an extra click overshot, then never got back)."""
+    assert tour.index <= index
+    while tour.index < index:
+        was = tour.index
         _button(page, "next ▶").click()
-        wait_until(lambda: _title(page, steps, index).count() > 0, timeout=2.0)
-    _title(page, steps, index).first.wait_for(timeout=CEILING_MS)
+        assert wait_until(lambda: tour.index == was + 1), (was, tour.index)
+    _title(page, tour.steps, index).first.wait_for(timeout=CEILING_MS)
 
 
 def _checkbox(page, label: str):
@@ -65,20 +67,20 @@ def test_bearing_tour_apply_buttons_change_the_controls(live, page):
         return dash.runs["bearing"].values
 
     # step 1 "PID only": C_g and RC switch off — the checkboxes in the page follow
-    _go_to(page, tours.BEARING, 0)
+    _go_to(page, dash.views["bearing"].tour, 0)
     assert _checkbox(page, BEARING["enable_cg"].label).is_checked()
     _button(page, "apply this step").click()
     assert wait_until(lambda: not _checkbox(page, BEARING["enable_cg"].label).is_checked()
                       and not _checkbox(page, BEARING["enable_rc"].label).is_checked())
     assert wait_until(lambda: values()["enable_cg"] is False and values()["enable_rc"] is False)
     # step 4 "Change the speed": the speed box shows 300 and the simulator runs at 300 Hz
-    _go_to(page, tours.BEARING, 3)
-    assert _shown_number(page, BEARING["speed_hz"].label) == 200.0
+    _go_to(page, dash.views["bearing"].tour, 3)
+    assert wait_until(lambda: _shown_number(page, BEARING["speed_hz"].label) == 200.0)
     _button(page, "apply this step").click()
     assert wait_until(lambda: _shown_number(page, BEARING["speed_hz"].label) == 300.0)
     assert wait_until(lambda: values()["speed_hz"] == 300.0)
     # step 5 "Too much k_g": two values at once
-    _go_to(page, tours.BEARING, 4)
+    _go_to(page, dash.views["bearing"].tour, 4)
     _button(page, "apply this step").click()
     assert wait_until(lambda: _shown_number(page, BEARING["kg"].label) == 1500.0
                       and _shown_number(page, BEARING["speed_hz"].label) == 200.0)
@@ -93,13 +95,13 @@ def test_table_tour_apply_buttons_change_the_controls(live, page):
         return dash.runs["table"].values
 
     # step 4 "Fuzzy or fixed PID": the controller dropdown shows the fixed PID
-    _go_to(page, tours.TABLE, 3)
+    _go_to(page, dash.views["table"].tour, 3)
     assert _dropdown(page, TABLE["controller"].label) != "pid"
     _button(page, "apply this step").click()
     assert wait_until(lambda: _dropdown(page, TABLE["controller"].label) == "pid")
     assert wait_until(lambda: values()["controller"] == "pid")
     # step 5 "Decoupling": pair 1 +20 % and decoupling off
-    _go_to(page, tours.TABLE, 4)
+    _go_to(page, dash.views["table"].tour, 4)
     assert _checkbox(page, TABLE["decoupling"].label).is_checked()
     _button(page, "apply this step").click()
     assert wait_until(lambda: _shown_number(page, TABLE["pair1_strength_pct"].label) == 20.0

@@ -12,7 +12,7 @@ viser = pytest.importorskip("viser")
 
 from app.dashboard import Dashboard  # noqa: E402
 
-CEILING_S = 120.0
+CEILING_S = polling.CEILING_S
 
 
 def wait_text(page, needles: tuple[str, ...], timeout: float = CEILING_S) -> str:
