@@ -36,7 +36,7 @@ BEARING = [
     TourStep("Too much k_g",
              "Back to 200 Hz and k_g = 1500. With RC on, the loop as simulated is stable up to "
              "k_g ≈ 1392 (without RC only to ≈ 914, Fig. 4's 934 in continuous time): at 1500 a "
-             "≈ 57 Hz mode grows and the rotor touches down on the backup bearing within 1 s "
+             "≈ 61 Hz mode grows and the rotor touches down on the backup bearing within 1 s "
              "(red). The badge says so before it happens.",
              settings=(("speed_hz", 200.0), ("kg", 1500.0)), watch_s=1.5),
     TourStep("Lift-off",

@@ -3,6 +3,7 @@ values (in order, as a student follows it), does what its text claims."""
 
 from __future__ import annotations
 
+import re
 
 import numpy as np
 import pytest
@@ -108,6 +109,13 @@ def test_bearing_tour(dash):
     tr = take_step(d, "bearing", 4)
     span = contact_span_s(tr)
     assert span is not None and span[0] < 1.0
+    # ... through the ≈ 61 Hz mode the text and the badge name (the text said 57 Hz)
+    x = tr["x_um"][:np.flatnonzero(tr["contact"] > 0)[0]]
+    x = (x - x.mean()) * np.hanning(x.size)
+    f = np.fft.rfftfreq(16 * x.size, dt)
+    band = (f > 20) & (f < 150)
+    said = float(re.search(r"≈ (\d+) Hz mode grows", steps[4].text).group(1))
+    assert abs(f[band][np.argmax(np.abs(np.fft.rfft(x, 16 * x.size))[band])] - said) < 2.5
     # 6 lift-off: k_g back, the rotor lifts off and settles within 1 s, no reset
     tr = take_step(d, "bearing", 5)
     t0 = tr["t_s"][0]
