@@ -61,7 +61,7 @@ def bands_text(bands: list) -> str:
     if not bands:
         speed = BEARING_SPACE["speed_hz"]
         return f"no rotor speed ({speed.low:g}–{speed.high:g} Hz)"
-    return ", ".join(f"{lo:.1f}–{hi:.1f} Hz" for lo, hi in bands)
+    return ", ".join(f"{lo:.4g}–{hi:.4g} Hz" for lo, hi in bands)   # "65.2–400 Hz", not "400.0"
 
 
 class _Panel:

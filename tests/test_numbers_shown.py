@@ -26,3 +26,10 @@ def test_numbers_are_rounded_to_what_the_model_resolves(x, unit, shown):
 
 def test_a_unit_without_a_resolution_keeps_its_digits():
     assert fmt(3.2e-7, "1/s") == "3.2e-07 1/s".replace("-", "−")
+
+
+def test_speed_bands_without_a_trailing_zero():
+    from app.stability_panel import bands_text
+
+    assert bands_text([(65.2, 400.0)]) == "65.2–400 Hz"          # was "65.2–400.0 Hz"
+    assert bands_text([(239.2, 400.0), (10.0, 20.5)]) == "239.2–400 Hz, 10–20.5 Hz"
