@@ -109,7 +109,7 @@ class TiltInset:
 
     def text(self, tilt_x_urad: float, tilt_y_urad: float) -> str:
         return (f"rotor axis, side view ×{self.scale * 1e6:,.0f} (blue: x, orange: y; red: clearance)\n"
-                f"tilt x {tilt_x_urad:+.0f} µrad, y {tilt_y_urad:+.0f} µrad")
+                f"tilt x {round(tilt_x_urad):+d} µrad, y {round(tilt_y_urad):+d} µrad")   # int: no "-0"
 
     def update(self, d_a_um: np.ndarray, d_b_um: np.ndarray) -> None:
         """The axis lines from the displacement at A and B (µm, [x, y]); beyond the clearance they sit on it."""

@@ -33,3 +33,12 @@ def test_speed_bands_without_a_trailing_zero():
 
     assert bands_text([(65.2, 400.0)]) == "65.2–400 Hz"          # was "65.2–400.0 Hz"
     assert bands_text([(239.2, 400.0), (10.0, 20.5)]) == "239.2–400 Hz, 10–20.5 Hz"
+
+
+def test_the_rotor_tilt_label_has_no_negative_zero():
+    from app.scene_rotor import TiltInset
+
+    inset = TiltInset.__new__(TiltInset)   # text() needs only the drawn scale
+    inset.scale = 267e-6
+    assert "tilt x +0 µrad, y +5 µrad" in inset.text(-0.3, 4.6)   # read "tilt x -0 µrad"
+    assert "tilt x -230 µrad" in inset.text(-230.2, 0.0)
