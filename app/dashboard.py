@@ -248,8 +248,6 @@ class Dashboard:
                           if status.get("liftoff_logic") else "change the gains back")
                 line += ("\n\n" + chip("red", "TOUCHDOWN") + f" **Touchdown — {text}**. The run stays "
                          f"bounded (contact model); {advice}, or press **reset**.")
-            elif text.startswith("touched down"):
-                line += "\n\n" + chip("grey", "EARLIER") + f" Touchdown earlier: {text}."
             elif kind == "now":
                 line += "\n\n" + chip("orange", "LIMIT") + f" {text[0].upper() + text[1:]}."
             else:

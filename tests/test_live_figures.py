@@ -89,3 +89,18 @@ def test_no_code_name_in_the_figures_and_badges():
         assert "maglev_core" not in text and "Last 50 ms" in text, text
         view.stability._badge({}, False, run.values)
         assert "maglev_core" not in view.stability.badge.content
+
+
+def test_the_status_line_says_touched_down_once():
+    """After a touchdown the status line read "EARLIER Touchdown earlier: touched down for …"."""
+    with unstarted_dashboard() as d:
+        watch(d, 0.1)
+        run = d.runs["bearing"]
+        banner = d.banners["bearing"]
+        t, dt = run.sim.t_s, run.sim.dt_s
+        banner.update(t, {"touchdown_samples": 0, "saturated_samples": 0}, dt)
+        banner.update(t + 0.01, {"touchdown_samples": 10, "saturated_samples": 0}, dt)
+        banner.update(t + 0.02, {"touchdown_samples": 10, "saturated_samples": 0}, dt)
+        text = d._status_text(d.sim.state())
+        assert "Touched down for 0.5 ms" in text and "levitating again" in text, text
+        assert text.lower().count("touch") == 1, text
