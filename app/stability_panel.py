@@ -61,7 +61,12 @@ def bands_text(bands: list) -> str:
     if not bands:
         speed = BEARING_SPACE["speed_hz"]
         return f"no rotor speed ({speed.low:g}–{speed.high:g} Hz)"
-    return ", ".join(f"{lo:.4g}–{hi:.4g} Hz" for lo, hi in bands)   # "65.2–400 Hz", not "400.0"
+    return ", ".join(f"{_tenths(lo)}–{_tenths(hi)} Hz" for lo, hi in bands)
+
+
+def _tenths(x: float) -> str:
+    """A band edge to 0.1 Hz without a trailing ".0": "65.2", "400" (it read "400.0")."""
+    return f"{x:.1f}".removesuffix(".0")
 
 
 class _Panel:

@@ -121,13 +121,13 @@ def test_root_locus_marks_the_current_kg(dash):
 
 def test_speed_into_unstable_band_warns_and_is_applied(dash):
     line = panel(dash).speed_line
-    assert "65.2–400.0 Hz" in line.content and not panel(dash).warning_shown
-    assert "65.2–400.0 Hz" in dash.views["bearing"].controls.handles["speed_hz"].hint
+    assert "65.2–400 Hz" in line.content and not panel(dash).warning_shown
+    assert "65.2–400 Hz" in dash.views["bearing"].controls.handles["speed_hz"].hint
     dash.views["bearing"].controls.handles["speed_hz"].value = 40.0
     dash.sim.tick(0.01)
     dash.sim.tick(0.01)      # bands are cached per gains (not per speed): the warning is immediate
     assert panel(dash).warning_shown
-    assert "unstable at 40 Hz" in line.content and "65.2–400.0 Hz" in line.content
+    assert "unstable at 40 Hz" in line.content and "65.2–400 Hz" in line.content
     assert "Warning" in panel(dash).badge.content
     assert dash.runs["bearing"].sim.values["speed_hz"] == 40.0       # applied all the same
     settle(dash)
@@ -221,7 +221,7 @@ def test_badge_is_visible_in_a_real_browser():
             page = open_page(browser, server, {"width": 1400, "height": 900}, until="Maglev Lab")
             badge = page.get_by_text("slowest mode 3.3 Hz decays at 31.8 1/s").first   # the one verdict (issue 8)
             badge.wait_for(state="visible", timeout=CEILING_MS)  # child start-up: python-control import
-            bands = page.get_by_text("65.2–400.0 Hz").first   # the slow lane answers after the badge
+            bands = page.get_by_text("65.2–400 Hz").first   # the slow lane answers after the badge
             bands.wait_for(state="visible", timeout=CEILING_MS)
     finally:
         d.stop()

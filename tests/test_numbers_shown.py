@@ -32,7 +32,7 @@ def test_speed_bands_without_a_trailing_zero():
     from app.stability_panel import bands_text
 
     assert bands_text([(65.2, 400.0)]) == "65.2–400 Hz"          # was "65.2–400.0 Hz"
-    assert bands_text([(239.2, 400.0), (10.0, 20.5)]) == "239.2–400 Hz, 10–20.5 Hz"
+    assert bands_text([(239.24, 400.0), (10.0, 20.5), (65.16, 70.0)]) == "239.2–400 Hz, 10–20.5 Hz, 65.2–70 Hz"
 
 
 def test_the_rotor_tilt_label_has_no_negative_zero():

@@ -37,7 +37,7 @@ def test_kg_950_one_verdict_with_rc_on_and_off():
             h["kg"].value = 950.0          # the same callback as the slider
             # RC on, 200 Hz: the full loop is stable (marginal: zone D), k_g = 950 inside its range
             body = wait_text(page, ("k_g = 950 is inside", "0 < k_g < 1392.2", "marginal",
-                                    "ISO zone D", "93.3–400.0 Hz"))
+                                    "ISO zone D", "93.3–400 Hz"))
             assert "is outside" not in body and "unstable at" not in body and "**unstable**" not in body
             badge = page.get_by_text("sensitivity peak 20.0 dB (ISO zone D)").first
             assert badge.is_visible()
