@@ -21,8 +21,11 @@ from typing import Any, Mapping
 
 MEMO_SIZE = 8
 _MEMO: OrderedDict = OrderedDict()
-IMAGE_INCHES = (4.6, 3.5)
-IMAGE_DPI = 90
+#: the picture: 4.4 × 3.4 in at 150 dpi is 660 × 510 px, the presentation panel's width at its
+#: natural size (viser scales an image down to the panel, never up), its text 8 pt = 16.7 px there
+IMAGE_INCHES = (4.4, 3.4)
+IMAGE_DPI = 150
+FONT_PT = 8.0
 
 
 @functools.cache
@@ -80,10 +83,10 @@ def render(camp: dict) -> tuple[Any, tuple[float, float, int, int]]:
 
     fig = plt.figure(figsize=IMAGE_INCHES, dpi=IMAGE_DPI)
     try:
-        ax = fig.add_axes((0.13, 0.11, 0.84, 0.76))   # fixed: tight_layout doubled the drawing time
-        draw_campbell(ax, None, camp, fontsize=6.5)
-        ax.set_title(f"Campbell diagram, sampled closed loop: {camp['blocks']}"
-                     + "\nblack: unstable · shaded: unstable speeds · green: set speed", fontsize=7)
+        ax = fig.add_axes((0.12, 0.12, 0.84, 0.74))   # fixed: tight_layout doubled the drawing time
+        draw_campbell(ax, None, camp, fontsize=FONT_PT)
+        ax.set_title(f"Campbell diagram, closed loop: {camp['blocks']}"
+                     + "\nblack: unstable · shaded: unstable speeds · green: set speed", fontsize=FONT_PT)
         fig.canvas.draw()
         img = np.asarray(fig.canvas.buffer_rgba())[:, :, :3].copy()
         h = img.shape[0]

@@ -268,7 +268,7 @@ class Dashboard:
         if view is not None:
             return view
         view = VIEWS[name](self.server, self._tabs, self.runs[name], self.requests)
-        self.presentation.register([*view.charts, *view.orbit_charts], [view.figures])
+        self.presentation.register([*view.charts, *view.orbit_charts], [view.figures, *view.present_below])
         view.attach_analysis(self.analysis)
         self.views[name] = view
         if name == "table":

@@ -99,6 +99,7 @@ class MachineView:
     spectrum: Any = None              # app.plots.SpectrumPlot, if the view has one
     orbit_charts: tuple = ()          # app.orbit_chart.OrbitScope: presentation mode restyles them too
     analysis_folder: Any = None       # where attach_analysis puts the stability panel
+    present_below: tuple = ()         # plots-tab elements that presentation mode moves below the charts
     stability: Any = None             # the stability panel (update(values) every frame)
     _frames = 0                       # frames published (figures and orbits every few)
     _relayout_at: tuple = ()          # frames at which every held chart is resized once (relayout_charts)

@@ -53,9 +53,9 @@ class RotorView(MachineView):
             #: the live Campbell panel (filled by attach_analysis)
             self.analysis_folder = gui.add_folder("Campbell diagram (linear analysis)", expand_by_default=True,
                                                   visible=False)
-            limit = 1.2 * float(values["clearance_um"])
-            self.orbits = {end: OrbitScope(gui, limit, title=f"Orbit at bearing {end}") for end in "AB"}
-            self.orbit_charts = list(self.orbits.values())
+            #: in presentation mode the Campbell panel (text and picture, taller than the screen)
+            #: goes below the charts with the figures, so the charts are in view
+            self.present_below = (self.analysis_folder,)
             available = self._channels(run)
             self.time_plots = [
                 TimePlot(gui, TimePlotSpec("Coil currents [A]", tuple(
@@ -66,6 +66,11 @@ class RotorView(MachineView):
                          available),
                 TimePlot(gui, TimePlotSpec("Supply power [W]", (Series("power_W", "P [W]", "#2f9e44"),)), available),
             ]
+            #: the orbits after the time charts, as the bearing's (in presentation mode two time
+            #: charts are in view at 1280×720, an orbit is as tall as the screen)
+            limit = 1.2 * float(values["clearance_um"])
+            self.orbits = {end: OrbitScope(gui, limit, title=f"Orbit at bearing {end}") for end in "AB"}
+            self.orbit_charts = list(self.orbits.values())
 
     def attach_analysis(self, worker: Any) -> None:
         """The live Campbell panel in its folder (main thread, before the sim thread starts)."""
