@@ -9,6 +9,7 @@ at its frames and writes the charts when a new result has arrived. Log frequency
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
@@ -17,6 +18,7 @@ import viser.uplot
 
 from .labels import chip
 from .numbers import fmt
+from .plots import Styled, _axes, decade_axis
 
 ZONE_COLORS = ("#2b8a3e", "#f59f00", "#e8590c")      # limits A|B, B|C, C|D
 ZONE_CHIP = {"A": "green", "B": "green", "C": "yellow", "D": "red"}
@@ -25,16 +27,40 @@ PHASE_RANGE = (-405.0, 45.0)   # 20° cut the top "0" in presentation mode's fla
 PHASE_TICKS = (-360.0, -270.0, -180.0, -90.0, 0.0)
 
 
-def _chart(gui: viser.GuiApi, title: str, *series: viser.uplot.Series, y_range: tuple | None = None):
-    """A uPlot chart over f [Hz] on a log axis (placeholder data until the first result); y
-    auto-ranged, or fixed to ``y_range``."""
-    y = viser.uplot.Scale(auto=True) if y_range is None else viser.uplot.Scale(auto=False, range=y_range)
-    return gui.add_uplot(
-        data=(np.array([1.0, 10.0]), *[np.zeros(2)] * len(series)),
-        series=(viser.uplot.Series(label="f [Hz]"), *series), title=title,
-        scales={"x": viser.uplot.Scale(time=False, distr=3), "y": y}, aspect=1.9,
-        axes=(viser.uplot.Axis(), viser.uplot.Axis(size=62, **({} if y_range is None else {"splits": PHASE_TICKS}))),
-        legend=viser.uplot.Legend(show=True))
+#: the frequency axis before the first result: 1 Hz … 10 kHz (the bearing's Nyquist at 20 kHz)
+DECADES_HZ = (1.0, 1e4)
+
+
+class BodeChart(Styled):
+    """A uPlot chart over f [Hz] on a log axis with a tick at each decade only
+    (:func:`app.plots.decade_axis`, as the spectrum's amplitude axis; uPlot's own log axis drew
+    a comb of 2…9 minor ticks), the x range the decades around the data; y auto-ranged, or
+    fixed to ``y_range`` with ticks ``y_ticks``."""
+
+    def __init__(self, gui: viser.GuiApi, title: str, *series: viser.uplot.Series, y_range: tuple | None = None,
+                 y_ticks: tuple = ()):
+        self.y_range, self.y_ticks, self.decades = y_range, y_ticks, DECADES_HZ
+        self.handle = gui.add_uplot(
+            data=(np.array([1.0, 10.0]), *[np.zeros(2)] * len(series)),
+            series=(viser.uplot.Series(label="f [Hz]"), *series), title=title,
+            scales=self._scales(), aspect=1.9, axes=self.axes_for(False), legend=viser.uplot.Legend(show=True))
+
+    def _scales(self) -> dict:
+        y = viser.uplot.Scale(auto=True) if self.y_range is None else viser.uplot.Scale(auto=False, range=self.y_range)
+        return {"x": viser.uplot.Scale(time=False, distr=3, auto=False, range=self.decades), "y": y}
+
+    def axes_for(self, big: bool) -> tuple:
+        return _axes(big, x=decade_axis(*self.decades), **({"splits": self.y_ticks} if self.y_ticks else {}))
+
+    def set_data(self, data: tuple) -> None:
+        """New curves; the x range (and its decade ticks) follows their first and last frequency."""
+        f = data[0]
+        decades = (10.0 ** math.floor(math.log10(f[0]) + 1e-9), 10.0 ** math.ceil(math.log10(f[-1]) - 1e-9))
+        if decades != self.decades:
+            self.decades = decades
+            self.handle.scales = self._scales()
+            self.handle.axes = self.axes_for(self._big)
+        self.handle.data = data
 
 
 def _line(label: str, color: str, width: float = 1.5) -> viser.uplot.Series:
@@ -86,13 +112,13 @@ class BodePanel:
         self._shown_key: tuple | None = None
         with tab:
             self.text = gui.add_markdown("*Bode / ISO: waiting for the linear analysis…*")
-            self.mag = _chart(gui, "Open loop |L(jω)| at the amplifier input",
+            self.mag = BodeChart(gui, "Open loop |L(jω)| at the amplifier input",
                               _line("|L| [dB]", "#1971c2"), _guide("0 dB"),
                               _marker("gain margin ↑", "#c92a2a"), _marker("gain margin ↓", "#e8590c"))
-            self.phase = _chart(gui, "Open loop phase ∠L(jω)",
+            self.phase = BodeChart(gui, "Open loop phase ∠L(jω)",
                                 _line("∠L [deg]", "#9c36b5"), _guide("−180°"), _marker("phase margin", "#c92a2a"),
-                                y_range=PHASE_RANGE)
-            self.sens = _chart(gui, "Sensitivity |S(jω)| with ISO 14839-3 zone limits",
+                                y_range=PHASE_RANGE, y_ticks=PHASE_TICKS)
+            self.sens = BodeChart(gui, "Sensitivity |S(jω)| with ISO 14839-3 zone limits",
                                _line("|S| [dB]", "#d9480f", 1.8),
                                *[_guide(f"zone {a}|{b} {lim:g} dB", c, 1.2, (6.0, 4.0))
                                  for (a, b), lim, c in zip((("A", "B"), ("B", "C"), ("C", "D")), (9.5, 12.0, 14.0),
@@ -123,9 +149,9 @@ class BodePanel:
         unstable = d.get("verdict_level") == "unstable"
         if unstable:   # no margins to mark: they read 73° and |S| in zone A for a rotor on its backup bearing
             g_up, g_lo, pm, peak = (np.full_like(g_up, np.nan),) * 3 + (np.full_like(peak, np.nan),)
-        self.mag.data = (fx, mag, np.zeros_like(fx), g_up, g_lo)
-        self.phase.data = (fx, phase, np.full_like(fx, -180.0), pm)
-        self.sens.data = (fs, sens, *[np.full_like(fs, lim) for lim in d["zones_db"]], peak)
+        self.mag.set_data((fx, mag, np.zeros_like(fx), g_up, g_lo))
+        self.phase.set_data((fx, phase, np.full_like(fx, -180.0), pm))
+        self.sens.set_data((fs, sens, *[np.full_like(fs, lim) for lim in d["zones_db"]], peak))
         zone = m["iso_zone"]
         head = (f"**{d['loop']}**, sampled as the kernel runs, loop broken at the amplifier input "
                 f"(as `maglev analyze` computes it)\n\n")
@@ -145,10 +171,5 @@ class BodePanel:
         return True
 
     def style(self, big: bool) -> None:
-        from .plots import _axes  # noqa: PLC0415
-        from .presentation import NORMAL_ASPECT, PRESENT_ASPECT  # noqa: PLC0415
-
         for c in self.charts:
-            x, y = _axes(big)
-            c.axes = (x, {**y, "splits": PHASE_TICKS}) if c is self.phase else (x, y)
-            c.aspect = PRESENT_ASPECT if big else NORMAL_ASPECT
+            c.style(big)

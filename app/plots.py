@@ -17,8 +17,17 @@ import viser.uplot
 
 from maglev_core.simulator import Traces
 
+from .numbers import RESOLUTION
+
 BUCKETS = 140  # envelope buckets per plot: 280 points, the pixel width of a chart in the side panel (≈ 280 px)
-MIN_SPAN = 0.01  # smallest y range of a time plot (in the channel's unit): ticks need ≤ 3 decimals
+MIN_SPAN = 0.01  # smallest y range of a time plot whose channels' unit has no resolution (app/numbers.py)
+#: a time plot's smallest y span, in resolutions of its channels' unit (app/numbers.py RESOLUTION):
+#: ticks ≥ 20 resolutions apart, so a table at rest reads a flat line at "−500" (0.1 µm tall),
+#: not 5 nm noise ticks "−499.995 … −500.01"; 0.01 A and 0.01 mrad keep the bearing's current
+#: ripple and the table's 0.01 mrad tilt spikes filling their charts
+SPAN_RESOLUTIONS = 100
+#: a channel key's unit suffix ("z_um", "ix_A") → the unit as RESOLUTION names it
+_UNIT_OF_SUFFIX = {"um": "µm", "urad": "µrad"}
 SHRINK_FRAMES = 15  # a time plot's y range shrinks at most twice a second
 Y_AXIS_PX = 74  # room for the y tick labels ("-499.995", "-0.0015", "1.5e+3"): uPlot's default 50 px clips them, 62 px cut the heave chart's minus
 
@@ -76,12 +85,14 @@ def ghost_series(label: str, color: str):
     return viser.uplot.Series(label=f"{label} ref", stroke=color + "70", width=2.5, dash=(6.0, 4.0))
 
 
-def _axes(big: bool = False, **y) -> tuple:
-    """x and y axis options (``y``: more options of the y axis, e.g. fixed splits)."""
+def _axes(big: bool = False, x: dict | None = None, **y) -> tuple:
+    """x and y axis options (``x``, ``y``: more options of that axis, e.g. fixed splits)."""
+    x = x or {}
     if not big:
-        return (viser.uplot.Axis(), viser.uplot.Axis(size=Y_AXIS_PX, **y))
+        return (viser.uplot.Axis(**x), viser.uplot.Axis(size=Y_AXIS_PX, **y))
     font = f"{BIG_FONT_PX}px sans-serif"
-    return (viser.uplot.Axis(font=font, size=44, space=90), viser.uplot.Axis(font=font, size=96, space=28, **y))   # y: ≥ 3 labelled ticks in a flat presentation chart
+    return (viser.uplot.Axis(font=font, size=44, space=90, **x),
+            viser.uplot.Axis(font=font, size=96, space=28, **y))   # y: ≥ 3 labelled ticks in a flat presentation chart
 
 
 def decade_label(v: float) -> str:
@@ -108,14 +119,43 @@ def decade_axis(lo: float, hi: float, most: int = 7) -> dict:
     return {"splits": splits, "values": values}
 
 
+def tick_label(v: float, step: float) -> str:
+    """A linear tick's label: the step's decimals, trailing zeros dropped, "−" as the minus
+    sign, thousands with "," (as uPlot writes numbers)."""
+    decimals = max(0, -math.floor(math.log10(step) + 1e-9))
+    v = round(v, decimals)
+    text = f"{v:,.{decimals}f}"
+    if "." in text:
+        text = text.rstrip("0").rstrip(".")
+    return "0" if text in ("-0", "0") else text.replace("-", "−")
+
+
+def span_ticks(lo: float, hi: float, min_span: float) -> tuple[tuple[float, float], tuple[float, ...]]:
+    """A time plot's y range and ticks around data in ``[lo, hi]``: at least ``min_span`` tall,
+    the ticks at a 1-2-5 step (≥ a third of the span: ≤ 5 ticks, 16 px labels do not touch in a
+    flat presentation chart), the bottom and top tick *on* the rounded ends and ``HEADROOM``
+    of the range beyond them, so no end label is cut in half. uPlot's own splits (1, 2, 2.5, 5
+    steps chosen by pixel space) did not fall on the ends: "0.025" sat 2 px below the top."""
+    span = max(hi - lo, min_span)
+    step = nice_step(span / 3)
+    mid = 0.5 * (lo + hi)
+    k0 = math.floor(min(lo, mid - min_span / 2) / step + 1e-9)
+    k1 = math.ceil(max(hi, mid + min_span / 2) / step - 1e-9)
+    ticks = tuple(k * step for k in range(k0, k1 + 1))
+    room = HEADROOM * (ticks[-1] - ticks[0])
+    return (ticks[0] - room, ticks[-1] + room), ticks
+
+
 class Styled:
     """Normal / presentation look of a chart (``handle`` is a viser uPlot handle)."""
 
     handle: object
+    _big = False      # the look (axes_for) its later rescales keep
 
     def style(self, big: bool) -> None:
         from .presentation import NORMAL_ASPECT, PRESENT_ASPECT  # noqa: PLC0415 - no cycle at import
 
+        self._big = big
         self.handle.axes = self.axes_for(big)
         self.handle.aspect = PRESENT_ASPECT if big else NORMAL_ASPECT
 
@@ -159,6 +199,14 @@ class Series:
     color: str
 
 
+def min_span(series: tuple[Series, ...]) -> float:
+    """A time plot's smallest y span: ``SPAN_RESOLUTIONS`` resolutions of its channels' unit
+    (the key's suffix, "z_um" → µm), the largest over its channels; ``MIN_SPAN`` without one."""
+    spans = [SPAN_RESOLUTIONS * RESOLUTION[u] for s in series
+             if (u := _UNIT_OF_SUFFIX.get(k := s.key.rsplit("_", 1)[-1], k)) in RESOLUTION]
+    return max(spans, default=MIN_SPAN)
+
+
 @dataclass(frozen=True)
 class TimePlotSpec:
     title: str
@@ -172,8 +220,10 @@ class TimePlot(Held):
         self.spec = spec
         self.window_s = window_s
         self.y_range: tuple[float, float] | None = None
+        self.ticks: tuple[float, ...] = ()          # the y axis' splits (with y_range)
         self._frames_since_fit = 0
         self.series = tuple(s for s in spec.series if s.key in available)
+        self.min_span = min_span(self.series)
         self.missing = tuple(s.key for s in spec.series if s.key not in available)
         self._last: tuple[np.ndarray, list[np.ndarray]] | None = None
         self.reference: tuple[np.ndarray, list[np.ndarray]] | None = None   # held ghost traces
@@ -211,11 +261,17 @@ class TimePlot(Held):
             self.window_s = window_s
             self.handle.scales = self._scales(window_s, self.y_range)
 
+    def axes_for(self, big: bool) -> tuple:
+        if not self.ticks:
+            return _axes(big)
+        step = self.ticks[1] - self.ticks[0] if len(self.ticks) > 1 else 1.0
+        return _axes(big, splits=self.ticks, values=tuple(tick_label(v, step) for v in self.ticks))
+
     def fit_y(self, lo: float, hi: float) -> None:
-        """Choose the y range: round numbers around the data, at least ``MIN_SPAN`` tall, kept
-        while the data stays inside and fills more than a third of it (sent only on change).
-        uPlot's own auto range follows the data down to 1e-12 (a table at rest) and labels
-        ticks with at most 3 decimals: every label read "0"."""
+        """Choose the y range and ticks (:func:`span_ticks`), at least ``min_span`` tall (from
+        the channels' resolution), kept while the data stays inside and fills more than a
+        third of it (sent only on change). uPlot's own auto range follows the data down to
+        1e-12 (a table at rest) and labels ticks with at most 3 decimals: every label read "0"."""
         if not (math.isfinite(lo) and math.isfinite(hi)):
             return
         cur = self.y_range
@@ -223,19 +279,15 @@ class TimePlot(Held):
         if cur is not None and cur[0] <= lo and hi <= cur[1]:
             # inside: shrink only when the data fills less than a third, and at most every
             # SHRINK_FRAMES frames (a new range rebuilds the chart in the page)
-            if (hi - lo) * 3 >= (cur[1] - cur[0]) - MIN_SPAN or self._frames_since_fit < SHRINK_FRAMES:
+            if (hi - lo) * 3 >= (cur[1] - cur[0]) - self.min_span or self._frames_since_fit < SHRINK_FRAMES:
                 return
         self._frames_since_fit = 0
-        span = max(hi - lo, MIN_SPAN)
-        step = nice_step(span / 4)
-        mid = 0.5 * (lo + hi)
-        lo_r = math.floor(min(lo, mid - MIN_SPAN / 2) / step) * step
-        hi_r = math.ceil(max(hi, mid + MIN_SPAN / 2) / step) * step
-        # a little room above the top tick and below the bottom one: a tick label on the
-        # chart's edge is cut in half (uPlot draws it centred on the tick)
-        room = HEADROOM * (hi_r - lo_r)
-        self.y_range = (float(lo_r - room), float(hi_r + room))
+        y_range, ticks = span_ticks(lo, hi, self.min_span)
+        self.y_range = (float(y_range[0]), float(y_range[1]))
         self.handle.scales = self._scales(self.window_s, self.y_range)
+        if ticks != self.ticks:
+            self.ticks = ticks
+            self.handle.axes = self.axes_for(self._big)
 
     def update(self, window: Traces) -> None:
         t = window.get("t_s")
@@ -297,10 +349,6 @@ class SpectrumPlot(Held):
 
     def axes_for(self, big: bool) -> tuple:
         return _axes(big, **decade_axis(self.floor, self.top))
-
-    def style(self, big: bool) -> None:
-        self._big = big      # the look _rescale keeps
-        super().style(big)
 
     def _rescale(self) -> None:
         self.handle.scales = self._scales()

@@ -8,11 +8,27 @@ the sim thread (the buttons only queue a command), like every other handle write
 
 from __future__ import annotations
 
+import re
 from typing import Any
 
 import viser
 
 from .request_queue import Kind
+
+
+#: the live figures' bold header ("**Last 50 ms**", the table's "**Live figures**")
+_HEADER = re.compile(r"^\*\*(?:Live )?(.+?)\*\*")
+
+
+def held_figures(figures: str, t_s: float) -> str:
+    """The live figures text as held: its header says it is the reference, e.g.
+    "**Reference (held at t = 3.20 s): last 50 ms**" (held and live tables carried the same
+    "Last 50 ms" header, the reviewer-walk)."""
+    head = f"Reference (held at t = {t_s:.2f} s)"
+    text, n = _HEADER.subn(lambda m: f"**{head}: {m.group(1)[0].lower()}{m.group(1)[1:]}**", figures.lstrip(), 1)
+    if not n:
+        text = f"**{head}**\n\n" + text
+    return text + "\n\n*Its traces: dashed, faded in the plots.*"
 
 
 class ReferenceControls:
@@ -29,8 +45,7 @@ class ReferenceControls:
         if any([c.hold() for c in view.charts]):
             view.relayout_charts()     # the series changed (see MachineView.relayout_charts)
             figures = view.figures.content
-            self.held[name] = (f"**Reference** — held at t = {t_s:.2f} s (dashed, faded in the plots)\n\n"
-                               + figures)
+            self.held[name] = held_figures(figures, t_s)
             self.show(name)
 
     def clear(self, name: str, view: Any) -> None:

@@ -70,12 +70,20 @@ def test_preset_list_is_the_active_machines(dash):
 def test_reference_stays_after_a_gain_change_and_clears(bearing):
     dash = bearing
     view = dash.views["bearing"]
+    for _ in range(40):                 # the live figures are written every few frames
+        if "Last 50 ms" in view.figures.content:
+            break
+        dash.sim.tick(0.05)
     dash.sim.command("hold")
     run_for(dash, 0.1)
     plot = view.time_plots[0]
     assert plot.reference is not None and len(plot.handle.series) == 1 + 2 * len(plot.series)
     held = [r.copy() for r in plot.reference[1]]
     assert dash.reference.text.visible and "Reference" in dash.reference.text.content
+    # the held table's header says it is the reference (held and live both read "Last 50 ms")
+    held_text = dash.reference.text.content
+    assert held_text.startswith("**Reference (held at t = ") and "s): last 50 ms**" in held_text, held_text
+    assert "Last 50 ms" not in held_text and "Last 50 ms" in view.figures.content
     dash.sim.set_param("bearing", "kp", 0.6)
     run_for(dash, 0.2)
     assert all((a == b).all() for a, b in zip(held, plot.reference[1]))        # unchanged ghost

@@ -336,3 +336,62 @@ def test_spectrum_axis_ticks_only_decades_with_every_label_inside_the_chart(dash
     assert plots.decade_label(1000.0) == "1,000" and plots.decade_label(0.01) == "0.01"
     many = plots.decade_axis(1e-3, 1e5)                   # 9 decades: every 2nd labelled, the top one too
     assert many["values"][-1] == "1e5" and many["values"][1] == "" and sum(v != "" for v in many["values"]) == 5
+
+
+def _tick_room_px(y_range, ticks, plot_px: float) -> float:
+    """Pixels between the chart's top (bottom) edge and its top (bottom) tick."""
+    lo, hi = y_range
+    return min(hi - ticks[-1], ticks[0] - lo) / (hi - lo) * plot_px
+
+
+@pytest.mark.parametrize("lo, hi, min_span", [(-0.05, 0.02, 0.01), (-0.0151, 0.0149, 0.01), (-500.000002, -499.999999, 0.1),
+                                              (31.72, 31.91, 0.1), (55.3, 64.8, 0.1), (-12.0, 1530.0, 0.1),
+                                              (-0.004, 0.013, 0.01), (1e-12, 3e-12, 0.01)])
+def test_time_plot_end_ticks_lie_inside_the_chart_in_both_modes(lo, hi, min_span):
+    """The y axis' ticks are ours (uPlot chose 2.5-steps by pixel space: "0.025" sat 2 px under
+    the top of the presentation chart, cut): the data inside, the end ticks on the rounded ends,
+    ≥ half a 16 px label from each edge of the flat presentation chart, ≤ 5 ticks that do not touch."""
+    from app.presentation import NORMAL_ASPECT, NORMAL_WIDTH_PX, PRESENT_ASPECT, PRESENT_WIDTH_PX
+
+    y_range, ticks = plots.span_ticks(lo, hi, min_span)
+    assert y_range[0] < ticks[0] <= lo and hi <= ticks[-1] < y_range[1]
+    assert ticks[-1] - ticks[0] >= min_span * (1 - 1e-9) and 2 <= len(ticks) <= 5
+    step = ticks[1] - ticks[0]
+    assert plots.nice_step(step) == pytest.approx(step) and np.allclose(np.diff(ticks), step)
+    for width, aspect in ((PRESENT_WIDTH_PX, PRESENT_ASPECT), (NORMAL_WIDTH_PX, NORMAL_ASPECT)):
+        plot_px = (width - 140) / aspect         # the plotting area: the panel less its margins and the y axis
+        assert _tick_room_px(y_range, ticks, plot_px) >= plots.BIG_FONT_PX / 2
+        assert step / (y_range[1] - y_range[0]) * plot_px >= plots.BIG_FONT_PX + 2   # labels do not touch
+    labels = [plots.tick_label(v, step) for v in ticks]
+    assert len(set(labels)) == len(labels) and not any(s.startswith("-") for s in labels)
+
+
+def test_time_plot_min_span_is_its_units_resolution_and_a_resting_signal_reads_flat(dash):
+    """A near-constant signal is not auto-scaled to its noise: the table at rest read
+    "−499.995 … −500.01 µm" (5 nm ticks); the smallest span is SPAN_RESOLUTIONS resolutions
+    of the unit (app/numbers.py), so it reads −500 with ticks ≥ 0.05 µm apart."""
+    from app.numbers import RESOLUTION
+
+    spans = {p.spec.title: p.min_span for p in dash.views["bearing"].time_plots}
+    assert spans == {"Coil current [A]": plots.SPAN_RESOLUTIONS * RESOLUTION["A"],
+                     "Displacement [µm]": plots.SPAN_RESOLUTIONS * RESOLUTION["µm"],
+                     "Supply power [W]": plots.SPAN_RESOLUTIONS * RESOLUTION["W"]}
+    plot = dash.views["bearing"].time_plots[1]          # µm
+    rng = np.random.default_rng(1)
+    for _ in range(3 * plots.SHRINK_FRAMES):
+        plot.fit_y(*(-500.0 + 1e-6 * np.sort(rng.standard_normal(2))))
+    assert plot.y_range[0] < -500.04 and plot.y_range[1] > -499.96
+    labels = plot.handle.axes[1]["values"]
+    assert plot.handle.axes[1]["splits"] == plot.ticks and "−500" in labels
+    assert all(len(s.split(".")[-1]) <= 2 for s in labels if "." in s), labels    # no nanometre digits
+    for big in (True, False):                            # the ticks are kept in either look
+        plot.style(big)
+        assert plot.handle.axes[1]["splits"] == plot.ticks
+    if "table" in dash.runs:
+        dash.controls.system.value = "table"
+        run_for(dash, 0.4)
+        heave = dash.views["table"].time_plots[0]
+        assert heave.spec.title.startswith("Heave") and heave.min_span == pytest.approx(0.1)
+        assert heave.y_range[1] - heave.y_range[0] >= 0.1 and "−500" in heave.handle.axes[1]["values"]
+        dash.controls.system.value = "bearing"
+        run_for(dash, 0.05)

@@ -81,9 +81,9 @@ def test_bode_panel_marks_the_margins_on_the_curves_and_wraps_the_phase():
     try:
         panel = BodePanel(server.gui, server.gui.add_folder("bode"), _Worker(d))
         assert panel.update()
-        f, mag, zero, g_up, g_lo = panel.mag.data
-        f_p, phase, minus180, pm = panel.phase.data
-        f_s, sens, *zones, peak = panel.sens.data
+        f, mag, zero, g_up, g_lo = panel.mag.handle.data
+        f_p, phase, minus180, pm = panel.phase.handle.data
+        f_s, sens, *zones, peak = panel.sens.handle.data
         assert np.all(phase <= 0) and np.all(phase > -360) and np.all(minus180 == -180)
         assert np.min(d["phase_deg"]) < -1000          # what the view had to wrap
         for fx, marker, f_hz, value in ((f, g_up, m["gain_f_hz"], -m["gain_db"]),
@@ -112,8 +112,38 @@ def test_an_unstable_loop_shows_no_margins_and_no_zone():
         assert panel.update()
         text = panel.text.content
         assert "unstable" in text and "phase margin" not in text and "zone A" not in text, text
-        *_, g_up, g_lo = panel.mag.data
-        assert not np.isfinite(g_up).any() and not np.isfinite(g_lo).any() and not np.isfinite(panel.sens.data[-1]).any()
-        assert np.isfinite(panel.mag.data[1]).all()          # the open loop's curve is still drawn
+        *_, g_up, g_lo = panel.mag.handle.data
+        assert not np.isfinite(g_up).any() and not np.isfinite(g_lo).any() and not np.isfinite(panel.sens.handle.data[-1]).any()
+        assert np.isfinite(panel.mag.handle.data[1]).all()          # the open loop's curve is still drawn
+    finally:
+        server.stop()
+
+
+def test_bode_frequency_axis_ticks_only_decades_in_both_looks():
+    """The log frequency axis: a tick and label at each decade (uPlot's own log axis drew a comb
+    of 2…9 minor ticks), by the spectrum's decade_axis, over the decades around the curves."""
+    import math
+
+    import viser
+
+    from app.bode_panel import BodePanel
+    from app.plots import decade_axis
+
+    d = bode_view(load_preset("xu2017").values)
+    server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+    try:
+        panel = BodePanel(server.gui, server.gui.add_folder("bode"), _Worker(d))
+        assert panel.update()
+        k1 = math.ceil(math.log10(d["f_hz"][-1]) - 1e-9)
+        for big in (False, True):
+            panel.style(big)
+            for c in panel.charts:
+                x, y = c.handle.axes
+                assert x["splits"] == tuple(10.0 ** k for k in range(0, k1 + 1))
+                assert x["values"][0] == "1" and "" not in x["values"]
+                assert {k: x[k] for k in ("splits", "values")} == decade_axis(1.0, 10.0 ** k1)
+                assert c.handle.scales["x"]["range"] == (1.0, 10.0 ** k1)
+                assert x.get("font", "").startswith("16px") == big
+            assert panel.phase.handle.axes[1]["splits"] == (-360.0, -270.0, -180.0, -90.0, 0.0)
     finally:
         server.stop()
