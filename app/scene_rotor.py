@@ -108,7 +108,8 @@ class TiltInset:
         return (self.centre + side * TILT_HALF_M * self.right + self.scale * d_um * self.up).astype(np.float32)
 
     def text(self, tilt_x_urad: float, tilt_y_urad: float) -> str:
-        return (f"rotor axis, side view ×{self.scale * 1e6:,.0f} (blue: x, orange: y; red: clearance)\n"
+        # three short lines: one line was wider than the 3D view at 1280×720 (its ends cut off)
+        return (f"rotor axis, side view ×{self.scale * 1e6:,.0f}\n(blue: x, orange: y; red: clearance)\n"
                 f"tilt x {round(tilt_x_urad):+d} µrad, y {round(tilt_y_urad):+d} µrad")   # int: no "-0"
 
     def update(self, d_a_um: np.ndarray, d_b_um: np.ndarray) -> None:

@@ -46,14 +46,19 @@ def changed_values(values: Mapping[str, Any], base_values: Mapping[str, Any]) ->
     return {k: v for k, v in values.items() if k not in base_values or base_values[k] != v}
 
 
+def _values(n: int) -> str:
+    """'1 value', '2 values' (and '0 values')."""
+    return f"{n} value" if n == 1 else f"{n} values"
+
+
 def preset_toml(base: str, values: Mapping[str, Any], base_values: Mapping[str, Any],
                 description: str = "") -> str:
     """A preset file: ``base`` plus the values that differ from it."""
     changed = changed_values(values, base_values)
     lines = [f"# Maglev Lab {__version__}: a setup saved from the dashboard "
-             f"({len(changed)} value(s) changed from {base})",
+             f"({_values(len(changed))} changed from {base})",
              f"base = {toml_value(base)}",
-             f"description = {toml_value(description or f'{base} with {len(changed)} changed value(s)')}",
+             f"description = {toml_value(description or f'{base} with {_values(len(changed))} changed')}",
              "", "[params]"]
     lines += [f"{k} = {toml_value(v)}" for k, v in changed.items()]
     return "\n".join(lines) + "\n"

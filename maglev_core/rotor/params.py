@@ -37,7 +37,7 @@ ROTOR_PARAMS = (
           group=DISTURBANCE, step=1.0),
     Param("couple_unbalance_phase_deg", "deg", -180.0, 180.0, "phase of the couple unbalance", group=DISTURBANCE),
     Param("runout_b_scale", "", 0.0, 5.0,
-          "runout of sensor B as a multiple of sensor A's pattern (runout1..3_um; 1 = the same)",
+          "runout of sensor B as a multiple of sensor A's pattern (its 1×, 2×, 3× runouts x_r1…x_r3; 1 = the same)",
           group=DISTURBANCE),
     Param("runout_b_phase_deg", "deg", -180.0, 180.0,
           "angle by which sensor B's runout pattern is turned against sensor A's", group=DISTURBANCE),

@@ -590,8 +590,9 @@ def switch_on_forecast(v: Mapping[str, Any], duration_s: float = 0.3, live: bool
     touched = bool(sim.status()["touchdown"])
     c = float(v["clearance_um"])
     parts = " + ".join(p for p, on in (("C_g", v["enable_cg"]), ("RC", v["enable_rc"])) if on) or "nothing"
-    how = "ticking" if live else "the scheduled switch-on of"
-    text = f"{how} {parts} from the PID-only state peaks at {r[j]:.0f} µm, {tr['t_s'][j]:.2f} s after"
+    when = "now, while it runs" if live else "at the scheduled time"
+    text = (f"switching {parts} on {when}, from PID only: the orbit peaks at {r[j]:.0f} µm, "
+            f"{tr['t_s'][j]:.2f} s later")
     if touched:
         text += " — **it touches down**"
     elif r[j] >= CLEARANCE_WARN * c:
