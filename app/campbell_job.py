@@ -25,6 +25,7 @@ _MEMO: OrderedDict = OrderedDict()
 #: natural size (viser scales an image down to the panel, never up), its text 8 pt = 16.7 px there
 IMAGE_INCHES = (4.4, 3.4)
 IMAGE_DPI = 150
+IMAGE_PX = (round(IMAGE_INCHES[1] * IMAGE_DPI), round(IMAGE_INCHES[0] * IMAGE_DPI))   # height, width
 FONT_PT = 8.0
 
 

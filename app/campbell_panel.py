@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 import viser
 
-from .campbell_job import IMAGE_DPI, IMAGE_INCHES
+from .campbell_job import IMAGE_PX
 from .labels import chip, square
 from .stability_panel import ANALYSING, _Panel
 
@@ -63,7 +63,7 @@ class CampbellPanel(_Panel):
         super().__init__(worker, "rotor")
         with folder:
             self.caption = gui.add_markdown(ANALYSING)
-            self.image = gui.add_image(np.full((round(IMAGE_INCHES[1] * IMAGE_DPI), round(IMAGE_INCHES[0] * IMAGE_DPI), 3), 250, np.uint8), format="png",
+            self.image = gui.add_image(np.full((*IMAGE_PX, 3), 250, np.uint8), format="png",
                                        label="Campbell diagram: mode frequency vs rotor speed (red: conical, "
                                              "blue: cylindrical; o forward, × backward whirl; dashed: 1×, 2×, 3×)")
         self.shown_key: tuple | None = None

@@ -34,7 +34,7 @@ from pathlib import Path
 import numpy as np
 from PIL import Image, ImageDraw, ImageFont
 
-from .plots import OrbitZoom, nice_step
+from .plots import OrbitZoom, nice_step, tick_label
 
 MINUS = "\u2212"
 
@@ -95,11 +95,9 @@ def font(px: int) -> ImageFont.FreeTypeFont:
 
 
 def tick_text(v: float, step: float) -> str:
-    """A tick's number: as many decimals as the step needs, a real minus sign, never "−0"."""
-    decimals = max(0, -math.floor(math.log10(step) + 1e-9))
-    if abs(v) < 1e-6 * step:
-        return "0"
-    return f"{v:.{decimals}f}".replace("-", MINUS)
+    """A tick's number: as many decimals as the step needs (kept when zero), a real minus
+    sign, never "−0" (:func:`app.plots.tick_label`, untrimmed)."""
+    return tick_label(v, step, trim=False)
 
 
 def tick_values(lo: float, hi: float, step: float) -> list[tuple[float, str]]:

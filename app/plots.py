@@ -119,15 +119,18 @@ def decade_axis(lo: float, hi: float, most: int = 7) -> dict:
     return {"splits": splits, "values": values}
 
 
-def tick_label(v: float, step: float) -> str:
-    """A linear tick's label: the step's decimals, trailing zeros dropped, "−" as the minus
-    sign, thousands with "," (as uPlot writes numbers)."""
+def tick_label(v: float, step: float, trim: bool = True) -> str:
+    """A linear tick's label: the step's decimals, "−" as the minus sign, "0" for zero (never
+    "−0"), thousands with "," (as uPlot writes numbers); ``trim``: trailing zeros dropped (the
+    time charts' "0.5, 1, 1.5"; the orbit chart keeps them: "59.98, 60.00, 60.02")."""
     decimals = max(0, -math.floor(math.log10(step) + 1e-9))
     v = round(v, decimals)
+    if v == 0:
+        return "0"
     text = f"{v:,.{decimals}f}"
-    if "." in text:
+    if trim and "." in text:
         text = text.rstrip("0").rstrip(".")
-    return "0" if text in ("-0", "0") else text.replace("-", "−")
+    return text.replace("-", "−")
 
 
 def span_ticks(lo: float, hi: float, min_span: float) -> tuple[tuple[float, float], tuple[float, ...]]:
