@@ -1,6 +1,29 @@
+from importlib import metadata
+
 import pytest
 
 from maglev_core.presets import load_preset
+
+#: the libraries whose versions decide what the suite computes (printed at the session's start,
+#: so every CI log names what it tested; constraints.txt pins the set the suite last passed with)
+KEY_PACKAGES = ("numpy", "scipy", "numba", "llvmlite", "control", "viser", "websockets", "trimesh",
+                "matplotlib", "xarray", "dask", "distributed", "scikit-fuzzy", "playwright", "pytest")
+
+
+def versions() -> str:
+    def one(name: str) -> str:
+        try:
+            return f"{name} {metadata.version(name)}"
+        except metadata.PackageNotFoundError:
+            return f"{name} (not installed)"
+    return ", ".join(one(n) for n in KEY_PACKAGES)
+
+
+def pytest_sessionstart(session):
+    """One line with the tested versions, shown even with ``-q``."""
+    reporter = session.config.pluginmanager.get_plugin("terminalreporter")
+    if reporter is not None:
+        reporter.write_line(f"tested with: {versions()}")
 
 
 @pytest.fixture(scope="session")

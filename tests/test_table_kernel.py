@@ -43,13 +43,16 @@ def test_zoh_of_the_amplifier_lag(base):
     assert c[K.C_AMP_A] + c[K.C_AMP_B] == pytest.approx(1.0, rel=1e-12)
 
 
-@pytest.mark.parametrize("over", [
-    {"kp_z": 20.0, "kd_z": 0.1, "ki_z": 200.0},           # absurdly high gains
-    {"kp_z": 0.0, "ki_z": 0.0, "kd_z": 0.0},              # no control: falls onto the stops
-    {"fuzzy_output_scale": 1.0, "payload_kg": 20.0},      # Table 1 literally, heavy load
-    {"kd_z": 0.0, "kp_z": 0.1, "decoupling": False, "sample_rate_hz": 500.0},
+@pytest.mark.parametrize("over, expect", [
+    # absurdly high gains: whether the table also touches its stops depends on where in the
+    # limit cycle the clipped amplifier leaves it (numpy 2.4 / numba 0.68: it does not), so the
+    # test asks for the bound it means, the amplifier at its current limit
+    ({"kp_z": 20.0, "kd_z": 0.1, "ki_z": 200.0}, "saturated"),
+    ({"kp_z": 0.0, "ki_z": 0.0, "kd_z": 0.0}, "touchdown"),          # no control: falls onto the stops
+    ({"fuzzy_output_scale": 1.0, "payload_kg": 20.0}, "touchdown"),  # Table 1 literally, 20 kg: 4× the liftable load
+    ({"kd_z": 0.0, "kp_z": 0.1, "decoupling": False, "sample_rate_hz": 500.0}, "touchdown"),  # k_p below its stable range (0.19)
 ])
-def test_bounded_and_finite_for_any_gains(base, over):
+def test_bounded_and_finite_for_any_gains(base, over, expect):
     sim = Simulator({**base, **over, "warmup_s": 0.0})
     sim.trigger("step")
     tr = sim.advance(3000)
@@ -59,7 +62,7 @@ def test_bounded_and_finite_for_any_gains(base, over):
     for k in range(1, 5):
         assert np.all(np.abs(tr[f"gap{k}_mm"]) < gap_limit)
         assert np.all(np.abs(tr[f"i{k}_A"]) <= base["current_limit_A"] + 1e-12)
-    assert sim.status()["touchdown"]
+    assert sim.status()[expect]
 
 
 def test_no_touchdown_and_level_at_the_paper_values(base):

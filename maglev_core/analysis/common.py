@@ -80,7 +80,9 @@ def stable_interval(margin: Callable[[float], float], current: float, grid: np.n
     """Connected interval of gains with ``margin(g) < 0`` containing ``current``.
 
     ``margin`` is negative when stable. The grid brackets the boundaries; brentq refines
-    them. If ``current`` is unstable, the stable interval nearest to it is returned; if no
+    them to ``xtol`` (relative to the bracket's end, at least 1); an edge within that of 0 is
+    reported as 0 (it is 0 to the precision it was found with: round-off must not make a
+    boundary that sits at g = 0 read −1e-8 on one machine and +4e-7 on another). If ``current`` is unstable, the stable interval nearest to it is returned; if no
     grid point is stable, None. A boundary beyond the grid is reported as the grid's end.
     """
     grid = np.unique(np.append(np.asarray(grid, dtype=float), current))
@@ -99,7 +101,9 @@ def stable_interval(margin: Callable[[float], float], current: float, grid: np.n
     while hi < grid.size - 1 and stable[hi + 1]:
         hi += 1
     def edge(a: int, b: int) -> float:
-        return float(brentq(margin, grid[a], grid[b], xtol=xtol * max(1.0, abs(grid[b]))))
+        tol = xtol * max(1.0, abs(grid[b]))
+        x = float(brentq(margin, grid[a], grid[b], xtol=tol))
+        return 0.0 if abs(x) <= tol else x     # a boundary at 0 (k_g = 0: C_g's pole at z = 1), to its tolerance
     low = edge(lo - 1, lo) if lo > 0 else float(grid[0])
     high = edge(hi, hi + 1) if hi < grid.size - 1 else float(grid[-1])
     return [low, high]

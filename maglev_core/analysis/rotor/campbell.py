@@ -8,7 +8,12 @@ its eigenvalues z mapped to s = ln(z)/h. The rotor modes are the oscillatory eig
 makes the force of 1 µm of magnet stiffness. Each is labelled by its shape, cylindrical
 (centre-of-mass motion) or conical (tilt, as the displacement l·φ at the bearings), and by its
 whirl: decomposing the planar motion x + i·y of the mode into e^{+jωt} and e^{−jωt} parts,
-forward when the +jωt part (the spin's direction) is larger.
+forward when the +jωt part (the spin's direction) is larger. Two oscillatory eigenvalues that
+coincide (within :data:`DEGENERATE_REL`; the cylindrical pair of a symmetric rotor has no
+gyroscopic split) span one eigenspace in which any combination is an eigenvector, so the label
+of LAPACK's basis would be arbitrary: the pair is first rotated into its circular basis (one
+vector purely forward, x + i·y, one purely backward, x − i·y; :func:`circular_basis`) and
+each of its two modes labelled from that.
 
 With the repetitive controller (RC) switched on, the stability of each speed is that of the
 whole loop *with* RC: its internal model adds a pole pair beside every harmonic of Ω (the delay
@@ -37,20 +42,47 @@ SPEEDS_HZ = np.linspace(0.0, 400.0, 31)
 ROTOR_SHARE = 0.03
 
 
-def _classify(v: Mapping[str, Any], vec: np.ndarray) -> tuple[str, str, float]:
+#: two oscillatory eigenvalues s closer than this, relative to |s|, are one degenerate pair (the
+#: symmetric rotor's cylindrical pair is split by ~1e-10 of round-off; the smallest physical
+#: split, the conical pair's J_p·Ω/J_t at the grid's lowest non-zero speed, is ~1e-1)
+DEGENERATE_REL = 1e-6
+
+
+def _planar(v: Mapping[str, Any], vec: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(cylindrical (x, y), conical (l·φx, l·φy)): a mode's two planar motions, in metres at the
+    bearings (l: half the bearing span)."""
     za, zb = model.positions(v, "bearing")
     half = 0.5 * (zb - za)
-    x, y, px, py = vec[0], vec[1], half * vec[2], half * vec[3]
-    cyl = abs(x) ** 2 + abs(y) ** 2
-    con = abs(px) ** 2 + abs(py) ** 2
-    if cyl >= con:
-        shape, a, b = "cylindrical", x, y
-    else:
-        shape, a, b = "conical", px, py
+    return np.array([vec[0], vec[1]]), half * np.array([vec[2], vec[3]])
+
+
+def _shape(cyl: np.ndarray, con: np.ndarray) -> str:
+    return "cylindrical" if np.linalg.norm(cyl) >= np.linalg.norm(con) else "conical"
+
+
+def circular_basis(v: Mapping[str, Any], vec1: np.ndarray, vec2: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The eigenspace spanned by ``vec1``, ``vec2`` (one degenerate pair) in its circular basis:
+    (forward vector, backward vector), unit norm. With f_k = a_k + i·b_k and g_k = a_k − i·b_k
+    the forward / backward amplitudes of ``vec_k``'s planar motion (the pair's dominant shape),
+    g₂·vec1 − g₁·vec2 has no backward part and f₂·vec1 − f₁·vec2 no forward part; the result
+    does not depend on which basis of the eigenspace the eigen-solver returned."""
+    (cyl1, con1), (cyl2, con2) = _planar(v, vec1), _planar(v, vec2)
+    shape = _shape(np.hypot(np.abs(cyl1), np.abs(cyl2)), np.hypot(np.abs(con1), np.abs(con2)))   # the pair's
+    (a1, b1), (a2, b2) = (cyl1, cyl2) if shape == "cylindrical" else (con1, con2)
+    f1, g1, f2, g2 = a1 + 1j * b1, a1 - 1j * b1, a2 + 1j * b2, a2 - 1j * b2
+    fwd = g2 * vec1 - g1 * vec2
+    bwd = f2 * vec1 - f1 * vec2
+    return fwd / max(np.linalg.norm(fwd), 1e-300), bwd / max(np.linalg.norm(bwd), 1e-300)
+
+
+def _classify(v: Mapping[str, Any], vec: np.ndarray) -> tuple[str, str, float]:
+    cyl, con = _planar(v, vec)
+    shape = _shape(cyl, con)
+    a, b = cyl if shape == "cylindrical" else con
     fwd = abs(a + 1j * b)
     bwd = abs(a - 1j * b)
     whirl = "forward" if fwd >= bwd else "backward"
-    pos = math.sqrt(cyl + con)
+    pos = math.sqrt(float(np.sum(np.abs(cyl) ** 2 + np.abs(con) ** 2)))
     cur_scale = v["position_stiffness_N_per_m"] * 1e-6 / v["current_stiffness_N_per_A"] / 1e-6
     cur = float(np.linalg.norm(vec[8:12])) / max(cur_scale, 1e-30)
     share = pos / math.hypot(pos, cur) if pos > 0 else 0.0
@@ -66,6 +98,40 @@ def _mode(v: Mapping[str, Any], zk: complex, vec: np.ndarray, dt: float, source:
     return {"shape": shape, "whirl": whirl, "freq_hz": float(s.imag / (2 * math.pi)),
             "damping": float(-s.real / wn), "growth_per_s": float(s.real), "stable": bool(abs(zk) < 1.0),
             "source": source}
+
+
+def classify_modes(v: Mapping[str, Any], z: np.ndarray, vecs: np.ndarray, dt: float, source: str) -> list[dict]:
+    """The rotor modes among the oscillatory eigenvalues ``z`` (columns of ``vecs`` their
+    eigenvectors' plant part), a degenerate pair labelled in its circular basis (module doc)."""
+    z = np.asarray(z, dtype=complex)
+    vecs = np.array(vecs, dtype=complex)
+    s = np.log(z) / dt
+    order = np.argsort(s.imag, kind="stable")
+    paired: set[int] = set()
+    for i, j in zip(order[:-1], order[1:]):
+        if i in paired or j in paired or abs(s[i] - s[j]) > DEGENERATE_REL * abs(s[i]):
+            continue
+        u_fwd, u_bwd = circular_basis(v, vecs[:, i], vecs[:, j])
+        # the eigenvalue whose returned vector leans forward takes the forward vector (they are
+        # equal to within DEGENERATE_REL, so either assignment is the same mode pair)
+        lean = [abs(np.vdot(u_fwd, vecs[:, k])) - abs(np.vdot(u_bwd, vecs[:, k])) for k in (i, j)]
+        first, second = (i, j) if lean[0] >= lean[1] else (j, i)
+        vecs[:, first], vecs[:, second] = u_fwd, u_bwd
+        paired.update((i, j))
+    modes = [m for k in range(len(z)) if (m := _mode(v, z[k], vecs[:, k], dt, source)) is not None]
+    return modes
+
+
+def ordered(modes: list[dict]) -> list[dict]:
+    """Modes by frequency; within a degenerate pair (frequencies equal to :data:`DEGENERATE_REL`)
+    forward first, whatever order the eigen-solver's round-off put them in."""
+    modes = sorted(modes, key=lambda md: md["freq_hz"])
+    for k in range(len(modes) - 1):
+        a, b = modes[k], modes[k + 1]
+        if (a["whirl"], b["whirl"]) == ("backward", "forward") and \
+                abs(a["freq_hz"] - b["freq_hz"]) <= DEGENERATE_REL * abs(a["freq_hz"]):
+            modes[k], modes[k + 1] = b, a
+    return modes
 
 
 def rc_as_switched(v: Mapping[str, Any], rc: bool | None = None) -> bool:
@@ -97,11 +163,8 @@ def modes_at(v: Mapping[str, Any], speed_hz: float, cross: bool | None = None, c
     nz = np.abs(z) > 1e-12                 # z = 0: pure delays (s = −∞), not modes
     s = np.full(z.shape, -np.inf, dtype=complex)
     s[nz] = np.log(z[nz].astype(complex)) / loop.dt
-    modes = []
-    for k in np.flatnonzero(nz & (s.imag > 1e-3 * np.abs(s))):
-        mode = _mode(v, z[k], vecs[:loop.n_plant, k], loop.dt, "loop without RC")
-        if mode is not None:
-            modes.append(mode)
+    osc = np.flatnonzero(nz & (s.imag > 1e-3 * np.abs(s)))
+    modes = classify_modes(v, z[osc], vecs[:loop.n_plant, osc], loop.dt, "loop without RC")
     max_z = float(np.max(np.abs(z)))
     out = {"speed_hz": float(speed_hz), "stable": bool(max_z < 1.0), "max_abs_z": max_z,
            "max_abs_z_of": "loop without RC",
@@ -129,8 +192,7 @@ def modes_at(v: Mapping[str, Any], speed_hz: float, cross: bool | None = None, c
             out["note"] = "RC without C_g integrates the gravity current: the DC ramps"
     elif rc is None and bool(v["enable_rc"]):
         out["note"] = "RC is held off while C_g is off (the lift-off logic): alone it would ramp against gravity"
-    modes.sort(key=lambda md: md["freq_hz"])
-    out["modes"] = modes
+    out["modes"] = ordered(modes)
     return out
 
 
