@@ -20,6 +20,7 @@ import importlib
 from pathlib import Path
 from typing import Any, Mapping
 
+from ..atomic import check_folder
 from ..params import ParamError
 
 __all__ = ["analyze", "kg_root_locus"]
@@ -42,8 +43,7 @@ def analyze(system: str, values: Mapping[str, Any], plots_dir: Path | str | None
     """Linear analysis report of ``system`` ("bearing" or "table") at ``values`` (JSON-ready)."""
     if plots_dir is not None:
         plots_dir = Path(plots_dir)
-        if plots_dir.exists() and not plots_dir.is_dir():
-            raise ParamError(f"--plots: {plots_dir} exists and is not a folder")
+        check_folder(plots_dir, "--plots")      # before the work: a folder that accepts files
         try:
             plots_dir.mkdir(parents=True, exist_ok=True)
         except OSError as exc:

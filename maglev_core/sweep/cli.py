@@ -19,6 +19,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
+from ..atomic import check_folder
 from ..params import ParamError
 from . import engine, results, spec
 
@@ -373,9 +374,8 @@ def cmd_analyze_map(args) -> int:
     axes = spec.parse_axes(system.space, items)
     if args.workers is not None and args.workers < 1:
         raise ParamError(f"--workers must be ≥ 1, got {args.workers}")
-    if args.plots is not None:
-        if args.plots.exists() and not args.plots.is_dir():
-            raise ParamError(f"--plots: {args.plots} exists and is not a folder")
+    if args.plots is not None:      # before the work: a folder that accepts files (or a new one)
+        check_folder(args.plots, "--plots")
     settings = spec.grid_points(axes)
     shape = [len(a.values) for a in axes]
     t0 = time.perf_counter()
@@ -395,7 +395,10 @@ def cmd_analyze_map(args) -> int:
                       "stable": margin < 0, "stable_fraction": float(np.mean(margin < 0)),
                       "elapsed_s": time.perf_counter() - t0}}
     if args.plots is not None and len(axes) == 2:
-        args.plots.mkdir(parents=True, exist_ok=True)
+        try:
+            args.plots.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise ParamError(f"--plots: cannot create {args.plots}: {exc.strerror or exc}") from None
         from .heatmap import draw
 
         x, y = (np.array(a.values, dtype=float) for a in axes)

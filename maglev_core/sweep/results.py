@@ -67,8 +67,10 @@ def start_dir(out: Path, spec: Mapping[str, Any], resume: bool) -> dict[int, dic
     try:
         out.mkdir(exist_ok=True)
         atomic_write(out / SPEC, json_text(spec))
+    except atomic.OutputError:
+        raise                           # one line already
     except OSError as exc:
-        raise ParamError(f"--out {out}: {exc.strerror}") from None
+        raise ParamError(f"--out {out}: {exc.strerror or exc}") from None
     return {}
 
 
