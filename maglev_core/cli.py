@@ -25,7 +25,8 @@ from typing import Any, Sequence
 
 from . import budget
 from .atomic import OutputError, atomic_write, check_writable
-from .numbers import NumberError, parse_number
+from .messages import one_line
+from .numbers import number_arg, whole_arg
 from .params import ParamError, parse_assignments
 from .presets import PresetError, load_preset, preset_names
 from .setup_file import csv_header
@@ -37,22 +38,6 @@ EXIT_USAGE = 2
 
 class UsageError(Exception):
     """Raised for any user error; main() prints it as one line and exits with code 2."""
-
-
-def number_arg(text: str) -> float:
-    """argparse type: an ASCII decimal number (maglev_core.numbers), one-line error otherwise."""
-    try:
-        return parse_number(text)
-    except NumberError as exc:
-        raise argparse.ArgumentTypeError(str(exc)) from None
-
-
-def port_arg(text: str) -> int:
-    """argparse type: an ASCII whole number (``int()`` would also read ``８０``)."""
-    value = number_arg(text)
-    if value != int(value) or not text.strip().lstrip("+").isdigit():
-        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}")
-    return int(value)
 
 
 class _Parser(argparse.ArgumentParser):
@@ -77,9 +62,7 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--duration", type=number_arg, default=None, metavar="S", help="simulated time, s")
     s.add_argument("--csv", type=Path, default=None, metavar="FILE", help="write the traces as CSV")
     s.add_argument("--json", action="store_true", help="print one JSON object instead of a summary")
-    s.add_argument("--max-memory", type=number_arg, default=None, metavar="GB",
-                   help=f"refuse runs estimated to need more (default {budget.DEFAULT_CEILING_GB:g} GB "
-                        "or $MAGLEV_MAX_MEMORY_GB)")
+    budget.add_argument(s)
 
     a = sub.add_parser("analyze", help="linear analysis (python-control) of a preset")
     a.add_argument("preset")
@@ -90,7 +73,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     d = sub.add_parser("dashboard", help="start the browser dashboard")
     d.add_argument("--host", default="127.0.0.1", help="bind address (default 127.0.0.1: this machine only)")
-    d.add_argument("--port", type=port_arg, default=8080, help="0: any free port; a busy port is an error")
+    d.add_argument("--port", type=whole_arg(), default=8080, help="0: any free port; a busy port is an error")
     d.add_argument("--next-free-port", action="store_true", help="if --port is busy, serve on the next free one")
     d.add_argument("--allow-origin", action="append", default=[], metavar="URL",
                    help="also accept pages from this origin, e.g. http://myhost:8080 (a reverse proxy)")
@@ -294,23 +277,70 @@ COMMANDS = {
 }
 
 
+class StdoutError(UsageError):
+    """Standard output cannot be written (``maglev … > /dev/full``)."""
+
+
+class _CheckedStdout:
+    """``sys.stdout`` while a command runs: a failed write or flush (a full disk, an I/O error)
+    becomes :class:`StdoutError`, one line like every other; a reader that has left
+    (BrokenPipeError) is left to :func:`main`'s quiet exit."""
+
+    def __init__(self, stream):
+        self._stream = stream
+
+    def _guard(self, fn, *args):
+        try:
+            return fn(*args)
+        except BrokenPipeError:
+            raise
+        except OSError as exc:
+            raise StdoutError(f"cannot write to standard output: {exc.strerror or exc}") from None
+
+    def write(self, text: str):
+        return self._guard(self._stream.write, text)
+
+    def flush(self) -> None:
+        return self._guard(self._stream.flush)
+
+    def __getattr__(self, name: str):
+        return getattr(self._stream, name)
+
+
+def _stdout_to_devnull() -> None:
+    """stdout onto /dev/null, so the interpreter's final flush does not raise again (the recipe
+    of Python's signal-module documentation for a closed pipe)."""
+    try:
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+    except (OSError, ValueError):   # not a real file (a test's capture): nothing to flush at exit
+        pass
+
+
 def main(argv: Sequence[str] | None = None) -> int:
+    if sys.stdout is None:      # `maglev … >&-`: Python starts with no stdout at all
+        print("maglev: error: standard output is closed (redirect it to a file or /dev/null)", file=sys.stderr)
+        return EXIT_USAGE
+    real_stdout, sys.stdout = sys.stdout, _CheckedStdout(sys.stdout)
     try:
         args = build_parser().parse_args(argv)
         code = COMMANDS[args.command](args)
         sys.stdout.flush()      # a closed pipe fails here, inside the handlers below, not at exit
         return code
+    except StdoutError as exc:
+        print(f"maglev: error: {one_line(exc)}", file=sys.stderr)
+        _stdout_to_devnull()
+        return EXIT_USAGE
     except (UsageError, ParamError, PresetError, OutputError, budget.BudgetError) as exc:
-        print(f"maglev: error: {exc}", file=sys.stderr)
+        print(f"maglev: error: {one_line(exc)}", file=sys.stderr)
         return EXIT_USAGE
     except KeyboardInterrupt:   # output files are atomic: nothing half-written is left
         print("maglev: interrupted (no partial output written)", file=sys.stderr)
         return 130
     except BrokenPipeError:     # the reader left (`maglev ... | head`): stop quietly, as other tools do
-        # stdout onto /dev/null so the interpreter's final flush does not raise again
-        # (the recipe of Python's signal-module documentation); 141 = 128 + SIGPIPE
-        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        _stdout_to_devnull()    # 141 = 128 + SIGPIPE
         return 141
+    finally:
+        sys.stdout = real_stdout
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -168,12 +168,40 @@ class DaskBackend:
             self.client.close()
 
 
+#: ``--workers`` may ask for at most this many processes per usable core (CPU-bound points:
+#: more processes than cores only add memory and switching)
+MAX_WORKERS_PER_CORE = 2
+
+
+def usable_cores() -> int:
+    """The cores this process may run on (its CPU affinity; all of them where that is unknown)."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except (AttributeError, OSError):
+        return os.cpu_count() or 1
+
+
+def local_workers(requested: int | None, n_points: int) -> int:
+    """How many local worker processes a study of ``n_points`` starts: ``--workers`` (refused
+    above :data:`MAX_WORKERS_PER_CORE` per usable core) or the number of cores, and never more
+    than there are points."""
+    cores = usable_cores()
+    limit = MAX_WORKERS_PER_CORE * cores
+    if requested is not None and requested > limit:
+        raise ParamError(f"--workers {requested} is more than {limit} ({MAX_WORKERS_PER_CORE} per core; this machine "
+                         f"lets this process use {cores} core{'s' if cores > 1 else ''})")
+    n = requested if requested is not None else cores
+    return max(1, min(n, n_points))
+
+
 def make_backend(workers: int | None, scheduler: str | None):
+    """``workers``: the count :func:`local_workers` (and the memory budget) decided; ``scheduler``
+    (``--scheduler``): a Dask cluster instead, which has its own workers."""
     if scheduler:
         if workers is not None:
             raise ParamError("--workers is for the local pool; a Dask cluster has its own workers")
         return DaskBackend(scheduler)
-    return LocalBackend(workers if workers is not None else (os.cpu_count() or 1))
+    return LocalBackend(workers if workers is not None else usable_cores())
 
 
 def start_local_cluster(n_workers: int = 2):

@@ -19,7 +19,9 @@ from typing import Any, Sequence
 
 import numpy as np
 
+from .. import budget
 from ..atomic import check_folder
+from ..numbers import number_arg, whole_arg
 from ..params import ParamError
 from . import engine, results, spec
 
@@ -30,13 +32,14 @@ def _common(p: argparse.ArgumentParser) -> None:
     p.add_argument("--metric", action="append", default=[], metavar="PATH",
                    help="report path to keep, e.g. metrics.after.pp_current_A (default: all; stable and "
                         "touchdown always)")
-    p.add_argument("--duration", type=float, default=None, metavar="S", help="simulated time per run, s")
+    p.add_argument("--duration", type=number_arg, default=None, metavar="S", help="simulated time per run, s")
     p.add_argument("--out", type=Path, default=None, metavar="DIR", help="output folder (new or empty)")
     p.add_argument("--resume", action="store_true", help="continue the interrupted study in --out DIR")
-    p.add_argument("--workers", type=int, default=None, metavar="N",
+    p.add_argument("--workers", type=whole_arg(1), default=None, metavar="N",
                    help="local worker processes (default: the number of cores)")
     p.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT",
                    help="run the batches on this existing Dask distributed cluster")
+    budget.add_argument(p)
 
 
 def register(sub) -> dict:
@@ -48,8 +51,8 @@ def register(sub) -> dict:
     m = sub.add_parser("montecarlo", help="random draws, statistics, paired comparison of variants")
     _common(m)
     m.add_argument("--vary", action="append", default=[], metavar="NAME=uniform:A:B|normal:MU:SIGMA")
-    m.add_argument("--runs", type=int, default=100, metavar="N", help="draws per variant")
-    m.add_argument("--seed", type=int, default=0, metavar="S", help="random seed (same seed, same draws)")
+    m.add_argument("--runs", type=whole_arg(1), default=100, metavar="N", help="draws per variant")
+    m.add_argument("--seed", type=whole_arg(0), default=0, metavar="S", help="random seed (same seed, same draws)")
     m.add_argument("--compare", action="append", default=[], metavar="NAME=V1,V2",
                    help="variants run on the same draws (paired); the first value is the baseline")
     return {"sweep": cmd_sweep, "montecarlo": cmd_montecarlo}
@@ -58,7 +61,8 @@ def register(sub) -> dict:
 def add_map_arguments(a: argparse.ArgumentParser) -> None:
     a.add_argument("--map", action="append", default=[], metavar="NAME=START:STOP:N,NAME=START:STOP:N",
                    help="stability map from the eigenvalues over a 1-3 parameter grid")
-    a.add_argument("--workers", type=int, default=None, metavar="N", help="local workers for --map")
+    a.add_argument("--workers", type=whole_arg(1), default=None, metavar="N", help="local workers for --map")
+    budget.add_argument(a)
 
 
 # ---------------------------------------------------------------------------------- helpers
@@ -87,26 +91,38 @@ def _setup(args, varied: Sequence[str]):
     preset, system, values = resolve(args.preset, args.set)
     spec.check_disjoint(("--set", [a.partition("=")[0].strip() for a in args.set]), ("the study", varied))
     _check_duration(args.duration)
-    if args.workers is not None and args.workers < 1:
-        raise ParamError(f"--workers must be ≥ 1, got {args.workers}")
     if args.resume and args.out is None:
         raise ParamError("--resume needs --out DIR (the folder of the interrupted study)")
     return preset, system, values
 
 
-def _open_backend(args):
+def _plan_workers(args, system, values, settings, duration_s, point_bytes: float | None = None) -> int | None:
+    """The local workers a study starts (None: on a Dask cluster), checked against the memory
+    ceiling per worker and in total before anything starts (maglev_core/budget.py)."""
+    from .backends import local_workers
+
+    point = budget.largest_point_bytes(system, values, settings, duration_s) if point_bytes is None else point_bytes
+    if getattr(args, "scheduler", None):
+        budget.check_study(point, 0, args.max_memory)
+        return None
+    n = local_workers(args.workers, len(settings))
+    return budget.check_study(point, n, args.max_memory, fewer_ok=args.workers is None)
+
+
+def _open_backend(args, workers: int | None):
     from .backends import make_backend
 
-    return make_backend(args.workers, args.scheduler)
+    return make_backend(args.workers if args.scheduler else workers, args.scheduler)
 
 
 def _run_study(args, kind, preset, system, values, settings, metric_paths, spec_dict, after=None,
                check_also: Sequence[str] = ()):
     """Connect, warm up, check metrics, create the folder, run; then ``after(backend, outcome)``
     on the same workers. Returns (out, outcome, columns, what ``after`` returned)."""
+    workers = _plan_workers(args, system, values, settings, args.duration)
     out = args.out or _default_out(kind, preset.name)
     results.prepare_dir(out, args.resume)
-    backend = _open_backend(args)  # an unreachable scheduler fails here, before any file
+    backend = _open_backend(args, workers)  # an unreachable scheduler fails here, before any file
     extra = None
     try:
         first = engine.warm_up(preset.system, {**values, **settings[0]}, args.duration)
@@ -202,12 +218,6 @@ def _linear_map(backend, system: str, values, settings, shape, rows=None) -> dic
         return None
     margin = np.array([r["linear.margin"] for r in outcome.rows], dtype=float)
     return {"margin": margin.reshape(shape), "rows": outcome.rows, "elapsed_s": outcome.elapsed_s}
-
-
-def _cores() -> int:
-    import os
-
-    return os.cpu_count() or 1
 
 
 def _write_sweep(out, preset, axes, settings, outcome, columns, spec_dict, linear, color, values) -> None:
@@ -372,14 +382,13 @@ def cmd_analyze_map(args) -> int:
     preset, system, values = resolve(args.preset, args.set)
     items = [part for m in args.map for part in _SPLIT.split(m)]
     axes = spec.parse_axes(system.space, items)
-    if args.workers is not None and args.workers < 1:
-        raise ParamError(f"--workers must be ≥ 1, got {args.workers}")
     if args.plots is not None:      # before the work: a folder that accepts files (or a new one)
         check_folder(args.plots, "--plots")
     settings = spec.grid_points(axes)
     shape = [len(a.values) for a in axes]
     t0 = time.perf_counter()
-    backend = LocalBackend(args.workers or _cores())
+    # a point of the map is a linear analysis: a few MB, the workers' own memory is what counts
+    backend = LocalBackend(_plan_workers(args, system, values, settings, None, point_bytes=0.0))
     try:
         backend.prepare(preset.system, values, None)
         outcome = execute(engine.map_batch, backend, preset.system, values, settings, None, desc="linear map",

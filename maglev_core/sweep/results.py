@@ -13,6 +13,7 @@ import io
 import json
 import math
 import os
+import sys
 from pathlib import Path
 from typing import Any, Iterable, Mapping, Sequence
 
@@ -42,13 +43,17 @@ def json_text(obj: Any) -> str:
 
 
 def prepare_dir(out: Path, resume: bool) -> None:
-    """Check (do not create) the output folder: a fresh sweep needs a new or empty folder."""
+    """Check (do not create) the output folder: a fresh sweep needs a new or empty folder; a
+    resumed one a readable spec and a journal that is a regular file (or none yet)."""
     if out.exists() and not out.is_dir():
         raise ParamError(f"--out {out}: exists and is not a folder")
     if not resume and out.is_dir() and any(out.iterdir()):
         raise ParamError(f"--out {out}: folder is not empty (continue it with --resume, or choose another)")
-    if resume and not (out / SPEC).is_file():
-        raise ParamError(f"--resume: {out} holds no sweep to continue (no {SPEC})")
+    if resume:
+        if not (out / SPEC).exists():
+            raise ParamError(f"--resume: {out} holds no sweep to continue (no {SPEC})")
+        read_spec(out)
+        atomic.output_target(out / JOURNAL)      # appended to: a regular file or none, never a folder or FIFO
     parent = out.parent if not out.exists() else out
     if not parent.exists():
         raise ParamError(f"--out {out}: folder {parent} does not exist")
@@ -56,14 +61,42 @@ def prepare_dir(out: Path, resume: bool) -> None:
         raise ParamError(f"--out {out}: {parent} is not writable")
 
 
+def read_spec(out: Path) -> dict:
+    """The study an output folder holds (``spec.json``), or one line saying why it cannot be read."""
+    path = out / SPEC
+    try:
+        atomic.output_target(path)               # a regular file (not a folder, FIFO or device)
+        if path.stat().st_size > MAX_SPEC_BYTES:
+            raise ParamError(f"--resume: {path} is larger than {MAX_SPEC_BYTES // 1024} KiB; not a study's spec")
+        spec = json.loads(path.read_text(encoding="utf-8"))
+    except atomic.OutputError:
+        raise ParamError(f"--resume: {path} is not a study's spec (not a regular file)") from None
+    except (UnicodeDecodeError, json.JSONDecodeError, RecursionError):
+        raise ParamError(f"--resume: {path} is not a study's spec (not JSON text)") from None
+    except OSError as exc:
+        raise ParamError(f"--resume: cannot read {path}: {exc.strerror or exc}") from None
+    if not isinstance(spec, dict) or "kind" not in spec:
+        raise ParamError(f"--resume: {path} is not a study's spec (no \"kind\")")
+    return spec
+
+
+#: a spec holds the base values and the grid: far below this
+MAX_SPEC_BYTES = 16 << 20
+
+
 def start_dir(out: Path, spec: Mapping[str, Any], resume: bool) -> dict[int, dict]:
     """Create the folder and the spec (fresh), or check the spec and read the journal (resume)."""
     if resume:
-        old = json.loads((out / SPEC).read_text(encoding="utf-8"))
-        if old != json.loads(json_text(spec)):
-            diff = sorted(k for k in set(old) | set(spec) if old.get(k) != json.loads(json_text(spec)).get(k))
+        old = read_spec(out)
+        new = json.loads(json_text(spec))
+        if old != new:
+            diff = sorted(str(k) for k in set(old) | set(new) if old.get(k) != new.get(k))
             raise ParamError(f"--resume: {out} holds a different study (differs in {', '.join(diff)})")
-        return read_journal(out / JOURNAL)
+        done, skipped = read_journal(out / JOURNAL)
+        if skipped:
+            print(f"maglev: note: --resume: {skipped} line(s) of {out / JOURNAL} are not finished points; "
+                  "those points run again", file=sys.stderr)
+        return done
     try:
         out.mkdir(exist_ok=True)
         atomic_write(out / SPEC, json_text(spec))
@@ -74,17 +107,33 @@ def start_dir(out: Path, spec: Mapping[str, Any], resume: bool) -> dict[int, dic
     return {}
 
 
-def read_journal(path: Path) -> dict[int, dict]:
+def read_journal(path: Path) -> tuple[dict[int, dict], int]:
+    """The finished points of a journal (index -> flat report) and how many lines were not one.
+
+    A line that is not ``{"i": <index ≥ 0>, "r": {…}}`` — cut by a kill, or damaged — is skipped:
+    that point runs again. Read as bytes, so a binary line is skipped too."""
     done: dict[int, dict] = {}
-    if not path.is_file():
-        return done
-    for line in path.read_text(encoding="utf-8").splitlines():
-        try:
-            rec = json.loads(line)
-        except json.JSONDecodeError:  # a line cut by a kill: that point runs again
+    skipped = 0
+    if not path.exists():
+        return done, skipped
+    try:
+        raw = path.read_bytes()
+    except OSError as exc:
+        raise ParamError(f"--resume: cannot read {path}: {exc.strerror or exc}") from None
+    for line in raw.splitlines():
+        if not line.strip():
             continue
-        done[int(rec["i"])] = rec["r"]
-    return done
+        try:
+            rec = json.loads(line.decode("utf-8"))
+        except (UnicodeDecodeError, json.JSONDecodeError, RecursionError):
+            rec = None
+        i = rec.get("i") if isinstance(rec, dict) else None
+        r = rec.get("r") if isinstance(rec, dict) else None
+        if type(i) is not int or i < 0 or not isinstance(r, dict):
+            skipped += 1
+            continue
+        done[i] = r
+    return done, skipped
 
 
 class Journal:

@@ -14,6 +14,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
+from ..numbers import NumberError, parse_number
 from ..params import Param, ParamError, ParamSpace
 
 #: the most points one sweep or study may have (a guard against a typo like N=10000 on 3 axes)
@@ -21,13 +22,11 @@ MAX_POINTS = 2_000_000
 
 
 def _number(text: str, what: str) -> float:
+    """A number inside an option's text, read by the CLI's one parser (maglev_core.numbers)."""
     try:
-        x = float(text)
-    except ValueError:
-        raise ParamError(f"{what}: expected a number, got {text!r}") from None
-    if not math.isfinite(x):
-        raise ParamError(f"{what}: expected a finite number, got {text!r}")
-    return x
+        return parse_number(text)
+    except NumberError as exc:
+        raise ParamError(f"{what}: {exc}") from None
 
 
 def _split_assignment(item: str, flag: str, form: str) -> tuple[str, str]:
