@@ -2,7 +2,8 @@
 
 Pick two parameters (x, y), a span and the metric; **compute map** runs the 625 scenario
 runs in worker processes (:class:`MapWorker`: the sweep engine's local pool, two spawned
-processes, so neither the sim thread nor the dashboard process does the work). Each point is
+processes, so neither the sim thread nor the dashboard process does the work), supervised
+like the analysis children (a dead, stopped or hung worker is replaced and the map rerun). Each point is
 ``maglev simulate`` exactly (:mod:`maglev_core.sweep.live_map`): its colour is the simulated
 metric where the point is stable, red where the linear analysis says unstable, black where
 the simulation touched down, orange where it grew or clipped otherwise. The current point
@@ -21,6 +22,8 @@ from __future__ import annotations
 import math
 import threading
 import time
+from concurrent.futures import TimeoutError as FuturesTimeout
+from concurrent.futures.process import BrokenProcessPool
 from typing import Any
 
 import numpy as np
@@ -29,6 +32,7 @@ from maglev_core.params import ParamError
 from maglev_core.sweep import live_map
 
 from . import number_input
+from .analysis_worker import WATCH_S, _cpu_s, _stopped, hung, job_cpu_s
 from .numbers import fmt
 
 CELL_PX = 12
@@ -98,25 +102,57 @@ def render(res: live_map.MapResult, current: tuple[float, float] | None) -> np.n
     return np.clip(img, 0, 255).astype(np.uint8)
 
 
+#: (the watchdog checks the map's worker processes every ``WATCH_S``, idle or mid-map, as the
+#: analysis lanes do: app/analysis_worker.py)
+#: a map whose processes fail this many times in a row (a point that crashes them) is reported
+#: as failed instead of being rerun for ever
+MAX_ATTEMPTS = 3
+#: the CPU-time rule for a hung worker: a chunk of ``n`` points of ``samples`` samples each may
+#: take ``HANG_BASE_S + n · (HANG_POINT_S + samples · HANG_SAMPLE_S)`` of CPU time. Measured, a
+#: point of the default map (0.4 s at 20 kHz, 8000 samples, with its verdict) costs ~13 ms;
+#: the rule allows it 180 ms (≈ 14×), so only a worker in a loop reaches it
+HANG_BASE_S, HANG_POINT_S, HANG_SAMPLE_S = 30.0, 0.1, 10e-6
+
+
+def hang_cpu_s(points: int, samples: float) -> float:
+    """CPU seconds after which a worker computing ``points`` points of ``samples`` is hung."""
+    return HANG_BASE_S + points * (HANG_POINT_S + samples * HANG_SAMPLE_S)
+
+
+class _Replace(Exception):
+    """A worker process must be replaced (the message says why, for the page)."""
+
+
 class MapWorker:
     """One thread and (by default) two worker processes computing maps, the rows split
     between them; the newest request wins. Two because one took 9.6 s for 625 runs at load
-    ≈ 10 and two 4.2 s (benchmarks/bench_live_map.py); a map is asked for, not continuous."""
+    ≈ 10 and two 4.2 s (benchmarks/bench_live_map.py); a map is asked for, not continuous.
 
-    def __init__(self, workers: int = 2):
+    **Supervised** like the analysis children: every :data:`WATCH_S`, idle or mid-map, a
+    worker that has ended (SIGKILL, a crash) or is stopped (SIGSTOP) gets the pool replaced
+    by new processes, and so does one that spent :func:`hang_cpu_s` of CPU time on its rows
+    (CPU time, not wall time: on a loaded machine a worker waits for a core). A map in
+    progress is then computed again; :attr:`restarting` / :attr:`note` say what happened."""
+
+    def __init__(self, workers: int = 2, hang_s=hang_cpu_s):
         self.workers = workers
+        self.hang_s = hang_s
         self._lock = threading.Lock()
         self._wake = threading.Event()
         self._stop = threading.Event()
         self._pending: tuple | None = None
         self._thread: threading.Thread | None = None
         self._backend = None
-        self.state = "idle"                 # idle | starting | computing
+        self._started_with: tuple | None = None   # (system, values) the processes were started with
+        self.state = "idle"                 # idle | starting | computing | restarting
         self.result: live_map.MapResult | None = None
         self.error: str | None = None
         self.serial = 0                     # bumps on every finished result (or error)
         self.seconds: float | None = None   # request -> result, this process's view
         self.started_s: float | None = None  # how long starting the worker process took
+        self.restarts = 0                   # worker pools replaced by the watchdog
+        self.restarting: str | None = None  # why the processes are being replaced right now
+        self.note: str | None = None        # what the watchdog did for the newest map
 
     def request(self, *args) -> None:
         """(system, values, x_name, xs, y_name, ys, metric): compute this map next."""
@@ -132,15 +168,22 @@ class MapWorker:
         with self._lock:
             return self._pending is not None or self.state != "idle"
 
+    def pids(self) -> list[int]:
+        """The worker processes' ids (none before the first map)."""
+        backend = self._backend
+        return [] if backend is None else backend.pids()
+
     def _run(self) -> None:
         while not self._stop.is_set():
-            self._wake.wait(0.25)
+            self._wake.wait(WATCH_S)
             self._wake.clear()
             with self._lock:
                 item, self._pending = self._pending, None
             if item is None:
+                self._watch_idle()
                 continue
             t0, args = item
+            self.note = None
             try:
                 res = self._compute(args)
             except Exception as exc:  # noqa: BLE001 - shown in the panel
@@ -156,22 +199,98 @@ class MapWorker:
                     self.serial += 1
                 self.state = "idle"
 
-    def _compute(self, args) -> live_map.MapResult | None:
+    # -- the watchdog -----------------------------------------------------------------------
+    def _health(self, started: dict[int, tuple[float, float | None]] | None = None,
+                limit_s: float | None = None) -> str | None:
+        """Why the worker processes cannot serve (None: they can). ``started``: pid -> (wall,
+        CPU) when the current map was sent, for the CPU-time rule."""
+        backend = self._backend
+        if backend is None:
+            return None
+        for proc in backend.processes():
+            if proc.exitcode is not None or not proc.is_alive():
+                return f"a map process ended (exit code {proc.exitcode})"
+            if _stopped(proc.pid):
+                return "a map process was stopped"
+            if started is not None and proc.pid in started and limit_s is not None:
+                t0, cpu0 = started[proc.pid]
+                if hung(proc.pid, t0, cpu0, limit_s):
+                    return (f"a map process spent {job_cpu_s(proc.pid, t0, cpu0):.0f} s of CPU time "
+                            f"without answering (limit {limit_s:.0f} s)")
+        if backend.broken():
+            return "the map processes stopped working"
+        return None
+
+    def _watch_idle(self) -> None:
+        """Between maps: replace dead or stopped processes at once, so the next map finds them ready."""
+        why = self._health()
+        if why is None or self._started_with is None:
+            return
+        self._replace(why, "replaced by new processes")
+        try:
+            self._start(*self._started_with)
+        except Exception:  # noqa: BLE001 - the next map starts them again, and says why if it fails
+            self._kill_backend()
+        finally:
+            self.restarting = None
+            self.state = "idle"
+
+    def _replace(self, why: str, note: str) -> None:
+        self.restarts += 1
+        self.restarting, self.note = why, f"{why}: {note}"
+        self.state = "restarting"
+        self._kill_backend()
+
+    def _kill_backend(self) -> None:
+        backend, self._backend = self._backend, None
+        if backend is not None:
+            backend.close(cancel=True)      # SIGKILL: a stopped process ignores anything else
+
+    # -- computing --------------------------------------------------------------------------
+    def _start(self, system: str, values: dict) -> None:
         from maglev_core.sweep.backends import LocalBackend
 
+        if self.state != "restarting":
+            self.state = "starting"
+        t = time.monotonic()
+        backend = LocalBackend(self.workers, start_method="spawn")   # never fork a threaded server
+        self._backend = backend
+        self._started_with = (system, dict(values))
+        try:
+            backend.prepare(system, values, None)
+        except BrokenProcessPool:
+            raise _Replace("a map process ended while starting") from None
+        self.started_s = time.monotonic() - t
+
+    def _compute(self, args) -> live_map.MapResult | None:
+        """The map of ``args``, computed again on new processes whenever the watchdog replaces them."""
+        for _ in range(MAX_ATTEMPTS):
+            try:
+                return self._compute_once(args)
+            except _Replace as why:
+                if self._stop.is_set():
+                    return None
+                self._replace(str(why), "new processes computed the map again")
+        self.restarting = None
+        raise RuntimeError(f"the map processes failed {MAX_ATTEMPTS} times in a row (last: {self.note})")
+
+    def _compute_once(self, args) -> live_map.MapResult | None:
         system, values, x_name, xs, y_name, ys, metric = args
         if self._backend is None:
-            self.state = "starting"
-            t = time.monotonic()
-            backend = LocalBackend(self.workers, start_method="spawn")   # never fork a threaded server
-            backend.prepare(system, values, None)
-            self._backend = backend
-            self.started_s = time.monotonic() - t
+            self._start(system, values)
+        self.restarting = None
         self.state = "computing"
-        chunks = np.array_split(np.asarray(ys, float), self.workers)
-        futures = [self._backend.submit(live_map.compute, system, values, x_name, xs, y_name, c, metric)
-                   for c in chunks if len(c)]
+        chunks = [c for c in np.array_split(np.asarray(ys, float), self.workers) if len(c)]
+        samples = _samples(values, x_name, xs, y_name, ys)
+        limit = max(self.hang_s(len(xs) * len(c), samples) for c in chunks)
+        started = {pid: (time.monotonic(), _cpu_s(pid)) for pid in self.pids()}
+        try:
+            futures = [self._backend.submit(live_map.compute, system, values, x_name, xs, y_name, c, metric)
+                       for c in chunks]
+        except BrokenProcessPool:
+            raise _Replace(self._health() or "the map processes stopped working") from None
         parts = []
+        next_watch = time.monotonic() + WATCH_S
         for f in futures:
             while True:
                 if self._stop.is_set():
@@ -179,8 +298,15 @@ class MapWorker:
                 try:
                     parts.append(f.result(timeout=0.1))
                     break
-                except TimeoutError:
-                    continue
+                except FuturesTimeout:
+                    pass
+                except BrokenProcessPool:
+                    raise _Replace(self._health() or "a map process ended") from None
+                if time.monotonic() >= next_watch:
+                    next_watch = time.monotonic() + WATCH_S
+                    why = self._health(started, limit)
+                    if why is not None:
+                        raise _Replace(why)
         first = parts[0]
         cat = {k: np.concatenate([getattr(p, k) for p in parts], axis=0)
                for k in ("value", "linear_stable", "sim_stable", "touchdown")}
@@ -192,9 +318,16 @@ class MapWorker:
         self._wake.set()
         if self._thread is not None and self._thread is not threading.current_thread():
             self._thread.join(2.0)
-        if self._backend is not None:
-            self._backend.close(cancel=True)
-            self._backend = None
+        self._kill_backend()
+
+
+def _samples(values: dict, x_name: str, xs, y_name: str, ys) -> float:
+    """Samples of the map's longest point (its duration or rate may be an axis)."""
+    v = {k: float(values[k]) for k in ("duration_s", "sample_rate_hz")}
+    for name, axis in ((x_name, xs), (y_name, ys)):
+        if name in v:
+            v[name] = float(np.max(axis))
+    return v["duration_s"] * v["sample_rate_hz"]
 
 
 class MapPanel:
@@ -314,10 +447,15 @@ class MapPanel:
         lines = []
         if self._say:
             lines.append(self._say)
-        if w.state == "starting":
+        restarting = w.restarting
+        if restarting:
+            lines.append(f"*map processes restarting ({restarting})…*")
+        elif w.state == "starting":
             lines.append("*starting the map process (once: it imports the models)…*")
         elif w.busy:
             lines.append(f"*computing a {self.n} × {self.n} map…*")
+        if w.note and not restarting and not w.error:
+            lines.append(f"watchdog: {w.note}")
         if w.error:
             lines.append(f"map failed: `{w.error}`")
         if res is None:

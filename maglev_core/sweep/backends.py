@@ -103,13 +103,24 @@ class LocalBackend:
                 j = pending.pop(fut)
                 yield j, fut.result()
 
+    def processes(self) -> list:
+        """The pool's worker processes (``multiprocessing.Process``), for a supervisor."""
+        return list((getattr(self._pool, "_processes", None) or {}).values()) if self._pool is not None else []
+
+    def pids(self) -> list[int]:
+        return [p.pid for p in self.processes()]
+
+    def broken(self) -> bool:
+        """True once the pool has lost a worker (every later submit would fail)."""
+        return self._pool is not None and bool(getattr(self._pool, "_broken", False))
+
     def close(self, cancel: bool = False) -> None:
         if self._pool is not None:
-            procs = list((getattr(self._pool, "_processes", None) or {}).values())
+            procs = self.processes()
             self._pool.shutdown(wait=not cancel, cancel_futures=True)
-            if cancel:  # a running batch is not worth waiting for after Ctrl-C
+            if cancel:  # a running batch is not worth waiting for (Ctrl-C, a supervisor's replacement)
                 for p in procs:
-                    p.terminate()
+                    p.kill()      # SIGKILL: a stopped (SIGSTOP) worker would not act on SIGTERM
             self._pool = None
 
 
