@@ -52,14 +52,20 @@ HANG_WALL_S = 600.0
 SPAWN_TIMEOUT_S = 600.0
 
 
-def _stopped(pid: int) -> bool:
-    """True when the process is stopped (SIGSTOP / SIGTSTP: state T or t in /proc)."""
+def proc_state(pid: int) -> bytes | None:
+    """The process's state letter in /proc (``b"R"``, ``b"S"``, ``b"T"`` stopped, ``b"Z"`` …);
+    None when it is gone."""
     try:
         with open(f"/proc/{pid}/stat", "rb") as fh:
             stat = fh.read()
     except OSError:
-        return False
-    return stat[stat.rfind(b")") + 2:][:1] in (b"T", b"t")
+        return None
+    return stat[stat.rfind(b")") + 2:][:1]
+
+
+def _stopped(pid: int) -> bool:
+    """True when the process is stopped (SIGSTOP / SIGTSTP: state T or t in /proc)."""
+    return proc_state(pid) in (b"T", b"t")
 
 
 def _cpu_s(pid: int) -> float | None:

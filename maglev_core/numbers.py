@@ -30,19 +30,28 @@ class NumberError(ValueError):
     """Text that is not a number the way this project writes numbers (one line, for users)."""
 
 
-def parse_number(text: str) -> float:
-    """The float ``text`` spells, or :class:`NumberError`."""
+def _text(text: str, what: str) -> str:
+    """``text`` stripped, if it is a string of a plausible length for a number."""
     if not isinstance(text, str):
-        raise NumberError(f"expected a number, got {type(text).__name__}")
+        raise NumberError(f"expected {what}, got {type(text).__name__}")
     s = text.strip()
     if len(s) > MAX_NUMBER_CHARS:
-        raise NumberError(f"expected a number, got {len(s)} characters")
+        raise NumberError(f"expected {what}, got {len(s)} characters")
+    return s
+
+
+def _shown(s: str) -> str:
+    return repr(s if s.isprintable() else s.encode("unicode_escape").decode("ascii"))
+
+
+def parse_number(text: str) -> float:
+    """The float ``text`` spells, or :class:`NumberError`."""
+    s = _text(text, "a number")
     if s.lower().lstrip("+-") in ("nan", "inf", "infinity"):
         raise NumberError(f"expected a finite number, got {s!r}")
     if not _NUMBER.fullmatch(s):
-        shown = s if s.isprintable() else s.encode("unicode_escape").decode("ascii")
         hint = " (use a decimal point, not a comma)" if "," in s else ""
-        raise NumberError(f"expected a number like 0.00062 or 6.2e-4, got {shown!r}{hint}")
+        raise NumberError(f"expected a number like 0.00062 or 6.2e-4, got {_shown(s)}{hint}")
     value = float(s)
     if not math.isfinite(value):
         raise NumberError(f"{s} is too large for a floating-point number")
@@ -51,14 +60,9 @@ def parse_number(text: str) -> float:
 
 def parse_whole(text: str) -> int:
     """The whole number ``text`` spells (ASCII digits, optional sign), or :class:`NumberError`."""
-    if not isinstance(text, str):
-        raise NumberError(f"expected a whole number, got {type(text).__name__}")
-    s = text.strip()
-    if len(s) > MAX_NUMBER_CHARS:
-        raise NumberError(f"expected a whole number, got {len(s)} characters")
+    s = _text(text, "a whole number")
     if not _WHOLE.fullmatch(s):
-        shown = s if s.isprintable() else s.encode("unicode_escape").decode("ascii")
-        raise NumberError(f"expected a number like 42 (a whole number), got {shown!r}")
+        raise NumberError(f"expected a number like 42 (a whole number), got {_shown(s)}")
     return int(s)
 
 

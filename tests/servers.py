@@ -26,3 +26,15 @@ def unstarted_dashboard(preset: str = "xu2017"):
     finally:
         d.stop()
         server.stop()
+
+
+def tick_until(d, cond, timeout: float | None = None) -> bool:
+    """Tick an unstarted dashboard's sim thread by hand until ``cond()`` holds
+    (``tests/polling.py``'s ceiling)."""
+    from polling import CEILING_S, wait_until
+
+    def ticked() -> bool:
+        d.sim.tick(0.02)
+        return cond()
+
+    return wait_until(ticked, CEILING_S if timeout is None else timeout, 0.01)

@@ -14,6 +14,7 @@ import polling
 import pytest
 
 from interruptible import sigint_default
+from mounts import tmpfs
 from maglev_core import cli
 from maglev_core.numbers import NumberError, format_number, parse_number
 
@@ -177,13 +178,8 @@ def test_sigint_during_csv_write_leaves_no_file(tmp_path):
 def tiny_tmpfs(tmp_path):
     mnt = tmp_path / "full"
     mnt.mkdir()
-    r = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=256k", "tmpfs", str(mnt)], capture_output=True)
-    if r.returncode != 0:
-        pytest.skip("cannot mount a tmpfs here (needs root)")
-    try:
+    with tmpfs(mnt, "size=256k"):
         yield mnt
-    finally:
-        subprocess.run(["umount", str(mnt)], capture_output=True)
 
 
 def test_full_disk_leaves_no_partial_csv(tiny_tmpfs, capsys):

@@ -15,6 +15,7 @@ import sys
 from pathlib import Path
 
 import pytest
+from mounts import tmpfs
 
 from maglev_core import budget, cli
 from maglev_core.messages import MAX_MESSAGE_CHARS, one_line
@@ -181,13 +182,8 @@ def read_only_dir(tmp_path):
     ro = tmp_path / "ro"
     ro.mkdir()
     if os.geteuid() == 0:
-        r = subprocess.run(["mount", "-t", "tmpfs", "-o", "ro,size=64k", "tmpfs", str(ro)], capture_output=True)
-        if r.returncode != 0:
-            pytest.skip("cannot mount a read-only tmpfs")
-        try:
+        with tmpfs(ro, "ro,size=64k"):
             yield ro
-        finally:
-            subprocess.run(["umount", str(ro)], capture_output=True)
     else:
         ro.chmod(0o500)
         try:
@@ -243,6 +239,25 @@ def test_base_paths_are_refused_by_their_form_alone(capsys, tmp_path):
         lines[base] = refused(capsys, "simulate", f).rpartition(", got ")[0]
     assert len(set(lines.values())) == 1, lines     # existing or not: the same words
     assert "base must name a shipped preset or a .toml file in the same folder" in lines["sub/x"]
+
+
+def test_an_uploaded_setup_cannot_probe_the_servers_files(tmp_path):
+    """The dashboard's upload goes through the same rule: a file that exists on the server and
+    one that does not give the same words, and no key of the file is listed."""
+    pytest.importorskip("viser")
+    from app.setup_panel import parse_upload
+    from maglev_core.presets import PresetError
+
+    secret = tmp_path / "secret.toml"
+    secret.write_text('token = "x"\nother = 1\n')
+    words = set()
+    for base in (str(secret), str(tmp_path / "missing.toml"), f"../../../../..{secret}", "../../etc/none"):
+        with pytest.raises(PresetError) as info:
+            parse_upload("setup.toml", f"base = {json.dumps(base)}\n".encode())
+        msg = str(info.value)
+        assert "token" not in msg and "other" not in msg
+        words.add(msg.rpartition(", got ")[0])
+    assert len(words) == 1, words
 
 
 def test_a_users_preset_named_like_a_shipped_one_starts_from_the_shipped_one(tmp_path):

@@ -10,8 +10,7 @@ import pytest
 
 viser = pytest.importorskip("viser")
 
-from polling import CEILING_S, wait_until  # noqa: E402
-from servers import unstarted_dashboard  # noqa: E402
+from servers import tick_until, unstarted_dashboard  # noqa: E402
 
 from app import map_panel  # noqa: E402
 from maglev_core.sweep import engine  # noqa: E402
@@ -21,15 +20,6 @@ from maglev_core.sweep import engine  # noqa: E402
 def dash():
     with unstarted_dashboard() as d:
         yield d
-
-
-def tick_until(d, cond, timeout=CEILING_S):
-    """Tick the sim thread by hand until ``cond()`` holds (``tests/polling.py``'s ceiling)."""
-    def ticked() -> bool:
-        d.sim.tick(0.02)
-        return cond()
-
-    return wait_until(ticked, timeout, 0.01)
 
 
 def ring_centre(img: np.ndarray) -> tuple[float, float]:

@@ -15,9 +15,10 @@ import pytest
 viser = pytest.importorskip("viser")
 
 from polling import CEILING_S, wait_until  # noqa: E402
-from servers import unstarted_dashboard  # noqa: E402
+from servers import tick_until, unstarted_dashboard  # noqa: E402
 
 from app import map_panel  # noqa: E402
+from app.analysis_worker import proc_state  # noqa: E402
 from maglev_core.sweep import live_map  # noqa: E402
 
 
@@ -28,22 +29,9 @@ def dash():
         yield d
 
 
-def tick_until(d, cond, timeout=CEILING_S):
-    def ticked() -> bool:
-        d.sim.tick(0.02)
-        return cond()
-
-    return wait_until(ticked, timeout, 0.01)
-
-
 def gone(pid: int) -> bool:
     """The process has ended (no /proc entry, or a zombie waiting to be reaped)."""
-    try:
-        with open(f"/proc/{pid}/stat", "rb") as fh:
-            stat = fh.read()
-    except OSError:
-        return True
-    return stat[stat.rfind(b")") + 2:][:1] in (b"Z", b"X")
+    return proc_state(pid) in (None, b"Z", b"X")
 
 
 def compute_via_the_page(d) -> None:
@@ -56,10 +44,10 @@ def compute_via_the_page(d) -> None:
 
 
 def long_map_request(d) -> tuple:
-    """A map whose every point runs 5 s of simulated time: seconds of CPU per chunk, so a
+    """A map whose every point runs 20 s of simulated time: seconds of CPU per chunk, so a
     signal sent once it is computing lands in the middle of it."""
     run = d.runs["bearing"]
-    values = dict(run.values, duration_s=5.0)
+    values = dict(run.values, duration_s=20.0)
     xs = live_map.axis_values(d.map.space, "kg", values["kg"], 0.5, 3)
     ys = live_map.axis_values(d.map.space, "krc", values["krc"], 0.5, 4)
     return ("bearing", values, "kg", xs, "krc", ys, "metrics.after.power_W")
@@ -121,7 +109,7 @@ def test_a_worker_over_the_cpu_time_rule_is_replaced_and_a_map_that_keeps_failin
         from maglev_core.presets import load_preset
         from maglev_core.systems import get_system
 
-        values = dict(load_preset("xu2017").values, duration_s=2.0)
+        values = dict(load_preset("xu2017").values, duration_s=20.0)   # ~3 s of CPU: past the first check
         space = get_system("bearing").space
         xs = live_map.axis_values(space, "kg", values["kg"], 0.5, 3)
         ys = live_map.axis_values(space, "krc", values["krc"], 0.5, 3)
