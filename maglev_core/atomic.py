@@ -59,12 +59,13 @@ def _folder(path: Path) -> Path:
     return path.parent if str(path.parent) else Path(".")
 
 
-def _probe(folder: Path, name: str, shown: Path) -> None:
-    """The real test that ``folder`` accepts a new file: create and remove a temporary one."""
+def _probe(folder: Path, name: str, refusal: str) -> None:
+    """The real test that ``folder`` accepts a new file: create and remove a temporary one
+    (``refusal``: the message's start if it does not)."""
     try:
         fd, tmp = tempfile.mkstemp(prefix=f".{name[:40]}.", suffix=".check", dir=folder)
     except OSError as exc:
-        raise OutputError(f"cannot write {shown}: {exc.strerror or exc}") from None
+        raise OutputError(f"{refusal}: {exc.strerror or exc}") from None
     os.close(fd)
     os.unlink(tmp)
 
@@ -80,7 +81,7 @@ def check_writable(path: Path) -> Path:
         raise OutputError(f"cannot write {path}: folder {folder} does not exist")
     if target.exists() and not os.access(target, os.W_OK):
         raise OutputError(f"cannot write {path}: permission denied")
-    _probe(folder, target.name, path)
+    _probe(folder, target.name, f"cannot write {path}")
     return target
 
 
@@ -97,7 +98,8 @@ def check_folder(folder: Path, flag: str) -> None:
         existing = existing.parent
     if not existing.is_dir():
         raise OutputError(f"{flag} {folder}: {existing} exists and is not a folder")
-    _probe(existing, "maglev", f"{flag} {folder}" if existing == folder else f"{flag} {folder} (in {existing})")
+    where = "there" if existing == folder else f"in {existing}"
+    _probe(existing, "maglev", f"{flag} {folder}: cannot create files {where}")
 
 
 @contextlib.contextmanager
