@@ -13,7 +13,9 @@ the parent's imports: its own memory is ~20 MB plus the point's traces (measured
 memory of each of 2 workers, ``/proc/PID/smaps_rollup``, 18 MB with ``--duration 2`` and 73 MB
 with ``--duration 20``; the traces' estimate is 8 and 80 MB). So :func:`check_study` refuses a
 study whose largest point alone exceeds the ceiling (*per worker*) and one whose parent plus
-N workers exceed it (*in total*), and gives the number of workers that fits.
+N workers exceed it (*in total*), and gives the number of workers that fits. A spawned
+worker (no fork on the platform, or a parent with threads) imports everything again: it is
+counted as a whole process (:data:`BASE_BYTES`).
 
 The ceiling is ``--max-memory GB`` or the environment variable ``MAGLEV_MAX_MEMORY_GB``
 (default :data:`DEFAULT_CEILING_GB`, well below a 24 GiB machine); it must be positive.

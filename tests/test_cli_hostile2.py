@@ -84,24 +84,34 @@ def test_a_sweep_point_too_large_for_one_worker_is_refused(capsys, tmp_path, not
     assert "6.85 GB" in line
 
 
-def test_the_total_of_the_workers_is_refused_with_the_count_that_fits(capsys, tmp_path, nothing_runs, two_cores):
-    # 0.2 s at 20 kHz: ~1 MB a point; parent ~251 MB, each worker ~26 MB: 0.28 GB fits one worker
+def one_worker_ceiling() -> tuple[float, float, str]:
+    """(a point's bytes, each worker's bytes, a --max-memory that fits the parent and exactly one
+    worker) for a 0.2 s xu2017 point (~1 MB). A worker's own memory depends on whether workers
+    are forked now (a pytest process with threads left by other modules spawns them)."""
     from maglev_core.presets import load_preset
     from maglev_core.systems import get_system
 
     point = budget.traces_bytes(get_system("bearing"), load_preset("xu2017").values, 0.2)
     assert 0.5e6 < point < 2e6
+    worker = budget.FORKED_WORKER_BYTES if backends.forks() else budget.BASE_BYTES
+    ceiling = (budget.study_bytes(point, 1, worker) + 0.5 * (worker + point)) / 1e9
+    return point, worker, repr(ceiling)
+
+
+def test_the_total_of_the_workers_is_refused_with_the_count_that_fits(capsys, tmp_path, nothing_runs, two_cores):
+    point, worker, ceiling = one_worker_ceiling()
     line = refused(capsys, "sweep", "xu2017", "--grid", "kg=400:500:2", "--duration", "0.2", "--workers", "2",
-                   "--max-memory", "0.28", "--out", tmp_path / "never")
-    assert f"2 workers and the parent process need about {budget.gb(budget.study_bytes(point, 2))}" in line
+                   "--max-memory", ceiling, "--out", tmp_path / "never")
+    assert f"2 workers and the parent process need about {budget.gb(budget.study_bytes(point, 2, worker))}" in line
     assert "--workers 1 or fewer" in line
     line = refused(capsys, "analyze", "xu2017", "--map", "kg=0:1500:3,krc=0:2:3", "--max-memory", "0.26")
     assert "in total" in line
 
 
 def test_the_default_worker_count_shrinks_to_the_ceiling(capsys, tmp_path, two_cores):
+    _, _, ceiling = one_worker_ceiling()
     out = tmp_path / "s"
-    assert cli.main(["sweep", "xu2017", "--grid", "kg=400:500:2", "--duration", "0.2", "--max-memory", "0.28",
+    assert cli.main(["sweep", "xu2017", "--grid", "kg=400:500:2", "--duration", "0.2", "--max-memory", ceiling,
                      "--metric", "stable", "--out", str(out)]) == 0
     assert "on 1 local worker process" in capsys.readouterr().out
 

@@ -50,9 +50,13 @@ def _context(start_method: str | None = None):
     numpy/scipy/numba again (~2–8 s a process on this machine). spawn otherwise (a
     multi-threaded parent such as the dashboard must not fork)."""
     if start_method is None:
-        fork_ok = "fork" in multiprocessing.get_all_start_methods() and threading.active_count() == 1
-        start_method = "fork" if fork_ok else "spawn"
+        start_method = "fork" if forks() else "spawn"
     return multiprocessing.get_context(start_method)
+
+
+def forks() -> bool:
+    """True when local workers started now would be forked (see :func:`_context`)."""
+    return "fork" in multiprocessing.get_all_start_methods() and threading.active_count() == 1
 
 
 class LocalBackend:

@@ -99,14 +99,16 @@ def _setup(args, varied: Sequence[str]):
 def _plan_workers(args, system, values, settings, duration_s, point_bytes: float | None = None) -> int | None:
     """The local workers a study starts (None: on a Dask cluster), checked against the memory
     ceiling per worker and in total before anything starts (maglev_core/budget.py)."""
-    from .backends import local_workers
+    from .backends import forks, local_workers
 
     point = budget.largest_point_bytes(system, values, settings, duration_s) if point_bytes is None else point_bytes
     if getattr(args, "scheduler", None):
         budget.check_study(point, 0, args.max_memory)
         return None
     n = local_workers(args.workers, len(settings))
-    return budget.check_study(point, n, args.max_memory, fewer_ok=args.workers is None)
+    # a forked worker shares the parent's imports; a spawned one imports everything again
+    worker = budget.FORKED_WORKER_BYTES if forks() else budget.BASE_BYTES
+    return budget.check_study(point, n, args.max_memory, fewer_ok=args.workers is None, worker_bytes=worker)
 
 
 def _open_backend(args, workers: int | None):
