@@ -20,6 +20,7 @@ matplotlib in the dashboard process).
 from __future__ import annotations
 
 import math
+import signal
 import threading
 import time
 from concurrent.futures import TimeoutError as FuturesTimeout
@@ -144,6 +145,7 @@ class MapWorker:
         self._thread: threading.Thread | None = None
         self._backend = None
         self._started_with: tuple | None = None   # (system, values) the processes were started with
+        self._job: tuple = ({}, None)       # the map being computed: pid -> (wall, CPU) at its start, CPU limit
         self.state = "idle"                 # idle | starting | computing | restarting
         self.result: live_map.MapResult | None = None
         self.error: str | None = None
@@ -207,9 +209,12 @@ class MapWorker:
         backend = self._backend
         if backend is None:
             return None
-        for proc in backend.processes():
-            if proc.exitcode is not None or not proc.is_alive():
-                return f"a map process ended (exit code {proc.exitcode})"
+        procs = backend.processes()
+        ended = [p for p in procs if p.exitcode is not None or not p.is_alive()]
+        if ended:   # once one dies the pool terminates the others (SIGTERM): name the first cause
+            first = min(ended, key=lambda p: p.exitcode == -signal.SIGTERM)
+            return f"a map process ended (exit code {first.exitcode})"
+        for proc in procs:
             if _stopped(proc.pid):
                 return "a map process was stopped"
             if started is not None and proc.pid in started and limit_s is not None:
@@ -283,35 +288,40 @@ class MapWorker:
         chunks = [c for c in np.array_split(np.asarray(ys, float), self.workers) if len(c)]
         samples = _samples(values, x_name, xs, y_name, ys)
         limit = max(self.hang_s(len(xs) * len(c), samples) for c in chunks)
-        started = {pid: (time.monotonic(), _cpu_s(pid)) for pid in self.pids()}
+        self._job = ({pid: (time.monotonic(), _cpu_s(pid)) for pid in self.pids()}, limit)
         try:
             futures = [self._backend.submit(live_map.compute, system, values, x_name, xs, y_name, c, metric)
                        for c in chunks]
         except BrokenProcessPool:
             raise _Replace(self._health() or "the map processes stopped working") from None
-        parts = []
-        next_watch = time.monotonic() + WATCH_S
-        for f in futures:
-            while True:
-                if self._stop.is_set():
-                    return None
-                try:
-                    parts.append(f.result(timeout=0.1))
-                    break
-                except FuturesTimeout:
-                    pass
-                except BrokenProcessPool:
-                    raise _Replace(self._health() or "a map process ended") from None
-                if time.monotonic() >= next_watch:
-                    next_watch = time.monotonic() + WATCH_S
-                    why = self._health(started, limit)
-                    if why is not None:
-                        raise _Replace(why)
+        parts = [self._wait(f) for f in futures]
+        if any(p is None for p in parts):
+            return None
         first = parts[0]
         cat = {k: np.concatenate([getattr(p, k) for p in parts], axis=0)
                for k in ("value", "linear_stable", "sim_stable", "touchdown")}
         return live_map.MapResult(system, x_name, y_name, first.xs, np.asarray(ys, float), metric, **cat,
                                   base=first.base, elapsed_s=max(p.elapsed_s for p in parts))
+
+    def _wait(self, future) -> Any:
+        """A future's result, polled so a stop is noticed (None after a stop), the worker
+        processes watched every :data:`WATCH_S` meanwhile (:class:`_Replace` if one must go)."""
+        started, limit = self._job
+        next_watch = time.monotonic() + WATCH_S
+        while True:
+            if self._stop.is_set():
+                return None
+            try:
+                return future.result(timeout=0.1)
+            except FuturesTimeout:
+                pass
+            except BrokenProcessPool:
+                raise _Replace(self._health() or "a map process ended") from None
+            if time.monotonic() >= next_watch:
+                next_watch = time.monotonic() + WATCH_S
+                why = self._health(started, limit)
+                if why is not None:
+                    raise _Replace(why)
 
     def stop(self) -> None:
         self._stop.set()
