@@ -50,9 +50,13 @@ def _context(start_method: str | None = None):
     numpy/scipy/numba again (~2–8 s a process on this machine). spawn otherwise (a
     multi-threaded parent such as the dashboard must not fork)."""
     if start_method is None:
-        fork_ok = "fork" in multiprocessing.get_all_start_methods() and threading.active_count() == 1
-        start_method = "fork" if fork_ok else "spawn"
+        start_method = "fork" if forks() else "spawn"
     return multiprocessing.get_context(start_method)
+
+
+def forks() -> bool:
+    """True when local workers started now would be forked (see :func:`_context`)."""
+    return "fork" in multiprocessing.get_all_start_methods() and threading.active_count() == 1
 
 
 class LocalBackend:
@@ -103,13 +107,24 @@ class LocalBackend:
                 j = pending.pop(fut)
                 yield j, fut.result()
 
+    def processes(self) -> list:
+        """The pool's worker processes (``multiprocessing.Process``), for a supervisor."""
+        return list((getattr(self._pool, "_processes", None) or {}).values()) if self._pool is not None else []
+
+    def pids(self) -> list[int]:
+        return [p.pid for p in self.processes()]
+
+    def broken(self) -> bool:
+        """True once the pool has lost a worker (every later submit would fail)."""
+        return self._pool is not None and bool(getattr(self._pool, "_broken", False))
+
     def close(self, cancel: bool = False) -> None:
         if self._pool is not None:
-            procs = list((getattr(self._pool, "_processes", None) or {}).values())
+            procs = self.processes()
             self._pool.shutdown(wait=not cancel, cancel_futures=True)
-            if cancel:  # a running batch is not worth waiting for after Ctrl-C
+            if cancel:  # a running batch is not worth waiting for (Ctrl-C, a supervisor's replacement)
                 for p in procs:
-                    p.terminate()
+                    p.kill()      # SIGKILL: a stopped (SIGSTOP) worker would not act on SIGTERM
             self._pool = None
 
 
@@ -168,12 +183,40 @@ class DaskBackend:
             self.client.close()
 
 
+#: ``--workers`` may ask for at most this many processes per usable core (CPU-bound points:
+#: more processes than cores only add memory and switching)
+MAX_WORKERS_PER_CORE = 2
+
+
+def usable_cores() -> int:
+    """The cores this process may run on (its CPU affinity; all of them where that is unknown)."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except (AttributeError, OSError):
+        return os.cpu_count() or 1
+
+
+def local_workers(requested: int | None, n_points: int) -> int:
+    """How many local worker processes a study of ``n_points`` starts: ``--workers`` (refused
+    above :data:`MAX_WORKERS_PER_CORE` per usable core) or the number of cores, and never more
+    than there are points."""
+    cores = usable_cores()
+    limit = MAX_WORKERS_PER_CORE * cores
+    if requested is not None and requested > limit:
+        raise ParamError(f"--workers {requested} is more than {limit} ({MAX_WORKERS_PER_CORE} per core; this machine "
+                         f"lets this process use {cores} core{'s' if cores > 1 else ''})")
+    n = requested if requested is not None else cores
+    return max(1, min(n, n_points))
+
+
 def make_backend(workers: int | None, scheduler: str | None):
+    """``workers``: the count :func:`local_workers` (and the memory budget) decided; ``scheduler``
+    (``--scheduler``): a Dask cluster instead, which has its own workers."""
     if scheduler:
         if workers is not None:
             raise ParamError("--workers is for the local pool; a Dask cluster has its own workers")
         return DaskBackend(scheduler)
-    return LocalBackend(workers if workers is not None else (os.cpu_count() or 1))
+    return LocalBackend(workers if workers is not None else usable_cores())
 
 
 def start_local_cluster(n_workers: int = 2):
