@@ -8,6 +8,7 @@ sink (the sim thread), which applies them before its next step.
 from __future__ import annotations
 
 import math
+import threading
 from dataclasses import dataclass
 from typing import Any, Callable, Protocol
 
@@ -15,9 +16,10 @@ import viser
 
 from maglev_core.params import Param, ParamSpace
 
-from .labels import help_line, reason_line
+from .labels import HELP_STYLE, help_line, reason_line
 from .request_queue import Kind
 from . import number_input
+from .tracks import TRACK_CSS, Track, track_check
 
 #: Parameters of the headless scenario only; they mean nothing in a live run.
 SCENARIO_ONLY = frozenset({"duration_s"})
@@ -49,16 +51,6 @@ class Requests(Protocol):
     def command(self, kind: Kind | str, value: Any = None) -> None: ...
 
 
-def nice_step(p: Param) -> float:
-    """Slider step: the declared one, else a power of ten near range/1000."""
-    if p.kind == "int":
-        return 1
-    if p.step is not None:
-        return p.step
-    span = p.high - p.low
-    return 10.0 ** math.floor(math.log10(span / 1000.0)) if span > 0 and math.isfinite(span) else 0.01
-
-
 def hint_text(p: Param) -> str:
     unit = f" Unit: {p.unit}." if p.unit else ""
     when = "" if p.live else " Takes effect at the next Reset."
@@ -66,7 +58,8 @@ def hint_text(p: Param) -> str:
 
 
 class ParamControls:
-    """One input per parameter, in folders by group. ``handles[name]`` is the input."""
+    """One input per parameter, in folders by group. ``handles[name]`` is the input (the typed
+    number box for a float); ``tracks[name]`` the slider under a float's box (app/tracks.py)."""
 
     def __init__(self, gui: viser.GuiApi, space: ParamSpace, values: dict, requests: Requests,
                  expand: tuple[str, ...] = (), guard: Any = None, unavailable: dict[str, str] | None = None):
@@ -74,10 +67,13 @@ class ParamControls:
         #: name -> why this machine does not run it: shown disabled, with the reason as its help line
         self.unavailable = dict(unavailable or {})
         self.handles: dict[str, Any] = {}
+        self.tracks: dict[str, Track] = {}
         self.text_numbers: set[str] = set()   # inputs that are text parsed on the server
         self._guard = guard if guard is not None else getattr(gui, "value_guard", None)
         self.folders: list[Any] = []
         self._requests = requests
+        self._track_lock = threading.Lock()
+        self.style = gui.add_html(TRACK_CSS)   # hides the position box of viser's slider on the tracks
         for group, params in space.groups().items():
             shown = [p for p in params if p.name not in SCENARIO_ONLY]
             if not shown:
@@ -87,8 +83,12 @@ class ParamControls:
             with folder:
                 for p in shown:
                     self.handles[p.name] = self._add(gui, p, values[p.name])
+                    if p.name in self.text_numbers and p.on_track:
+                        self.tracks[p.name] = self._track(gui, p, values[p.name])
                     if p.name in self.unavailable:
                         self.handles[p.name].disabled = True
+                        if p.name in self.tracks:
+                            self.tracks[p.name].slider.disabled = True
                         reason_line(gui, self.unavailable[p.name])
                     else:
                         help_line(gui, p, space)   # the help, visible without hovering (labels.py)
@@ -116,12 +116,24 @@ class ParamControls:
 
         return h
 
+    def _track(self, gui: viser.GuiApi, p: Param, value: Any) -> Track:
+        scale = "logarithmic" if p.logarithmic else "linear"
+        t = Track(gui, p, value, self.handles[p.name], self._track_lock,
+                  hint=f"Drag to explore {p.symbol or p.name} ({scale} scale, {p.range_text()}); the arrow "
+                       "keys step it; type the exact value in the box above.")
+        if self._guard is not None:
+            why = self.unavailable.get(p.name)
+            self._guard.check(t.slider, track_check(p) if why is None else (lambda value, why=why: why))
+        return t
+
     def show(self, values: dict) -> None:
         """Bring every input to ``values`` (sim thread, after a preset or a reset)."""
         for name, h in self.handles.items():
             v = values[name]
             if name in self.text_numbers:
                 h.value = number_input.shown(v)
+                if name in self.tracks:
+                    self.tracks[name].show(v)
             else:
                 h.value = bool(v) if isinstance(v, bool) else (str(v) if isinstance(v, str) else v)
 
@@ -257,6 +269,7 @@ class RunControls:
         paper = gui.add_button("reset to paper values", hint="Reload the reference preset of this machine and reset.")
         with gui.add_folder("run", expand_by_default=True):
             buttons = gui.add_button_group("simulation", ("run", "pause", "reset"))
+            gui.add_html(f'<div style="{HELP_STYLE}">{KEYS_HINT}</div>')
             speed = gui.add_dropdown("simulation speed", SPEEDS, initial_value="1×",
                                      hint="Simulated seconds per wall-clock second (1× = true real time).")
         with gui.add_folder("view", expand_by_default=False):
@@ -268,6 +281,7 @@ class RunControls:
                                            "at 200 Hz; 0.2 s holds the 0.1 s switch-on of Fig. 7; 1 s a table step.")
             export = gui.add_button("download recorded traces (CSV)",
                                     hint="The last seconds of every channel, at the full sample rate.")
+        hotkeys(gui, requests)
         sys_dd.on_update(lambda e: requests.command(Kind.SYSTEM, sys_dd.value))
         muted = [False]
         preset_dd.on_update(lambda e: None if muted[0] else requests.command(Kind.PRESET, preset_dd.value))
@@ -278,6 +292,22 @@ class RunControls:
         window.on_update(lambda e: requests.command(Kind.WINDOW, window_seconds(window.value)))
         export.on_click(lambda e: requests.command(Kind.EXPORT, e.client))
         return cls(sys_dd, preset_dd, paper, buttons, buttons, buttons, speed, exag, window, export, muted)
+
+
+#: the viewer hotkeys (mjviser's convention) and the request each one queues
+HOTKEYS = (("space", "run / pause", Kind.RUN_PAUSE), ("backspace", "reset", Kind.RESET))
+KEYS_HINT = "Keys: <b>Space</b> run / pause · <b>Backspace</b> reset (outside a text box)"
+
+
+def hotkeys(gui: viser.GuiApi, requests: Requests) -> list[Any]:
+    """Space and Backspace as viser commands with hotkeys (its command palette binds them in the
+    page; a key typed into a text box stays in the box)."""
+    out = []
+    for key, label, kind in HOTKEYS:
+        c = gui.add_command(label, description=f"hotkey {key.capitalize()}", hotkey=key)
+        c.on_trigger(lambda e, kind=kind: requests.command(kind))
+        out.append(c)
+    return out
 
 
 def action_buttons(gui: viser.GuiApi, system: str, actions: tuple[str, ...], requests: Requests,

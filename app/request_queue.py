@@ -30,6 +30,7 @@ class Kind(enum.Enum):
     TRIGGER = "trigger"                # system, name = simulator action ("step", "push")
     RUN = "run"
     PAUSE = "pause"
+    RUN_PAUSE = "run_pause"            # run when paused, pause when running (the Space key)
     RESET = "reset"
     SPEED = "speed"                    # value = simulated s per wall s
     SYSTEM = "system"                  # value = machine to show and run

@@ -143,11 +143,13 @@ class SimThread(threading.Thread):
         self._history: collections.deque = collections.deque(maxlen=int(3 * publish_hz))
         self.frames = 0
         self.param_changes = 0      # applied SET requests (tests and the benchmark read it)
+        self.coalesced = 0          # SET requests dropped for a newer value of the same parameter
         self._set_stamp: float | None = None
         self.set_latencies: collections.deque = collections.deque(maxlen=100)
         self._handlers: dict[Kind, Callable[[Request], None]] = {
             Kind.SET: self._set, Kind.TRIGGER: self._trigger, Kind.RUN: lambda r: self._run_flag(True),
-            Kind.PAUSE: lambda r: self._run_flag(False), Kind.RESET: lambda r: self._reset(self.runs[self.active]),
+            Kind.PAUSE: lambda r: self._run_flag(False), Kind.RUN_PAUSE: lambda r: self._run_flag(not self.running),
+            Kind.RESET: lambda r: self._reset(self.runs[self.active]),
             Kind.SPEED: self._speed, Kind.SYSTEM: lambda r: self._switch(r.value), Kind.PRESET: self._preset,
             Kind.PAPER_VALUES: self._paper_values, Kind.SETUP: self._setup,
         }
@@ -237,7 +239,7 @@ class SimThread(threading.Thread):
         return n * sim.dt_s
 
     def _drain(self) -> None:
-        while (r := self.requests.take()) is not None:
+        for r in self._batch():
             with self.server.atomic():
                 if r.kind in PAGE_KINDS:
                     self.page.view(r, self.state())
@@ -251,6 +253,25 @@ class SimThread(threading.Thread):
                 with self.server.atomic():
                     self._reset(run, built=True)
         self._offer()
+
+    def _batch(self) -> list[Request]:
+        """Every request queued so far, with the parameter changes coalesced: of the SETs of one
+        parameter between two other requests only the newest is kept (in the place of the first),
+        so a dragged slider's burst of values costs one change per tick and never a backlog of
+        stale values; a request of another kind (reset, preset …) keeps its order with them."""
+        batch: list[Request] = []
+        newest: dict[tuple, int] = {}       # (system, name) -> its SET's index in batch
+        while (r := self.requests.take()) is not None:
+            if r.kind is not Kind.SET:
+                newest.clear()              # a barrier: a SET after it is not merged with one before
+                batch.append(r)
+            elif (key := (r.system, r.name)) in newest:
+                batch[newest[key]] = r
+                self.coalesced += 1
+            else:
+                newest[key] = len(batch)
+                batch.append(r)
+        return batch
 
     def _offer(self) -> None:
         """The one route by which values reach the analysis: the active machine's values,

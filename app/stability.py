@@ -23,8 +23,25 @@ import sys
 import traceback
 from typing import Any, Mapping
 
+#: the stable range along a slider (issue 21), one job per parameter: "track:kp" (bearing),
+#: "table_track:kp_z"; k_g's is the "kg_range" job's interval. Names as in the analysis' TRACKED.
+BEARING_TRACKED = ("kp", "ki", "kd", "krc", "omega_L_rad_s", "speed_hz")
+TABLE_TRACKED = tuple(f"k{t}_{axis}" for axis in ("z", "roll", "pitch") for t in "pid")
+TRACK_KIND = {"bearing": "track:", "table": "table_track:"}
+
+
+def track_kind(system: str, name: str) -> str | None:
+    """The job whose result marks ``name``'s slider of ``system`` (None: no stable range there)."""
+    if system == "bearing" and name == "kg":
+        return "kg_range"
+    tracked = {"bearing": BEARING_TRACKED, "table": TABLE_TRACKED}.get(system, ())
+    return TRACK_KIND[system] + name if name in tracked else None
+
+
 #: jobs per machine, in the order the worker runs them (fast first)
-JOBS = {"bearing": ("badge", "bode", "locus", "bands", "kg_range"), "table": ("table_badge",),
+JOBS = {"bearing": ("badge", "bode", "locus", "kg_range", *(TRACK_KIND["bearing"] + n for n in BEARING_TRACKED),
+                    "bands"),
+        "table": ("table_badge", *(TRACK_KIND["table"] + n for n in TABLE_TRACKED)),
         "rotor": ("campbell",)}
 
 
@@ -36,6 +53,10 @@ def _depends_on(kind: str) -> frozenset | None:
         from .campbell_job import loop_params
 
         return loop_params()
+    if kind.startswith(TRACK_KIND["bearing"]):    # a gain's own value does not move its range
+        return chain.linear_params(without_params=(kind.removeprefix(TRACK_KIND["bearing"]),))
+    if kind.startswith(TRACK_KIND["table"]):
+        return None
     return {"badge": chain.linear_params(), "bode": chain.linear_params(),
             "locus": chain.linear_params(),         # the loop as simulated (with RC when on; issue 8)
             "bands": chain.linear_params(without_params=("speed_hz",)),    # sweeps the speed itself
@@ -217,7 +238,27 @@ def render_locus(kg, re, im, stable, kg_now: float, current_poles, name: str = "
         plt.close(fig)
 
 
+def bearing_track(v: Mapping[str, Any], name: str) -> dict:
+    """Stable bands along one slider of the bearing, by the verdict's count (issue 21)."""
+    from maglev_core.analysis.bearing.verdict import track_range
+
+    return track_range(v, name)
+
+
+def table_track(v: Mapping[str, Any], name: str) -> dict:
+    """Stable bands along one gain's slider of the table, by its badge's boundary (issue 21)."""
+    from maglev_core.analysis.table.badge import track_range
+
+    return track_range(v, name)
+
+
+TRACK_RUNNERS = {TRACK_KIND["bearing"]: bearing_track, TRACK_KIND["table"]: table_track}
+
+
 def run_job(kind: str, values: Mapping[str, Any]) -> Any:
+    for prefix, runner in TRACK_RUNNERS.items():
+        if kind.startswith(prefix):
+            return runner(values, kind.removeprefix(prefix))
     return RUNNERS[kind](values)
 
 

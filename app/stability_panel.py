@@ -1,4 +1,5 @@
-"""The "stability (linear analysis)" panels: badge, k_g root locus, RC speed bands and warning.
+"""The "stability (linear analysis)" panels: badge, k_g root locus, RC speed bands and warning,
+and the stable range of each gain (and the speed) on its slider (:class:`TrackBands`, issue 21).
 
 Built once on the main thread inside the view's ``analysis_folder``; from then on only the
 sim thread calls :meth:`update` (from the view's publish), which reads the
@@ -16,8 +17,9 @@ import viser
 from maglev_core.bearing.params import SPACE as BEARING_SPACE
 
 from .analysis_worker import AnalysisWorker, Result
-from .labels import chip, square
-from .stability import cache_key
+from .labels import HELP_STYLE, chip, square
+from .stability import cache_key, track_kind
+from .tracks import band_text
 
 _UNSET = object()
 WARN = chip("orange", "WARNING")
@@ -106,7 +108,7 @@ class _Panel:
 
 class BearingStabilityPanel(_Panel):
     def __init__(self, gui: viser.GuiApi, folder: Any, worker: AnalysisWorker, speed_handle: Any,
-                 speed_folder: Any):
+                 speed_folder: Any, below: Any = None):
         super().__init__(worker, "bearing")
         with folder:
             self.badge = gui.add_markdown(ANALYSING)
@@ -115,8 +117,9 @@ class BearingStabilityPanel(_Panel):
                                        label="k_g root locus (× = poles at the current k_g)")
         self.speed_handle = speed_handle
         self._speed_hint = speed_handle.hint
-        with speed_folder:   # right below the speed slider
-            self.speed_line = gui.add_markdown("RC stable speeds: *analysing…*", order=speed_handle.order + 0.5)
+        with speed_folder:   # right below the speed's box (and its slider, ``below``)
+            self.speed_line = gui.add_markdown("RC stable speeds: *analysing…*",
+                                               order=(below if below is not None else speed_handle).order + 0.5)
         self.warning = self.speed_line    # the same line turns into the warning
 
     def update(self, values: dict) -> None:
@@ -214,4 +217,54 @@ class TableStabilityPanel(_Panel):
                   "varies the gains around these)\n\n" + text, "badge")
 
 
-__all__ = ["BearingStabilityPanel", "TableStabilityPanel", "badge_line", "verdict_text", "in_bands", "bands_text"]
+class TrackBands(_Panel):
+    """Marks at the edges of the stable range on each tracked slider and one line under it
+    ("stable for k_g 0 … 914"), from the analysis child's newest result (:func:`app.stability.
+    track_kind`); "updating…" while it belongs to older values. Built on the main thread, updated
+    by the sim thread with the view's stability panel."""
+
+    def __init__(self, gui: viser.GuiApi, worker: AnalysisWorker, system: str, controls: Any):
+        super().__init__(worker, system)
+        from .panels import group_folder
+
+        self.items: dict[str, tuple[str, Any, Any]] = {}     # name -> (job, Track, line)
+        for name, track in controls.tracks.items():
+            kind = track_kind(system, name)
+            if kind is None or name in controls.unavailable:
+                continue
+            with group_folder(controls, track.p.group):
+                line = gui.add_html(self._html("stable range: *analysing…*"), order=track.slider.order + 0.25)
+            self.items[name] = (kind, track, line)
+
+    @staticmethod
+    def _html(text: str) -> str:
+        import html
+
+        return f'<div style="{HELP_STYLE}">{html.escape(text).replace("*analysing…*", "<i>analysing…</i>")}</div>'
+
+    def bands(self, results: dict, name: str, values: dict) -> tuple[list | None, bool]:
+        """(stable bands of ``name``'s slider or None while unknown, for the current values?)."""
+        kind = self.items[name][0]
+        r = results.get(kind)
+        if r is None or r.error or r.data is None:
+            return None, False
+        bands = r.data["bands"] if "bands" in r.data else ([r.data["range"]] if r.data["range"] else [])
+        return bands, r.values_key == cache_key(kind, values)
+
+    def update(self, values: dict) -> None:
+        results, _ = self.worker.snapshot(self.system)
+        for name, (kind, track, line) in self.items.items():
+            bands, fresh = self.bands(results, name, values)
+            r = results.get(kind)
+            if bands is None:
+                text = f"stable range not found: {r.error.strip().splitlines()[-1]}" if r is not None and r.error \
+                    else "stable range: *analysing…*"
+            else:
+                text = band_text(track.p, bands) + ("" if fresh else " (updating…)")
+                if self._written.get(f"marks:{name}", _UNSET) != bands:
+                    track.mark(bands)
+                    self._written[f"marks:{name}"] = bands
+            self._set(line, "content", self._html(text), f"line:{name}")
+
+
+__all__ = ["BearingStabilityPanel", "TrackBands", "TableStabilityPanel", "badge_line", "verdict_text", "in_bands", "bands_text"]

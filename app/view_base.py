@@ -101,6 +101,7 @@ class MachineView:
     analysis_folder: Any = None       # where attach_analysis puts the stability panel
     present_below: tuple = ()         # plots-tab elements that presentation mode moves below the charts
     stability: Any = None             # the stability panel (update(values) every frame)
+    track_bands: Any = None           # app.stability_panel.TrackBands, with the stability panel
     _frames = 0                       # frames published (figures and orbits every few)
     _relayout_at: tuple = ()          # frames at which every held chart is resized once (relayout_charts)
     #: frames after a hold / clear at which the charts are resized again (see relayout_charts)
@@ -143,7 +144,11 @@ class MachineView:
         raise NotImplementedError
 
     def _attach_panel(self, panel: Any) -> None:
+        from .stability_panel import TrackBands
+
         self.stability = panel
+        #: the stable range of each gain and the speed on its slider (issue 21)
+        self.track_bands = TrackBands(self._gui, panel.worker, self.name, self.controls)
         self.analysis_folder.visible = self.controls.folders[0].visible
 
     def publish(self, run: Any, settings: ViewSettings) -> None:
@@ -174,6 +179,7 @@ class MachineView:
     def _update_stability(self, values: dict) -> None:
         if self.stability is not None:
             self.stability.update(values)
+            self.track_bands.update(values)
 
     def _frame(self, run: Any, settings: ViewSettings, history_s: float = 0.0) -> Frame | None:
         """The start of every :meth:`publish`: the stability panel, then (None before the first

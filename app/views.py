@@ -57,7 +57,8 @@ class BearingView(MachineView):
 
         self._attach_panel(BearingStabilityPanel(self._gui, self.analysis_folder, worker,
                                                  self.controls.handles["speed_hz"],
-                                                 group_folder(self.controls, P.DISTURBANCE)))
+                                                 group_folder(self.controls, P.DISTURBANCE),
+                                                 below=self.controls.tracks["speed_hz"].slider))
 
     def set_visible(self, visible: bool) -> None:
         super().set_visible(visible)

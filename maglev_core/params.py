@@ -18,6 +18,16 @@ from typing import Any, Iterable, Iterator, Mapping
 from .numbers import NumberError, parse_number
 
 
+#: whole positions of a slider track (a keyboard arrow moves one)
+TRACK_STEPS = 1000
+#: decades a log track spans when its range starts at 0 (k_D 0 … 0.01: 1e-5 … 0.01)
+LOG_DECADES = 3
+#: a positive range spanning this ratio or more has a log track without declaring it
+LOG_RATIO = 100.0
+#: significant digits of a value on a log track (one position is 0.7 % at 3 decades)
+TRACK_DIGITS = 3
+
+
 class ParamError(ValueError):
     """A parameter name or value is not acceptable. The message is one line, for users."""
 
@@ -47,7 +57,9 @@ class Param:
     step : float or None
         Suggested slider step; ``None`` lets the GUI choose (range / 1000).
     log : bool
-        True when the natural slider scale is logarithmic (gains spanning decades).
+        True when the natural slider scale is logarithmic (gains spanning decades). A range
+        with ``low > 0`` spanning :data:`LOG_RATIO` or more is logarithmic without saying so
+        (:attr:`logarithmic`); see :meth:`track_value` for a log track that starts at 0.
     symbol : str
         The paper's symbol (``"k_g"``, ``"ω_L"``); ``""`` when it has none.
     words : str
@@ -91,6 +103,67 @@ class Param:
         if self.kind == "choice":
             return "|".join(self.choices)
         return f"{_fmt(self.low)} … {_fmt(self.high)}"
+
+    # -- the slider track: a position 0 … TRACK_STEPS mapped by the scale, declared here once --
+    @property
+    def on_track(self) -> bool:
+        """True when this parameter has a slider track (a float with a finite, non-empty range)."""
+        return (self.kind == "float" and math.isfinite(self.low) and math.isfinite(self.high)
+                and self.high > self.low)
+
+    @property
+    def logarithmic(self) -> bool:
+        """The track's scale is logarithmic: declared (``log=True``), or derived from a positive
+        range that spans :data:`LOG_RATIO` or more (``omega_L_rad_s`` 100 … 100000)."""
+        return self.on_track and (self.log or (self.low > 0 and self.high / self.low >= LOG_RATIO))
+
+    @property
+    def log_floor(self) -> float:
+        """The smallest non-zero value of a log track: ``low`` when it is positive, else
+        ``high`` / 10^:data:`LOG_DECADES` (position 0 is then ``low`` itself, the next one this)."""
+        return self.low if self.low > 0 else self.high / 10.0 ** LOG_DECADES
+
+    def track_value(self, position: float) -> float:
+        """The value at a (fractional) track position 0 … :data:`TRACK_STEPS`, unrounded: linear
+        from ``low`` to ``high``, or geometric from :attr:`log_floor` to ``high`` (a log track
+        whose range starts at or below 0 has ``low`` at position 0 and the geometric part on
+        positions 1 … TRACK_STEPS)."""
+        x = min(max(float(position), 0.0), float(TRACK_STEPS))
+        if not self.logarithmic:
+            return self.low + (self.high - self.low) * x / TRACK_STEPS
+        lo, hi = self.log_floor, self.high
+        if self.low > 0:
+            return lo * (hi / lo) ** (x / TRACK_STEPS)
+        if x <= 1.0:     # 0 … 1: from low straight to the floor
+            return self.low + (lo - self.low) * x
+        return lo * (hi / lo) ** ((x - 1.0) / (TRACK_STEPS - 1))
+
+    def track_position(self, value: float) -> float:
+        """The (fractional) track position of ``value`` (the inverse of :meth:`track_value`)."""
+        v = min(max(float(value), self.low), self.high)
+        if not self.logarithmic:
+            return TRACK_STEPS * (v - self.low) / (self.high - self.low)
+        lo, hi = self.log_floor, self.high
+        if self.low > 0:
+            return TRACK_STEPS * math.log(v / lo) / math.log(hi / lo)
+        if v <= lo:
+            return (v - self.low) / (lo - self.low)
+        return 1.0 + (TRACK_STEPS - 1) * math.log(v / lo) / math.log(hi / lo)
+
+    def at_position(self, position: int) -> float:
+        """The value a slider at whole position ``position`` stands for, rounded so that it reads
+        well (:data:`TRACK_DIGITS` significant digits on a log track, the linear track's step)
+        and stays inside the range. Releasing the thumb sets exactly this value."""
+        x = self.track_value(position)
+        if self.logarithmic:
+            x = float(f"{x:.{TRACK_DIGITS}g}")
+        else:
+            x = round(x, -math.floor(math.log10((self.high - self.low) / TRACK_STEPS)))
+        return min(max(x, self.low), self.high)
+
+    def nearest_position(self, value: float) -> int:
+        """The whole track position nearest to ``value`` (where a typed value puts the thumb)."""
+        return int(round(self.track_position(value)))
 
     def coerce(self, value: Any) -> Any:
         """Return ``value`` converted to this parameter's type, or raise :class:`ParamError`.

@@ -1,5 +1,6 @@
 """Helpers both machines' analyses use, written once: decibels, margins of a loop response
-(with the ISO 14839-3 zone), a stable gain interval by grid + brentq, and mode tables.
+(with the ISO 14839-3 zone), a stable gain interval by grid + brentq, stable bands along a
+parameter's slider track (:func:`track_bands`), and mode tables.
 
 Margins: L is the loop gain where the loop is broken (the controller output), S = 1/(1 + L)
 the sensitivity there, as ISO 14839-3 measures it for magnetic bearings. Zones by the peak
@@ -180,6 +181,18 @@ def stable_bands(ok: Callable[[float], bool], xs: np.ndarray, tol: float) -> tup
         bands.append([float(lo), float(hi)])
         j = k + 1
     return bands, flags
+
+
+def track_bands(ok: Callable[[float], bool], p, coarse: int = 10, tol: float = 0.5) -> list[list[float]]:
+    """Bands of ``p``'s range (a :class:`~maglev_core.params.Param`) where ``ok(value)`` holds,
+    searched along its slider track (``p.track_value``: linear or log, so a gain spanning decades
+    is searched as finely near 1e-4 as near 1e-2): ``coarse`` + 1 evenly spaced positions, each
+    edge bisected to ``tol`` positions (the passing side kept). ``[[lo, hi], …]`` in values."""
+    from ..params import TRACK_STEPS
+
+    xs = np.linspace(0.0, float(TRACK_STEPS), coarse + 1)
+    bands, _ = stable_bands(lambda x: ok(p.track_value(x)), xs, tol)
+    return [[p.track_value(lo), p.track_value(hi)] for lo, hi in bands]
 
 
 def _bisect_edge(ok: Callable[[float], bool], bad: float, good: float, tol: float) -> float:

@@ -29,9 +29,9 @@ SPACE = ParamSpace("bearing", (
     Param("amp_bandwidth_rad_s", "rad/s", 200.0, 50000.0,
           "power amplifier cut-off ω_w of G_w(s) = k_w·ω_w/(s+ω_w) (Table 1)", group=PLANT),
     # --- PID, C_t(s) ------------------------------------------------------------------------
-    Param("kp", "V/V", 0.0, 5.0, "PID proportional gain k_p (Table 1)", group=PID, step=0.01),
-    Param("ki", "1/s", 0.0, 500.0, "PID integral gain k_I (Table 1)", group=PID, step=0.1),
-    Param("kd", "s", 0.0, 0.01, "PID derivative gain k_D (Table 1)", group=PID, step=1e-5),
+    Param("kp", "V/V", 0.0, 5.0, "PID proportional gain k_p (Table 1)", group=PID, step=0.01, log=True),
+    Param("ki", "1/s", 0.0, 500.0, "PID integral gain k_I (Table 1)", group=PID, step=0.1, log=True),
+    Param("kd", "s", 0.0, 0.01, "PID derivative gain k_D (Table 1)", group=PID, step=1e-5, log=True),
     Param("kd_filter_hz", "Hz", 100.0, 20000.0,
           "cut-off of the derivative's first-order filter (not in the paper; see docs/models.md)", group=PID),
     # --- low-power parts, eq. 7-14 ---------------------------------------------------------------
@@ -45,8 +45,8 @@ SPACE = ParamSpace("bearing", (
           "switching C_g or RC on or off while running ramps its contribution over this time (0: a step); "
           "the scheduled switch-on at the enable time stays a step, as in the paper", group=LOW_POWER),
     Param("kg", "V/(A·s)", 0.0, 5000.0,
-          "integral positive feedback gain k_g (Table 1; stable 0…934 per Fig. 4)", group=LOW_POWER, step=1.0),
-    Param("krc", "V/A", 0.0, 5.0, "repetitive controller gain k_rc (Table 1)", group=LOW_POWER, step=0.01),
+          "integral positive feedback gain k_g (Table 1; stable 0…934 per Fig. 4)", group=LOW_POWER, step=1.0, log=True),
+    Param("krc", "V/A", 0.0, 5.0, "repetitive controller gain k_rc (Table 1)", group=LOW_POWER, step=0.01, log=True),
     Param("omega_L_rad_s", "rad/s", 100.0, 100000.0,
           "cut-off ω_L of the low-pass F_L(s) inside the delay loop (eq. 9, Table 1)", group=LOW_POWER),
     Param("kop", "", 0.01, 1.0, "pole factor k_op of the phase lead C_f(s) (eq. 10; the paper: 0.1)",

@@ -30,11 +30,11 @@ SIM = "simulation"
 def _gains(axis: str, group: str, what: str) -> tuple[Param, ...]:
     return (
         Param(f"kp_{axis}", "V/V", 0.0, 20.0, f"base proportional gain K_p0 of the {what} loop (eq. 28; chosen)",
-              group=group, step=0.001),
+              group=group, step=0.001, log=True),
         Param(f"ki_{axis}", "V/(V·s)", 0.0, 200.0, f"base integral gain K_i0 of the {what} loop (eq. 28; chosen)",
-              group=group, step=0.01),
+              group=group, step=0.01, log=True),
         Param(f"kd_{axis}", "V·s/V", 0.0, 0.1, f"base derivative gain K_d0 of the {what} loop (eq. 28; chosen)",
-              group=group, step=1e-5),
+              group=group, step=1e-5, log=True),
     )
 
 

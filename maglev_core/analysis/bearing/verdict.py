@@ -45,7 +45,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from ...bearing import chain, plant, repetitive
-from ..common import iso_zone, newton_step, split_dc_mode, stable_bands, stable_interval
+from ..common import iso_zone, newton_step, split_dc_mode, stable_bands, stable_interval, track_bands
 from . import statespace
 from .components import Components, Laws, delay_line
 
@@ -489,6 +489,40 @@ def kg_range(v: Mapping[str, Any], kg_max: float = 5000.0) -> dict:
     grid = np.concatenate([[0.0, 1.0], np.linspace(50.0, kg_max, 34)])
     return {"range": stable_interval(bad, float(v["kg"]), grid, xtol=2e-5),
             "loop": SampledLoop(v, cg=True, delay=0).name}     # k_g acts through C_g
+
+
+#: the parameters whose stable range the dashboard marks on their slider (issue 21); k_g's is
+#: :func:`kg_range` (the stability panel's), the others :func:`track_range`
+TRACKED = ("kp", "ki", "kd", "kg", "krc", "omega_L_rad_s", "speed_hz")
+
+
+def stable_as_simulated(lp: SampledLoop) -> bool:
+    """The verdict's boundary: no closed-loop pole outside the unit circle, and not RC without
+    C_g (its DC ramp) — :func:`linear_verdict` says "unstable" exactly when this is False."""
+    return lp.count_outside(1.0) == 0 and not (lp.rc and not lp.cg)
+
+
+def track_range(v: Mapping[str, Any], name: str) -> dict:
+    """Where along ``name``'s slider track (its Param's range and scale) the loop as simulated is
+    stable, every other value as in ``v``: ``{"bands": [[lo, hi], …], "name"}`` by the verdict's
+    own count (:func:`stable_as_simulated`), edges to half a track position. k_g's is
+    :func:`kg_range`'s interval (the one the stability panel shows)."""
+    from ...bearing.params import SPACE
+
+    p = SPACE[name]
+    if name == "kg":
+        r = kg_range(v)["range"]
+        return {"bands": [r] if r is not None else [], "name": name}
+    if name == "speed_hz":       # one loop, moved along the speed (the delay line retuned)
+        lp = SampledLoop(v)
+
+        def ok(x: float) -> bool:
+            lp.set_speed(x)
+            return stable_as_simulated(lp)
+    else:
+        def ok(x: float) -> bool:
+            return stable_as_simulated(SampledLoop({**v, name: x}))
+    return {"bands": track_bands(ok, p), "name": name}
 
 
 def full_eigenvalue_count(v: Mapping[str, Any], **override) -> int:

@@ -5,6 +5,9 @@ runs it), with the levels of the bearing's verdict (:mod:`..bearing.verdict`):
 * ``unstable`` — a pole on or outside the unit circle;
 * ``marginal`` — the slowest mode decays slower than ``SLOW_DECAY_PER_S``;
 * ``stable`` — otherwise. The table's level is its worst axis's.
+
+:func:`track_range`: where along one gain's slider track its axis's loop is not unstable by this
+badge (the others as set), for the dashboard's marks (issue 21).
 """
 
 from __future__ import annotations
@@ -15,7 +18,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from ..bearing.verdict import SLOW_DECAY_PER_S
-from ..common import to_s_plane
+from ..common import to_s_plane, track_bands
 from . import loops
 
 #: badge levels, best first
@@ -41,3 +44,28 @@ def table_badge(v: Mapping[str, Any]) -> dict:
         axes[axis] = {"level": level, "detail": detail, "worst_pole_hz": f_hz, "growth_per_s": growth,
                       "gains": [kp, ki, kd]}
     return {"level": max((a["level"] for a in axes.values()), key=LEVELS.index), "axes": axes}
+
+
+#: the gains whose stable range the dashboard marks on their slider: every axis's K_p0, K_i0, K_d0
+TRACKED = tuple(f"k{t}_{axis}" for axis in loops.AXES for t in "pid")
+
+
+def track_range(v: Mapping[str, Any], name: str) -> dict:
+    """Bands of ``name``'s slider track (its Param's range and scale) where its axis's sampled
+    loop has no pole on or outside the unit circle — the badge's "unstable" boundary — with every
+    other value as in ``v``: ``{"bands": [[lo, hi], …], "name", "axis"}``."""
+    from ...table.params import SPACE
+
+    axis = name.split("_", 1)[1]
+    j = loops.AXES.index(axis)
+    gains = list(loops.gains(v, axis))
+    k = "pid".index(name[1])
+    d0, *parts = loops.char_parts(v, j, 1.0 / v["sample_rate_hz"])   # as loops.sampled_poles, built once
+
+    def ok(x: float) -> bool:
+        g = list(gains)
+        g[k] = x
+        poles = np.roots(loops.poly_add(d0, *(gi * pi for gi, pi in zip(g, parts))))
+        return float(np.max(np.abs(poles))) < 1.0
+
+    return {"bands": track_bands(ok, SPACE[name]), "name": name, "axis": axis}
