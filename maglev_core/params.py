@@ -24,8 +24,9 @@ TRACK_STEPS = 1000
 LOG_DECADES = 3
 #: a positive range spanning this ratio or more has a log track without declaring it
 LOG_RATIO = 100.0
-#: significant digits of a value on a log track (one position is 0.7 % at 3 decades)
-TRACK_DIGITS = 3
+#: significant digits of a value on a log track (one position is at most 0.7 % at 3 decades:
+#: 4 digits keep every position distinct and reading back to itself)
+TRACK_DIGITS = 4
 
 
 class ParamError(ValueError):
