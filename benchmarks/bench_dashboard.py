@@ -11,8 +11,16 @@ long tasks) -- with the 3D view shown and with it hidden, to tell WebGL cost fro
 Targets (issue 4): 1× at 20 kHz, ≥ 25 publishes/s, CPU < 30 % of one core, latency < 150 ms,
 usable page < 5 s warm. Issue 11: the title and "starting the simulator…" ≤ 1 s after the URL
 is printed, usable ≤ 3 s warm, machine switch ≤ 2 s warm, presentation mode CPU < 30 %.
+Issue 21: **drag → plot** — the k_p slider dragged with the mouse back and forth for 10 s
+(``--drag-seconds``): from a slider value reaching the server (its request queued by the slider's
+callback) to the page receiving the first frame computed with it (the page's websocket worker
+posting that frame's messages to the page), median ≤ 100 ms, the sim thread ≥ 0.98× real time
+meanwhile; and the **band refresh**: from a typed gain change to every slider's stable range
+(app/stability_panel.py TrackBands) belonging to the new values, ≤ 1 s.
 
-    python benchmarks/bench_dashboard.py [--seconds 20]
+    python benchmarks/bench_dashboard.py [--seconds 20] [--drag-seconds 10] [--only-drag]
+
+``--only-drag`` measures only the issue-21 figures (no start-up, switch or presentation runs).
 
 The server runs in this process (its CPU share is this process's, minus nothing: the
 Playwright driver and Chromium are separate processes).
@@ -100,6 +108,17 @@ async (secs) => {
   return {raf: frames / dt, timers: ticks / dt, longtask: (window.__lt - lt0) / 1000 / dt,
           frames3d: (window.__frames3d - f3d0) / dt};
 }
+"""
+#: page side: when the page receives messages from viser's websocket worker (epoch ms)
+ARRIVALS_JS = """
+window.__arrivals = [];
+const _Worker = window.Worker;
+window.Worker = function (...args) {
+  const w = new _Worker(...args);
+  w.addEventListener('message', () => window.__arrivals.push(performance.timeOrigin + performance.now()));
+  return w;
+};
+window.Worker.prototype = _Worker.prototype;
 """
 HIDE_3D_JS = "document.querySelectorAll('canvas').forEach(c => { if (!c.closest('.uplot')) c.style.display = 'none'; })"
 SHOW_3D_JS = "document.querySelectorAll('canvas').forEach(c => { if (!c.closest('.uplot')) c.style.display = ''; })"
@@ -345,10 +364,126 @@ def typed_to_plot(pg, dash, n: int = 5) -> tuple[list[float], list[float]]:
     return latencies, pauses
 
 
+def drag_to_plot(pg, dash, seconds: float = 10.0, name: str = "kp", amplitude_px: float = 10.0,
+                 period_s: float = 2.0) -> dict:
+    """Hold the mouse on ``name``'s slider thumb and move it back and forth (±``amplitude_px``, a
+    ``period_s`` sine) for ``seconds``. Per published frame that carries a new slider value: the
+    time from that value's request (queued by the slider's callback) to the page receiving the
+    frame; the sim thread's real-time factor over the drag; how many values reached the server
+    and how many of them the sim thread coalesced away."""
+    import bisect
+    import math
+
+    sim, run = dash.sim, dash.runs["bearing"]
+    track = dash.views["bearing"].controls.tracks[name]
+    frames: list[tuple[float, float]] = []          # (request -> frame sent [s], frame sent [epoch s])
+    publish = sim._publish
+
+    def timed_publish():
+        stamp = sim._set_stamp
+        publish()
+        if stamp is not None:
+            frames.append((time.monotonic() - stamp, time.time()))
+
+    sim._publish = timed_publish
+    pg.get_by_role("tab", name="controls").click()
+    root = pg.locator(f'[id="{track.slider._impl.uuid}"]')
+    root.scroll_into_view_if_needed()
+    box = root.locator(".mantine-Slider-thumb").bounding_box()
+    x, y = box["x"] + box["width"] / 2, box["y"] + box["height"] / 2
+    changes0, coalesced0 = sim.param_changes, sim.coalesced
+    pg.mouse.move(x, y)
+    pg.mouse.down()
+    t_sim0, w0 = run.sim.t_s, time.perf_counter()
+    pg.evaluate("window.__arrivals = []")
+    moves = 0
+    while (t := time.perf_counter() - w0) < seconds:
+        pg.mouse.move(x + amplitude_px * math.sin(2 * math.pi * t / period_s), y)
+        moves += 1
+    t_sim1, w1 = run.sim.t_s, time.perf_counter()
+    pg.mouse.up()
+    time.sleep(0.5)
+    sim._publish = publish
+    arrivals = sorted(a / 1000 for a in pg.evaluate("window.__arrivals"))
+    lat = []
+    for server_s, sent in frames:
+        k = bisect.bisect_left(arrivals, sent)
+        if k < len(arrivals):
+            lat.append(server_s + arrivals[k] - sent)
+    return {"latencies": lat, "server": [f for f, _ in frames], "rtf": (t_sim1 - t_sim0) / (w1 - w0),
+            "moves": moves, "changes": sim.param_changes - changes0, "coalesced": sim.coalesced - coalesced0,
+            "seconds": w1 - w0}
+
+
+def band_refresh(dash, n: int = 5, name: str = "kp") -> list[float]:
+    """Seconds from a typed change of ``name`` (a new value each time) to every tracked slider's
+    stable range on the page belonging to the new values (TrackBands: no "updating…")."""
+    view = dash.views["bearing"]
+    bands = view.track_bands
+    out = []
+    for k in range(n):
+        value = round(0.40 + 0.011 * (k + 1), 4)
+        t0 = time.monotonic()
+        view.controls.handles[name].value = str(value)       # as a typed value reaches the callback
+        while time.monotonic() - t0 < 60:
+            values = dash.runs["bearing"].values
+            if values[name] == value:
+                results, _ = dash.analysis.snapshot("bearing")
+                if all(bands.bands(results, b, values)[1] for b in bands.items):
+                    out.append(time.monotonic() - t0)
+                    break
+            time.sleep(0.005)
+    view.controls.handles[name].value = "0.4"
+    return out
+
+
+def med(xs):
+    return sorted(xs)[len(xs) // 2] if xs else float("nan")
+
+
+def print_drag(drag: dict, refresh: list[float]) -> None:
+    lat = drag["latencies"]
+    print(f"drag -> plot (k_p slider, mouse held {drag['seconds']:.1f} s, {drag['moves']} mouse moves): median "
+          f"{1000 * med(lat):.0f} ms, max {1000 * max(lat, default=float('nan')):.0f} ms over {len(lat)} frames "
+          f"with a new value (target median ≤ 100 ms); of which server (request -> frame sent) median "
+          f"{1000 * med(drag['server']):.1f} ms; {drag['changes']} values applied, {drag['coalesced']} coalesced "
+          f"away; sim thread {drag['rtf']:.3f}× real time during the drag (target ≥ 0.98×)")
+    print(f"band refresh (typed k_p change -> every slider's stable range for the new values): median "
+          f"{1000 * med(refresh):.0f} ms, max {1000 * max(refresh, default=float('nan')):.0f} ms over "
+          f"{len(refresh)} changes (target ≤ 1 s)")
+
+
+def only_drag(args) -> int:
+    from app.server import shutdown, start
+
+    with sync_playwright() as p:
+        browser = p.chromium.launch(executable_path="/usr/bin/chromium", args=ARGS)
+        server, dash = start(port=free_port())
+        pg = browser.new_page(viewport={"width": 1400, "height": 1000})
+        pg.add_init_script(ARRIVALS_JS)
+        pg.goto(f"http://127.0.0.1:{server.get_port()}/")
+        pg.get_by_text("· running ·").first.wait_for(timeout=300000)
+        dash.analysis.wait_idle("bearing", 300)
+        time.sleep(1.0)
+        drag = drag_to_plot(pg, dash, args.drag_seconds)
+        dash.analysis.wait_idle("bearing", 300)
+        refresh = band_refresh(dash)
+        shutdown(server, dash)
+        browser.close()
+    print_drag(drag, refresh)
+    print(f"machine: {os.cpu_count()} cores, load average {os.getloadavg()[0]:.1f} (other work shares the cores)")
+    shutil.rmtree(CACHE_DIR, ignore_errors=True)
+    return 0
+
+
 def main() -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("--seconds", type=float, default=20.0)
+    ap.add_argument("--drag-seconds", type=float, default=10.0)
+    ap.add_argument("--only-drag", action="store_true")
     args = ap.parse_args()
+    if args.only_drag:
+        return only_drag(args)
     counter = MessageCounter()
     from app.server import shutdown, start
 
@@ -368,6 +503,7 @@ def main() -> int:
         server, dash = start(port=free_port())
         pg = browser.new_page(viewport={"width": 1400, "height": 1000})
         pg.add_init_script(INIT_JS)
+        pg.add_init_script(ARRIVALS_JS)
         pg.goto(f"http://127.0.0.1:{server.get_port()}/")
         pg.get_by_text("· running ·").first.wait_for(timeout=30000)
         pg.get_by_role("tab", name="plots").click()
@@ -394,6 +530,11 @@ def main() -> int:
 
         latencies, pauses = typed_to_plot(pg, dash)
         server_lat = sorted(sim.set_latencies)
+        dash.analysis.wait_idle("bearing", 300)
+        drag = drag_to_plot(pg, dash, args.drag_seconds)
+        dash.analysis.wait_idle("bearing", 300)
+        refresh = band_refresh(dash)
+        pg.get_by_role("tab", name="plots").click()
 
         # machine switch (first use of the table: its simulator is built then), and back
         switch = machine_switch(pg, dash, "table")
@@ -410,9 +551,6 @@ def main() -> int:
         shutdown(server, dash)
         browser.close()
 
-    def med(xs):
-        return sorted(xs)[len(xs) // 2] if xs else float("nan")
-
     print(f"sim thread real-time factor : {rtf:.3f}×  at {1 / run.sim.dt_s / 1000:g} kHz  (target 1×)")
     print(f"publish rate                : {pubs:.1f} /s  (target ≥ 25)")
     print(f"server process CPU          : {100 * cpu:.1f} % of one core  (target < 30 %)")
@@ -421,6 +559,7 @@ def main() -> int:
           f"timed from the server taking the value, {1000 * med(pauses):.0f} ms (median) after it was typed "
           f"(the typing pause, {1000 * TYPING_PAUSE_S:.0f} ms)")
     print(f"  of which server (request -> frame sent): median {1000 * med(server_lat):.1f} ms")
+    print_drag(drag, refresh)
     print(f"time to title (URL printed -> title and 'starting the simulator…' painted): "
           f"cold {cold[1]:.2f} s, warm {warm[1]:.2f} s  (target ≤ 1 s); viser's own panel with the title: "
           f"cold {cold[4]:.2f} s, warm {warm[4]:.2f} s")
