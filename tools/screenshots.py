@@ -2,7 +2,9 @@
 ``python tools/screenshots.py`` writes docs/present-bearing.png (PID only held as the reference,
 then C_g + RC on) and docs/present-table.png (just after a push at a corner: the table tilts);
 ``python tools/screenshots.py --rotor`` writes docs/dashboard-rotor.png (the whole rotor, normal
-mode, at the gimbal step of its tour).
+mode, at the gimbal step of its tour); ``python tools/screenshots.py --dashboard`` writes
+docs/dashboard.png (the README's: the bearing at 1280×720, normal mode, its PID sliders with the
+stable ranges marked).
 
 Headless Debian Chromium (software WebGL). viser's "software WebGL rendering detected"
 notice is closed first (it is the browser's state, not the dashboard's).
@@ -140,5 +142,27 @@ def rotor() -> int:
     return 0
 
 
+def dashboard() -> int:
+    """The bearing at the paper's values, normal mode: the controls at the PID folder, each gain's
+    slider under its box with the stable range marked (once the analysis has them all)."""
+    with dashboard_page("Coil current [A]") as (server, dash, pg):
+        view, run = dash.views["bearing"], dash.runs["bearing"]
+        wait_for(lambda: run.sim and run.sim.t_s >= 1.0, 90, "the bearing did not run")
+        bands = view.track_bands
+
+        def all_marked() -> bool:
+            results, _ = dash.analysis.snapshot("bearing")
+            return all(bands.bands(results, name, run.values)[1] for name in bands.items)
+
+        wait_for(all_marked, 300, "the stable ranges were not found")
+        pg.get_by_role("tab", name="controls").click()
+        pg.get_by_text("rotor & bearing", exact=True).first.evaluate("e => e.scrollIntoView({block: 'start'})")
+        close_notices(pg)
+        time.sleep(1.5)
+        pg.screenshot(path=str(ROOT / "docs" / "dashboard.png"))
+    print("wrote docs/dashboard.png")
+    return 0
+
+
 if __name__ == "__main__":
-    sys.exit(rotor() if "--rotor" in sys.argv[1:] else main())
+    sys.exit(rotor() if "--rotor" in sys.argv[1:] else dashboard() if "--dashboard" in sys.argv[1:] else main())
