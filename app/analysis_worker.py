@@ -301,12 +301,15 @@ class _Lane(threading.Thread):
         if self.kinds is not None:
             return
         fast = self.owner.lanes[0]
+        badge = next((k for k in fast.my_jobs(system)), None)      # the first fast job: the badge
         end = time.monotonic() + limit_s
         while time.monotonic() < end and not self.stop_event.is_set():
             with self.owner._lock:
                 m = self.owner._machines[system]
-                if not fast.owes(system, m) or fast.fatal:
-                    return
+                r = m.results.get(badge) if badge is not None else None
+                if (not fast.owes(system, m) or fast.fatal
+                        or (r is not None and r.values_key == cache_key(badge, m.values))):
+                    return       # the badge is out (the locus' picture need not be: issue 21's ranges)
             time.sleep(0.005)
 
     def _run(self, kind: str, values: dict, key: tuple, system: str, serial: int) -> Result | None:
