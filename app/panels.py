@@ -7,7 +7,6 @@ sink (the sim thread), which applies them before its next step.
 
 from __future__ import annotations
 
-import math
 import threading
 from dataclasses import dataclass
 from typing import Any, Callable, Protocol

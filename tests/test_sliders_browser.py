@@ -95,19 +95,38 @@ def test_dragging_kp_and_kg_drives_the_bearing_live_and_kd_typed_is_exact(live, 
         dash.views["bearing"].controls.space["kd"].nearest_position(0.00062)
 
 
-def test_dragging_the_rotor_speed_drives_the_whole_rotor(live, page):
+@pytest.mark.parametrize("system, name", [("rotor", "speed_hz"), ("table", "kp_z")])
+def test_dragging_the_rotor_speed_or_a_table_gain_drives_that_machine(live, page, system, name):
     server, dash = live
-    _show(dash, "rotor")
-    seen = drag(page, dash, "rotor", "speed_hz", 3.0)
+    _show(dash, system)
+    seen = drag(page, dash, system, name, 3.0)
     assert len(set(seen)) >= MOVES and seen[-1] > seen[0], seen
-    released_value_is_the_box(dash, page, "rotor", "speed_hz")
+    released_value_is_the_box(dash, page, system, name)
+    assert 0 < dash.views[system].controls.tracks[name].slider.value < TRACK_STEPS
 
 
-def test_dragging_a_table_gain_drives_the_table(live, page):
+def test_arrow_keys_step_a_slider_and_space_backspace_run_pause_reset(live, page):
+    """An arrow key on a focused thumb moves one track position (the value that position stands
+    for reaches the simulator); Space pauses and runs, Backspace resets (viser's command hotkeys)."""
     server, dash = live
-    _show(dash, "table")
-    seen = drag(page, dash, "table", "kp_z", 3.0)
-    assert len(set(seen)) >= MOVES and seen[-1] > seen[0], seen
-    released_value_is_the_box(dash, page, "table", "kp_z")
-    assert 0 < dash.views["table"].controls.tracks["kp_z"].slider.value < TRACK_STEPS
     _show(dash, "bearing")
+    track = dash.views["bearing"].controls.tracks["kg"]
+    run = dash.runs["bearing"]
+    thumb = page.locator(f'[id="{track.slider._impl.uuid}"]').locator(".mantine-Slider-thumb")
+    thumb.scroll_into_view_if_needed()
+    pos = int(track.slider.value)
+    thumb.focus()
+    thumb.press("ArrowRight")
+    want = track.p.at_position(pos + 1)
+    assert wait_until(lambda: run.sim.values["kg"] == want), (run.sim.values["kg"], want)
+    thumb.press("ArrowLeft")
+    assert wait_until(lambda: run.sim.values["kg"] == track.p.at_position(pos))
+    page.get_by_text("Keys:", exact=False).first.wait_for(timeout=CEILING_MS)    # the hint in the page
+    page.locator("body").click(position={"x": 600, "y": 700})      # the 3D view: no text box focused
+    page.keyboard.press("Space")
+    assert wait_until(lambda: not dash.sim.running)
+    page.keyboard.press("Space")
+    assert wait_until(lambda: dash.sim.running)
+    assert wait_until(lambda: run.sim.t_s > 1.0)
+    page.keyboard.press("Backspace")
+    assert wait_until(lambda: run.sim.t_s < 1.0)
