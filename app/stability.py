@@ -24,7 +24,8 @@ import traceback
 from typing import Any, Mapping
 
 #: the stable range along a slider (issue 21), one job per parameter: "track:kp" (bearing),
-#: "table_track:kp_z"; k_g's is the "kg_range" job's interval. Names as in the analysis' TRACKED.
+#: "table_track:kp_z"; k_g's is the "kg_range" job's interval, the whole rotor's speed the
+#: "campbell" job's stable stretches. Names as in the analysis' TRACKED.
 BEARING_TRACKED = ("kp", "ki", "kd", "krc", "omega_L_rad_s", "speed_hz")
 TABLE_TRACKED = tuple(f"k{t}_{axis}" for axis in ("z", "roll", "pitch") for t in "pid")
 TRACK_KIND = {"bearing": "track:", "table": "table_track:"}
@@ -34,6 +35,8 @@ def track_kind(system: str, name: str) -> str | None:
     """The job whose result marks ``name``'s slider of ``system`` (None: no stable range there)."""
     if system == "bearing" and name == "kg":
         return "kg_range"
+    if system == "rotor" and name == "speed_hz":
+        return "campbell"        # its unstable stretches on the speed grid (app/campbell_job.py)
     tracked = {"bearing": BEARING_TRACKED, "table": TABLE_TRACKED}.get(system, ())
     return TRACK_KIND[system] + name if name in tracked else None
 

@@ -217,6 +217,18 @@ class TableStabilityPanel(_Panel):
                   "varies the gains around these)\n\n" + text, "badge")
 
 
+def stable_between(unstable: list, low: float, high: float) -> list[list[float]]:
+    """The stretches of ``low`` … ``high`` outside the ``unstable`` ones ([[lo, hi], …])."""
+    bands, at = [], low
+    for a, b in sorted(unstable):
+        if a > at:
+            bands.append([at, min(a, high)])
+        at = max(at, b)
+    if at < high:
+        bands.append([at, high])
+    return [b for b in bands if b[1] > b[0]]
+
+
 class TrackBands(_Panel):
     """Marks at the edges of the stable range on each tracked slider and one line under it
     ("stable for k_g 0 … 914"), from the analysis child's newest result (:func:`app.stability.
@@ -248,7 +260,13 @@ class TrackBands(_Panel):
         r = results.get(kind)
         if r is None or r.error or r.data is None:
             return None, False
-        bands = r.data["bands"] if "bands" in r.data else ([r.data["range"]] if r.data["range"] else [])
+        if "bands" in r.data:
+            bands = r.data["bands"]
+        elif "unstable_stretches_hz" in r.data:      # the rotor's Campbell grid: the speeds between
+            p = self.items[name][1].p
+            bands = stable_between(r.data["unstable_stretches_hz"], p.low, p.high)
+        else:
+            bands = [r.data["range"]] if r.data["range"] else []
         return bands, r.values_key == cache_key(kind, values)
 
     def update(self, values: dict) -> None:

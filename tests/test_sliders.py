@@ -250,3 +250,14 @@ def test_the_marked_kg_range_follows_another_gain(live):
     assert wait_until(lambda: shows(moved))
     assert marked_edges() != before
     view.controls.handles["kp"].value = "0.4"
+
+
+def test_the_rotor_speed_range_is_the_campbell_grid_between_its_unstable_stretches():
+    from app.stability import track_kind
+    from app.stability_panel import stable_between
+
+    assert track_kind("rotor", "speed_hz") == "campbell" and track_kind("rotor", "kp") is None
+    assert stable_between([[52.0, 65.0]], 10.0, 400.0) == [[10.0, 52.0], [65.0, 400.0]]
+    assert stable_between([], 10.0, 400.0) == [[10.0, 400.0]]
+    assert stable_between([[0.0, 13.0], [390.0, 400.0]], 10.0, 400.0) == [[13.0, 390.0]]
+    assert stable_between([[0.0, 400.0]], 10.0, 400.0) == []
