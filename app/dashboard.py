@@ -273,7 +273,7 @@ class Dashboard:
         self.views[name] = view
         if name == "table":
             self.payload_note = PayloadNote(self.server.gui, group_folder(view.controls, TP_MISMATCH),
-                                            view.controls.handles["payload_kg"])
+                                            view.controls.tracks["payload_kg"].slider)   # under box and slider
         if name == "bearing":
             self.map = MapPanel(self.server.gui, self._tabs.controls, self.views)
         return view
