@@ -19,6 +19,7 @@ import viser.uplot
 from .labels import chip
 from .numbers import fmt
 from .plots import Styled, _axes, decade_axis
+from .text import error_line
 
 ZONE_COLORS = ("#2b8a3e", "#f59f00", "#e8590c")      # limits A|B, B|C, C|D
 ZONE_CHIP = {"A": "green", "B": "green", "C": "yellow", "D": "red"}
@@ -134,7 +135,7 @@ class BodePanel:
             return False
         self._shown_key = r.values_key
         if r.error is not None or not r.data:
-            self.text.content = f"{chip('red', 'error')} Bode / ISO: `{(r.error or 'no result').strip().splitlines()[-1]}`"
+            self.text.content = f"{chip('red', 'error')} Bode / ISO: {error_line(r.error)}"
             return True
         d = r.data
         f = np.asarray(d["f_hz"], float)

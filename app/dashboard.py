@@ -21,6 +21,7 @@ from maglev_core.setup_file import csv_header, preset_toml
 from maglev_core.systems import MODULES, get_system
 from maglev_core.table.params import MISMATCH as TP_MISMATCH
 
+from . import message_gate
 from .analysis_worker import AnalysisWorker
 from .bode_panel import BodePanel
 from .event_banner import EventBanner
@@ -37,6 +38,7 @@ from .request_queue import Kind, Request, RequestQueue
 from .setup_panel import SetupControls
 from .sim_thread import Event, Happened, Run, SimState, SimThread
 from .startup import PageHead, page_head
+from .text import MAX_SHOWN_CHARS, literal
 from .validation import ClientValueGuard
 from .view_base import MachineView, Tabs, ViewSettings
 from .view_rotor import RotorView
@@ -109,7 +111,7 @@ class Dashboard:
             gui.add_markdown("Not available: " + "; ".join(f"{k} ({v})" for k, v in self.missing.items()))
         self.controls = RunControls.build(gui, list(systems), first.system, self.presets.of_system[first.system],
                                           self.presets.current[first.system], self.requests, exaggeration=20.0)
-        self.setup = SetupControls(gui, self.requests, systems=tuple(systems))
+        self.setup = SetupControls(gui, self.requests, systems=tuple(systems), gate=message_gate.install(server))
         # the plots in their own panel (widened in presentation mode); its second tab: Bode / ISO
         self.plot_panel, plots_tab, self.bode_tab = build_plot_panel(server)
         self.presentation = Presentation.build(server, self.plot_panel, plots_tab, self.requests, present,
@@ -311,9 +313,9 @@ class Dashboard:
         if text is None:
             self.error.visible = False
             return
-        tail = "\n".join(text.strip().splitlines()[-12:])
+        tail = textwrap.dedent("\n".join(text.strip().splitlines()[-12:]))
         self.error.content = (chip("red", "ERROR") + " **The simulation stopped with an error** (the server keeps running; "
-                              "press **reset** to start again):\n\n```\n" + textwrap.dedent(tail) + "\n```")
+                              "press **reset** to start again):\n\n" + literal(tail, limit=4 * MAX_SHOWN_CHARS))
         self.error.visible = True
 
     def _export(self, request: Request, state: SimState) -> None:

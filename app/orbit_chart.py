@@ -18,7 +18,7 @@ drawn once per view (Pillow, antialiased text) and cached as palette indices; a 
 it, sets the trail's pixels and sends a palette PNG (Pillow). viser's own ``image`` setter
 encodes RGB through imageio here (no OpenCV), several times slower at this size (see
 ``benchmarks/bench_orbit.py``); the bytes go to the handle's ``_data`` property, which is what
-that setter writes. Drawn by hand: the tick choice and the layout (no plotting library draws
+that setter writes (:func:`app.viser_private.set_image_bytes`). Drawn by hand: the tick choice and the layout (no plotting library draws
 into a cached, frame-cheap raster).
 """
 
@@ -34,6 +34,7 @@ from pathlib import Path
 import numpy as np
 from PIL import Image, ImageDraw, ImageFont
 
+from . import viser_private
 from .plots import OrbitZoom, nice_step, tick_label
 
 MINUS = "\u2212"
@@ -290,7 +291,7 @@ class OrbitScope:
         im.putpalette(PALETTES[self.dark].tobytes())
         buf = io.BytesIO()
         im.save(buf, "PNG", compress_level=PNG_LEVEL)
-        self.handle._data = buf.getvalue()
+        viser_private.set_image_bytes(self.handle, buf.getvalue())
 
     @property
     def image(self) -> np.ndarray:

@@ -14,30 +14,27 @@ the connection), and a DNS-rebinding page could even load the dashboard under it
 Anything else gets ``403 Forbidden`` before the handshake completes, so no state is sent.
 The same hook bounds the size of one client message (:attr:`OriginPolicy.max_message_bytes`).
 
-How it hooks into viser (it has no option for this): viser 1.x builds its websocket server
-in a nested function of ``viser.infra.WebsockServer._background_worker`` by calling
-``websockets.asyncio.server.serve(..., process_request=<its static file server>)``. The
-narrowest point is that one call: :func:`install` wraps ``websockets.asyncio.server.serve``
-once per process, and for a server constructed inside :func:`guarded` (matched by the host
-and port it asks for) it chains :meth:`OriginPolicy.check` before viser's own
+How it hooks into viser (it has no option for this): :func:`app.viser_private.serving` wraps
+the one ``websockets.asyncio.server.serve`` call viser makes, and for a server constructed
+inside :func:`guarded` chains :meth:`OriginPolicy.check` before viser's own
 ``process_request``, which websockets calls for the page, its assets and the websocket
 upgrade alike. Other servers are left exactly as viser makes them.
 """
 
 from __future__ import annotations
 
-import contextlib
 import http
 import ipaddress
-import threading
 from dataclasses import dataclass, field
-from typing import Any, Callable, Iterator
+from typing import Any, Callable
 from urllib.parse import urlsplit
 
 import websockets.asyncio.server
 from websockets.datastructures import Headers
 from websockets.frames import CloseCode
 from websockets.http11 import Response
+
+from . import viser_private
 
 LOOPBACK_NAMES = ("localhost", "127.0.0.1", "[::1]")
 
@@ -95,6 +92,8 @@ class OriginPolicy:
     #: hundred bytes per GUI change). A larger one ends that connection as soon as its frame
     #: header arrives, before its payload is buffered (see :class:`SizeRefusingConnection`).
     max_message_bytes: int = 1 << 20
+    #: the hooks :func:`guarded` gave viser's websocket server (None: not serving)
+    hooks: Any = field(default=None, repr=False)
 
     def __post_init__(self) -> None:
         self.allow_origins = tuple(normalise_origin(o) for o in self.allow_origins)
@@ -153,26 +152,6 @@ class OriginPolicy:
                                  ("Content-Length", str(len(body))), ("Connection", "close")]), body)
 
 
-_lock = threading.Lock()
-_original_serve: Callable[..., Any] | None = None
-#: policies of servers being constructed (and the hook that answers before viser's file
-#: server, if any), by the (host, port) they asked for
-_pending: dict[tuple[str, int], tuple[OriginPolicy, Callable | None]] = {}
-#: the same for each started server, by its websocket handler (viser retries other ports with it)
-_by_handler: dict[Any, tuple[OriginPolicy, Callable | None]] = {}
-
-
-def _chain(policy: OriginPolicy, inner: Callable | None, first: Callable | None = None) -> Callable:
-    def process_request(connection: Any, request: Any):
-        refused = policy.check(connection, request)
-        if refused is not None:
-            return refused
-        if first is not None and (own := first(connection, request)) is not None:
-            return own
-        return inner(connection, request) if inner is not None else None
-    return process_request
-
-
 #: what the tab whose message was too big shows (a close reason: at most 123 bytes)
 TOO_BIG_REASON = "Not applied: a value over 1 MiB was refused; the page reconnected and the values in use are kept"
 
@@ -198,50 +177,26 @@ class SizeRefusingConnection(websockets.asyncio.server.ServerConnection):
         super().__init__(protocol, *args, **kwargs)
 
 
-def install() -> None:
-    """Wrap ``websockets.asyncio.server.serve`` (once per process; see the module docstring)."""
-    global _original_serve
-    with _lock:
-        if _original_serve is not None:
-            return
-        original = websockets.asyncio.server.serve
-
-        def serve(handler: Any, host: Any = None, port: Any = None, *args: Any,
-                  process_request: Callable | None = None, **kwargs: Any):
-            with _lock:
-                entry = _by_handler.get(handler) or _pending.pop((str(host), int(port or 0)), None)
-                if entry is not None:
-                    _by_handler[handler] = entry
-            if entry is not None:
-                policy, first = entry
-                process_request = _chain(policy, process_request, first)
-                kwargs["max_size"] = policy.max_message_bytes
-                kwargs.setdefault("create_connection", SizeRefusingConnection)
-            return original(handler, host, port, *args, process_request=process_request, **kwargs)
-
-        _original_serve = original
-        websockets.asyncio.server.serve = serve
-
-
-@contextlib.contextmanager
-def guarded(policy: OriginPolicy, host: str, port: int, first: Callable | None = None) -> Iterator[None]:
+def guarded(policy: OriginPolicy, host: str, port: int, first: Callable | None = None,
+            process_response: Callable | None = None):
     """Construct the ``ViserServer(host=host, port=port)`` inside this block to put ``policy``
-    in front of it (viser starts its websocket server on its own thread before the
-    constructor returns). ``first(connection, request)``, if given, answers an accepted
-    request before viser's file server does (a Response) or passes it on (None)."""
-    install()
-    key = (str(host), int(port))
-    with _lock:
-        _pending[key] = (policy, first)
-    try:
-        yield
-    finally:
-        with _lock:
-            _pending.pop(key, None)
+    in front of it (:func:`app.viser_private.serving` adds the hooks to the websocket server
+    viser starts before its constructor returns). ``first(connection, request)``, if given,
+    answers an accepted request before viser's file server does (a Response) or passes it on
+    (None); ``process_response(connection, request, response)`` sees every response."""
+    def process_request(connection: Any, request: Any):
+        refused = policy.check(connection, request)
+        if refused is not None:
+            return refused
+        return first(connection, request) if first is not None else None
+
+    policy.hooks = viser_private.ServeHooks(process_request=process_request, process_response=process_response,
+                                            max_size=policy.max_message_bytes,
+                                            create_connection=SizeRefusingConnection)
+    return viser_private.serving(policy.hooks, host, port)
 
 
 def forget(policy: OriginPolicy) -> None:
     """Drop a stopped server's entry."""
-    with _lock:
-        for h in [h for h, (p, _) in _by_handler.items() if p is policy]:
-            del _by_handler[h]
+    if policy.hooks is not None:
+        viser_private.forget(policy.hooks)

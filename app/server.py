@@ -17,9 +17,9 @@ from typing import TYPE_CHECKING, Callable
 
 import viser
 
-from . import origin_guard, scene_render
+from . import message_gate, origin_guard, scene_render, viser_private
 from .binding import BindError, choose_port
-from .startup import LOADING, Splash, page_head
+from .startup import LOADING, Splash, page_head, security_headers
 
 if TYPE_CHECKING:
     from .dashboard import Dashboard
@@ -28,13 +28,23 @@ if TYPE_CHECKING:
 def open_server(host: str = "127.0.0.1", port: int = 8080, allow_origins: tuple[str, ...] = (),
                 next_free_port: bool = False, splash: Splash | None = None) -> viser.ViserServer:
     """A viser server on exactly ``host:port`` (see :mod:`app.binding`), behind the Origin and
-    Host checks of :mod:`app.origin_guard`; with ``splash``, its page is the one that already
-    shows the title and the start-up state (:mod:`app.startup`). Raises :class:`BindError`
-    (one line)."""
+    Host checks of :mod:`app.origin_guard`, every response with the page's security headers
+    (:func:`app.startup.security_headers`), every client message through the allow-list of
+    :mod:`app.message_gate`; with ``splash``, its page is the one that already shows the title
+    and the start-up state (:mod:`app.startup`). Raises :class:`BindError` or
+    :class:`~app.viser_private.UnsupportedViser` (one line each)."""
+    viser_private.check_library()
     policy = origin_guard.OriginPolicy(bind_host=host, allow_origins=tuple(allow_origins))
     chosen = choose_port(host, port, next_free_port)
-    with origin_guard.guarded(policy, host, chosen, first=splash.respond if splash is not None else None):
+    with origin_guard.guarded(policy, host, chosen, first=splash.respond if splash is not None else None,
+                              process_response=security_headers):
         server = viser.ViserServer(host=host, port=chosen, label="Maglev Lab", verbose=False)
+    try:
+        viser_private.check_server(server)
+    except viser_private.UnsupportedViser:
+        server.stop()
+        raise
+    message_gate.install(server)
     server.origin_policy = policy   # type: ignore[attr-defined] - tests read what was refused
     server.splash = splash          # type: ignore[attr-defined]
     if chosen != 0 and server.get_port() != chosen:   # taken between the check and viser's bind
@@ -101,7 +111,7 @@ def main(host: str = "127.0.0.1", port: int = 8080, preset: str | None = None, h
 
     def listening(server: viser.ViserServer) -> None:
         # the address as soon as the page shows the title and the starting state
-        url = f"http://{'127.0.0.1' if host in ('0.0.0.0', '') else host}:{server.get_port()}"
+        url = address(host, server.get_port())
         print(f"Maglev Lab dashboard: {url}   (Ctrl-C to stop)", flush=True)
 
     # Python's cyclic garbage collector is paused while the page is built: the imports and the
@@ -136,6 +146,15 @@ def main(host: str = "127.0.0.1", port: int = 8080, preset: str | None = None, h
     return 0
 
 
+def address(host: str, port: int) -> str:
+    """The page's address for a bound host: ``http://[::1]:8792`` (an IPv6 literal bracketed),
+    ``http://127.0.0.1:8792`` for the any-address."""
+    shown = {"0.0.0.0": "127.0.0.1", "": "127.0.0.1", "::": "[::1]"}.get(host)
+    if shown is None:
+        shown = f"[{host.strip('[]')}]" if ":" in host else host
+    return f"http://{shown}:{port}"
+
+
 def serve_cli(args, usage_error: type[Exception]) -> int:
     """``maglev dashboard``: flags checked, every start-up failure one line (``usage_error``)."""
     try:
@@ -145,5 +164,5 @@ def serve_cli(args, usage_error: type[Exception]) -> int:
     try:
         return main(host=args.host, port=args.port, preset=args.preset, present=args.present, allow_origins=allow,
                     next_free_port=args.next_free_port)
-    except BindError as exc:
+    except (BindError, viser_private.UnsupportedViser) as exc:
         raise usage_error(str(exc)) from None

@@ -4,7 +4,9 @@
   preset they started from and only the changed values; ``maglev simulate FILE`` runs it.
 * **load setup**: a preset TOML (or a CSV this project wrote): validated exactly as
   ``maglev simulate`` would (``load_preset``); a bad file gives a one-line message here and
-  changes nothing; a good one is queued for the sim thread like a preset.
+  changes nothing; a good one is queued for the sim thread like a preset. The file's name,
+  description and the message about it are shown as text (:func:`app.text.literal`), never
+  as HTML or markdown; the file reaches this control only through app/message_gate.py.
 """
 
 from __future__ import annotations
@@ -19,13 +21,15 @@ import viser
 from maglev_core.presets import PRESET_DIR, PresetError, load_preset
 
 from .labels import chip
+from .message_gate import name_problem
 from .request_queue import Kind
+from .text import literal
 
 MAX_BYTES = 1_000_000
 
 
 class SetupControls:
-    def __init__(self, gui: viser.GuiApi, requests: Any, systems: tuple[str, ...]):
+    def __init__(self, gui: viser.GuiApi, requests: Any, systems: tuple[str, ...], gate: Any = None):
         self._requests, self._systems = requests, systems
         with gui.add_folder("save / load setup", expand_by_default=False) as self.folder:
             self.download = gui.add_button("download setup (TOML)",
@@ -37,22 +41,25 @@ class SetupControls:
             self.message = gui.add_markdown("", visible=False)
         self.download.on_click(lambda e: requests.command(Kind.DOWNLOAD_SETUP, e.client))
         self.upload.on_upload(lambda e: self.received(self.upload.value.name, self.upload.value.content))
+        if gate is not None:   # file transfers go only to this control, at most MAX_BYTES (app/message_gate.py)
+            gate.accept_uploads(self.upload, MAX_BYTES)
 
     def received(self, name: str, content: bytes) -> None:
         """Validate an uploaded file (any thread: no simulator is touched) and queue it."""
         try:
             preset = parse_upload(name, content)
         except PresetError as exc:
-            self.say(f"{chip('red', 'NOT LOADED')} {exc} — nothing was changed.")
+            self.say(f"{chip('red', 'NOT LOADED')} {literal(str(exc))} — nothing was changed.")
             return
         if preset.system not in self._systems:
-            self.say(f"{chip('red', 'NOT LOADED')} machine {preset.system!r} is not available here — nothing was changed.")
+            self.say(f"{chip('red', 'NOT LOADED')} machine {literal(repr(preset.system))} is not available here — nothing was changed.")
             return
         self._requests.setup(preset.system, preset.values, base_of(content))
-        about = f": {preset.description}" if preset.description else ""   # a hand-written file may have none
-        self.say(f"{chip('green', 'LOADED')} **{preset.name}** ({preset.system}){about}")
+        about = f": {literal(preset.description)}" if preset.description else ""   # a hand-written file may have none
+        self.say(f"{chip('green', 'LOADED')} **{literal(preset.name)}** ({preset.system}){about}")
 
     def say(self, text: str) -> None:
+        """Show ``text`` (markdown: anything from the file in it went through :func:`app.text.literal`)."""
         self.message.content = text
         self.message.visible = True
 
@@ -68,6 +75,9 @@ def base_of(content: bytes) -> str | None:
 
 def parse_upload(name: str, content: bytes):
     """A :class:`~maglev_core.presets.Preset` from an uploaded file, or :class:`PresetError`."""
+    why = name_problem(name)
+    if why is not None:
+        raise PresetError(f"the file is not loaded: {why}")
     if len(content) > MAX_BYTES:
         raise PresetError(f"{name}: larger than {MAX_BYTES // 1000} kB, not a setup")
     suffix = ".csv" if name.lower().endswith(".csv") else ".toml"

@@ -18,6 +18,7 @@ from maglev_core.bearing.params import SPACE as BEARING_SPACE
 from .analysis_worker import AnalysisWorker, Result
 from .labels import chip, square
 from .stability import cache_key
+from .text import error_line
 
 _UNSET = object()
 WARN = chip("orange", "WARNING")
@@ -93,7 +94,7 @@ class _Panel:
         if r is None:
             return ANALYSING
         if r.error:
-            return f"{chip('red', 'error')} analysis error: `{r.error.strip().splitlines()[-1]}`"
+            return f"{chip('red', 'error')} analysis error: {error_line(r.error)}"
         text = render(r.data)
         if r.values_key != cache_key(kind, values):
             text += "\n\n*updating for the new values…*"
@@ -187,7 +188,7 @@ class BearingStabilityPanel(_Panel):
         if s is None:
             r = results.get("bands")
             text = "RC stable speeds: *analysing…*" if r is None or not r.error else \
-                f"RC speed sweep failed: `{r.error.strip().splitlines()[-1]}`"
+                f"RC speed sweep failed: {error_line(r.error)}"
             hint = self._speed_hint
         else:
             warn, warning, line = s

@@ -107,6 +107,39 @@ class Splash:
         return Response(http.HTTPStatus.OK, "OK", headers, body)
 
 
+#: the page's Content-Security-Policy: the tightest policy viser's client runs under (checked in
+#: headless Chromium, tests/test_app_hostile_browser.py: no violation, the page works). Its
+#: loader unpacks the bundle into an inline module script and an inline style and runs zstd as
+#: WebAssembly (fetched from a data: URL); markdown is compiled to a function at run time (MDX): hence 'unsafe-inline',
+#: 'unsafe-eval' and 'wasm-unsafe-eval' for scripts. Everything else is this server only:
+#: no other host to load from, connect or post to, no plugins, no framing by any page.
+CONTENT_SECURITY_POLICY = "; ".join((
+    "default-src 'none'",
+    "script-src 'self' 'unsafe-inline' 'unsafe-eval' 'wasm-unsafe-eval'",
+    "style-src 'self' 'unsafe-inline'",
+    "img-src 'self' data: blob:",
+    "font-src 'self' data:",
+    "connect-src 'self' data:",
+    "worker-src 'self' blob:",
+    "frame-src 'none'",
+    "object-src 'none'",
+    "base-uri 'none'",
+    "form-action 'none'",
+    "frame-ancestors 'none'",
+))
+SECURITY_HEADERS = (("Content-Security-Policy", CONTENT_SECURITY_POLICY), ("X-Frame-Options", "DENY"),
+                    ("X-Content-Type-Options", "nosniff"), ("Referrer-Policy", "no-referrer"))
+
+
+def security_headers(connection: Any, request: Any, response: Response) -> Response:
+    """``process_response`` hook: every HTTP response of the server carries
+    :data:`SECURITY_HEADERS` (the page, viser's files, refusals)."""
+    for name, value in SECURITY_HEADERS:
+        if name not in response.headers:
+            response.headers[name] = value
+    return response
+
+
 @dataclass
 class PageHead:
     title: Any

@@ -4,8 +4,8 @@ viser applies a client's ``GuiUpdateMessage`` to the input's state, echoes it to
 tab, keeps it for later tabs and only then calls our callbacks; it does not check that a
 dropdown's value is one of its options, that a slider's value is in its range, or how large
 a value is. So :class:`ClientValueGuard` takes viser's place as the handler of that message
-(``unregister_handler`` / ``register_handler`` on the server's websocket interface: the
-narrowest hook viser offers) and forwards only values that pass:
+(:func:`app.viser_private.take_over_gui_updates`: the narrowest hook viser offers) and
+forwards only values that pass:
 
 * only the ``value`` property may come from a client (not a label, options, visibility);
 * a value's size is bounded (:data:`MAX_TEXT_CHARS` characters, no containers);
@@ -27,7 +27,7 @@ import threading
 from collections import deque
 from typing import Any, Callable
 
-from viser import _messages
+from . import viser_private
 
 #: longest string a client may send as a value (a preset name, a typed number)
 MAX_TEXT_CHARS = 256
@@ -49,27 +49,25 @@ class ClientValueGuard:
     def __init__(self, server: Any):
         self.server = server
         self.gui = server.gui
-        self._iface = self.gui._websock_interface
-        self._inner = self.gui._handle_gui_updates
         self._checks: dict[str, Check] = {}
         self._typed: set[str] = set()
         self._timers: dict[tuple[int, str], asyncio.TimerHandle] = {}
         self.refusals: deque[tuple[int, str, str]] = deque(maxlen=200)   # (client id, input label, why)
         self._lock = threading.Lock()
-        self._iface.unregister_handler(_messages.GuiUpdateMessage, self._inner)
-        self._iface.register_handler(_messages.GuiUpdateMessage, self._handle)
+        self._inner = viser_private.take_over_gui_updates(self.gui, self._handle)
 
     def check(self, handle: Any, check: Check, typed: bool = False) -> None:
         """Add a check for one input (main thread, while the page is built). ``typed``: a
         text input sends every keystroke (``6``, ``6.``, ``6.2e`` …); only the text that
         stands for :data:`TYPING_PAUSE_S` is checked and applied, so a half-typed number
         is neither refused nor applied (``0`` on the way to ``0.0005`` must not reach kd)."""
-        self._checks[handle._impl.uuid] = check
+        uuid = viser_private.uuid_of(handle)
+        self._checks[uuid] = check
         if typed:
-            self._typed.add(handle._impl.uuid)
+            self._typed.add(uuid)
 
     # -- the handler (viser's event loop) ---------------------------------------------
-    async def _handle(self, client_id: int, message: _messages.GuiUpdateMessage) -> None:
+    async def _handle(self, client_id: int, message: Any) -> None:
         if message.uuid in self._typed:
             key = (client_id, message.uuid)
             timer = self._timers.pop(key, None)
@@ -82,15 +80,15 @@ class ClientValueGuard:
             return
         await self._decide(client_id, message)
 
-    async def _decide(self, client_id: int, message: _messages.GuiUpdateMessage) -> None:
-        handle = self.gui._gui_input_handle_from_uuid.get(message.uuid)
-        if handle is None or handle._impl.removed:
+    async def _decide(self, client_id: int, message: Any) -> None:
+        handle = viser_private.input_by_uuid(self.gui, message.uuid)
+        if handle is None:
             return
         why = self.refusal(handle, message.updates)
         if why is None:
             await self._inner(client_id, message)
             return
-        label = str(getattr(getattr(handle._impl, "props", None), "label", "") or "input")
+        label = viser_private.facts(handle).label
         with self._lock:
             self.refusals.append((client_id, label, why))
         self._snap_back(handle)
@@ -100,10 +98,9 @@ class ClientValueGuard:
         """Why this update of ``handle`` is refused (None: it may pass)."""
         if not isinstance(updates, dict) or set(updates) != {"value"}:
             return "only a value can be changed from the page"
-        impl = handle._impl
-        props = getattr(impl, "props", impl)
+        impl = viser_private.facts(handle)
         value = updates["value"]
-        if impl.is_button and not isinstance(getattr(props, "options", None), (tuple, list)):
+        if impl.is_button and impl.options is None:
             return None   # a plain button's click; its value is not used
         if isinstance(value, (bytes, bytearray, dict, list, tuple)) or value is None:
             return f"{_describe(value)} is not a value this input takes"
@@ -118,21 +115,20 @@ class ClientValueGuard:
                 return f"{_describe(value)} is not a number"
             if not math.isfinite(value):
                 return f"{_describe(value)} is not a finite number"
-            low, high = getattr(props, "min", None), getattr(props, "max", None)
+            low, high = impl.low, impl.high
             if (low is not None and value < low) or (high is not None and value > high):
                 return f"{value:g} is outside {low:g} … {high:g}"
         elif isinstance(current, str):
             if not isinstance(value, str):
                 return f"{_describe(value)} is not text"
-            options = getattr(props, "options", None)
-            if options is not None and value not in tuple(options):
+            options = impl.options
+            if options is not None and value not in options:
                 return f"{_describe(value)} is not one of this list's choices"
         extra = self._checks.get(impl.uuid)
         return extra(value) if extra is not None else None
 
     def _snap_back(self, handle: Any) -> None:
-        impl = handle._impl
-        self._iface.queue_message(_messages.GuiUpdateMessage(impl.uuid, {"value": impl.value}))
+        viser_private.send_value(self.gui, handle)
 
     def _notify(self, client_id: int, label: str, why: str) -> None:
         client = self.server.get_clients().get(client_id)
