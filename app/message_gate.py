@@ -73,6 +73,24 @@ def name_problem(name: Any) -> str | None:
     return None
 
 
+def start_problem(m: Any, limit: int) -> str | None:
+    """Why an upload announced by ``m`` (a FileTransferStartUpload) is refused (None: fine)."""
+    why = name_problem(m.filename)
+    if why is not None:
+        return why
+    if not (_is_count(m.size_bytes) and _is_count(m.part_count)):
+        return "its declared size is not a number of bytes"
+    if m.size_bytes > limit:
+        return f"it is {m.size_bytes / 1000:.0f} kB; a setup file is at most {limit // 1000} kB"
+    if (m.part_count == 0) != (m.size_bytes == 0) or m.part_count > m.size_bytes:
+        return f"its declared size ({m.size_bytes} bytes in {m.part_count} parts) does not add up"
+    if not (isinstance(m.transfer_uuid, str) and 0 < len(m.transfer_uuid) <= 64):
+        return "its transfer has no proper id"
+    if not isinstance(m.mime_type, str) or len(m.mime_type) > 200:
+        return "its file type is not text"
+    return None
+
+
 class MessageGate:
     def __init__(self, server: Any):
         self.server = server
@@ -116,17 +134,7 @@ class MessageGate:
         if limit is None:
             return self._refuse(client_id, "FileTransferStartUpload", "files can be sent only to “load setup”")
         shown = clip(m.filename if isinstance(m.filename, str) else "?", 60)
-        why = name_problem(m.filename)
-        if why is None and not (_is_count(m.size_bytes) and _is_count(m.part_count)):
-            why = "its declared size is not a number of bytes"
-        if why is None and m.size_bytes > limit:
-            why = f"it is {m.size_bytes / 1000:.0f} kB; a setup file is at most {limit // 1000} kB"
-        if why is None and (m.part_count == 0) != (m.size_bytes == 0) or (why is None and m.part_count > m.size_bytes):
-            why = f"its declared size ({m.size_bytes} bytes in {m.part_count} parts) does not add up"
-        if why is None and not (isinstance(m.transfer_uuid, str) and 0 < len(m.transfer_uuid) <= 64):
-            why = "its transfer has no proper id"
-        if why is None and not isinstance(m.mime_type, str) or (why is None and len(m.mime_type) > 200):
-            why = "its file type is not text"
+        why = start_problem(m, limit)
         now = time.monotonic()
         with self._lock:
             for tid in [t for t, x in self._transfers.items()

@@ -7,12 +7,16 @@ the ones in :data:`PAGE_KINDS` change only what the page shows, so the sim threa
 to the page (``Page.view``) in the same frame. Nothing is ever sent back to the caller.
 
 An unknown kind is an error where it is queued (``ValueError``, in the caller's thread): it
-never reaches the sim thread and never silently becomes something else.
+never reaches the sim thread and never silently becomes something else. So is a value of the
+wrong type for its kind (:func:`checked_value`: a number that is not a finite number, a
+switch that is not on/off, a name that is not text): a bad value stops at the caller and can
+never stop the simulation (issue 20: an ``UploadedFile`` as the exaggeration did).
 """
 
 from __future__ import annotations
 
 import enum
+import math
 import queue
 import threading
 import time
@@ -49,6 +53,27 @@ class Kind(enum.Enum):
 
 PAGE_KINDS = frozenset({Kind.EXPORT, Kind.DOWNLOAD_SETUP, Kind.EXAGGERATION, Kind.WINDOW, Kind.HOLD,
                         Kind.CLEAR_REFERENCE, Kind.PRESENT, Kind.DARK})
+
+
+#: kinds whose value is a number: (lowest allowed, whether the lowest itself is allowed)
+_NUMBER_KINDS = {Kind.SPEED: (0.0, False), Kind.EXAGGERATION: (0.0, True), Kind.WINDOW: (0.0, False)}
+_BOOL_KINDS = frozenset({Kind.PRESENT, Kind.DARK})
+_TEXT_KINDS = frozenset({Kind.SYSTEM, Kind.PRESET})
+
+
+def checked_value(kind: Kind, value: Any) -> Any:
+    """``value`` as the request ``kind`` carries it, or ``ValueError`` saying why not."""
+    if kind in _NUMBER_KINDS:
+        low, inclusive = _NUMBER_KINDS[kind]
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) \
+                or value < low or (value == low and not inclusive):
+            raise ValueError(f"request {kind.value!r} needs a finite number above {low:g}, not {type(value).__name__}")
+        return float(value)
+    if kind in _BOOL_KINDS and not isinstance(value, bool):
+        raise ValueError(f"request {kind.value!r} needs on/off, not {type(value).__name__}")
+    if kind in _TEXT_KINDS and not isinstance(value, str):
+        raise ValueError(f"request {kind.value!r} needs a name, not {type(value).__name__}")
+    return value
 
 
 def kind_of(kind: Kind | str) -> Kind:
@@ -102,11 +127,12 @@ class RequestQueue:
         self.put(Request(Kind.TRIGGER, system=system, name=action))
 
     def command(self, kind: Kind | str, value: Any = None) -> None:
-        """Queue a request that needs no system/name (run, reset, preset, window, …)."""
+        """Queue a request that needs no system/name (run, reset, preset, window, …); its value
+        is checked here (:func:`checked_value`)."""
         k = kind_of(kind)
         if k in (Kind.SET, Kind.TRIGGER, Kind.SETUP):
             raise ValueError(f"request {k.value!r} needs a system: use set_param / trigger / setup")
-        self.put(Request(k, value))
+        self.put(Request(k, checked_value(k, value)))
 
     def setup(self, system: str, values: Mapping[str, Any], base: str | None) -> None:
         """Queue an uploaded, already validated setup of ``system`` (loaded like a preset)."""
@@ -129,4 +155,4 @@ class RequestQueue:
         self._wake.set()
 
 
-__all__ = ["Kind", "PAGE_KINDS", "Request", "RequestQueue", "kind_of"]
+__all__ = ["Kind", "PAGE_KINDS", "Request", "RequestQueue", "checked_value", "kind_of"]
