@@ -1,11 +1,21 @@
-"""CSV export off the simulation thread, rate-limited per client.
+"""CSV export off the simulation thread, rate-limited per client address, bounded in memory.
 
 Formatting the recorded traces as CSV (10.9 MB for 5 s of every channel at 20 kHz) took
 3.0–3.4 s and ran on the sim thread, which dropped to 0.80× real time while any client could
 repeat it. Now the sim thread only takes a snapshot of the buffer (copies, under the buffer's
 lock: milliseconds) and hands it to :class:`CsvExporter`'s one worker thread, which formats
-and sends it. One export runs at a time; a client may start one every
-:data:`MIN_INTERVAL_S`; a refused request gets a message in that tab.
+and sends it. One export runs at a time; a refused request gets a message in that tab.
+
+Limits that a reconnecting tab does not reset (issue 20: a client that never read took RSS
+600 → 717 MB in 55 s, and reconnecting reset a per-tab limit): they are kept per *remote
+address* (every tab of one browser, and every reconnection, shares it), not per connection:
+
+* one export every :data:`MIN_INTERVAL_S` per address;
+* an export is *in flight* until its client has taken its bytes (viser's per-client buffer
+  and the socket's write buffer, :func:`app.viser_private.unsent_bytes`) or is gone; while one
+  is, the same address gets no other, and all in flight together stay under
+  :data:`MAX_IN_FLIGHT_BYTES`. So a client that never reads holds at most one export's bytes
+  in this process, and all clients together at most that bound plus one export.
 """
 
 from __future__ import annotations
@@ -19,7 +29,11 @@ import io
 
 import numpy as np
 
+from . import viser_private
+
 MIN_INTERVAL_S = 5.0
+#: bytes of exports queued to clients and not yet taken by them, over all clients
+MAX_IN_FLIGHT_BYTES = 48_000_000
 #: formatting holds the GIL; in slices of this many rows with a short pause between them,
 #: the sim thread (which needs the GIL between its numba steps) never waits long for it
 CHUNK_ROWS = 500
@@ -40,9 +54,13 @@ def traces_csv(traces: dict, chunk_rows: int = CHUNK_ROWS, pause_s: float = PAUS
 
 
 class CsvExporter:
-    def __init__(self, server: Any, min_interval_s: float = MIN_INTERVAL_S):
+    def __init__(self, server: Any, min_interval_s: float = MIN_INTERVAL_S,
+                 max_in_flight_bytes: int = MAX_IN_FLIGHT_BYTES):
         self.server = server
         self.min_interval_s = min_interval_s
+        self.max_in_flight_bytes = max_in_flight_bytes
+        #: exports sent and not yet taken: (client id, address key, bytes)
+        self._in_flight: list[tuple[Any, Any, int]] = []
         self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="maglev-export")
         self._lock = threading.Lock()
         self._last: dict[Any, float] = {}
@@ -54,7 +72,7 @@ class CsvExporter:
     def request(self, client: Any, filename: str, traces: dict, header: str = "") -> str | None:
         """Queue one export of ``traces`` (a snapshot) for ``client`` (None: every tab).
         Returns why it is refused, or None."""
-        key = getattr(client, "client_id", None)
+        key = self.key(client)
         now = time.monotonic()
         with self._lock:
             if self._running is not None and not self._running.done():
@@ -63,9 +81,43 @@ class CsvExporter:
             last = self._last.get(key)
             if last is not None and now - last < self.min_interval_s:
                 self.refused += 1
-                return f"one export every {self.min_interval_s:g} s per tab; try again in {self.min_interval_s - (now - last):.0f} s"
+                return (f"one export every {self.min_interval_s:g} s from this browser; "
+                        f"try again in {self.min_interval_s - (now - last):.0f} s")
+            why = self._in_flight_refusal(key)
+            if why is not None:
+                self.refused += 1
+                return why
             self._last[key] = now
             self._running = self._pool.submit(self._work, client, filename, traces, header)
+        return None
+
+    def key(self, client: Any) -> Any:
+        """What the limits are kept by: the client's remote address (a reconnection keeps it);
+        its connection id only when the address is unknown; None for "every tab"."""
+        cid = getattr(client, "client_id", None)
+        if cid is None:
+            return None
+        host = viser_private.remote_host(self.server, cid)
+        return ("address", host) if host is not None else ("client", cid)
+
+    def in_flight_bytes(self) -> int:
+        """Bytes of sent exports their clients have not taken yet (forgetting the taken ones)."""
+        with self._lock:
+            self._in_flight_refusal(object())
+            return sum(n for _, _, n in self._in_flight)
+
+    def _in_flight_refusal(self, key: Any) -> str | None:
+        """(lock held) Why ``key`` may not start an export now, given what is still in flight."""
+        still = []
+        for cid, k, _ in self._in_flight:
+            unsent = viser_private.unsent_bytes(self.server, cid) if cid is not None else 0
+            if unsent > 0:
+                still.append((cid, k, unsent))
+        self._in_flight = still
+        if any(k == key for _, k, _ in still):
+            return "the last export to this browser is still being sent; try again when it has arrived"
+        if sum(n for _, _, n in still) >= self.max_in_flight_bytes:
+            return "other exports are still being sent; try again in a moment"
         return None
 
     def _work(self, client: Any, filename: str, traces: dict, header: str = "") -> None:
@@ -73,6 +125,9 @@ class CsvExporter:
         self.last_export = (filename, content)
         self.exports += 1
         target = client if client is not None else self.server
+        cid = getattr(client, "client_id", None)
+        with self._lock:
+            self._in_flight.append((cid, self.key(client), len(content)))
         target.send_file_download(filename, content, save_immediately=True)
 
     def wait_idle(self, timeout: float) -> bool:

@@ -181,6 +181,27 @@ def test_a_good_upload_still_loads(tab):
     assert wait_until(lambda: dash.runs["bearing"].sim.values["kp"] == 0.4)
 
 
+# -- case 6: export limits that a reconnection does not reset -------------------------------------
+
+def test_export_limits_survive_reconnection(live):
+    server, dash = live
+    origin = f"http://127.0.0.1:{server.get_port()}"
+    export = viser_private.uuid_of(dash.controls.export)
+    n = dash.exporter.exports
+    first = Client(server, origin=origin)
+    first.drain(0.5)
+    first.send_value(export, True)
+    assert wait_until(lambda: dash.exporter.exports == n + 1)
+    assert dash.exporter.wait_idle(CEILING_S)
+    first.close()                                  # reconnect: a new connection, the same browser
+    again = Client(server, origin=origin)
+    again.drain(0.5)
+    again.send_value(export, True)
+    wait_note(again, "this browser")
+    assert dash.exporter.wait_idle(CEILING_S) and dash.exporter.exports == n + 1
+    again.close()
+
+
 # -- case 11: headers, long texts, the IPv6 address ----------------------------------------------
 
 def test_responses_carry_csp_and_frame_options(live):
