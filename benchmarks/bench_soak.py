@@ -4,7 +4,15 @@ Phases (defaults as issue 10 asks; every phase is bounded by its flag):
 
 1. ``--tabs 3`` headless Chromium tabs for ``--minutes 10``;
 2. ``--many-tabs 10`` tabs for ``--many-seconds 60``;
-3. one more browser *process* with one tab, killed with SIGKILL (a crashed browser);
+3. ``--hostile-seconds 60`` of hostile clients beside the tabs (issue 20), each in its own
+   process (so this process's RSS is the server's): a *slow consumer* that opens a new
+   connection every 5.5 s, asks for a CSV export on it and never reads anything (the old
+   connections stay open, unread), and an *upload flood* that announces 200 MB uploads to the
+   "load setup" control and sends 1 MB parts as fast as it can. Stated bound: the server's RSS
+   stays under its value at the phase's start plus :data:`HOSTILE_BOUND_MB` (exports in flight,
+   ``app.export.MAX_IN_FLIGHT_BYTES``, plus one export being formatted, plus the open uploads,
+   ``app.message_gate.MAX_TRANSFERS`` × 1 MB, plus 20 MB of allocator slack); printed: held or not;
+4. one more browser *process* with one tab, killed with SIGKILL (a crashed browser);
    then every tab closes and the server is left alone for ``--rest-seconds 20``.
 
 Printed per phase: real-time factor of the sim thread (min and mean of 1 s samples), CPU
@@ -14,6 +22,7 @@ start and end and its slope (MB/min, least squares over the phase), per-tab upda
 the killed browser and after every tab closed: clients left and RSS.
 
     python benchmarks/bench_soak.py [--minutes 10] [--many-seconds 60] [--tabs 3] [--many-tabs 10]
+                                    [--hostile-seconds 60] [--only-hostile]
 
 The machine is shared: the defaults take ~12 minutes of two cores' worth of Chromium. Shorter
 runs (``--minutes 1 --many-seconds 30``) show the same figures with less confidence in the
@@ -23,6 +32,7 @@ slope.
 from __future__ import annotations
 
 import argparse
+import multiprocessing
 import os
 import re
 import signal
@@ -36,7 +46,12 @@ sys.path.insert(0, str(ROOT))
 
 from playwright.sync_api import sync_playwright  # noqa: E402
 
+from app import export, message_gate, viser_private  # noqa: E402
 from app.server import shutdown, start  # noqa: E402
+
+#: the RSS the hostile phase may add (MB): exports in flight + one being formatted (~11 MB for
+#: 5 s of traces) + open uploads + 20 MB of allocator slack
+HOSTILE_BOUND_MB = export.MAX_IN_FLIGHT_BYTES / 1e6 + 11 + message_gate.MAX_TRANSFERS * 1 + 20
 
 ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
         "--disable-component-update", "--disable-sync", "--no-first-run"]
@@ -100,12 +115,94 @@ def phase(name: str, dash, server, tabs: list[Tab], seconds: float) -> dict:
         "phase": name, "tabs": len(tabs), "seconds": round(wall, 1),
         "rtf_min": min(rtf), "rtf_mean": sum(rtf) / len(rtf),
         "cpu_pct_of_core": 100 * (cpu_s() - c0) / wall,
-        "rss_start_mb": rss[0][1], "rss_end_mb": rss[-1][1], "rss_slope_mb_per_min": slope_per_min(rss),
+        "rss_start_mb": rss[0][1], "rss_end_mb": rss[-1][1], "rss_max_mb": max(v for _, v in rss),
+        "rss_slope_mb_per_min": slope_per_min(rss),
         "tab_update_hz_min": min(rates) if rates else float("nan"),
         "tab_update_hz_mean": sum(rates) / len(rates) if rates else float("nan"),
         "clients": len(server.get_clients()),
     }
     print(" ".join(f"{k}={v:.3g}" if isinstance(v, float) else f"{k}={v}" for k, v in out.items()), flush=True)
+    return out
+
+
+CAMERA = {"type": "ViewerCameraMessage", "wxyz": [1.0, 0.0, 0.0, 0.0], "position": [0.2, -0.3, 0.2],
+          "image_height": 700, "image_width": 1000, "fov": 1.0, "near": 0.01, "far": 100.0,
+          "look_at": [0.0, 0.0, 0.0], "up_direction": [0.0, 0.0, 1.0]}
+
+
+def _connect(port: int, max_queue: int | None):
+    import msgspec
+    import viser
+    from websockets.sync.client import connect
+
+    ws = connect(f"ws://127.0.0.1:{port}", subprotocols=[f"viser-v{viser.__version__}"], max_size=None,
+                 ping_interval=None, max_queue=max_queue, origin=f"http://127.0.0.1:{port}")
+    ws.send(msgspec.msgpack.encode(CAMERA))
+    return ws
+
+
+def slow_consumer(port: int, export_uuid: str, seconds: float, every_s: float = 5.5) -> None:
+    """A new connection every ``every_s``, an export asked on each, nothing ever read (the
+    client's incoming queue holds one frame, so its socket stops being read)."""
+    import msgspec
+
+    open_ = []
+    end = time.monotonic() + seconds
+    while time.monotonic() < end:
+        ws = _connect(port, max_queue=1)
+        ws.send(msgspec.msgpack.encode({"type": "GuiUpdateMessage", "uuid": export_uuid, "updates": {"value": True}}))
+        open_.append(ws)
+        time.sleep(every_s)
+    for ws in open_:
+        ws.close()
+
+
+def upload_flood(port: int, upload_uuid: str, seconds: float) -> None:
+    """200 MB uploads to "load setup" announced, 1 MB parts sent as fast as they go."""
+    import msgspec
+
+    ws = _connect(port, max_queue=None)
+    part = os.urandom(1_000_000)
+    end, k = time.monotonic() + seconds, 0
+    while time.monotonic() < end:
+        tid = f"flood-{k}"
+        ws.send(msgspec.msgpack.encode({"type": "FileTransferStartUpload", "source_component_uuid": upload_uuid,
+                                        "transfer_uuid": tid, "filename": "flood.toml", "mime_type": "text/plain",
+                                        "part_count": 200, "size_bytes": 200_000_000}))
+        for i in range(200):
+            ws.send(msgspec.msgpack.encode({"type": "FileTransferPart", "source_component_uuid": upload_uuid,
+                                            "transfer_uuid": tid, "part_index": i, "content": part}))
+            try:
+                while True:
+                    ws.recv(timeout=0)      # read what the server says (its notes), never fall behind
+            except TimeoutError:
+                pass
+            if time.monotonic() >= end:
+                break
+        k += 1
+    ws.close()
+
+
+def hostile_phase(dash, server, tabs: list, seconds: float) -> dict:
+    port = server.get_port()
+    ctx = multiprocessing.get_context("spawn")
+    kids = [ctx.Process(target=slow_consumer, args=(port, viser_private.uuid_of(dash.controls.export), seconds)),
+            ctx.Process(target=upload_flood, args=(port, viser_private.uuid_of(dash.setup.upload), seconds))]
+    gate = server.message_gate
+    e0, r0 = dash.exporter.exports, dash.exporter.refused
+    rss0 = rss_mb()
+    for k in kids:
+        k.start()
+    out = phase("hostile", dash, server, tabs, seconds)
+    for k in kids:
+        k.join(60)
+        if k.is_alive():
+            k.kill()
+    bound = rss0 + HOSTILE_BOUND_MB
+    print(f"hostile: exports sent {dash.exporter.exports - e0}, refused {dash.exporter.refused - r0}; "
+          f"upload messages refused {gate.refused['FileTransferStartUpload'] + gate.refused['FileTransferPart']}; "
+          f"RSS {rss0:.0f} -> max {out['rss_max_mb']:.0f} MB, bound {bound:.0f} MB (+{HOSTILE_BOUND_MB:.0f}): "
+          f"{'held' if out['rss_max_mb'] <= bound else 'NOT HELD'}", flush=True)
     return out
 
 
@@ -125,6 +222,8 @@ def main() -> int:
     ap.add_argument("--many-seconds", type=float, default=60.0, help="phase 2 length")
     ap.add_argument("--many-tabs", type=int, default=10)
     ap.add_argument("--rest-seconds", type=float, default=20.0)
+    ap.add_argument("--hostile-seconds", type=float, default=60.0, help="phase 3 length")
+    ap.add_argument("--only-hostile", action="store_true", help="only the hostile phase (with --tabs tabs)")
     a = ap.parse_args()
     server, dash = start(host="127.0.0.1", port=0)
     url = f"http://127.0.0.1:{server.get_port()}/"
@@ -133,9 +232,16 @@ def main() -> int:
         with sync_playwright() as p:
             browser = p.chromium.launch(executable_path=CHROMIUM, args=ARGS)
             tabs = [Tab(browser, url) for _ in range(a.tabs)]
+            if a.only_hostile:
+                hostile_phase(dash, server, tabs, a.hostile_seconds)
+                for t in tabs:
+                    t.close()
+                browser.close()
+                return 0
             phase("soak", dash, server, tabs, 60.0 * a.minutes)
             tabs += [Tab(browser, url) for _ in range(a.many_tabs - a.tabs)]
             phase("many", dash, server, tabs, a.many_seconds)
+            hostile_phase(dash, server, tabs, a.hostile_seconds)
 
             # a browser process that dies: its client must go away, the server must not notice otherwise
             n_before = len(server.get_clients())

@@ -24,15 +24,27 @@ from app.text import MAX_SHOWN_CHARS, clip, literal  # noqa: E402
 
 
 class StubTunnel:
-    """Stands in for viser's ViserTunnel: records that one was asked for, connects nowhere."""
+    """Stands in for viser's ViserTunnel: records that one was asked for, connects nowhere
+    (no socket, no name lookup): its status is "failed" at once."""
 
     built: list[tuple] = []
 
     def __init__(self, *args, **kwargs):
         StubTunnel.built.append(args)
 
-    def __getattr__(self, name):
-        raise RuntimeError("stub tunnel: no share link in tests")
+    def on_connect(self, fn):
+        return fn
+
+    on_disconnect = on_connect
+
+    def get_status(self) -> str:
+        return "failed"
+
+    def get_url(self) -> None:
+        return None
+
+    def close(self) -> None:
+        pass
 
 
 @pytest.fixture(scope="module")
@@ -67,10 +79,17 @@ def notes(msgs: list[dict]) -> str:
                       for m in msgs if "Notification" in str(m.get("type")))
 
 
-def wait_note(c: Client, needle: str) -> str:
-    msgs = c.drain_until(lambda ms: needle in notes(ms))
-    assert needle in notes(msgs), notes(msgs)
+def wait_note(c: Client, needle: str, or_else=lambda msgs: False) -> str:
+    """The tab's notifications once one says ``needle`` -- or once ``or_else(messages)`` shows
+    the message was taken instead (so old code fails at once rather than at the ceiling)."""
+    msgs = c.drain_until(lambda ms: needle in notes(ms) or or_else(ms))
+    assert needle in notes(msgs), notes(msgs) or [m.get("type") for m in msgs][-20:]
     return notes(msgs)
+
+
+def acked(msgs: list[dict]) -> bool:
+    """viser took a file part (it acknowledges each one it buffers)."""
+    return any(m.get("type") == "FileTransferPartAck" for m in msgs)
 
 
 def start_upload(c: Client, uuid: str, transfer: str, name: str = "setup.toml", size: int = 10, parts: int = 1) -> None:
@@ -88,23 +107,18 @@ def part(c: Client, uuid: str, transfer: str, index: int, content: bytes) -> Non
 def test_share_url_request_is_refused_and_no_tunnel_is_built(tab):
     server, dash, c = tab
     StubTunnel.built.clear()
-    gate = server.message_gate
-    n = gate.refused["ShareUrlRequest"]
     send(c, type="ShareUrlRequest")
-    assert wait_until(lambda: gate.refused["ShareUrlRequest"] > n or StubTunnel.built)
+    wait_note(c, "share links are off", or_else=lambda msgs: bool(StubTunnel.built))
     assert not StubTunnel.built                  # viser never got to build one
-    wait_note(c, "share links are off")
+    assert server.message_gate.refused["ShareUrlRequest"] >= 1
 
 
 def test_message_types_the_page_does_not_use_are_refused(tab):
     server, dash, c = tab
-    gate = server.message_gate
-    before = dict(gate.refused)
     send(c, type="CommandTriggerMessage", uuid="x")
     send(c, type="GuiButtonHoldMessage", uuid=viser_private.uuid_of(dash.controls.export), frequency=1000.0)
-    assert wait_until(lambda: gate.refused["CommandTriggerMessage"] > before.get("CommandTriggerMessage", 0)
-                      and gate.refused["GuiButtonHoldMessage"] > before.get("GuiButtonHoldMessage", 0))
     wait_note(c, "does not use CommandTriggerMessage")
+    assert wait_until(lambda: server.message_gate.refused["GuiButtonHoldMessage"] >= 1)
 
 
 # -- case 3: a file transfer into a slider -----------------------------------------------------
@@ -116,13 +130,11 @@ def test_file_transfer_to_a_slider_is_refused_and_the_run_goes_on(tab):
     uuid = viser_private.uuid_of(slider)
     start_upload(c, uuid, "t-slider", size=3, parts=1)
     part(c, uuid, "t-slider", 0, b"abc")
-    gate = server.message_gate
-    assert wait_until(lambda: gate.refused["FileTransferStartUpload"] or dash.sim.error)
+    wait_note(c, "only to “load setup”", or_else=lambda msgs: acked(msgs) or dash.sim.error is not None)
     f = dash.sim.frames
     assert wait_until(lambda: dash.sim.frames >= f + 3)
     assert dash.sim.error is None and dash.sim.running
     assert slider.value == value
-    wait_note(c, "only to “load setup”")
 
 
 def test_a_bad_value_for_a_page_request_stops_at_the_caller():
@@ -142,16 +154,16 @@ def test_an_upload_over_the_limit_is_refused_before_anything_is_buffered(tab):
     server, dash, c = tab
     up = viser_private.uuid_of(dash.setup.upload)
     start_upload(c, up, "t-big", size=200_000_000, parts=200)
-    wait_note(c, "a setup file is at most 1000 kB")
     part(c, up, "t-big", 0, b"x" * 900_000)
-    assert server.message_gate.open_transfers == 0 and server.message_gate.buffered_bytes() == 0
+    wait_note(c, "a setup file is at most 1000 kB", or_else=acked)
+    assert "t-big" not in server.gui._current_file_upload_states     # nothing of it buffered
     # declared small, sent big: refused at the part that goes over, the parts so far dropped
     start_upload(c, up, "t-liar", size=1000, parts=2)
     part(c, up, "t-liar", 0, b"x" * 600)
     part(c, up, "t-liar", 1, b"x" * 600)
     wait_note(c, "larger than the 1000 bytes it declared")
+    assert "t-liar" not in server.gui._current_file_upload_states     # viser's buffer for it is gone too
     assert server.message_gate.open_transfers == 0 and server.message_gate.buffered_bytes() == 0
-    assert "t-liar" not in server.gui._current_file_upload_states   # viser's buffer for it is gone too
 
 
 @pytest.mark.parametrize("name, size, sent, needle", [
@@ -165,7 +177,7 @@ def test_a_bad_upload_shows_a_clear_message_in_its_tab(tab, name, size, sent, ne
     values = dict(dash.runs["bearing"].values)
     start_upload(c, up, f"t-{needle[:8]}", name=name, size=size, parts=1)
     part(c, up, f"t-{needle[:8]}", 0, sent)
-    text = wait_note(c, needle)
+    text = wait_note(c, needle, or_else=acked)
     assert len(text) < 2 * MAX_SHOWN_CHARS
     assert dash.runs["bearing"].values == values
 

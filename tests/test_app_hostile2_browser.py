@@ -44,7 +44,10 @@ def test_uploaded_description_and_name_are_shown_as_text_in_every_tab():
         shown.wait_for(timeout=CEILING_MS)
         for tab in (pg, open_page(b, server)):     # the tab that loaded it and one opened later
             _open_setup(tab)
-            tab.get_by_text(PAYLOAD, exact=False).first.wait_for(timeout=CEILING_MS)   # literally
+            # the text shows literally -- or the script ran (then the title is no longer the page's)
+            tab.wait_for_function("([t, p]) => document.title !== t || document.body.innerText.includes(p)",
+                                  arg=[title, PAYLOAD], timeout=CEILING_MS)
+            assert tab.title() == title, tab.title()
             text = tab.locator("body").inner_text()
             assert PAYLOAD in text and EXPRESSION in text and "**not bold** `not code`" in text
             assert "<img src=x" in text            # the file name, as typed
