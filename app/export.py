@@ -11,11 +11,13 @@ Limits that a reconnecting tab does not reset (issue 20: a client that never rea
 address* (every tab of one browser, and every reconnection, shares it), not per connection:
 
 * one export every :data:`MIN_INTERVAL_S` per address;
-* an export is *in flight* until its client has taken its bytes (viser's per-client buffer
-  and the socket's write buffer, :func:`app.viser_private.unsent_bytes`) or is gone; while one
-  is, the same address gets no other, and all in flight together stay under
-  :data:`MAX_IN_FLIGHT_BYTES`. So a client that never reads holds at most one export's bytes
-  in this process, and all clients together at most that bound plus one export.
+* an export is *in flight* until its client is gone or reads again (its connection is
+  flowing, :func:`app.slow_clients.flowing`, :data:`TAKEN_AFTER_S` after the export was sent):
+  while a client does not read, viser's sender holds the export's frame (22 MB for 11 MB of
+  CSV) until the connection ends. While one is in flight the same address gets no other, and
+  all in flight together stay under :data:`MAX_IN_FLIGHT_BYTES`; :mod:`app.slow_clients` ends
+  a connection that has not read for 30 s. So a browser that never reads holds at most one
+  export in this process at a time, and all of them together at most that bound plus one.
 """
 
 from __future__ import annotations
@@ -29,11 +31,13 @@ import io
 
 import numpy as np
 
-from . import viser_private
+from . import slow_clients, viser_private
 
 MIN_INTERVAL_S = 5.0
 #: bytes of exports queued to clients and not yet taken by them, over all clients
 MAX_IN_FLIGHT_BYTES = 48_000_000
+#: an export counts as taken once its connection reads again this long after it was sent
+TAKEN_AFTER_S = 3.0
 #: formatting holds the GIL; in slices of this many rows with a short pause between them,
 #: the sim thread (which needs the GIL between its numba steps) never waits long for it
 CHUNK_ROWS = 500
@@ -59,8 +63,8 @@ class CsvExporter:
         self.server = server
         self.min_interval_s = min_interval_s
         self.max_in_flight_bytes = max_in_flight_bytes
-        #: exports sent and not yet taken: (client id, address key, bytes)
-        self._in_flight: list[tuple[Any, Any, int]] = []
+        #: exports sent and not yet taken: (client id, address key, bytes, when sent)
+        self._in_flight: list[tuple[Any, Any, int, float]] = []
         self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="maglev-export")
         self._lock = threading.Lock()
         self._last: dict[Any, float] = {}
@@ -104,19 +108,21 @@ class CsvExporter:
         """Bytes of sent exports their clients have not taken yet (forgetting the taken ones)."""
         with self._lock:
             self._in_flight_refusal(object())
-            return sum(n for _, _, n in self._in_flight)
+            return sum(n for _, _, n, _ in self._in_flight)
 
     def _in_flight_refusal(self, key: Any) -> str | None:
         """(lock held) Why ``key`` may not start an export now, given what is still in flight."""
+        now = time.monotonic()
         still = []
-        for cid, k, _ in self._in_flight:
-            unsent = viser_private.unsent_bytes(self.server, cid) if cid is not None else 0
-            if unsent > 0:
-                still.append((cid, k, unsent))
+        for cid, k, n, sent in self._in_flight:
+            state = slow_clients.flowing(self.server, cid)
+            if state is None or (state and now - sent >= TAKEN_AFTER_S):
+                continue       # gone, or reading again well after it was sent: taken
+            still.append((cid, k, n, sent))
         self._in_flight = still
-        if any(k == key for _, k, _ in still):
+        if any(k == key for _, k, _, _ in still):
             return "the last export to this browser is still being sent; try again when it has arrived"
-        if sum(n for _, _, n in still) >= self.max_in_flight_bytes:
+        if sum(n for _, _, n, _ in still) >= self.max_in_flight_bytes:
             return "other exports are still being sent; try again in a moment"
         return None
 
@@ -127,7 +133,7 @@ class CsvExporter:
         target = client if client is not None else self.server
         cid = getattr(client, "client_id", None)
         with self._lock:
-            self._in_flight.append((cid, self.key(client), len(content)))
+            self._in_flight.append((cid, self.key(client), len(content), time.monotonic()))
         target.send_file_download(filename, content, save_immediately=True)
 
     def wait_idle(self, timeout: float) -> bool:

@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING, Callable
 
 import viser
 
-from . import message_gate, origin_guard, scene_render, viser_private
+from . import message_gate, origin_guard, scene_render, slow_clients, viser_private
 from .binding import BindError, choose_port
 from .startup import LOADING, Splash, page_head, security_headers
 
@@ -45,6 +45,7 @@ def open_server(host: str = "127.0.0.1", port: int = 8080, allow_origins: tuple[
         server.stop()
         raise
     message_gate.install(server)
+    server.slow_clients = slow_clients.SlowClientGuard(server)   # type: ignore[attr-defined]
     server.origin_policy = policy   # type: ignore[attr-defined] - tests read what was refused
     server.splash = splash          # type: ignore[attr-defined]
     if chosen != 0 and server.get_port() != chosen:   # taken between the check and viser's bind
@@ -96,6 +97,9 @@ def start(host: str = "127.0.0.1", port: int = 8080, preset: str | None = None, 
 
 def shutdown(server: viser.ViserServer, dash: Dashboard) -> None:
     dash.stop()
+    guard = getattr(server, "slow_clients", None)
+    if guard is not None:
+        guard.stop()
     server.stop()
     policy = getattr(server, "origin_policy", None)
     if policy is not None:

@@ -15,7 +15,9 @@ viser object). What it uses, all present in viser 1.1.x (:data:`TESTED`):
 * ``server._websock_server`` (``_handle_incoming_message``, ``on_client_connect``,
   ``on_client_disconnect``, ``_live_connections``, ``_client_state_from_id``) and each client
   connection's ``_handle_incoming_message``: :func:`gate_messages` lets only allowed message
-  types reach any handler; :func:`unsent_bytes` reads what a client has not received yet;
+  types reach any handler; :func:`unsent_bytes` and :func:`broadcast_lag` (the broadcast
+  buffer's ``generator_cursors``) read what a client has not taken yet, :func:`drop_connection`
+  ends one that does not read (``_background_event_loop``, the connection's transport);
 * an image handle's ``_data`` property (the encoded bytes its ``image`` setter writes):
   :func:`set_image_bytes` (app/orbit_chart.py encodes its own palette PNG);
 * the one ``websockets.asyncio.server.serve`` call in ``viser.infra.WebsockServer``'s
@@ -113,8 +115,10 @@ def check_server(server: Any) -> None:
         raise _unsupported("GuiApi._current_file_upload_states")
     ws = _need(server, "_websock_server", "ViserServer")
     for name in ("_handle_incoming_message", "on_client_connect", "on_client_disconnect",
-                 "_live_connections", "_client_state_from_id"):
+                 "_live_connections", "_client_state_from_id", "_broadcast_buffer", "_background_event_loop"):
         _need(ws, name, "ViserServer._websock_server")
+    for name in ("generator_cursors", "message_counter", "message_from_id", "buffer_lock"):
+        _need(ws._broadcast_buffer, name, "WebsockServer._broadcast_buffer")
 
 
 # -- GUI inputs ----------------------------------------------------------------------------
@@ -242,6 +246,33 @@ def unsent_bytes(server: Any, client_id: int) -> int:
     except (AttributeError, RuntimeError):
         pass
     return pending
+
+
+def broadcast_lag(server: Any, client_id: int) -> int | None:
+    """How many broadcast messages ``client_id``'s connection has not taken yet (None: gone or
+    not started): a reading client stays within a window or two; one that does not read falls
+    further behind with every frame."""
+    ws = server._websock_server
+    buffer = getattr(ws, "_broadcast_buffer", None)
+    cursor = buffer.generator_cursors.get(client_id) if buffer is not None else None
+    if cursor is None or client_id not in ws._live_connections:
+        return None
+    return max(0, buffer.message_counter - 1 - cursor)
+
+
+def connection_ids(server: Any) -> list[int]:
+    return list(server._websock_server._live_connections)
+
+
+def drop_connection(server: Any, client_id: int) -> None:
+    """End a connection at once (its socket aborted: a client that does not read cannot take a
+    closing handshake either); viser then forgets the client as on any disconnect."""
+    ws = server._websock_server
+    conn = ws._live_connections.get(client_id)
+    loop = getattr(ws, "_background_event_loop", None)
+    transport = getattr(conn, "transport", None)
+    if transport is not None and loop is not None and not loop.is_closed():
+        loop.call_soon_threadsafe(transport.abort)
 
 
 # -- the websockets serve call ------------------------------------------------------------------

@@ -79,23 +79,24 @@ def test_an_export_its_client_has_not_taken_blocks_the_next_ones(dash, monkeypat
     all exports in flight together stay under the bound."""
     ex = export.CsvExporter(dash.server, min_interval_s=0.0, max_in_flight_bytes=1)
     traces = dash.runs["bearing"].buffer.latest()
-    unsent = {7: 0, 8: 0}
-    monkeypatch.setattr(export.viser_private, "unsent_bytes", lambda server, cid: unsent.get(cid, 0))
+    reading = {7: True, 8: True}
+    monkeypatch.setattr(export.slow_clients, "flowing", lambda server, cid: reading.get(cid))
+    monkeypatch.setattr(export, "TAKEN_AFTER_S", 0.0)
 
     class FakeClient:
         def __init__(self, cid):
             self.client_id = cid
 
         def send_file_download(self, name, content, save_immediately=True):
-            unsent[self.client_id] = len(content)       # queued, and this client never reads
+            reading[self.client_id] = False             # queued, and this client never reads
 
     slow, other = FakeClient(7), FakeClient(8)
     assert ex.request(slow, "a.csv", traces) is None
     assert ex.wait_idle(CEILING_S)
-    assert ex.in_flight_bytes() == unsent[7] > 0
+    assert ex.in_flight_bytes() == len(ex.last_export[1]) > 0
     assert "still being sent" in ex.request(slow, "a.csv", traces)
     assert "other exports are still being sent" in ex.request(other, "b.csv", traces)
-    unsent[7] = 0                                       # it read them after all
+    reading[7] = True                                   # it read them after all
     assert ex.request(other, "b.csv", traces) is None
     assert ex.wait_idle(CEILING_S)
     assert ex.exports == 2 and ex.refused == 2

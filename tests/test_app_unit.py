@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import html
+
 import math
 import socket
 import urllib.request
@@ -138,7 +140,7 @@ def test_exception_in_sim_is_shown_and_server_keeps_serving(dash):
 
     run.sim.advance = boom
     dash.sim.tick(0.05)
-    assert dash.error.visible and "kernel exploded (test)" in dash.error.content
+    assert dash.error.visible and "kernel exploded (test)" in html.unescape(dash.error.content)   # shown as text
     assert dash.sim.error and not dash.sim.running
     port = dash.server.get_port()
     assert urllib.request.urlopen(f"http://127.0.0.1:{port}/", timeout=CEILING_S).status == 200
