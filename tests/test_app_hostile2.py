@@ -276,3 +276,30 @@ def test_name_checks():
     assert message_gate.name_problem("a.toml") is None
     assert "control" in message_gate.name_problem("a\x00.toml")
     assert "characters long" in message_gate.name_problem("a" * 300)
+
+
+def test_a_connection_that_never_reads_is_ended(live):
+    """The slow consumer (issue 20 case 6): a client that stops reading is ended, a reading
+    one is not (app/slow_clients.py, with a short stall time here)."""
+    from websockets.sync.client import connect
+
+    from app.slow_clients import SlowClientGuard
+
+    server, dash = live
+    port = server.get_port()
+    reader = Client(server, origin=f"http://127.0.0.1:{port}")
+    stalled = connect(f"ws://127.0.0.1:{port}", subprotocols=[f"viser-v{viser.__version__}"], max_size=None,
+                      ping_interval=None, max_queue=1, origin=f"http://127.0.0.1:{port}")   # reads one frame, then stops
+    guard = SlowClientGuard(server, stall_s=2.0, check_s=0.2)
+    try:
+        def ended() -> bool:
+            reader.drain(0.1)
+            return guard.dropped >= 1
+        assert wait_until(ended)
+        reader.drain(0.5)
+        assert guard.dropped == 1                      # only the one that does not read
+        assert reader.ws.protocol.state.name == "OPEN"
+    finally:
+        guard.stop()
+        stalled.close()
+        reader.close()
