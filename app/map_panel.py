@@ -30,7 +30,7 @@ from maglev_core.sweep import live_map
 
 from . import number_input
 from .numbers import fmt
-from .text import literal
+from .text import clip, literal
 
 CELL_PX = 12
 #: colours (RGB) of the point classes, and the metric's colour scale (viridis' ends and middle)
@@ -286,7 +286,7 @@ class MapPanel:
             xs = live_map.axis_values(self.space, x, float(values[x]), span, self.n)
             ys = live_map.axis_values(self.space, y, float(values[y]), span, self.n)
         except (ParamError, KeyError) as exc:
-            self._say = literal(str(exc))
+            self._say = clip(str(exc))   # this program's own message (names and numbers), clipped
             return
         self._say = None
         self.worker.request(self.system, dict(values), x, xs, y, ys, metric)
@@ -302,7 +302,7 @@ class MapPanel:
         try:
             point = res.point(*ij)
         except ParamError as exc:
-            self._say = literal(str(exc))
+            self._say = clip(str(exc))   # this program's own message (names and numbers), clipped
             return
         self._say = f"set {', '.join(f'{self._sym(k)} = {v:g}' for k, v in point.items())} (point {ij})"
         controls = self.view.controls
