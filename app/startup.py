@@ -108,19 +108,21 @@ class Splash:
 
 
 #: the page's Content-Security-Policy: the tightest policy viser's client runs under (checked in
-#: headless Chromium, tests/test_app_hostile_browser.py: no violation, the page works). Its
-#: loader unpacks the bundle into an inline module script and an inline style and runs zstd as
-#: WebAssembly (fetched from a data: URL); markdown is compiled to a function at run time (MDX): hence 'unsafe-inline',
-#: 'unsafe-eval' and 'wasm-unsafe-eval' for scripts. Everything else is this server only:
-#: no other host to load from, connect or post to, no plugins, no framing by any page.
+#: headless Chromium, tests/test_app_hostile2_browser.py: no violation, the page works; each
+#: source below was needed: without it Chromium reported a violation). viser's loader unpacks
+#: its bundle into an inline module script and an inline style and runs zstd as WebAssembly
+#: fetched from a data: URL ('unsafe-inline', 'wasm-unsafe-eval', connect-src data:); the 3D
+#: view starts workers from blob: URLs and images (the orbit chart) come as blob: URLs. No
+#: 'unsafe-eval'. Everything else is this server only: no other host to load from, connect or
+#: post to, no plugins, no framing by any page.
 CONTENT_SECURITY_POLICY = "; ".join((
     "default-src 'none'",
-    "script-src 'self' 'unsafe-inline' 'unsafe-eval' 'wasm-unsafe-eval'",
+    "script-src 'self' 'unsafe-inline' 'wasm-unsafe-eval'",
     "style-src 'self' 'unsafe-inline'",
     "img-src 'self' data: blob:",
     "font-src 'self' data:",
     "connect-src 'self' data:",
-    "worker-src 'self' blob:",
+    "worker-src blob:",
     "frame-src 'none'",
     "object-src 'none'",
     "base-uri 'none'",
