@@ -107,6 +107,41 @@ class Splash:
         return Response(http.HTTPStatus.OK, "OK", headers, body)
 
 
+#: the page's Content-Security-Policy: the tightest policy viser's client runs under (checked in
+#: headless Chromium, tests/test_app_hostile2_browser.py: no violation, the page works; each
+#: source below was needed: without it Chromium reported a violation). viser's loader unpacks
+#: its bundle into an inline module script and an inline style and runs zstd as WebAssembly
+#: fetched from a data: URL ('unsafe-inline', 'wasm-unsafe-eval', connect-src data:); the 3D
+#: view starts workers from blob: URLs and images (the orbit chart) come as blob: URLs. No
+#: 'unsafe-eval'. Everything else is this server only: no other host to load from, connect or
+#: post to, no plugins, no framing by any page.
+CONTENT_SECURITY_POLICY = "; ".join((
+    "default-src 'none'",
+    "script-src 'self' 'unsafe-inline' 'wasm-unsafe-eval'",
+    "style-src 'self' 'unsafe-inline'",
+    "img-src 'self' data: blob:",
+    "font-src 'self' data:",
+    "connect-src 'self' data:",
+    "worker-src blob:",
+    "frame-src 'none'",
+    "object-src 'none'",
+    "base-uri 'none'",
+    "form-action 'none'",
+    "frame-ancestors 'none'",
+))
+SECURITY_HEADERS = (("Content-Security-Policy", CONTENT_SECURITY_POLICY), ("X-Frame-Options", "DENY"),
+                    ("X-Content-Type-Options", "nosniff"), ("Referrer-Policy", "no-referrer"))
+
+
+def security_headers(connection: Any, request: Any, response: Response) -> Response:
+    """``process_response`` hook: every HTTP response of the server carries
+    :data:`SECURITY_HEADERS` (the page, viser's files, refusals)."""
+    for name, value in SECURITY_HEADERS:
+        if name not in response.headers:
+            response.headers[name] = value
+    return response
+
+
 @dataclass
 class PageHead:
     title: Any
