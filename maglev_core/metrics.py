@@ -68,11 +68,17 @@ def envelope_settling_time(t: np.ndarray, x: np.ndarray, t_start: float, period_
     return round(float(tw[last] + period_s - t_start), 9)
 
 
-def envelope_growth_per_s(t: np.ndarray, x: np.ndarray, window_s: float, t_from: float | None = None) -> float:
+#: a peak-to-peak value below this counts as this (round-off) in :func:`envelope_growth_per_s`
+ROUNDOFF_PP = 1e-12
+
+
+def envelope_growth_per_s(t: np.ndarray, x: np.ndarray, window_s: float, t_from: float | None = None,
+                          floor: float = ROUNDOFF_PP) -> float:
     """Growth rate (1/s) of the peak-to-peak envelope of ``x``: the least-squares slope of
-    ln(p-p) over consecutive windows of ``window_s`` from ``t_from`` (default: the second
-    half). Positive: the oscillation grows (e^(rate·t)); negative: it decays. NaN if fewer
-    than three windows fit."""
+    ln(max(p-p, ``floor``)) over consecutive windows of ``window_s`` from ``t_from`` (default:
+    the second half). Positive: the oscillation grows (e^(rate·t)); negative: it decays. NaN if
+    fewer than three windows fit. A p-p below ``floor`` (round-off, in the unit of ``x``) counts
+    as ``floor``: an envelope that stays there has rate 0, one that grows out of it a positive one."""
     t = np.asarray(t, dtype=float)
     x = np.asarray(x, dtype=float)
     if t.size < 2:
@@ -94,7 +100,7 @@ def envelope_growth_per_s(t: np.ndarray, x: np.ndarray, window_s: float, t_from:
     for k in np.flatnonzero(gaps):
         pp[k] = np.ptp(x[a[k]:b[k]])
     tc = [0.5 * (t[i] + t[j - 1]) for i, j in zip(a, b)]
-    lp = [math.log(max(float(v), 1e-12)) for v in pp]
+    lp = [math.log(max(float(v), floor)) for v in pp]
     return float(np.polyfit(tc, lp, 1)[0])
 
 

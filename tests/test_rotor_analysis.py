@@ -63,8 +63,10 @@ def test_table1_rc_destabilises_the_conical_whirl_and_cross_feedback_fixes_it(v)
     assert max_z(dict(v, enable_cross=False)) > 1.0002
     assert max_z(dict(v, enable_cross=True, cross_velocity_gain=0.45)) > 1.0
     assert max_z(v) < 1.0
-    _, bad = rotor_scenario.run_scenario(dict(v, enable_cross=False, duration_s=1.0))
+    _, bad = rotor_scenario.run_scenario(dict(v, enable_cross=False, duration_s=1.0), guard_rc=False)
     assert not bad["stable"]
+    _, held = rotor_scenario.run_scenario(dict(v, enable_cross=False, duration_s=1.0))   # the scenario's guard
+    assert held["stable"] and "RC held off at 200 Hz" in held["rc"]["held_off"]
     _, good = rotor_scenario.run_scenario(dict(v, duration_s=1.0))
     assert good["stable"]
 

@@ -33,7 +33,9 @@ def test_special_case_equals_xu2017_traces(rotor_values, bearing_values):
     v = dict(rotor_values, couple_unbalance_urad=0.0, runout_b_scale=1.0, runout_b_phase_deg=0.0,
              gimbal_rate_deg_s=0.0, enable_cross=False)
     tb, rb = bearing_scenario.run_scenario(bearing_values, 0.2)
-    tr, rr = rotor_scenario.run_scenario(v, 0.2)
+    # cross-feedback off: the loop with RC is unstable at 200 Hz (a conical whirl the special case
+    # never excites), so the scenario would hold RC off; the model's special case runs it as switched
+    tr, rr = rotor_scenario.run_scenario(v, 0.2, guard_rc=False)
     for b_name, r_names in (("x_um", ("x_a_um", "x_b_um")), ("y_um", ("y_a_um", "y_b_um")),
                             ("ix_A", ("i_ax_A", "i_bx_A")), ("iy_A", ("i_ay_A", "i_by_A")),
                             ("ux_V", ("u_ax_V", "u_bx_V")), ("power_W", ("power_W",))):

@@ -42,12 +42,13 @@ def test_rotor_notch_equals_the_bearing_notch_in_the_special_case(rotor_values, 
     from their round-off.)"""
     nv = dict(enable_notch=True, **notch_values)
     tb, _ = bearing_scenario.run_scenario(dict(load_preset("xu2017").values, **nv), 0.15)
-    tr, _ = rotor_scenario.run_scenario(dict(rotor_values, **SPECIAL, **nv), 0.15)
+    # (SPECIAL has no cross-feedback: RC's loop is unstable at 200 Hz, run as switched all the same)
+    tr, _ = rotor_scenario.run_scenario(dict(rotor_values, **SPECIAL, **nv), 0.15, guard_rc=False)
     for b_name, r_names in (("ux_V", ("u_ax_V", "u_bx_V")), ("uy_V", ("u_ay_V", "u_by_V")),
                             ("ix_A", ("i_ax_A", "i_bx_A")), ("x_um", ("x_a_um", "x_b_um"))):
         for r_name in r_names:
             np.testing.assert_allclose(tr[r_name], tb[b_name], rtol=0, atol=1e-9, err_msg=r_name)
-    off, _ = rotor_scenario.run_scenario(dict(rotor_values, **SPECIAL), 0.15)
+    off, _ = rotor_scenario.run_scenario(dict(rotor_values, **SPECIAL), 0.15, guard_rc=False)
     assert np.max(np.abs(off["u_ax_V"] - tr["u_ax_V"])) > 1e-3     # and the notch did act
 
 

@@ -56,18 +56,35 @@ def live_metrics(tr: Traces, seconds: float = WINDOW_S) -> dict[str, float]:
 GROWTH_TOL_PER_S = 0.5
 
 
+def trend_span(tr: Traces, speed_hz: float, t_from: float) -> tuple[float, float]:
+    """(window, start) the trend is judged over: windows of one revolution (at least 20 ms) over
+    the second half of the run, not before ``t_from``."""
+    t = tr["t_s"]
+    return max(1.0 / speed_hz, 0.02), max(t_from, 0.5 * (float(t[0]) + float(t[-1])))
+
+
+def growth_rates(tr: Traces, names, speed_hz: float, t_from: float,
+                 floors: Mapping[str, float] | None = None) -> dict[str, float]:
+    """Growth rate (1/s) of the p-p envelope of each trace in ``names`` over :func:`trend_span`
+    (``floors``: the round-off p-p per name, ``metrics.envelope_growth_per_s``'s default else)."""
+    win, start = trend_span(tr, speed_hz, t_from)
+    floors = floors or {}
+    return {n: metrics.envelope_growth_per_s(tr["t_s"], tr[n], win, start, floors.get(n, metrics.ROUNDOFF_PP))
+            for n in names}
+
+
+def judge(rates: Mapping[str, float]) -> dict:
+    """The fastest of the growth ``rates`` and whether it counts as growth (> :data:`GROWTH_TOL_PER_S`)."""
+    finite = [g for g in rates.values() if math.isfinite(g)]
+    g = max(finite) if finite else math.nan
+    return {"envelope_growth_per_s": g, "growing": bool(math.isfinite(g) and g > GROWTH_TOL_PER_S)}
+
+
 def trend(tr: Traces, speed_hz: float, t_from: float) -> dict:
     """The simulated trend after ``t_from``: growth rate of the displacement's and the coil
     current's p-p envelope over the second half of the run (windows of one revolution, at
     least 20 ms), and whether either grows."""
-    win = max(1.0 / speed_hz, 0.02)
-    t = tr["t_s"]
-    start = max(t_from, 0.5 * (float(t[0]) + float(t[-1])))
-    gx = metrics.envelope_growth_per_s(t, tr["x_um"], win, start)
-    gi = metrics.envelope_growth_per_s(t, tr["ix_A"], win, start)
-    rates = [g for g in (gx, gi) if math.isfinite(g)]
-    g = max(rates) if rates else math.nan
-    return {"envelope_growth_per_s": g, "growing": bool(math.isfinite(g) and g > GROWTH_TOL_PER_S)}
+    return judge(growth_rates(tr, ("x_um", "ix_A"), speed_hz, t_from))
 
 
 def is_stable(verdict_level: str | None, touchdown: bool, saturated_at_end: bool, growing: bool) -> bool:

@@ -4,9 +4,9 @@ The speed ramps runup_start_hz → runup_top_hz → runup_start_hz at runup_rate
 enable_at_s. The kernel retunes the repetitive delay every sample and fades the repetitive
 output in (over rc_fade_s) only inside its stable band, out outside it. The band is the whole
 rotor's (``analysis.rotor.campbell.rc_speed_bands``: the argument-principle count of
-``analysis.rotor.repetitive_loop`` on a 5 Hz speed grid, edges bisected to 0.25 Hz), computed
-once before the run: one count costs tens of milliseconds, far more than a sample's retune
-(``rc_tuning``), so the kernel gets the band's edges, not a per-sample test.
+``analysis.rotor.repetitive_loop`` on a 5 Hz speed grid, edges bisected to 0.25 Hz; ``rc_guard``,
+which also holds RC off in the steady scenario outside it), computed once before the run: one
+count costs tens of milliseconds, far more than a sample's retune (``rc_tuning``), so the kernel gets the band's edges, not a per-sample test.
 
 1× response from the run: the displacement at each bearing plane and each coil current
 demodulated with the rotor angle θ(t) over windows of ``WINDOW_REVS`` revolutions (amplitude
@@ -22,6 +22,7 @@ from typing import Any
 import numpy as np
 
 from ..simulator import Traces, concat_traces
+from . import rc_guard
 from .simulator import Simulator
 
 WINDOW_S = 0.05
@@ -31,17 +32,10 @@ N_POINTS = 40
 
 
 def rc_band(v: dict) -> tuple[float, float]:
-    """Stable speed band of the repetitive controller on the whole rotor (the widest band of
-    ``analysis.rotor.campbell.rc_speed_bands``: every block as set, RC on, all four channels)."""
-    if not v["enable_rc"]:
-        return (math.inf, math.inf)
-    from ..analysis.rotor import campbell
-
-    bands = campbell.rc_speed_bands(v)
-    if not bands:
-        return (math.inf, math.inf)
-    lo, hi = max(bands, key=lambda b: b[1] - b[0])
-    return (float(lo), float(hi))
+    """Stable speed band of the repetitive controller on the whole rotor (``rc_guard.widest``: the
+    widest band of ``analysis.rotor.campbell.rc_speed_bands``, every block as set, RC on, all four
+    channels)."""
+    return rc_guard.widest(v)
 
 
 def _demodulate(t: np.ndarray, speed: np.ndarray, sig: np.ndarray, dt: float, edges: np.ndarray) -> np.ndarray:

@@ -60,6 +60,9 @@ class Simulator(BlockStatus, SimulatorBase):
     ``reset()`` starts as the bearing's simulator does: DC equilibrium, then ``warmup_s`` with
     the low-power parts off; t = 0 is the end of the warm-up. ``ramp=True`` runs the run-up
     speed profile from t = enable_at_s (``band_hz`` = the repetitive controller's stable band).
+    ``rc_held_off``: a reason (``rc_guard.held_off``, the steady scenario's decision at its speed)
+    to hold the repetitive controller off whatever ``enable_rc`` says, for every sample of this
+    simulator (a later change of the values does not decide again); ``status()`` carries it.
     """
 
     space = SPACE
@@ -73,9 +76,10 @@ class Simulator(BlockStatus, SimulatorBase):
            Channel("power_W", "supply power [W]"), Channel("supply_A", "supply current [A]")])
 
     def __init__(self, values: Mapping[str, Any], ramp: bool = False,
-                 band_hz: tuple[float, float] = (0.0, math.inf)):
+                 band_hz: tuple[float, float] = (0.0, math.inf), rc_held_off: str | None = None):
         self._ramp = ramp
         self._band = band_hz
+        self._rc_held_off = rc_held_off
         super().__init__(values)
 
     def _grid(self) -> np.ndarray:
@@ -88,6 +92,8 @@ class Simulator(BlockStatus, SimulatorBase):
         co = coefficients(self._values)
         co[K.RAMP_ON] = 1.0 if self._ramp else 0.0
         co[K.BAND_LO], co[K.BAND_HI] = self._band
+        if self._rc_held_off:
+            co[K.RC_ON] = 0.0      # the supervisor then never wants RC: it stays off and its state clear
         return co
 
     def _reset(self) -> None:
@@ -131,4 +137,5 @@ class Simulator(BlockStatus, SimulatorBase):
     def status(self) -> dict[str, Any]:
         return {**self.block_status(),
                 "rc_delay_samples": float(self._st[K.NDELAY_NOW] if self._ramp else self._co[K.NDELAY]),
+                "rc_held_off": self._rc_held_off,
                 "speed_hz": float(self._st[K.SPEED_NOW])}

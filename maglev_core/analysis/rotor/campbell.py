@@ -245,10 +245,23 @@ def stability_boundary_hz(v: Mapping[str, Any], lo: float = 0.0, hi: float = 400
     return None
 
 
+def rc_loop_stable(v: Mapping[str, Any], speed_hz: float, cross: bool | None = None, controller=None) -> bool:
+    """Whether the whole rotor's loop with RC on (the other blocks as switched) is stable at
+    ``speed_hz``: no growing pole found by :meth:`.repetitive_loop.RCLoop.quick_pole` and none
+    counted outside the unit circle. Never without C_g (RC alone integrates the gravity current).
+    The test of :func:`rc_speed_bands` at each speed; ``controller``: prebuilt, as :func:`modes_at`."""
+    if not bool(v["enable_cg"]):
+        return False
+    vv = dict(v, enable_rc=True)
+    loop = closed_loop.build(vv, speed_hz, rc=False, cross=cross, controller=controller)
+    rl = repetitive_loop.RCLoop(vv, speed_hz, loop)
+    return rl.quick_pole() is None and rl.count_outside() == 0
+
+
 def rc_speed_bands(v: Mapping[str, Any], step_hz: float = 5.0, tol_hz: float = 0.25,
                    cross: bool | None = None) -> list[list[float]]:
     """Speeds (the speed_hz range) at which the whole rotor's loop with RC on (the other blocks as
-    switched) is stable, by :class:`.repetitive_loop.RCLoop`'s count, edges bisected to ``tol_hz``."""
+    switched) is stable (:func:`rc_loop_stable`) on a ``step_hz`` grid, edges bisected to ``tol_hz``."""
     from ...bearing.params import SPACE
 
     from ..common import stable_bands
@@ -258,11 +271,6 @@ def rc_speed_bands(v: Mapping[str, Any], step_hz: float = 5.0, tol_hz: float = 0
     p = SPACE["speed_hz"]
     vv = dict(v, enable_rc=True)
     ctrl = None if closed_loop.speed_dependent(vv, False) else closed_loop.channel_controller(vv, False, 0.0)
-
-    def ok(speed: float) -> bool:
-        loop = closed_loop.build(vv, speed, rc=False, cross=cross, controller=ctrl)
-        rl = repetitive_loop.RCLoop(vv, speed, loop)
-        return rl.quick_pole() is None and rl.count_outside() == 0
-
-    bands, _ = stable_bands(ok, np.arange(p.low, p.high + 1e-9, step_hz), tol_hz)
+    bands, _ = stable_bands(lambda speed: rc_loop_stable(vv, speed, cross, ctrl),
+                            np.arange(p.low, p.high + 1e-9, step_hz), tol_hz)
     return bands

@@ -1,0 +1,114 @@
+"""The whole rotor's steady scenario (issue 24): "stable" means not growing in any coordinate of the
+rotor's motion (tilt included), and the repetitive controller (RC) runs only inside its stable band."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from maglev_core.analysis.rotor import campbell
+from maglev_core.bearing import scenario as bearing_scenario
+from maglev_core.presets import load_preset
+from maglev_core.rotor import rc_guard
+from maglev_core.rotor import scenario as rotor_scenario
+
+
+@pytest.fixture(scope="module")
+def v():
+    return dict(load_preset("xu2017-rotor").values)
+
+
+def test_a_growing_tilt_is_not_stable(v):
+    """The issue's case: 300 Hz, PID + C_g (no RC, no cross-feedback), tilt never excited (the
+    special case that equals xu2017): the backward conical whirl grows at ≈ 32 /s from round-off
+    while the displacements at the bearings show only the steady 1× response. Reported stable
+    before (its trend looked at x at each bearing only); the preset at 200 Hz stays stable."""
+    q = dict(v, speed_hz=300.0, enable_rc=False, enable_cross=False, couple_unbalance_urad=0.0, duration_s=1.0)
+    _, rep = rotor_scenario.run_scenario(q)
+    tnd = rep["trend"]
+    assert not rep["touchdown"]
+    assert not rep["stable"] and tnd["growing"]
+    assert tnd["fastest"].startswith("tilt_") and tnd["envelope_growth_per_s"] == pytest.approx(32.0, rel=0.1)
+    assert abs(tnd["per_coordinate"]["x_a_um"]) < bearing_scenario.GROWTH_TOL_PER_S    # hidden at the bearings
+    _, bearing = bearing_scenario.run_scenario(dict(load_preset("xu2017").values, speed_hz=300.0, enable_rc=False), 1.0)
+    assert bearing["stable"]                      # the single-axis model cannot grow a tilt
+    _, preset = rotor_scenario.run_scenario(v)
+    assert preset["stable"] and not preset["trend"]["growing"] and preset["rc"]["held_off"] is None
+
+
+@pytest.mark.parametrize("channel", ["x_a_um", "y_a_um", "x_b_um", "y_b_um"])
+def test_growth_in_any_one_coordinate_is_caught(v, channel):
+    """Synthetic traces: a 200 Hz orbit of 10 µm at both bearings, and a 50 Hz component of
+    1e-4 µm growing at 5 /s on one channel only. Its envelope at that bearing is the orbit's, so
+    only the tilt and the centre's shift show it; without it the verdict is "not growing", and
+    round-off (1e-13 µm of noise on the tilt) is not growth."""
+    dt = 5e-5
+    t = np.arange(int(0.6 / dt)) * dt
+    rng = np.random.default_rng(1)
+    base = {f"{a}_{e}_um": 10.0 * (np.cos if a == "x" else np.sin)(2 * np.pi * 200.0 * t) for e in "ab" for a in "xy"}
+    q = dict(v, speed_hz=200.0, enable_at_s=0.0)
+    calm = dict(base, t_s=t, x_b_um=base["x_b_um"] + 1e-13 * rng.standard_normal(t.size))
+    assert not rotor_scenario.trend(calm, q)["growing"]
+    grown = dict(base, t_s=t)
+    grown[channel] = grown[channel] + 1e-4 * np.exp(5.0 * t) * np.sin(2 * np.pi * 50.0 * t)
+    tnd = rotor_scenario.trend(grown, q)
+    assert tnd["growing"] and tnd["envelope_growth_per_s"] == pytest.approx(5.0, rel=0.1)
+    assert tnd["fastest"] in (f"tilt_{channel[0]}_urad", f"{channel[0]}_cm_um")
+    assert abs(tnd["per_coordinate"][channel]) < 0.1
+
+
+def _speeds(bands):
+    """Every 30 Hz from 10 to 400 Hz, and 3 Hz either side of each band edge inside it."""
+    grid = set(np.arange(10.0, 400.0 + 1e-9, 30.0).round(6).tolist())
+    grid.update(s for lo, hi in bands for e in (lo, hi) for s in (e - 3.0, e + 3.0) if 10.0 <= s <= 400.0)
+    return sorted(grid)
+
+
+def test_steady_sweep_runs_rc_only_inside_its_band(v):
+    """Speeds 10–400 Hz (the preset's 0.4 s): RC is held off exactly outside the band of
+    ``campbell.rc_speed_bands`` (computed here directly), and then the run is the run with RC
+    switched off, sample for sample; the report says why. No touchdown is RC's doing: where one
+    happens with RC held off it happens with RC switched off (the 1× cylindrical resonance near
+    44 Hz on C_g's 60 µm offset), and where RC runs inside its band the paper's own single-axis
+    model touches down at that speed too (RC's switch-on transient above ≈ 380 Hz)."""
+    bands = campbell.rc_speed_bands(v)
+    assert bands and bands[0][0] == pytest.approx(180.3, abs=0.5)
+    held = on = 0
+    for s in _speeds(bands):
+        q = dict(v, speed_hz=s)
+        tr, rep = rotor_scenario.run_scenario(q)
+        inside = any(lo <= s <= hi for lo, hi in bands)
+        assert rep["rc"]["switched_on"]
+        assert (rep["rc"]["held_off"] is None) == inside, s
+        if inside:
+            on += 1
+            if rep["touchdown"]:
+                _, b = bearing_scenario.run_scenario(dict(load_preset("xu2017").values, speed_hz=s))
+                assert b["touchdown"], s
+            else:
+                assert rep["stable"], s
+        else:
+            held += 1
+            assert rep["rc"]["held_off"].startswith(f"RC held off at {s:g} Hz") and not rep["rc"]["running"]
+            assert rc_guard.band_text(bands) in rep["rc"]["held_off"]        # "stable only for 180.3–400 Hz"
+            off, rep_off = rotor_scenario.run_scenario(dict(q, enable_rc=False))
+            for k in ("x_a_um", "y_b_um", "i_ax_A", "u_by_V"):
+                np.testing.assert_array_equal(tr[k], off[k], err_msg=f"{s} Hz {k}")
+            assert rep["touchdown"] == rep_off["touchdown"]
+    assert held >= 6 and on >= 6
+
+
+def test_rc_outside_its_band_unguarded_touches_down(v):
+    """What the guard prevents: at 100 Hz RC switched on anyway (``guard_rc=False``, the steady
+    scenario before) grows the tilt and touches down within 1 s; held off, the rotor levitates."""
+    q = dict(v, speed_hz=100.0, duration_s=1.0)
+    _, bad = rotor_scenario.run_scenario(q, guard_rc=False)
+    assert bad["touchdown"] and not bad["stable"] and bad["rc"]["held_off"] is None
+    _, good = rotor_scenario.run_scenario(q)
+    assert not good["touchdown"] and good["stable"] and "180.3–400 Hz" in good["rc"]["held_off"]
+
+
+def test_without_cg_rc_is_held_off_at_every_speed(v):
+    assert "without C_g" in rc_guard.held_off(dict(v, enable_cg=False))
+    assert rc_guard.held_off(dict(v, enable_rc=False)) is None
+    assert rc_guard.held_off(v) is None                          # the preset's 200 Hz is inside the band
