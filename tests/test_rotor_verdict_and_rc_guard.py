@@ -112,3 +112,48 @@ def test_without_cg_rc_is_held_off_at_every_speed(v):
     assert "without C_g" in rc_guard.held_off(dict(v, enable_cg=False))
     assert rc_guard.held_off(dict(v, enable_rc=False)) is None
     assert rc_guard.held_off(v) is None                          # the preset's 200 Hz is inside the band
+
+
+_DECIDE = """
+import json, sys
+from maglev_core.presets import load_preset
+from maglev_core.rotor import rc_guard
+v = dict(load_preset("xu2017-rotor").values, **json.loads(sys.argv[1]))
+print(json.dumps({"held_off": rc_guard.held_off(v), "imported_control": "control" in sys.modules}))
+"""
+
+
+def _decide(tmp_path, change: dict, cache: str) -> dict:
+    import json
+    import os
+    import subprocess
+    import sys
+
+    env = dict(os.environ, MAGLEV_CACHE_DIR=cache)
+    out = subprocess.run([sys.executable, "-c", _DECIDE, json.dumps(change)], capture_output=True, text=True,
+                         env=env, timeout=600, cwd=tmp_path)
+    assert out.returncode == 0, out.stderr
+    return json.loads(out.stdout)
+
+
+def test_the_decision_is_kept_on_disk_so_a_plain_run_needs_no_python_control(tmp_path):
+    """A fresh process decides (python-control imported) and keeps the decision; the next one
+    reads it without importing python-control; other values decide afresh."""
+    cache = str(tmp_path / "cache")
+    first = _decide(tmp_path, {"speed_hz": 200.0}, cache)        # inside the band: no band needed
+    assert first == {"held_off": None, "imported_control": True}
+    assert len(list((tmp_path / "cache").glob("*.json"))) == 1
+    again = _decide(tmp_path, {"speed_hz": 200.0}, cache)
+    assert again == {"held_off": None, "imported_control": False}
+    other = _decide(tmp_path, {"speed_hz": 200.0, "krc": 0.7}, cache)
+    assert other["imported_control"] and len(list((tmp_path / "cache").glob("*.json"))) == 2
+
+
+def test_the_disk_cache_can_be_moved_or_switched_off(monkeypatch, tmp_path):
+    monkeypatch.setenv(rc_guard.CACHE_ENV, "off")
+    assert rc_guard.cache_dir() is None
+    monkeypatch.setenv(rc_guard.CACHE_ENV, str(tmp_path))
+    assert rc_guard.cache_dir() == tmp_path
+    monkeypatch.delenv(rc_guard.CACHE_ENV)
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
+    assert rc_guard.cache_dir() == tmp_path / "maglev" / "rc_guard"

@@ -38,6 +38,12 @@ def rows(v: dict) -> list[dict]:
     return out
 
 
+def _growth(r: dict) -> str:
+    if r["fastest"] is None:
+        return "– (under three windows of one revolution in the judged half)"
+    return f"{r['growth_per_s']:+.2f} /s ({r['fastest']})"
+
+
 def table(v: dict) -> str:
     lines = [f"RC stable band(s) at these values: {rc_guard.band_text(rc_guard.stable_bands(v))}", "",
              "| speed | stable | touchdown | RC | fastest envelope growth | p-p current A-x after |",
@@ -45,7 +51,7 @@ def table(v: dict) -> str:
     for r in rows(v):
         rc = "held off" if r["rc"]["held_off"] else ("on" if r["rc"]["switched_on"] else "off")
         lines.append(f"| {r['speed_hz']:g} Hz | {'yes' if r['stable'] else '**no**'} | "
-                     f"{'**yes**' if r['touchdown'] else 'no'} | {rc} | {r['growth_per_s']:+.2f} /s ({r['fastest']}) | "
+                     f"{'**yes**' if r['touchdown'] else 'no'} | {rc} | {_growth(r)} | "
                      f"{r['pp_after_A']:.3f} A |")
     return "\n".join(lines)
 

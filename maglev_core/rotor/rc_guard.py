@@ -16,12 +16,30 @@ The band is ``analysis.rotor.campbell.rc_speed_bands`` (the argument-principle c
 5 Hz grid over the speed range, edges bisected to 0.25 Hz; ≈ 4 s), memoised per values in this
 process (:func:`stable_bands`; every value but the speed and the Params that do not enter the
 linear loop's RC test), so a speed sweep computes it once.
+
+The test itself is cheap, but it needs python-control (and with it matplotlib), whose import
+costs more than the whole of a plain ``maglev simulate`` otherwise (measured: +2.6 s on
+2.6 s at load 11). So each decision is also kept on disk (:func:`cache_dir`, one small JSON
+file per decision), keyed by a hash of the values, the speed, the source of ``maglev_core``
+and the numpy / scipy / python-control versions: any change of those decides afresh. A
+cache that cannot be read or written is simply not used.
 """
 
 from __future__ import annotations
 
+import hashlib
+import json
 import math
-from typing import Any, Mapping
+import os
+from functools import lru_cache
+from importlib import metadata
+from pathlib import Path
+from typing import Any, Callable, Mapping
+
+from ..atomic import OutputError, atomic_write
+
+#: environment variable naming the folder of the on-disk cache ("off": no cache)
+CACHE_ENV = "MAGLEV_CACHE_DIR"
 
 #: Params that do not change the loop's stable band (the speed it is a band of, the run's
 #: timing and the run-up's profile); every other value is part of the memo's key
@@ -62,21 +80,74 @@ def band_text(bands) -> str:
     return ", ".join(f"{lo:.4g}–{hi:.4g} Hz" for lo, hi in bands) or "no speed"
 
 
+def cache_dir() -> Path | None:
+    """Folder of the on-disk decisions: ``$MAGLEV_CACHE_DIR`` ("off": none), else
+    ``$XDG_CACHE_HOME/maglev/rc_guard`` (default ``~/.cache``)."""
+    named = os.environ.get(CACHE_ENV)
+    if named == "off":
+        return None
+    if named:
+        return Path(named)
+    return Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "maglev" / "rc_guard"
+
+
+@lru_cache(maxsize=1)
+def _fingerprint() -> str:
+    """Hash of every source file of ``maglev_core`` and of the numerical libraries' versions."""
+    h = hashlib.sha256()
+    root = Path(__file__).resolve().parents[1]
+    for path in sorted(root.rglob("*.py")):
+        h.update(path.relative_to(root).as_posix().encode())
+        h.update(path.read_bytes())
+    for dist in ("numpy", "scipy", "control"):
+        try:
+            h.update(f"{dist} {metadata.version(dist)}".encode())
+        except metadata.PackageNotFoundError:
+            h.update(f"{dist} -".encode())
+    return h.hexdigest()
+
+
+def _kept(v: Mapping[str, Any], decide: Callable[[], str | None]) -> str | None:
+    """``decide()``, read from / written to :func:`cache_dir` under the values' key."""
+    folder = cache_dir()
+    if folder is None:
+        return decide()
+    items = sorted((k, x) for k, x in v.items() if k not in NOT_IN_BAND)
+    key = hashlib.sha256(json.dumps([_fingerprint(), items, float(v["speed_hz"])]).encode()).hexdigest()
+    path = folder / f"{key}.json"
+    try:
+        return json.loads(path.read_text())["held_off"]
+    except (OSError, ValueError, KeyError, TypeError):
+        pass
+    reason = decide()
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        with atomic_write(path) as fh:
+            json.dump({"held_off": reason}, fh)
+    except (OSError, OutputError):
+        pass
+    return reason
+
+
 def held_off(v: Mapping[str, Any]) -> str | None:
     """Why the steady scenario holds RC off at the set speed, or None when RC runs as switched
-    (it is switched off, or the loop with RC is stable at ``speed_hz``)."""
+    (it is switched off, or the loop with RC is stable at ``speed_hz``); kept on disk (module doc)."""
     if not v["enable_rc"]:
         return None
     speed = float(v["speed_hz"])
     if not v["enable_cg"]:
         return (f"RC held off at {speed:g} Hz: without C_g it integrates the gravity current (the DC ramps), "
                 "so it is stable at no speed")
-    from ..analysis.rotor import campbell
 
-    if campbell.rc_loop_stable(v, speed):
-        return None
-    return (f"RC held off at {speed:g} Hz: the loop with RC is unstable there; it is stable only for "
-            f"{band_text(stable_bands(v))} at these gains")
+    def decide() -> str | None:
+        from ..analysis.rotor import campbell
+
+        if campbell.rc_loop_stable(v, speed):
+            return None
+        return (f"RC held off at {speed:g} Hz: the loop with RC is unstable there; it is stable only for "
+                f"{band_text(stable_bands(v))} at these gains")
+
+    return _kept(v, decide)
 
 
-__all__ = ["NOT_IN_BAND", "band_text", "held_off", "stable_bands", "widest"]
+__all__ = ["CACHE_ENV", "NOT_IN_BAND", "band_text", "cache_dir", "held_off", "stable_bands", "widest"]
