@@ -57,6 +57,7 @@ def _status_flags(status: dict, *extra: str, saturating: bool = False) -> str:
         flags.append("C_g on")
     if status.get("rc_active"):
         flags.append(f"RC on (delay {status.get('rc_delay_samples', float('nan')):.2f} samples)")
+    flags += [status["rc_held_off"]] if status.get("rc_held_off") else []      # rotor.rc_guard's reason
     flags += extra
     if saturating:
         flags.append("**amplifier at its current limit**")

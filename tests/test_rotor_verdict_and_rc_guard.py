@@ -157,3 +157,31 @@ def test_the_disk_cache_can_be_moved_or_switched_off(monkeypatch, tmp_path):
     monkeypatch.delenv(rc_guard.CACHE_ENV)
     monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
     assert rc_guard.cache_dir() == tmp_path / "maglev" / "rc_guard"
+
+
+def test_a_live_simulator_takes_a_hold_and_its_release(v):
+    """``Simulator.hold_rc`` (queued, as ``set``): RC ramps out over switch_ramp_s and stays off,
+    the status and the page's status line carry the reason; released, RC runs again."""
+    import threading
+
+    from maglev_core.rotor import Simulator
+
+    sim = Simulator(dict(v, speed_hz=150.0))
+    sim.advance(4000)                                            # RC on at 0.1 s
+    assert sim.status()["rc_active"] and sim.status()["rc_held_off"] is None
+    reason = rc_guard.held_off(dict(v, speed_hz=150.0))
+    caller = threading.Thread(target=sim.hold_rc, args=(reason,))
+    caller.start()
+    caller.join()
+    sim.advance(1)
+    assert 0.0 < sim.status()["rc_weight"] < 1.0 and sim.status()["rc_held_off"] == reason   # ramping out
+    sim.advance(int(round(v["switch_ramp_s"] / sim.dt_s)) + 100)
+    st = sim.status()
+    assert not st["rc_active"] and st["rc_weight"] == 0.0 and st["rc_held_off"] == reason
+    sim.hold_rc(None)
+    sim.advance(2000)
+    assert sim.status()["rc_active"] and sim.status()["rc_held_off"] is None
+    pytest.importorskip("viser")
+    from app.view_base import _status_flags
+
+    assert reason in _status_flags(st) and "RC on" not in _status_flags(st)

@@ -61,8 +61,10 @@ class Simulator(BlockStatus, SimulatorBase):
     the low-power parts off; t = 0 is the end of the warm-up. ``ramp=True`` runs the run-up
     speed profile from t = enable_at_s (``band_hz`` = the repetitive controller's stable band).
     ``rc_held_off``: a reason (``rc_guard.held_off``, the steady scenario's decision at its speed)
-    to hold the repetitive controller off whatever ``enable_rc`` says, for every sample of this
-    simulator (a later change of the values does not decide again); ``status()`` carries it.
+    to hold the repetitive controller off whatever ``enable_rc`` says; ``status()`` carries it.
+    A change of the values does not decide again (the decision needs the linear analysis, which
+    a real-time thread must not run): a live caller decides elsewhere and passes the result to
+    :meth:`hold_rc`.
     """
 
     space = SPACE
@@ -80,7 +82,15 @@ class Simulator(BlockStatus, SimulatorBase):
         self._ramp = ramp
         self._band = band_hz
         self._rc_held_off = rc_held_off
+        self._hold_request: tuple[str | None] | None = None
         super().__init__(values)
+
+    def hold_rc(self, reason: str | None) -> None:
+        """Queue a new hold (``reason``, or None to run RC as switched) for the next step, as
+        :meth:`set` queues a value (thread-safe). Held off, the supervisor ramps RC out and clears
+        it; released, it ramps it in."""
+        with self._lock:
+            self._hold_request = (reason,)
 
     def _grid(self) -> np.ndarray:
         v = self._values
@@ -127,6 +137,11 @@ class Simulator(BlockStatus, SimulatorBase):
         self._co = self._coefficients()
 
     def _advance(self, n_steps: int) -> Traces:
+        with self._lock:
+            request, self._hold_request = self._hold_request, None
+        if request is not None and request[0] != self._rc_held_off:
+            self._rc_held_off = request[0]
+            self._co = self._coefficients()
         out = np.empty((n_steps, len(K.COLUMNS)))
         K.run(n_steps, self._co, self._st, self._buf, self._grid_rows, out)
         self._step_count += n_steps
