@@ -8,8 +8,9 @@ growth_rates``, of x and y at both bearings, the centre's shift and the tilt), s
 conical whirl is caught even where it hides under the cylindrical 1× response at the bearings.
 The coil currents are not judged: a growing rotor mode moves the rotor, while the currents' p-p
 after RC has converged is a few per cent of the PID-only value and beats by ±10 % (0.027–0.034 A
-over 2 s at 200 Hz), which over the judged 0.2 s reads as up to +0.49 /s of "growth". The repetitive controller runs only where its loop is stable at
-the set speed (``rc_guard.held_off``); the report's ``rc`` says whether it ran and why not.
+over 2 s at 200 Hz), which over the judged 0.2 s reads as up to +0.49 /s of "growth".
+The repetitive controller runs only where its loop is stable at the set speed
+(``rc_guard.held_off``); the report's ``rc`` says whether it ran and why not.
 
 run-up: from enable_at_s the speed ramps from runup_start_hz to runup_top_hz and back
 (runup_rate_hz_s); the repetitive delay is retuned every sample and its output faded in
@@ -49,7 +50,7 @@ def trend(tr: Traces, v: Mapping[str, Any]) -> dict:
     """The bearing's trend (``bearing.scenario.growth_rates``, ``judge``) over every coordinate of
     the rotor's motion (``figures.coordinates``) after enable_at_s: the fastest growth rate,
     whether it counts as growth, which coordinate it is, and the rate of each. An envelope below
-    :data:`ROUNDOFF_REL` of the largest of its kind counts as that floor."""
+    :data:`ROUNDOFF_REL` of the largest coordinate's counts as that floor."""
     co = coordinates(tr, v)
     names = list(co)
     co["t_s"] = tr["t_s"]
