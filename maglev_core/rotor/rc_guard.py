@@ -113,7 +113,7 @@ def _kept(v: Mapping[str, Any], decide: Callable[[], str | None]) -> str | None:
     if folder is None:
         return decide()
     items = sorted((k, x) for k, x in v.items() if k not in NOT_IN_BAND)
-    key = hashlib.sha256(json.dumps([_fingerprint(), items, float(v["speed_hz"])]).encode()).hexdigest()
+    key = hashlib.sha256(json.dumps([_fingerprint(), items, float(v["speed_hz"])], default=str).encode()).hexdigest()
     path = folder / f"{key}.json"
     try:
         return json.loads(path.read_text())["held_off"]
