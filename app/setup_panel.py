@@ -67,7 +67,7 @@ class SetupControls:
 def base_of(content: bytes) -> str | None:
     """The ``base`` a (valid) preset file names, if any."""
     try:
-        base = tomllib.loads(content.decode("utf-8")).get("base")
+        base = tomllib.loads(content.decode("utf-8-sig")).get("base")   # a BOM as the presets accept it
     except (tomllib.TOMLDecodeError, UnicodeDecodeError):
         return None
     return str(base) if base is not None else None

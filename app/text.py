@@ -18,8 +18,10 @@ from __future__ import annotations
 
 import re
 
-#: longest text from outside shown in a tab (characters)
-MAX_SHOWN_CHARS = 400
+from maglev_core.messages import MAX_MESSAGE_CHARS
+
+#: longest text from outside shown in a tab (characters): the CLI's limit for a message
+MAX_SHOWN_CHARS = MAX_MESSAGE_CHARS
 
 _PUNCT = re.compile(r"[!-/:-@\[-`{-~]")
 _LEAD = re.compile(r"^ +", re.M)

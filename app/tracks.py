@@ -26,7 +26,7 @@ from typing import Any, Callable
 
 from maglev_core.params import TRACK_STEPS, Param, ParamError
 
-from . import number_input
+from . import number_input, viser_private
 
 #: the label of a track slider (none: the number box above it carries the label)
 TRACK_LABEL = ""
@@ -133,14 +133,7 @@ class Track:
 
     def mark(self, bands: list | None) -> None:
         """Draw the stable ``bands`` on the track (sim thread)."""
-        self.slider._marks = _slider_marks(track_marks(self.p, bands))   # viser: the marks prop
-
-
-def _slider_marks(marks: tuple) -> tuple:
-    from viser import _messages
-
-    return tuple(_messages.GuiSliderMark(value=float(m[0]), label=m[1]) if isinstance(m, tuple)
-                 else _messages.GuiSliderMark(value=float(m), label=None) for m in marks)
+        viser_private.set_slider_marks(self.slider, track_marks(self.p, bands))
 
 
 __all__ = ["TRACK_CSS", "Track", "band_text", "track_check", "track_marks", "short"]

@@ -20,6 +20,8 @@ viser object). What it uses, all present in viser 1.1.x (:data:`TESTED`):
   ends one that does not read (``_background_event_loop``, the connection's transport);
 * an image handle's ``_data`` property (the encoded bytes its ``image`` setter writes):
   :func:`set_image_bytes` (app/orbit_chart.py encodes its own palette PNG);
+* a slider handle's ``_marks`` and ``viser._messages.GuiSliderMark``: :func:`set_slider_marks`
+  (app/tracks.py redraws the stable range on a track);
 * the one ``websockets.asyncio.server.serve`` call in ``viser.infra.WebsockServer``'s
   ``_background_worker``: :func:`serving` wraps it to add hooks (Origin/Host checks, message
   size, response headers; app/origin_guard.py says which).
@@ -49,11 +51,12 @@ from viser import infra as _infra
 TESTED = "1.1"
 
 #: the client message types the dashboard uses: GUI values, an uploaded setup, the camera
-#: (viser counts a tab as a client after its first camera message). Anything else a client
+#: (viser counts a tab as a client after its first camera message), the hotkeys' commands
+#: (Space, Backspace: app/panels.py). Anything else a client
 #: may send (share-URL requests, command palette, forms, button holds, scene clicks and
 #: pointers, transform controls, renders, local storage) is refused: app/message_gate.py.
 ALLOWED_MESSAGES = frozenset({"GuiUpdateMessage", "FileTransferStartUpload", "FileTransferPart",
-                              "ViewerCameraMessage"})
+                              "ViewerCameraMessage", "CommandTriggerMessage"})
 
 
 class UnsupportedViser(RuntimeError):
@@ -90,6 +93,9 @@ def check_library() -> None:
     props = _need(_messages, "GuiImageProps", "viser._messages")
     if "_data" not in typing.get_type_hints(props):
         raise _unsupported("GuiImageProps._data (an image handle's bytes)")
+    _need(_messages, "GuiSliderMark", "viser._messages")
+    if "_marks" not in typing.get_type_hints(_need(_messages, "GuiSliderProps", "viser._messages")):
+        raise _unsupported("GuiSliderProps._marks (a slider's marks)")
     worker = _need(_infra.WebsockServer, "_background_worker", "viser.infra.WebsockServer")
     try:
         source = inspect.getsource(worker)
@@ -181,6 +187,13 @@ def drop_upload(gui: Any, transfer_uuid: str) -> None:
 def set_image_bytes(handle: Any, data: bytes) -> None:
     """An image handle shows ``data`` (PNG bytes encoded by the caller)."""
     handle._data = data
+
+
+def set_slider_marks(handle: Any, marks: tuple) -> None:
+    """A slider's marks after it was made (``add_slider(marks=…)`` takes them only at creation):
+    ``marks`` as ``add_slider`` takes them, values or ``(value, label)`` pairs."""
+    handle._marks = tuple(_messages.GuiSliderMark(value=float(m[0]), label=m[1]) if isinstance(m, tuple)
+                          else _messages.GuiSliderMark(value=float(m), label=None) for m in marks)
 
 
 # -- incoming messages -----------------------------------------------------------------------

@@ -1,6 +1,12 @@
+import os
+import tempfile
 from importlib import metadata
 
 import pytest
+
+# the rotor's RC decisions are cached on disk (maglev_core/rotor/rc_guard.py): tests use a folder
+# of their own, never the user's ~/.cache (a subprocess inherits it)
+os.environ.setdefault("MAGLEV_CACHE_DIR", tempfile.mkdtemp(prefix="maglev-test-cache-"))
 
 from maglev_core.presets import load_preset
 

@@ -115,9 +115,9 @@ def test_share_url_request_is_refused_and_no_tunnel_is_built(tab):
 
 def test_message_types_the_page_does_not_use_are_refused(tab):
     server, dash, c = tab
-    send(c, type="CommandTriggerMessage", uuid="x")
+    # (CommandTriggerMessage is used since the hotkeys: Space / Backspace are viser commands)
     send(c, type="GuiButtonHoldMessage", uuid=viser_private.uuid_of(dash.controls.export), frequency=1000.0)
-    wait_note(c, "does not use CommandTriggerMessage")
+    wait_note(c, "does not use GuiButtonHoldMessage")
     assert wait_until(lambda: server.message_gate.refused["GuiButtonHoldMessage"] >= 1)
 
 
