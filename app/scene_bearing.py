@@ -35,7 +35,7 @@ class BearingFrame:
     ix_A: float
     iy_A: float
     spin_angle_rad: float
-    touchdown: bool
+    in_contact: bool     # within this frame's samples (view_base.Frame.touching), not "so far"
 
 
 class BearingScene:
@@ -125,7 +125,7 @@ class BearingScene:
             if self._last_colors.get(k) != c:   # send only what changed
                 handle.color = c
                 self._last_colors[k] = c
-        contact = f.touchdown or math.hypot(f.x_um, f.y_um) >= self.clearance_um
+        contact = f.in_contact or math.hypot(f.x_um, f.y_um) >= self.clearance_um
         if contact != self._last_contact:
             for h in self.backups:
                 h.color = colors.BACKUP_CONTACT if contact else colors.BACKUP_OK

@@ -48,7 +48,7 @@ class RotorFrame:
     y_b_um: float
     currents_A: tuple[float, float, float, float]   # A-x, A-y, B-x, B-y
     spin_angle_rad: float
-    touchdown: bool
+    in_contact: bool     # within this frame's samples (view_base.Frame.touching), not "so far"
 
 
 def _quat_mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -173,7 +173,7 @@ class RotorScene(BearingScene):
                 handle.color = col
                 self._last_colors[k] = col
         contacts = tuple(bool(np.hypot(*(c + t * z)) >= self.clearance_um) for z in self.z_backup_m)
-        if f.touchdown and not any(contacts):   # in contact within this frame's samples
+        if f.in_contact and not any(contacts):   # in contact within this frame's samples
             contacts = (True, True)
         if contacts != self._last_contacts:
             for h, on in zip(self.backups, contacts):

@@ -26,7 +26,7 @@ class TableFrame:
     roll_mrad: float
     pitch_mrad: float
     currents_A: tuple[float, float, float, float]
-    touchdown: bool
+    in_contact: bool     # within this frame's samples (view_base.Frame.touching), not "so far"
     pushing: bool
 
 
@@ -139,9 +139,9 @@ class TableScene:
         if self._last.get("push") != f.pushing:
             self.push_arrow.visible = f.pushing
             self._last["push"] = f.pushing
-        if self._last.get("touch") != f.touchdown:
-            self.plate.color = colors.BACKUP_CONTACT if f.touchdown else colors.TABLE_TOP
-            self._last["touch"] = f.touchdown
+        if self._last.get("touch") != f.in_contact:
+            self.plate.color = colors.BACKUP_CONTACT if f.in_contact else colors.TABLE_TOP
+            self._last["touch"] = f.in_contact
 
     def set_visible(self, visible: bool) -> None:
         self.frame.visible = visible

@@ -17,8 +17,22 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
+import numpy as np
+
 from .numbers import fmt
 from .panels import ParamControls
+
+#: the samples of about one published frame: what the scene's "in contact now" looks at
+FRAME_S = 1.0 / 30.0
+
+
+def contact_samples(w: dict) -> np.ndarray:
+    """Per sample, whether the machine touches its backup bearings or stops: the ``contact``
+    channel (bearing, rotor) or bit 0 of ``flags`` (table). The status's ``touchdown`` is
+    contact *so far* (set from the first contact until a reset); what the scene draws is this."""
+    if "contact" in w:
+        return np.asarray(w["contact"]) > 0
+    return (np.asarray(w.get("flags", ()), dtype=np.int64) & 1) == 1
 
 
 @dataclass
@@ -41,6 +55,11 @@ class Frame:
     dt: float       # its sample time [s]
     w: dict         # the newest max(plot window, the view's history) of every channel
     tw: dict        # the newest plot window of every channel (what the time plots draw)
+
+    def touching(self) -> bool:
+        """In contact within the newest frame's samples (:data:`FRAME_S`): a touchdown that is
+        over is drawn over (the rings turn grey again), a contact shorter than a frame still shows."""
+        return bool(np.any(contact_samples(self.w)[-max(1, int(round(FRAME_S / self.dt))):]))
 
 
 def _fmt(x: float, unit: str, digits: int = 3) -> str:
@@ -209,4 +228,4 @@ class MachineView:
             p.update(tw)
 
 
-__all__ = ["Frame", "MachineView", "Tabs", "ViewSettings"]
+__all__ = ["FRAME_S", "Frame", "contact_samples", "MachineView", "Tabs", "ViewSettings"]

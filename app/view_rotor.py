@@ -10,7 +10,6 @@ from __future__ import annotations
 
 from typing import Any
 
-import numpy as np
 import viser
 
 from maglev_core.bearing import params as BP
@@ -32,8 +31,6 @@ RUNUP_WHY = ("the run-up runs from the command line (maglev simulate xu2017-roto
 UNAVAILABLE = {**RP.NOT_RUN, **{p.name: RUNUP_WHY for p in RP.SPACE if p.group == RP.RUNUP},
                "rc_fade_s": RUNUP_WHY}
 COLORS = ("#1971c2", "#e8590c", "#2f9e44", "#9c36b5")
-#: each frame's contact flag: the samples of about one frame
-FRAME_S = 1.0 / 30.0
 
 
 class RotorView(MachineView):
@@ -89,10 +86,9 @@ class RotorView(MachineView):
             return
         w, tw = f.w, f.tw
         angle = self._spin(run.values["speed_hz"], float(w["t_s"][-1]))
-        n_frame = max(1, int(round(FRAME_S / f.dt)))
         self.scene.update(RotorFrame(*(float(w[k][-1]) for k in ("x_a_um", "y_a_um", "x_b_um", "y_b_um")),
                                      tuple(float(w[f"i_{c}_A"][-1]) for c in CHANNELS), angle,
-                                     bool(np.any(w["contact"][-n_frame:] > 0))))
+                                     f.touching()))
         self._plot(tw, settings)
         if self._frames % 3 == 0:
             for end, o in self.orbits.items():

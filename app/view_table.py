@@ -18,7 +18,7 @@ from .panels import Requests, action_buttons, group_folder, tour_in_controls
 from .plots import Series, TimePlot, TimePlotSpec
 from .scene_table import TableFrame, TableScene
 from .sim_thread import Run
-from .view_base import MachineView, Tabs, ViewSettings, _fmt
+from .view_base import MachineView, Tabs, ViewSettings, _fmt, contact_samples
 
 PUSH_SHOWN_S = 0.6          # wall seconds the push arrow stays visible
 
@@ -93,7 +93,7 @@ class TableView(MachineView):
         status = f.sim.status()
         self.scene.update(TableFrame(float(w["z_um"][-1]), float(w["roll_mrad"][-1]), float(w["pitch_mrad"][-1]),
                                      tuple(float(w[f"i{k}_A"][-1]) for k in range(1, 5)),
-                                     bool(status.get("touchdown")),
+                                     f.touching(),
                                      time.monotonic() - self._push_wall < PUSH_SHOWN_S))
         self._plot(w, settings)
         if self._frames % 6 == 0:
@@ -133,10 +133,10 @@ def since_until(t: Any, start: float, later: float | None) -> Any:
 
 
 def touching_now(w: dict) -> bool:
-    """Whether the newest sample is in contact with the stops (bit 0 of ``flags``; the
+    """Whether the newest sample is in contact with the stops (:func:`contact_samples`; the
     status's ``touchdown`` stays set from the first contact until a reset)."""
-    f = w.get("flags")
-    return f is not None and len(f) > 0 and int(f[-1]) & 1 == 1
+    c = contact_samples(w)
+    return c.size > 0 and bool(c[-1])
 
 
 def where_note(status: dict, step: tuple | None, touching: bool) -> str:

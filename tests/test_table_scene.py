@@ -35,7 +35,7 @@ def test_a_large_tilt_is_drawn_times_the_stated_factor_inside_the_gap():
         small, large = 0.002, 4.0           # mrad of roll: a step's leak, and a push at a corner
         for roll in (small, large):
             scene.update(TableFrame(z_um=0.0, roll_mrad=roll, pitch_mrad=0.0, currents_A=(0.0,) * 4,
-                                    touchdown=False, pushing=False))
+                                    in_contact=False, pushing=False))
             text = scene.factor_label.text
             stated = float(text.split("roll/pitch drawn ×")[1].split()[0].replace(",", ""))
             assert _angle(scene.body.wxyz) == pytest.approx(roll * 1e-3 * stated, rel=1e-9), text
