@@ -28,7 +28,15 @@ MIN_SPAN = 0.01  # smallest y range of a time plot whose channels' unit has no r
 SPAN_RESOLUTIONS = 100
 #: a channel key's unit suffix ("z_um", "ix_A") → the unit as RESOLUTION names it
 _UNIT_OF_SUFFIX = {"um": "µm", "urad": "µrad"}
-SHRINK_FRAMES = 15  # a time plot's y range shrinks at most twice a second
+SHRINK_FRAMES = 15  # a time plot's y range shrinks at most twice a second (frames, ~30/s)
+#: simulated seconds whose extremes a time plot's y range keeps: a change (RC switching on, a
+#: touchdown ending) is seen against the scale from before it for this long, then the range
+#: shrinks towards the newer data in steps (SHRINK_STEP)
+KEEP_S = 2.0
+#: the range shrinks only when the kept data's range is smaller than this fraction of it (hysteresis)
+SHRINK_BELOW = 0.8
+#: each shrink keeps at least this fraction of the tick span (a visible step, not a jump to the data)
+SHRINK_STEP = 0.4
 Y_AXIS_PX = 74  # room for the y tick labels ("-499.995", "-0.0015", "1.5e+3"): uPlot's default 50 px clips them, 62 px cut the heave chart's minus
 
 
@@ -149,6 +157,68 @@ def span_ticks(lo: float, hi: float, min_span: float) -> tuple[tuple[float, floa
     return (ticks[0] - room, ticks[-1] + room), ticks
 
 
+class YRange:
+    """The y range policy of every time plot: the range and ticks (:func:`span_ticks`, at least
+    ``min_span`` tall) of the data's extremes over the last :data:`KEEP_S` simulated seconds.
+
+    * grows at once when a frame's data leaves it;
+    * shrinks only when the kept extremes' range is below :data:`SHRINK_BELOW` of it, at most
+      every :data:`SHRINK_FRAMES` frames, and then by a step (to :data:`SHRINK_STEP` of the span,
+      rounded to ticks) towards it: after RC switches on, the ±0.2 A of the ripple before stays
+      on the axis for ``KEEP_S`` and the collapse shows, instead of the axis following the ripple
+      down to ±0.02 A (it looked unchanged); after a touchdown at −0.15 A the range comes back to the levitating current within a few steps,
+      instead of staying two thirds empty;
+    * a frame whose time is earlier than the last one (a reset) forgets the kept extremes."""
+
+    def __init__(self, min_span: float):
+        self.min_span = min_span
+        self.range: tuple[float, float] | None = None
+        self.ticks: tuple[float, ...] = ()
+        self._kept: list[tuple[float, float, float]] = []   # (t_s, lo, hi) per frame, oldest first
+        self._frames_since = 0
+
+    def _kept_extremes(self, lo: float, hi: float, t_s: float | None) -> tuple[float, float]:
+        if t_s is None:                     # no time: this frame alone
+            return lo, hi
+        if self._kept and t_s < self._kept[-1][0]:
+            self._kept.clear()
+        self._kept.append((t_s, lo, hi))
+        while self._kept[0][0] < t_s - KEEP_S:
+            self._kept.pop(0)
+        return min(k[1] for k in self._kept), max(k[2] for k in self._kept)
+
+    def _set(self, lo: float, hi: float) -> bool:
+        y_range, ticks = span_ticks(lo, hi, self.min_span)
+        y_range = (float(y_range[0]), float(y_range[1]))
+        self._frames_since = 0
+        if y_range == self.range:
+            return False
+        self.range, self.ticks = y_range, ticks
+        return True
+
+    def fit(self, lo: float, hi: float, t_s: float | None = None) -> bool:
+        """Take one frame's data range ``[lo, hi]`` at simulated time ``t_s``; whether the range changed."""
+        if not (math.isfinite(lo) and math.isfinite(hi)):
+            return False
+        k_lo, k_hi = self._kept_extremes(lo, hi, t_s)
+        self._frames_since += 1
+        cur = self.range
+        if cur is None or lo < cur[0] or hi > cur[1]:
+            return self._set(k_lo, k_hi)
+        target, ticks = span_ticks(k_lo, k_hi, self.min_span)
+        if (target[1] - target[0]) >= SHRINK_BELOW * (cur[1] - cur[0]) or self._frames_since < SHRINK_FRAMES:
+            return False
+        # a step towards the kept data: at least SHRINK_STEP of the current tick span, around the
+        # kept data's middle (span_ticks rounds it out); where that rounds back to the current
+        # ticks, all the way
+        mid, span = 0.5 * (k_lo + k_hi), SHRINK_STEP * (self.ticks[-1] - self.ticks[0])
+        lo_s, hi_s = min(k_lo, mid - span / 2), max(k_hi, mid + span / 2)
+        step = span_ticks(lo_s, hi_s, self.min_span)[1]
+        if (step[0], step[-1]) == (self.ticks[0], self.ticks[-1]):
+            return self._set(k_lo, k_hi)
+        return self._set(lo_s, hi_s)
+
+
 class Styled:
     """Normal / presentation look of a chart (``handle`` is a viser uPlot handle)."""
 
@@ -224,9 +294,9 @@ class TimePlot(Held):
         self.window_s = window_s
         self.y_range: tuple[float, float] | None = None
         self.ticks: tuple[float, ...] = ()          # the y axis' splits (with y_range)
-        self._frames_since_fit = 0
         self.series = tuple(s for s in spec.series if s.key in available)
         self.min_span = min_span(self.series)
+        self.policy = YRange(self.min_span)
         self.missing = tuple(s.key for s in spec.series if s.key not in available)
         self._last: tuple[np.ndarray, list[np.ndarray]] | None = None
         self.reference: tuple[np.ndarray, list[np.ndarray]] | None = None   # held ghost traces
@@ -270,23 +340,13 @@ class TimePlot(Held):
         step = self.ticks[1] - self.ticks[0] if len(self.ticks) > 1 else 1.0
         return _axes(big, splits=self.ticks, values=tuple(tick_label(v, step) for v in self.ticks))
 
-    def fit_y(self, lo: float, hi: float) -> None:
-        """Choose the y range and ticks (:func:`span_ticks`), at least ``min_span`` tall (from
-        the channels' resolution), kept while the data stays inside and fills more than a
-        third of it (sent only on change). uPlot's own auto range follows the data down to
+    def fit_y(self, lo: float, hi: float, t_s: float | None = None) -> None:
+        """Follow the data ``[lo, hi]`` of the frame at simulated time ``t_s`` with the chart's
+        :class:`YRange` (sent only on change). uPlot's own auto range follows the data down to
         1e-12 (a table at rest) and labels ticks with at most 3 decimals: every label read "0"."""
-        if not (math.isfinite(lo) and math.isfinite(hi)):
+        if not self.policy.fit(lo, hi, t_s):
             return
-        cur = self.y_range
-        self._frames_since_fit += 1
-        if cur is not None and cur[0] <= lo and hi <= cur[1]:
-            # inside: shrink only when the data fills less than a third, and at most every
-            # SHRINK_FRAMES frames (a new range rebuilds the chart in the page)
-            if (hi - lo) * 3 >= (cur[1] - cur[0]) - self.min_span or self._frames_since_fit < SHRINK_FRAMES:
-                return
-        self._frames_since_fit = 0
-        y_range, ticks = span_ticks(lo, hi, self.min_span)
-        self.y_range = (float(y_range[0]), float(y_range[1]))
+        self.y_range, ticks = self.policy.range, self.policy.ticks
         self.handle.scales = self._scales(self.window_s, self.y_range)
         if ticks != self.ticks:
             self.ticks = ticks
@@ -301,7 +361,7 @@ class TimePlot(Held):
         tx, ys = envelope(t - t[-1], [window[s.key] for s in self.series])
         self._last = (tx, ys)
         shown = ys + self._ghosts(tx)
-        self.fit_y(min(float(y.min()) for y in shown), max(float(y.max()) for y in shown))
+        self.fit_y(min(float(y.min()) for y in shown), max(float(y.max()) for y in shown), float(t[-1]))
         self.handle.data = (tx, *shown)
 
 

@@ -395,3 +395,39 @@ def test_time_plot_min_span_is_its_units_resolution_and_a_resting_signal_reads_f
         assert heave.y_range[1] - heave.y_range[0] >= 0.1 and "−500" in heave.handle.axes[1]["values"]
         dash.controls.system.value = "bearing"
         run_for(dash, 0.05)
+
+
+def test_y_range_keeps_the_recent_scale_then_shrinks_in_steps():
+    """Issue 22 point 4, the policy every time plot uses (plots.YRange): after the ripple
+    collapses (RC on) the old ±0.18 A stays on the axis for KEEP_S simulated seconds, then the
+    range shrinks in visible steps (not in one jump) to the new data; a touchdown's −0.15 A
+    leaves the axis the same way; a reset (time going back) forgets the kept extremes."""
+    y = plots.YRange(0.01)
+    t = [0.0]
+
+    def run(lo, hi, seconds):
+        seen = []
+        for _ in range(int(seconds * 30)):
+            t[0] += 1 / 30
+            y.fit(lo, hi, t[0])
+            seen.append((t[0], y.range))
+        return seen
+
+    run(-0.18, 0.18, 2.0)
+    wide = y.range
+    assert wide[0] < -0.18 and wide[1] > 0.18
+    after = run(-0.015, 0.015, 5.0)
+    assert all(r == wide for s, r in after if s < 2.0 + plots.KEEP_S - 0.05)     # the old scale, for KEEP_S
+    ranges = list(dict.fromkeys(r for _, r in after))
+    assert len(ranges) >= 3                                 # shrinking in steps, not one jump
+    assert all(b[1] - b[0] < a[1] - a[0] for a, b in zip(ranges, ranges[1:]))
+    assert ranges[-1][1] - ranges[-1][0] < 4 * 0.03        # in the end the ripple fills the chart
+    run(-0.15, -0.10, 0.5)                                  # a touchdown, then levitating again
+    assert y.range[0] < -0.15
+    run(-0.015, 0.015, plots.KEEP_S + 3.0)
+    assert y.range[0] > -0.05
+    t[0] = 0.0                                              # a reset
+    run(-0.15, 0.15, 0.1)
+    t[0] = 0.0
+    y.fit(-0.01, 0.01, 0.01)
+    assert y._kept == [(0.01, -0.01, 0.01)]
