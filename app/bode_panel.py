@@ -16,11 +16,21 @@ import numpy as np
 import viser
 import viser.uplot
 
+from maglev_core.analysis.common import ZONES
+
 from .labels import chip
 from .numbers import fmt
-from .plots import Styled, _axes, decade_axis
+from .plots import BIG_FONT_PX, HEADROOM, Styled, _axes, decade_axis
 
-ZONE_COLORS = ("#2b8a3e", "#f59f00", "#e8590c")      # limits A|B, B|C, C|D
+#: the zone limits A|B, B|C, C|D: green, amber, red; |S| blue, its peak purple (two oranges looked alike)
+ZONE_COLORS = ("#2b8a3e", "#f59f00", "#c92a2a")
+SENS_COLOR, PEAK_COLOR = "#1971c2", "#9c36b5"
+#: the |S| chart's y axis: ticks every 10 dB from −20 dB (ISO 14839-3 judges the peak; below −20 dB
+#: the low-frequency end leaves the chart) to 20 dB or the decade above the peak: the zone lines
+#: 2–2.5 dB apart are ≥ 10 px apart in its taller chart (SENS_ASPECT), labelled on its right axis
+SENS_STEP_DB, SENS_FLOOR_DB, SENS_TOP_DB = 10.0, -20.0, 20.0
+SENS_ASPECT = 1.0
+ZONE_AXIS_PX = 62
 ZONE_CHIP = {"A": "green", "B": "green", "C": "yellow", "D": "red"}
 #: the phase chart: (−360°, 0°] with room above and below, so the end ticks are not cut
 PHASE_RANGE = (-405.0, 45.0)   # 20° cut the top "0" in presentation mode's flat chart
@@ -38,19 +48,34 @@ class BodeChart(Styled):
     fixed to ``y_range`` with ticks ``y_ticks``."""
 
     def __init__(self, gui: viser.GuiApi, title: str, *series: viser.uplot.Series, y_range: tuple | None = None,
-                 y_ticks: tuple = ()):
+                 y_ticks: tuple = (), right: tuple = (), aspect: float | None = None):
         self.y_range, self.y_ticks, self.decades = y_range, y_ticks, DECADES_HZ
+        self.right = right            # ((value, label), ...): labels on a right-hand axis, at those values
+        self.normal_aspect = aspect
         self.handle = gui.add_uplot(
             data=(np.array([1.0, 10.0]), *[np.zeros(2)] * len(series)),
             series=(viser.uplot.Series(label="f [Hz]"), *series), title=title,
-            scales=self._scales(), aspect=1.9, axes=self.axes_for(False), legend=viser.uplot.Legend(show=True))
+            scales=self._scales(), aspect=aspect or 1.9, axes=self.axes_for(False), legend=viser.uplot.Legend(show=True))
 
     def _scales(self) -> dict:
         y = viser.uplot.Scale(auto=True) if self.y_range is None else viser.uplot.Scale(auto=False, range=self.y_range)
         return {"x": viser.uplot.Scale(time=False, distr=3, auto=False, range=self.decades), "y": y}
 
     def axes_for(self, big: bool) -> tuple:
-        return _axes(big, x=decade_axis(*self.decades), **({"splits": self.y_ticks} if self.y_ticks else {}))
+        axes = _axes(big, x=decade_axis(*self.decades), **({"splits": self.y_ticks} if self.y_ticks else {}))
+        if not self.right:
+            return axes
+        font = f"{BIG_FONT_PX if big else 12}px sans-serif"
+        return (*axes, viser.uplot.Axis(side=1, scale="y", size=ZONE_AXIS_PX * (1.3 if big else 1.0), font=font,
+                                        splits=tuple(v for v, _ in self.right),
+                                        values=tuple(t for _, t in self.right), grid={"show": False}))
+
+    def set_y(self, y_range: tuple, y_ticks: tuple) -> None:
+        """A fixed y range and ticks (sent only on change)."""
+        if (y_range, y_ticks) != (self.y_range, self.y_ticks):
+            self.y_range, self.y_ticks = y_range, y_ticks
+            self.handle.scales = self._scales()
+            self.handle.axes = self.axes_for(self._big)
 
     def set_data(self, data: tuple) -> None:
         """New curves; the x range (and its decade ticks) follows their first and last frequency."""
@@ -61,6 +86,17 @@ class BodeChart(Styled):
             self.handle.scales = self._scales()
             self.handle.axes = self.axes_for(self._big)
         self.handle.data = data
+
+
+def sens_axis(peak_db: float) -> tuple[tuple[float, float], tuple[float, ...]]:
+    """The |S| chart's y range and ticks: every 10 dB from −20 dB to 20 dB, or higher to keep the
+    peak (and its marker) 2 dB below the top tick; HEADROOM of the range beyond the end ticks."""
+    top = SENS_TOP_DB
+    if math.isfinite(peak_db):
+        top = max(top, SENS_STEP_DB * math.ceil((peak_db + 2.0) / SENS_STEP_DB))
+    ticks = tuple(float(v) for v in np.arange(SENS_FLOOR_DB, top + 1e-9, SENS_STEP_DB))
+    room = HEADROOM * (top - SENS_FLOOR_DB)
+    return (SENS_FLOOR_DB - room, top + room), ticks
 
 
 def _line(label: str, color: str, width: float = 1.5) -> viser.uplot.Series:
@@ -118,12 +154,14 @@ class BodePanel:
             self.phase = BodeChart(gui, "Open loop phase ∠L(jω)",
                                 _line("∠L [deg]", "#9c36b5"), _guide("−180°"), _marker("phase margin", "#c92a2a"),
                                 y_range=PHASE_RANGE, y_ticks=PHASE_TICKS)
+            limits = [(f"{a}|{b}", lim) for (a, lim), b in zip(ZONES, "BCD")]
             self.sens = BodeChart(gui, "Sensitivity |S(jω)| with ISO 14839-3 zone limits",
-                               _line("|S| [dB]", "#d9480f", 1.8),
-                               *[_guide(f"zone {a}|{b} {lim:g} dB", c, 1.2, (6.0, 4.0))
-                                 for (a, b), lim, c in zip((("A", "B"), ("B", "C"), ("C", "D")), (9.5, 12.0, 14.0),
-                                                           ZONE_COLORS)],
-                               _marker("peak", "#c92a2a"))
+                                  _line("|S| [dB]", SENS_COLOR, 1.8),
+                                  *[_guide(f"zone {name} {lim:g} dB", c, 1.4, (6.0, 4.0))
+                                    for (name, lim), c in zip(limits, ZONE_COLORS)],
+                                  _marker("peak", PEAK_COLOR),
+                                  y_range=sens_axis(math.nan)[0], y_ticks=sens_axis(math.nan)[1],
+                                  right=tuple((lim, f"{name} {lim:g}") for name, lim in limits), aspect=SENS_ASPECT)
         self.charts = [self.mag, self.phase, self.sens]
 
     def update(self) -> bool:
@@ -151,6 +189,7 @@ class BodePanel:
             g_up, g_lo, pm, peak = (np.full_like(g_up, np.nan),) * 3 + (np.full_like(peak, np.nan),)
         self.mag.set_data((fx, mag, np.zeros_like(fx), g_up, g_lo))
         self.phase.set_data((fx, phase, np.full_like(fx, -180.0), pm))
+        self.sens.set_y(*sens_axis(float(np.nanmax(sens))))
         self.sens.set_data((fs, sens, *[np.full_like(fs, lim) for lim in d["zones_db"]], peak))
         zone = m["iso_zone"]
         head = (f"**{d['loop']}**, sampled as the kernel runs, loop broken at the amplifier input "

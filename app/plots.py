@@ -224,13 +224,14 @@ class Styled:
 
     handle: object
     _big = False      # the look (axes_for) its later rescales keep
+    normal_aspect: float | None = None   # its normal-look aspect, when not presentation.NORMAL_ASPECT
 
     def style(self, big: bool) -> None:
         from .presentation import NORMAL_ASPECT, PRESENT_ASPECT  # noqa: PLC0415 - no cycle at import
 
         self._big = big
         self.handle.axes = self.axes_for(big)
-        self.handle.aspect = PRESENT_ASPECT if big else NORMAL_ASPECT
+        self.handle.aspect = PRESENT_ASPECT if big else (self.normal_aspect or NORMAL_ASPECT)
 
     def axes_for(self, big: bool) -> tuple:
         """The chart's axes in the normal (``big`` False) or presentation look."""

@@ -138,7 +138,7 @@ def test_bode_frequency_axis_ticks_only_decades_in_both_looks():
         for big in (False, True):
             panel.style(big)
             for c in panel.charts:
-                x, y = c.handle.axes
+                x, y = c.handle.axes[:2]    # (the |S| chart has a third: its zone labels)
                 assert x["splits"] == tuple(10.0 ** k for k in range(0, k1 + 1))
                 assert x["values"][0] == "1" and "" not in x["values"]
                 assert {k: x[k] for k in ("splits", "values")} == decade_axis(1.0, 10.0 ** k1)
@@ -147,3 +147,15 @@ def test_bode_frequency_axis_ticks_only_decades_in_both_looks():
             assert panel.phase.handle.axes[1]["splits"] == (-360.0, -270.0, -180.0, -90.0, 0.0)
     finally:
         server.stop()
+
+
+def test_sensitivity_axis_10_db_ticks_from_minus_20_and_room_above_the_peak():
+    """Issue 22 point 6: the |S| chart's fixed ticks (every 10 dB, one between 0 and 20 dB) and
+    its top 2 dB above the peak at least (the peak's dot is not drawn over the title)."""
+    from app.bode_panel import sens_axis
+
+    (lo, hi), ticks = sens_axis(13.2)
+    assert ticks == (-20.0, -10.0, 0.0, 10.0, 20.0) and lo < -20.0 and hi > 20.0
+    (lo, hi), ticks = sens_axis(19.0)
+    assert ticks[-1] == 30.0 and hi > 30.0
+    assert sens_axis(float("nan"))[1][-1] == 20.0

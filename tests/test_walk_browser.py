@@ -138,3 +138,90 @@ def test_coil_current_axis_keeps_the_scale_from_before_rc_then_comes_back(live, 
         return len(back["s"]) > 20 and swing(back["s"]) < 0.08 and (back["f"] or 0) > 0.3
 
     assert wait_until(axis_back_at_the_data, dt=0.2), back
+
+
+CHART_JS = """(title) => {
+  const c = [...document.querySelectorAll('.uplot')].find(
+      e => e.querySelector('.u-title') && e.querySelector('.u-title').textContent === title);
+  if (!c) return null;
+  const box = e => { const r = e.getBoundingClientRect(); return {x: r.left, y: r.top, width: r.width, height: r.height}; };
+  const markers = [...c.querySelectorAll('.u-series')].slice(1).map(s => {
+      const m = s.querySelector('.u-marker'); return m ? getComputedStyle(m).borderColor : null; });
+  return {chart: box(c), over: box(c.querySelector('.u-over')), title: box(c.querySelector('.u-title')), markers};
+}"""
+
+
+def _rgb(css: str) -> tuple[int, int, int]:
+    return tuple(int(float(v)) for v in css[css.index("(") + 1:css.index(")")].split(",")[:3])
+
+
+def chart_shot(pg, title: str):
+    """A chart's boxes and legend colours (CHART_JS) and a screenshot of it (RGB, chart pixels)."""
+    from PIL import Image
+
+    info = pg.evaluate(CHART_JS, title)
+    if info is None or info["over"]["height"] < 20:
+        return None, None
+    shot = pg.screenshot(clip=info["chart"])
+    return info, np.asarray(Image.open(io.BytesIO(shot)).convert("RGB")).astype(int)
+
+
+def _rows_of(a: np.ndarray, rgb, x0: int, x1: int, y0: int, y1: int, min_px: int = 8) -> np.ndarray:
+    near = (np.abs(a[y0:y1, x0:x1] - np.array(rgb)).sum(axis=2) < 50).sum(axis=1)
+    return y0 + np.flatnonzero(near >= min_px)
+
+
+def test_sensitivity_chart_zone_lines_apart_labelled_ticked_and_distinct(live, page):
+    """Point 6: in the Bode / ISO tab the |S| chart's ISO 14839-3 lines (9.5 / 12 / 14 dB) are
+    ≥ 10 px apart and each has a label beside it on the chart (right of the plot), the left axis
+    has a label at 10 dB (between 0 and 20), the legend's colours differ, and nothing of a series
+    is drawn over the title (main: lines 3–4 px apart at the top edge, no labels, ticks −20/0,
+    |S| and zone C|D both orange)."""
+    from app.bode_panel import ZONE_COLORS
+    from maglev_core.analysis.common import ZONES
+
+    server, dash = live
+    dash.sim.command("paper_values")
+    page.get_by_role("tab", name="Bode / ISO").click()
+    page.get_by_text("ISO 14839-3:").first.wait_for()
+    title = "Sensitivity |S(jω)| with ISO 14839-3 zone limits"
+    page.get_by_text(title).first.scroll_into_view_if_needed()
+    got = {}
+
+    def lines_drawn() -> bool:
+        info, a = chart_shot(page, title)
+        if info is None:
+            return False
+        ox = int(info["over"]["x"] - info["chart"]["x"])
+        oy = int(info["over"]["y"] - info["chart"]["y"])
+        ow, oh = int(info["over"]["width"]), int(info["over"]["height"])
+        rows = [_rows_of(a, tuple(int(c[k:k + 2], 16) for k in (1, 3, 5)), ox, ox + ow, oy, oy + oh)
+                for c in ZONE_COLORS]
+        got.update(info=info, a=a, rows=rows, o=(ox, oy, ow, oh))
+        return all(r.size for r in rows)
+
+    assert wait_until(lines_drawn, dt=0.3), got.get("info")
+    info, a, (ox, oy, ow, oh) = got["info"], got["a"], got["o"]
+    y = [float(np.median(r)) for r in got["rows"]]            # A|B 9.5, B|C 12, C|D 14 dB
+    assert y[0] > y[1] > y[2], y                               # higher dB higher up
+    assert min(y[0] - y[1], y[1] - y[2]) >= 10.0, f"zone lines {y} px: closer than 10 px"
+
+    def dark_rows(x0: int, x1: int) -> np.ndarray:
+        return np.flatnonzero((a[:, x0:x1].sum(axis=2) < 300).sum(axis=1) >= 2)
+
+    right = dark_rows(ox + ow + 6, a.shape[1])                 # text right of the plot
+    for yk, (zone, lim) in zip(y, ZONES):
+        assert np.any(np.abs(right - yk) <= 5), f"no label beside the {lim} dB line (zone {zone}'s limit)"
+    px_per_db = (y[0] - y[2]) / (ZONES[2][1] - ZONES[0][1])
+    y10 = y[0] + (ZONES[0][1] - 10.0) * px_per_db              # where 10 dB is on the plot
+    left = dark_rows(0, ox - 10)                               # the left axis' numbers
+    assert np.any(np.abs(left - y10) <= 4), "no tick label at 10 dB between 0 and 20 dB"
+    colors = [_rgb(m) for m in info["markers"] if m]
+    assert len(colors) >= 4
+    for i in range(len(colors)):
+        for j in range(i + 1, len(colors)):
+            assert sum(abs(p - q) for p, q in zip(colors[i], colors[j])) >= 80, (i, j, colors)
+    top = int(info["title"]["y"] - info["chart"]["y"])
+    band = a[max(0, top - 2):oy]                                # the title and the space down to the plot
+    for c in set(colors):
+        assert int((np.abs(band - np.array(c)).sum(axis=2) < 40).sum()) == 0, f"a dot of {c} over the plot"
