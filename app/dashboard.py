@@ -111,7 +111,7 @@ class Dashboard:
                                           self.presets.current[first.system], self.requests, exaggeration=20.0)
         self.setup = SetupControls(gui, self.requests, systems=tuple(systems))
         # the plots in their own panel (widened in presentation mode); its second tab: Bode / ISO
-        self.plot_panel, plots_tab, self.bode_tab = build_plot_panel(server)
+        self.plot_panel, plots_tab, self.bode_tab, self.map_tab = build_plot_panel(server)
         self.presentation = Presentation.build(server, self.plot_panel, plots_tab, self.requests, present,
                                                self.head.dark)
         with plots_tab:    # compare runs: hold / clear a reference (above the figures and charts)
@@ -131,7 +131,7 @@ class Dashboard:
         if self.bode is not None:
             self.presentation.register([self.bode], [])
         #: a 25 × 25 map of two parameters around the current values (issue 13), in its own
-        #: process; built with the bearing's view
+        #: process and its own tab of the plots panel; built with the bearing's view
         self.map: MapPanel | None = None
         self.machine_view(first.system)
         if present:
@@ -275,7 +275,7 @@ class Dashboard:
             self.payload_note = PayloadNote(self.server.gui, group_folder(view.controls, TP_MISMATCH),
                                             view.controls.handles["payload_kg"])
         if name == "bearing":
-            self.map = MapPanel(self.server.gui, self._tabs.controls, self.views)
+            self.map = MapPanel(self.server.gui, self.map_tab, self.views)
         return view
 
     def _show_system(self, name: str) -> None:

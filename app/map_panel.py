@@ -1,19 +1,23 @@
-"""The "parameter map" folder: a 25 × 25 map of two parameters around the current values.
+"""The "parameter map" tab of the plots panel: a 25 × 25 map of two parameters around the current values.
 
 Pick two parameters (x, y), a span and the metric; **compute map** runs the 625 scenario
 runs in worker processes (:class:`MapWorker`: the sweep engine's local pool, two spawned
 processes, so neither the sim thread nor the dashboard process does the work). Each point is
 ``maglev simulate`` exactly (:mod:`maglev_core.sweep.live_map`): its colour is the simulated
 metric where the point is stable, red where the linear analysis says unstable, black where
-the simulation touched down, orange where it grew or clipped otherwise. The current point
-(a ring) moves as the sliders move; the best point (lowest metric stable both ways) has a
-white frame. **go to the best point** / **go to point (i, j)** set the values through the
+the simulation touched down, orange where it grew or clipped otherwise (those not in the colour
+scale, whose range is robust: :meth:`~maglev_core.sweep.live_map.MapResult.colour_range`). The
+current point (a ring) moves as the sliders move; the best point (lower than the current
+values' by more than the metric's noise, stable both ways: ``MapResult.best``) has a white
+frame. The grid's values are rounded to the parameters' resolution, so the inputs show 604,
+not 604.1666666666666. **go to the best point** / **go to point (i, j)** set the values through the
 parameter inputs themselves (assigning an input's value runs the callback a user's input
 runs: the same validation and the same request to the simulation).
 
 Callbacks only set flags; :meth:`MapPanel.update` (the sim thread, at its publish) starts
-computations, draws and writes every handle. The image is composed with NumPy (no
-matplotlib in the dashboard process).
+computations, draws and writes every handle. The picture (axes, ticks, colour bar) is drawn by
+matplotlib in the map process (:func:`maglev_core.sweep.heatmap.live_image`), the ring on a
+copy here with NumPy (no matplotlib in the dashboard process).
 """
 
 from __future__ import annotations
@@ -26,76 +30,42 @@ from typing import Any
 import numpy as np
 
 from maglev_core.params import ParamError
-from maglev_core.sweep import live_map
+from maglev_core.sweep import heatmap, live_map
 
 from . import number_input
 from .numbers import fmt
 
-CELL_PX = 12
-#: colours (RGB) of the point classes, and the metric's colour scale (viridis' ends and middle)
-RED, BLACK, ORANGE, WHITE = (224, 49, 49), (33, 37, 41), (247, 103, 7), (255, 255, 255)
-SCALE = np.array([(68, 1, 84), (59, 82, 139), (33, 145, 140), (94, 201, 98), (253, 231, 37)], float)
+#: the ring of the current values (px) and its colours: white inside the map, orange outside
+RING_PX = 8
+WHITE, ORANGE = (255, 255, 255), heatmap.GREW_RGB
 #: the x / y parameters offered (numeric, live or not: the map runs each point from a reset)
 DEFAULT_AXES = {"bearing": ("kg", "krc")}
 
 
-def colour_scale(t: np.ndarray) -> np.ndarray:
-    """t in [0, 1] → RGB (piecewise linear through :data:`SCALE`)."""
-    t = np.clip(t, 0.0, 1.0) * (len(SCALE) - 1)
-    k = np.minimum(t.astype(int), len(SCALE) - 2)
-    f = (t - k)[..., None]
-    return SCALE[k] * (1 - f) + SCALE[k + 1] * f
-
-
-def cell_colours(res: live_map.MapResult) -> tuple[np.ndarray, tuple[float, float] | None]:
-    """RGB per grid point ``[j, i]`` and the metric's (min, max) over the stable points."""
-    ok = res.linear_stable & res.sim_stable & np.isfinite(res.value)
-    rgb = np.zeros((*res.shape, 3))
-    rng = None
-    if ok.any():
-        lo, hi = float(np.min(res.value[ok])), float(np.max(res.value[ok]))
-        rng = (lo, hi)
-        t = (res.value - lo) / (hi - lo) if hi > lo else np.zeros(res.shape)
-        rgb[ok] = colour_scale(np.nan_to_num(t))[ok]
-    rgb[~ok] = ORANGE
-    rgb[res.touchdown] = BLACK
-    rgb[~res.linear_stable] = RED
-    return rgb, rng
-
-
-def position_px(res: live_map.MapResult, x: float, y: float) -> tuple[float, float, bool]:
-    """Pixel (column, row) of the values (x, y) in the image, and whether they are inside the map."""
-    nx, ny = len(res.xs), len(res.ys)
+def position_px(res: live_map.MapResult, where: tuple, x: float, y: float) -> tuple[float, float, bool]:
+    """Pixel (column, row) of the values (x, y) in the picture whose grid is ``where``
+    (:func:`maglev_core.sweep.heatmap.live_image`), and whether they are inside the map."""
+    c0, c1, r0, r1 = where
     fx = (x - res.xs[0]) / (res.xs[-1] - res.xs[0]) if res.xs[-1] != res.xs[0] else 0.5
     fy = (y - res.ys[0]) / (res.ys[-1] - res.ys[0]) if res.ys[-1] != res.ys[0] else 0.5
     inside = 0.0 <= fx <= 1.0 and 0.0 <= fy <= 1.0
     fx, fy = min(max(fx, 0.0), 1.0), min(max(fy, 0.0), 1.0)
-    col = (fx * (nx - 1) + 0.5) * CELL_PX
-    row = ((1.0 - fy) * (ny - 1) + 0.5) * CELL_PX      # y grows upwards
-    return col, row, inside
+    return c0 + fx * (c1 - c0), r0 + fy * (r1 - r0), inside
 
 
-def render(res: live_map.MapResult, current: tuple[float, float] | None) -> np.ndarray:
-    """The map as an RGB image (uint8): cells, the best point's frame, the current point's ring."""
-    rgb, _ = cell_colours(res)
-    img = np.repeat(np.repeat(rgb[::-1], CELL_PX, axis=0), CELL_PX, axis=1)   # row 0 = highest y
-    img[::CELL_PX, :] = img[::CELL_PX, :] * 0.85           # faint grid lines
-    img[:, ::CELL_PX] = img[:, ::CELL_PX] * 0.85
-    best = res.best()
-    if best is not None:
-        i, j = best
-        r0, c0 = (len(res.ys) - 1 - j) * CELL_PX, i * CELL_PX
-        img[r0:r0 + CELL_PX, [c0, c0 + 1, c0 + CELL_PX - 2, c0 + CELL_PX - 1]] = WHITE
-        img[[r0, r0 + 1, r0 + CELL_PX - 2, r0 + CELL_PX - 1], c0:c0 + CELL_PX] = WHITE
+def render(res: live_map.MapResult, picture: tuple, current: tuple[float, float] | None) -> np.ndarray:
+    """The map's picture (axes, colour bar, classes, best frame: drawn in the map process) with
+    the current values' ring painted on a copy."""
+    img, where = picture
+    img = img.copy()
     if current is not None:
-        col, row, inside = position_px(res, *current)
+        col, row, inside = position_px(res, where, *current)
         rr, cc = np.mgrid[0:img.shape[0], 0:img.shape[1]]
         d = np.hypot(rr + 0.5 - row, cc + 0.5 - col)
-        radius = 0.75 * CELL_PX
-        img[(d >= radius - 1.5) & (d <= radius + 1.5)] = (0, 0, 0)
-        img[(d >= radius - 0.7) & (d <= radius + 0.7)] = WHITE if inside else ORANGE
+        img[(d >= RING_PX - 1.5) & (d <= RING_PX + 1.5)] = (0, 0, 0)
+        img[(d >= RING_PX - 0.7) & (d <= RING_PX + 0.7)] = WHITE if inside else ORANGE
         img[d <= 1.5] = (0, 0, 0)
-    return np.clip(img, 0, 255).astype(np.uint8)
+    return img
 
 
 class MapWorker:
@@ -113,13 +83,15 @@ class MapWorker:
         self._backend = None
         self.state = "idle"                 # idle | starting | computing
         self.result: live_map.MapResult | None = None
+        self.picture: tuple | None = None    # the result's picture and its grid (heatmap.live_image)
         self.error: str | None = None
         self.serial = 0                     # bumps on every finished result (or error)
         self.seconds: float | None = None   # request -> result, this process's view
         self.started_s: float | None = None  # how long starting the worker process took
 
     def request(self, *args) -> None:
-        """(system, values, x_name, xs, y_name, ys, metric): compute this map next."""
+        """(system, values, x_name, xs, y_name, ys, metric, (x label, y label, metric label)):
+        compute this map next, and draw it (in the map process too)."""
         with self._lock:
             self._pending = (time.monotonic(), args)
             if self._thread is None:
@@ -152,14 +124,14 @@ class MapWorker:
                 continue
             with self._lock:
                 if res is not None:
-                    self.result, self.error, self.seconds = res, None, time.monotonic() - t0
+                    (self.result, self.picture), self.error, self.seconds = res, None, time.monotonic() - t0
                     self.serial += 1
                 self.state = "idle"
 
-    def _compute(self, args) -> live_map.MapResult | None:
+    def _compute(self, args) -> tuple | None:
         from maglev_core.sweep.backends import LocalBackend
 
-        system, values, x_name, xs, y_name, ys, metric = args
+        system, values, x_name, xs, y_name, ys, metric, labels = args
         if self._backend is None:
             self.state = "starting"
             t = time.monotonic()
@@ -171,21 +143,26 @@ class MapWorker:
         chunks = np.array_split(np.asarray(ys, float), self.workers)
         futures = [self._backend.submit(live_map.compute, system, values, x_name, xs, y_name, c, metric)
                    for c in chunks if len(c)]
-        parts = []
-        for f in futures:
-            while True:
-                if self._stop.is_set():
-                    return None
-                try:
-                    parts.append(f.result(timeout=0.1))
-                    break
-                except TimeoutError:
-                    continue
+        parts = [self._wait(f) for f in futures]
+        if any(p is None for p in parts):
+            return None
         first = parts[0]
         cat = {k: np.concatenate([getattr(p, k) for p in parts], axis=0)
                for k in ("value", "linear_stable", "sim_stable", "touchdown")}
-        return live_map.MapResult(system, x_name, y_name, first.xs, np.asarray(ys, float), metric, **cat,
-                                  base=first.base, elapsed_s=max(p.elapsed_s for p in parts))
+        res = live_map.MapResult(system, x_name, y_name, first.xs, np.asarray(ys, float), metric, **cat,
+                                 base=first.base, elapsed_s=max(p.elapsed_s for p in parts), around=first.around)
+        picture = self._wait(self._backend.submit(heatmap.live_image, res, *labels))   # matplotlib: not here
+        return None if picture is None else (res, picture)
+
+    def _wait(self, future) -> Any:
+        """A future's result, polled so a stop is noticed (None after a stop)."""
+        while True:
+            if self._stop.is_set():
+                return None
+            try:
+                return future.result(timeout=0.1)
+            except TimeoutError:
+                continue
 
     def stop(self) -> None:
         self._stop.set()
@@ -213,7 +190,7 @@ class MapPanel:
         self._metric_of = {label: path for path, label in live_map.METRICS[system].items()}
         labels = list(self._name_of)
         with tab:
-            self.folder = gui.add_folder("parameter map", expand_by_default=False, order=order)
+            self.folder = gui.add_folder("parameter map", expand_by_default=True, order=order)
             with self.folder:
                 self.x = gui.add_dropdown("x", labels, initial_value=self.space[x0].label,
                                           hint="parameter along the map's x axis")
@@ -226,7 +203,7 @@ class MapPanel:
                                                hint="the simulated metric shown at stable points (lower is better)")
                 self.compute_button = gui.add_button("compute map")
                 self.text = gui.add_markdown("*no map yet: choose x and y and press **compute map***")
-                self.image = gui.add_image(np.full((2 * CELL_PX, 2 * CELL_PX, 3), 240, np.uint8), format="png")
+                self.image = gui.add_image(np.full((40, 40, 3), 240, np.uint8), format="png")
                 self.best_button = gui.add_button("go to the best point", disabled=True)
                 n = live_map.DEFAULT_N
                 self.i = gui.add_slider("i (x index)", 0, n - 1, 1, n // 2, hint="column of the map, 0 = lowest x")
@@ -256,18 +233,18 @@ class MapPanel:
             self._want_compute = False
             self._start(values)
         goto, self._want_goto = self._want_goto, None
-        res = self.worker.result
+        with self.worker._lock:
+            res, picture, serial = self.worker.result, self.worker.picture, self.worker.serial
         if goto is not None and res is not None:
             self._goto(res, goto)
-        serial = self.worker.serial
         current = None if res is None else (float(values[res.x_name]), float(values[res.y_name]))
         if res is not None and (serial != self._shown_serial or current != self._shown_current):
-            self.image.image = render(res, current)
+            self.image.image = render(res, picture, current)
             self.best_button.disabled = res.best() is None
             self.goto_button.disabled = False
             self._shown_current = current
         self._shown_serial = serial
-        text = self._status(res, current)
+        text = self._status(res, current, picture)
         if text != self.text.content:
             self.text.content = text
 
@@ -288,13 +265,14 @@ class MapPanel:
             self._say = str(exc)
             return
         self._say = None
-        self.worker.request(self.system, dict(values), x, xs, y, ys, metric)
+        self.worker.request(self.system, dict(values), x, xs, y, ys, metric,
+                            (self.space[x].label, self.space[y].label, self.metric.value))
 
     def _goto(self, res: live_map.MapResult, goto: Any) -> None:
         if goto == "best":
             ij = res.best()
             if ij is None:
-                self._say = "no point of this map is stable both ways"
+                self._say = self._no_best(res)
                 return
         else:
             ij = (int(goto[0]), int(goto[1]))
@@ -309,7 +287,7 @@ class MapPanel:
             h = controls.handles[name]
             h.value = number_input.shown(value) if name in controls.text_numbers else value
 
-    def _status(self, res: live_map.MapResult | None, current: tuple | None) -> str:
+    def _status(self, res: live_map.MapResult | None, current: tuple | None, picture: tuple | None) -> str:
         w = self.worker
         lines = []
         if self._say:
@@ -322,25 +300,37 @@ class MapPanel:
             lines.append(f"map failed: `{w.error}`")
         if res is None:
             return "\n\n".join(lines) or "*no map yet: choose x and y and press **compute map***"
-        _, rng = cell_colours(res)
+        rng = res.colour_range()
         n = res.value.size
         xl, yl = self._sym(res.x_name), self._sym(res.y_name)
         lines.append(f"**{yl}** ↑ {res.ys[0]:g} … {res.ys[-1]:g} over **{xl}** → "
                      f"{res.xs[0]:g} … {res.xs[-1]:g}; {n} runs in {res.elapsed_s:.1f} s in the map process"
                      + (f" ({w.seconds:.1f} s from the request)" if w.seconds is not None else ""))
-        scale = (f"{fmt(rng[0], '', 4)} (dark) … {fmt(rng[1], '', 4)} (yellow)" if rng else "no stable point")
-        lines.append(f"colour: {live_map.METRICS[self.system][res.metric]}, {scale}; red: linear analysis unstable; black: touched down; "
-                     f"orange: grew or clipped in the simulation; ring: the current values; white frame: best point")
+        scale = (f"{fmt(rng[0], '', 4)} … {fmt(rng[1], '', 4)} on the colour bar (the stable points up to their "
+                 f"{live_map.SCALE_QUANTILE:.0%} quantile; above: its top colour)" if rng else "no stable point")
+        lines.append(f"colour: {live_map.METRICS[self.system][res.metric]}, {scale}; ring: the current values")
         best = res.best()
         if best is not None:
             i, j = best
-            lines.append(f"best point ({i}, {j}): {xl} = {res.xs[i]:g}, {yl} = {res.ys[j]:g}, "
-                         f"{fmt(res.value[j, i], '', 4)}")
-        if current is not None:
-            _, _, inside = position_px(res, *current)
+            ref = res.reference()
+            than = (f", against {fmt(res.value[ref[1], ref[0]], '', 4)} at the current values"
+                    if ref is not None and res.ok[ref[1], ref[0]] else "")
+            lines.append(f"best point ({i}, {j}, white frame): {xl} = {res.xs[i]:g}, {yl} = {res.ys[j]:g}, "
+                         f"{fmt(res.value[j, i], '', 4)}{than}")
+        else:
+            lines.append(self._no_best(res))
+        if current is not None and picture is not None:
+            _, _, inside = position_px(res, picture[1], *current)
             if not inside:
                 lines.append("the current values are outside this map (ring at the edge, orange)")
         return "\n\n".join(lines)
+
+    @staticmethod
+    def _no_best(res: live_map.MapResult) -> str:
+        if not res.ok.any():
+            return "no point of this map is stable both ways"
+        return (f"no best point: no stable point is lower than the current values' by more than the metric's noise "
+                f"({fmt(res.noise, '', 3)})")
 
     def _sym(self, name: str) -> str:
         return self.space[name].symbol or self.space[name].label

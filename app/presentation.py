@@ -50,14 +50,17 @@ PRESENT_CSS = f"""<style>
 </style>"""
 
 
-def build_plot_panel(server: viser.ViserServer) -> tuple[Any, Any, Any]:
-    """The plots panel, docked between the 3D view and the controls; its tabs: plots, Bode."""
+def build_plot_panel(server: viser.ViserServer) -> tuple[Any, Any, Any, Any]:
+    """The plots panel, docked between the 3D view and the controls; its tabs: plots, Bode, and
+    the bearing's parameter map (its own tab, found at once; it was a folded section at the
+    bottom of a ≈ 3000 px controls column)."""
     panel = server.gui.add_panel()
     plots = panel.add_tab("plots")
     bode = panel.add_tab("Bode / ISO")
+    gain_map = panel.add_tab("parameter map")
     panel.dock_left()      # its own region: its width does not share the controls' region
     panel.set_width(NORMAL_WIDTH_PX)
-    return panel, plots, bode
+    return panel, plots, bode, gain_map
 
 
 @dataclass

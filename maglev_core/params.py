@@ -18,6 +18,10 @@ from typing import Any, Iterable, Iterator, Mapping
 from .numbers import NumberError, parse_number
 
 
+#: significant digits of a program-picked value of a parameter spanning decades (Param.rounded)
+SIGNIFICANT = 4
+
+
 class ParamError(ValueError):
     """A parameter name or value is not acceptable. The message is one line, for users."""
 
@@ -84,6 +88,40 @@ class Param:
         words = self.words or _spell(self.name, self.unit)
         text = f"{self.symbol} · {words}" if self.symbol else words
         return f"{text} [{self.unit}]" if self.unit else text
+
+    @property
+    def resolution(self) -> float:
+        """The step a value of this numeric parameter is written with where the program picks it
+        (the live map's grid, "go to the best point"): its ``step`` when declared, 1 for ``int``,
+        else the power of ten at or below a thousandth of its range (k_g 0…5000 → 1, k_rc 0…5 →
+        0.001). Log-scaled parameters and ranges spanning decades use :data:`SIGNIFICANT` digits
+        instead (:meth:`rounded`); this is then 0."""
+        if self.kind == "int":
+            return 1.0
+        if self.step:
+            return float(self.step)
+        if self._relative:
+            return 0.0
+        span = self.high - self.low
+        return 10.0 ** math.floor(math.log10(span / 1000.0)) if math.isfinite(span) and span > 0 else 0.0
+
+    @property
+    def _relative(self) -> bool:
+        return self.log or (self.low > 0 and self.high / self.low >= 1000.0)
+
+    def rounded(self, value: float) -> float:
+        """``value`` rounded to :attr:`resolution` (or to :data:`SIGNIFICANT` significant digits),
+        kept inside the range: ``604.1666666666666`` → 604, ``1.2000000000000002`` → 1.2."""
+        value = float(value)
+        r = self.resolution
+        if r > 0:
+            decimals = max(0, -math.floor(math.log10(r) + 1e-9))
+            out = round(round(value / r) * r, decimals)
+        elif value != 0 and math.isfinite(value):
+            out = round(value, SIGNIFICANT - 1 - math.floor(math.log10(abs(value))))
+        else:
+            out = value
+        return min(max(out, self.low), self.high)
 
     def range_text(self) -> str:
         if self.kind == "bool":

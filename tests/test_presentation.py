@@ -33,7 +33,7 @@ class _Chart:
 def test_charts_and_figures_registered_in_presentation_mode_take_its_look():
     server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
     try:
-        panel, plots, _ = build_plot_panel(server)
+        panel, plots, *_ = build_plot_panel(server)
         p = Presentation.build(server, panel, plots, _Requests(), present=False, dark=False)
         early, early_fig = _Chart(1.0), _Handle(0.5)
         p.register([early], [early_fig])

@@ -225,3 +225,73 @@ def test_sensitivity_chart_zone_lines_apart_labelled_ticked_and_distinct(live, p
     band = a[max(0, top - 2):oy]                                # the title and the space down to the plot
     for c in set(colors):
         assert int((np.abs(band - np.array(c)).sum(axis=2) < 40).sum()) == 0, f"a dot of {c} over the plot"
+
+
+IMG_JS = """async ([w, h]) => {
+  const img = [...document.querySelectorAll('img')].find(i => i.naturalWidth === w && i.naturalHeight === h);
+  if (!img) return null;
+  const bytes = new Uint8Array(await (await fetch(img.src)).arrayBuffer());
+  let s = '';
+  for (let k = 0; k < bytes.length; k++) s += String.fromCharCode(bytes[k]);
+  return {png: btoa(s)};
+}"""
+
+
+def test_gain_map_findable_with_axes_colour_bar_a_robust_scale_and_rounded_inputs(live, page):
+    """Point 7: the parameter map has its own tab (its button in view at 1280×720, not at the
+    bottom of a 3000 px column); its picture has tick labels left of and below the grid and a
+    colour bar right of it; the stable cells use the scale (not 95 % one colour); "go to the best
+    point" writes numbers rounded to the parameter's resolution ("604", not "604.1666666666666")."""
+    import base64
+
+    from PIL import Image
+
+    from maglev_core.sweep import heatmap
+
+    server, dash = live
+    run = dash.runs["bearing"]
+    dash.sim.command("paper_values")
+    assert wait_until(lambda: run.sim.values == dash.presets.reference("bearing"))
+    dash.map.n = 9                               # 81 runs: the picture, not the speed (benchmarks/)
+    page.get_by_role("tab", name="parameter map").click()
+    button = page.get_by_role("button", name="compute map")
+    button.wait_for(state="visible")
+    box = button.bounding_box()
+    assert box is not None and box["y"] + box["height"] <= VIEW["height"], box   # in view without scrolling
+    page.get_by_text("coil current peak-to-peak at the end [A]").count()      # (the option list is the dropdown's)
+    dash.map.metric.value = "coil current peak-to-peak at the end [A]"
+    button.click()
+    page.get_by_text("runs in").first.wait_for()
+    got = {}
+
+    def picture() -> bool:
+        got["i"] = page.evaluate(IMG_JS, [round(w * heatmap.LIVE_DPI) for w in heatmap.LIVE_INCHES])
+        return got["i"] is not None
+    assert wait_until(picture, dt=0.3), got
+    raw = base64.b64decode(got["i"]["png"])    # the picture the page shows, as it got it
+    a = np.asarray(Image.open(io.BytesIO(raw)).convert("RGB")).astype(int)
+    c0, c1, r0, r1 = dash.map.worker.picture[1]         # the grid's first and last cell centres
+    cell = (c1 - c0) / (dash.map.n - 1)
+    left, right = int(c0 - cell / 2), int(c1 + cell / 2)
+    top, bottom = int(r1 - cell / 2), int(r0 + cell / 2)
+    dark = a.sum(axis=2) < 200
+    assert dark[top:bottom, :left - 4].sum() > 50, "no y tick labels left of the grid"
+    assert dark[bottom + 4:, left:right].sum() > 50, "no x tick labels below the grid"
+    strip = a[top:bottom, right + 8:right + 40]
+    assert len({tuple(p) for p in strip.reshape(-1, 3)[::7]}) > 30, "no colour bar right of the grid"
+    centres = [tuple(a[int(r0 + (r1 - r0) * j / (dash.map.n - 1)), int(c0 + (c1 - c0) * i / (dash.map.n - 1))])
+               for j in range(dash.map.n) for i in range(dash.map.n)]
+    res = dash.map.worker.result
+    stable = [c for c, ok in zip(centres, res.ok.ravel()) if ok]
+    most = max(stable.count(c) for c in set(stable))
+    assert most < 0.6 * len(stable), f"{most} of {len(stable)} stable cells one colour"
+    best = page.get_by_role("button", name="go to the best point")
+    assert wait_until(lambda: best.is_enabled())
+    best.click()
+    want = res.point(*res.best())
+    assert wait_until(lambda: all(run.values[k] == v for k, v in want.items()))
+    page.get_by_role("tab", name="controls").click()
+    from test_app_browser import number_input
+    for k in want:
+        shown = number_input(page, BEARING[k].label).input_value()
+        assert float(shown) == want[k] and len(shown) <= 6, (k, shown)

@@ -71,3 +71,74 @@ def draw(path: Path, names: Sequence[str], labels: Sequence[str], x: np.ndarray,
             fig.savefig(fh, format="png")
     finally:
         plt.close(fig)
+
+
+#: the live map's picture (the dashboard's "parameter map" tab): 4.2 × 3.9 in at 100 dpi is
+#: 420 × 390 px, about the panel's width at 1280×720 (viser scales an image down, never up),
+#: its text 9 pt = 12.5 px there
+LIVE_INCHES = (4.2, 3.9)
+LIVE_DPI = 100
+LIVE_FONT_PT = 9.0
+#: the point classes drawn apart from the colour scale (RGB 0…255): not in it, beside it
+UNSTABLE_RGB, TOUCHDOWN_RGB, GREW_RGB = (224, 49, 49), (33, 37, 41), (247, 103, 7)
+
+
+def live_image(res, x_label: str, y_label: str, metric_label: str) -> tuple[np.ndarray, tuple]:
+    """The live map (:class:`~maglev_core.sweep.live_map.MapResult`) as an RGB array: the metric
+    of the stable points in viridis over :meth:`~.live_map.MapResult.colour_range` (a colour bar
+    with the values, an arrow where points lie above it), the other points in their own colours
+    (red: linearly unstable, black: touched down, orange: grew or clipped) and not in the scale,
+    the best point framed in white, the axes with their ticks. Returns the picture and where its
+    grid is: (column of xs[0], column of xs[-1], row of ys[0], row of ys[-1]) in pixels (the
+    dashboard paints the current point's ring there)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.colors import ListedColormap
+    from matplotlib.patches import Patch, Rectangle
+
+    ok = res.ok
+    rng = res.colour_range()
+    fs = LIVE_FONT_PT
+    fig = plt.figure(figsize=LIVE_INCHES, dpi=LIVE_DPI)
+    try:
+        ax = fig.add_axes((0.17, 0.27, 0.56, 0.66))     # fixed (tight_layout is slow): room for the labels
+        cax = fig.add_axes((0.76, 0.27, 0.03, 0.66))
+        xe, ye = _edges(res.xs), _edges(res.ys)
+        if rng is not None:
+            mesh = ax.pcolormesh(xe, ye, np.where(ok, res.value, np.nan), shading="flat", cmap="viridis",
+                                 vmin=rng[0], vmax=rng[1])
+            above = bool(np.any(res.value[ok] > rng[1]))
+            bar = fig.colorbar(mesh, cax=cax, extend="max" if above else "neither")
+            bar.ax.tick_params(labelsize=fs)
+            bar.set_label(metric_label, fontsize=fs)
+        else:
+            cax.set_axis_off()
+        cls = np.full(res.shape, np.nan)
+        cls[~ok] = 0.0
+        cls[res.touchdown] = 1.0
+        cls[~res.linear_stable] = 2.0
+        rgb = [tuple(c / 255 for c in col) for col in (GREW_RGB, TOUCHDOWN_RGB, UNSTABLE_RGB)]
+        ax.pcolormesh(xe, ye, cls, shading="flat", cmap=ListedColormap(rgb), vmin=-0.5, vmax=2.5)
+        best = res.best()
+        if best is not None:
+            i, j = best
+            ax.add_patch(Rectangle((xe[i], ye[j]), xe[i + 1] - xe[i], ye[j + 1] - ye[j], fill=False,
+                                   edgecolor="white", lw=2.0))
+        ax.set_xlim(xe[0], xe[-1])
+        ax.set_ylim(ye[0], ye[-1])
+        ax.set_xlabel(x_label, fontsize=fs)
+        ax.set_ylabel(y_label, fontsize=fs)
+        ax.tick_params(labelsize=fs)
+        handles = [Patch(color=c) for c in rgb] + [Patch(facecolor="none", edgecolor="0.3")]
+        names = ["grew / clipped", "touched down", "linear: unstable", "white frame: best"]
+        ax.legend(handles, names, loc="upper center", bbox_to_anchor=(0.62, -0.17), ncol=2, fontsize=fs,
+                  frameon=False, handlelength=1.2, columnspacing=1.0)
+        fig.canvas.draw()
+        img = np.asarray(fig.canvas.buffer_rgba())[:, :, :3].copy()
+        h = img.shape[0]
+        (c0, r0), (c1, r1) = ax.transData.transform([(res.xs[0], res.ys[0]), (res.xs[-1], res.ys[-1])])
+        return img, (float(c0), float(c1), float(h - r0), float(h - r1))
+    finally:
+        plt.close(fig)
