@@ -34,7 +34,8 @@ def one(worker: MapWorker, values: dict, span: float) -> tuple[float, live_map.M
     ys = live_map.axis_values(SPACE, "krc", values["krc"], span)
     serial = worker.serial
     t0 = time.monotonic()
-    worker.request("bearing", values, "kg", xs, "krc", ys, "metrics.after.power_W")
+    worker.request("bearing", values, "kg", xs, "krc", ys, "metrics.after.power_W",
+                   (SPACE["kg"].label, SPACE["krc"].label, "supply power [W]"))   # (and its picture)
     while worker.serial == serial:
         time.sleep(0.005)
     if worker.error:
