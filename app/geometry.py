@@ -57,8 +57,11 @@ class TableGeometry:
 BEARING = BearingGeometry()
 TABLE = TableGeometry()
 
-#: the default camera of the page (position, look-at), metres; the orbit inset faces it
-DEFAULT_CAMERA = ((0.22, -0.30, 0.20), (0.0, 0.0, 0.0))
+#: the default camera of the page (position, look-at), metres; the orbit inset faces it. At
+#: 1280×720 the 3D view between the two panels is 488 px wide (portrait): from 1.2× closer the
+#: bearing's orbit detail and its "detail … around" label, and the rotor's bearing-B inset and its
+#: label, ran past its right edge under the controls panel (tests/test_walk_browser.py)
+DEFAULT_CAMERA = ((0.264, -0.36, 0.24), (0.0, 0.0, 0.0))
 #: the table (about half the bearing's length) seen from the same direction, closer: from the
 #: default camera it filled a quarter of the 3D view's width at 1280×720
 TABLE_CAMERA = ((0.154, -0.21, 0.095), (0.0, 0.0, -0.045))

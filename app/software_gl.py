@@ -12,9 +12,9 @@ puts it into the page), and only when the same test finds software WebGL:
   MSAA and 39–49 ms without (``benchmarks/bench_dashboard.py``, three runs; docs/dashboard.md,
   *Measured*): the whole page waits for each frame, so this is the largest single saving
   there is. Edges are drawn aliased; on a GPU nothing changes.
-* viser's notification is **closed after** :data:`NOTICE_S` seconds (its own close button, so
+* viser's notification is **closed** when first seen (:data:`NOTICE_S`; its own close button, so
   viser's state stays consistent), and a one-line note stays at the bottom of the 3D view,
-  below where the notification was: the user still learns that rendering is software.
+  clear of the orbit labels at its top: the user still learns that rendering is software.
 
 Written by hand: it is browser-side behaviour viser does not expose; it only reads the same
 renderer string viser reads.
@@ -22,8 +22,10 @@ renderer string viser reads.
 
 from __future__ import annotations
 
-#: seconds viser's "Software WebGL rendering detected" notification stays before it is closed
-NOTICE_S = 6.0
+#: seconds viser's "Software WebGL rendering detected" notification stays before it is closed:
+#: none (it is closed when first seen, within the 0.25 s poll); for 6 s it covered the orbit
+#: inset's label at the top of the 3D view, and the note below says the same
+NOTICE_S = 0.0
 #: the line left in the 3D view once the notification is closed
 NOTE = "software WebGL (no GPU): 3D drawn without antialiasing"
 

@@ -295,3 +295,35 @@ def test_gain_map_findable_with_axes_colour_bar_a_robust_scale_and_rounded_input
     for k in want:
         shown = number_input(page, BEARING[k].label).input_value()
         assert float(shown) == want[k] and len(shown) <= 6, (k, shown)
+
+
+def _ink_at_edges(a: np.ndarray, px: int = 3) -> tuple[int, int]:
+    """Pixels of a drawing (not the 3D view's white background) in its leftmost and rightmost
+    ``px`` columns: a label, circle or frame running out of the view under a panel."""
+    ink = np.abs(a - 255).sum(axis=2) > 90
+    return int(ink[:, :px].sum()), int(ink[:, -px:].sum())
+
+
+def test_nothing_of_the_3d_view_runs_under_the_panels_and_no_notice_covers_it(live, page):
+    """Point 9 at 1280×720: no inset, label or circle of the bearing's or the rotor's 3D view
+    touches the view's left or right edge (main: the rotor's bearing-B circle and label, the
+    bearing's detail frame ran under the controls panel), and viser's software-WebGL notice is
+    closed at once (main: it covered the orbit label for 6 s), its note left at the bottom."""
+    from app.software_gl import NOTE
+
+    server, dash = live
+    seen = page.evaluate("() => [window.__maglevNoticeSeen, window.__maglevNoticeClosed]")
+    if seen[0] is not None:                             # software WebGL (as in CI): the notice came
+        assert seen[1] is not None and seen[1] - seen[0] <= 1000, seen
+        page.get_by_text(NOTE).first.wait_for()
+    for machine in ("bearing", "rotor"):
+        dash.sim.command("system", machine)
+        assert wait_until(lambda: dash.sim.active == machine and dash.runs[machine].sim is not None)
+        dash.sim.command("paper_values")
+        assert wait_until(lambda: dash.runs[machine].sim.t_s > 1.0)
+        edges = {}
+
+        def clear_edges() -> bool:
+            edges["px"] = _ink_at_edges(canvas_png(page))
+            return edges["px"] == (0, 0)
+        assert wait_until(clear_edges, dt=0.5), (machine, edges)
