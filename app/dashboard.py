@@ -192,7 +192,9 @@ class Dashboard:
                 self.views[name].show_values(run)
             if name == state.active:
                 self.controls.show_presets(self.presets.of_system[name], self.presets.current[name])
+                self.setup.follow(name, run.values)
         elif event.what is Happened.SYSTEM:
+            self.setup.follow(name, run.values)
             if name in self.views or run.sim is not None:
                 self._show_system(name)
             else:   # "building…" goes out first; the view is built with the simulator (VALUES)

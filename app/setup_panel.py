@@ -27,6 +27,8 @@ MAX_BYTES = 1_000_000
 class SetupControls:
     def __init__(self, gui: viser.GuiApi, requests: Any, systems: tuple[str, ...]):
         self._requests, self._systems = requests, systems
+        #: the machine and values of the last loaded setup: its chip shows while they are in use
+        self.loaded: tuple[str, dict] | None = None
         with gui.add_folder("save / load setup", expand_by_default=False) as self.folder:
             self.download = gui.add_button("download setup (TOML)",
                                            hint="The current values as a preset file: base = the preset, "
@@ -43,18 +45,34 @@ class SetupControls:
         try:
             preset = parse_upload(name, content)
         except PresetError as exc:
+            self.loaded = None
             self.say(f"{chip('red', 'NOT LOADED')} {exc} — nothing was changed.")
             return
         if preset.system not in self._systems:
+            self.loaded = None
             self.say(f"{chip('red', 'NOT LOADED')} machine {preset.system!r} is not available here — nothing was changed.")
             return
         self._requests.setup(preset.system, preset.values, base_of(content))
+        self.loaded = (preset.system, dict(preset.values))
         about = f": {preset.description}" if preset.description else ""   # a hand-written file may have none
         self.say(f"{chip('green', 'LOADED')} **{preset.name}** ({preset.system}){about}")
 
     def say(self, text: str) -> None:
         self.message.content = text
         self.message.visible = True
+
+    def follow(self, active: str, values: dict) -> None:
+        """Sim thread, after the values or the machine changed: the "LOADED …" chip shows only
+        while the active machine runs the loaded values (it stayed after "reset to paper values"
+        and on other machines); once the values differ it is gone for good, and a "NOT LOADED"
+        line goes with the next change."""
+        loaded = self.loaded
+        same = (loaded is not None and loaded[0] == active
+                and all(values.get(k) == v for k, v in loaded[1].items()))
+        if loaded is not None and loaded[0] == active and not same:
+            self.loaded = None
+        if self.message.visible != same:
+            self.message.visible = same
 
 
 def base_of(content: bytes) -> str | None:

@@ -30,10 +30,10 @@ def test_sim_thread_keeps_stepping_while_an_export_is_formatted(dash, monkeypatc
     seen = {}
     real = export.traces_csv
 
-    def slow_csv(traces):
+    def slow_csv(traces, **kw):
         seen["thread"] = threading.current_thread().name
         assert release.wait(CEILING_S)
-        return real(traces)
+        return real(traces, **kw)
 
     monkeypatch.setattr(export, "traces_csv", slow_csv)
     for _ in range(4):
@@ -64,6 +64,9 @@ def test_exports_are_rate_limited_per_client(dash):
         def send_file_download(self, name, content, save_immediately=True):
             self.files.append(name)
 
+        def add_notification(self, *a, **kw):     # the progress note (its own test below)
+            return type("Note", (), {})()
+
     a, b = FakeClient(1), FakeClient(2)
     assert ex.request(a, "a.csv", traces) is None
     assert ex.wait_idle(CEILING_S)
@@ -71,4 +74,44 @@ def test_exports_are_rate_limited_per_client(dash):
     assert ex.request(b, "b.csv", traces) is None               # another tab: allowed
     assert ex.wait_idle(CEILING_S)
     assert a.files == ["a.csv"] and b.files == ["b.csv"] and ex.refused == 1
+    ex.stop()
+
+
+def test_the_asking_tab_sees_how_far_its_csv_is(monkeypatch):
+    """Issue 22 point 10: a 10.8 MB export took 5.5 s with nothing shown. The asking tab gets a
+    note (loading) whose text says how far the formatting is, then "sent" with the size."""
+    import numpy as np
+
+    class Note:
+        def __init__(self, **kw):
+            self.__dict__.update(kw)
+            self.bodies = [kw["body"]]
+
+        def __setattr__(self, k, v):
+            if k == "body" and "bodies" in self.__dict__:
+                self.bodies.append(v)
+            object.__setattr__(self, k, v)
+
+    class Client:
+        client_id = 7
+        notes: list = []
+        files: list = []
+
+        def add_notification(self, title, body, **kw):
+            self.notes.append(Note(title=title, body=body, **kw))
+            return self.notes[-1]
+
+        def send_file_download(self, name, content, save_immediately=True):
+            self.files.append((name, len(content)))
+
+    monkeypatch.setattr(export, "PROGRESS_S", 0.0)
+    ex = export.CsvExporter(server=None)
+    client = Client()
+    traces = {"t_s": np.arange(3000) * 5e-5, "x_um": np.zeros(3000)}
+    assert ex.request(client, "bearing_traces.csv", traces) is None
+    assert ex.wait_idle(CEILING_S)
+    note = client.notes[0]
+    assert note.loading is False and note.title == "CSV sent to the browser" and client.files
+    assert "3,000 samples × 2 channels" in note.bodies[0] and note.bodies[0].endswith("— 0%")
+    assert any(b.endswith("— 100%") for b in note.bodies) and note.body.endswith("MB")
     ex.stop()

@@ -161,3 +161,31 @@ def test_presentation_mode_enlarges_the_charts(bearing):
     dash.sim.command("present", False)
     dash.sim.tick(0.05)
     assert dash.presentation.style.content == "" and "font" not in plot.handle.axes[0]
+
+
+def test_loaded_chip_shows_only_while_the_loaded_values_run(bearing):
+    """Issue 22 point 10: the "LOADED …" chip went on saying so after "reset to paper values"
+    and on another machine. It shows while the loaded values run (a reset keeps them), not on
+    another machine (and again when back), and is gone once the values are the paper's."""
+    dash = bearing
+    dash.setup.received("setup_saved.toml", b'base = "xu2017"\n[params]\nunbalance_um = 12.5\n')
+    run_for(dash, 0.1)
+    assert dash.setup.message.visible and "LOADED" in dash.setup.message.content
+    dash.sim.command("reset")
+    run_for(dash, 0.1)
+    assert dash.setup.message.visible
+    if "table" in dash.runs:
+        dash.sim.command("system", "table")
+        run_for(dash, 0.3)
+        assert not dash.setup.message.visible
+        dash.sim.command("system", "bearing")
+        run_for(dash, 0.3)
+        assert dash.setup.message.visible
+    dash.sim.command("paper_values")
+    run_for(dash, 0.1)
+    assert not dash.setup.message.visible
+    dash.setup.received("bad.toml", b"not toml at all [[[")
+    assert dash.setup.message.visible and "NOT LOADED" in dash.setup.message.content
+    dash.sim.command("preset", "xu2017-pid-only")
+    run_for(dash, 0.1)
+    assert not dash.setup.message.visible            # a refusal is about the last try, not for good
