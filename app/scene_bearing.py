@@ -35,7 +35,7 @@ class BearingFrame:
     ix_A: float
     iy_A: float
     spin_angle_rad: float
-    in_contact: bool     # within this frame's samples (view_base.Frame.touching), not "so far"
+    in_contact: bool     # lately (MachineView._touching: CONTACT_SHOWN_S), not "so far"
 
 
 class BearingScene:

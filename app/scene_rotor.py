@@ -48,7 +48,7 @@ class RotorFrame:
     y_b_um: float
     currents_A: tuple[float, float, float, float]   # A-x, A-y, B-x, B-y
     spin_angle_rad: float
-    in_contact: bool     # within this frame's samples (view_base.Frame.touching), not "so far"
+    in_contact: bool     # lately (MachineView._touching: CONTACT_SHOWN_S), not "so far"
 
 
 def _quat_mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:

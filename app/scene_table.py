@@ -26,7 +26,7 @@ class TableFrame:
     roll_mrad: float
     pitch_mrad: float
     currents_A: tuple[float, float, float, float]
-    in_contact: bool     # within this frame's samples (view_base.Frame.touching), not "so far"
+    in_contact: bool     # lately (MachineView._touching: CONTACT_SHOWN_S), not "so far"
     pushing: bool
 
 

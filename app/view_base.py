@@ -22,8 +22,11 @@ import numpy as np
 from .numbers import fmt
 from .panels import ParamControls
 
-#: the samples of about one published frame: what the scene's "in contact now" looks at
-FRAME_S = 1.0 / 30.0
+#: simulated seconds a contact stays drawn in 3D after its last sample: a touchdown that is over is
+#: drawn over (the rings grey again: they stayed red for good when drawn from the status's
+#: contact-so-far), and a touch of 0.5 ms, or a rattle of such touches, is seen (one 33 ms frame
+#: was not, in a screenshot nor by eye)
+CONTACT_SHOWN_S = 0.5
 
 
 def contact_samples(w: dict) -> np.ndarray:
@@ -55,11 +58,6 @@ class Frame:
     dt: float       # its sample time [s]
     w: dict         # the newest max(plot window, the view's history) of every channel
     tw: dict        # the newest plot window of every channel (what the time plots draw)
-
-    def touching(self) -> bool:
-        """In contact within the newest frame's samples (:data:`FRAME_S`): a touchdown that is
-        over is drawn over (the rings turn grey again), a contact shorter than a frame still shows."""
-        return bool(np.any(contact_samples(self.w)[-max(1, int(round(FRAME_S / self.dt))):]))
 
 
 def _fmt(x: float, unit: str, digits: int = 3) -> str:
@@ -125,6 +123,7 @@ class MachineView:
     #: frames after a hold / clear at which the charts are resized again (see relayout_charts)
     RELAYOUT_FRAMES = (3, 15, 60)
     _angle = 0.0                      # the drawn spin angle [rad]
+    _contact_t: float | None = None   # simulated time of the last contact sample seen (_touching)
     _t_last: float | None = None      # simulated time of the last spin step (None: start again)
 
     def _begin(self, server: Any, scene_class: Any, run: Any) -> Any:
@@ -212,6 +211,19 @@ class MachineView:
         self.scene.exaggeration = settings.exaggeration or self.scene.default_exaggeration
         return Frame(sim, dt, w, {k: v[-n_win:] for k, v in w.items()})
 
+    def _touching(self, f: Frame) -> bool:
+        """Whether the scene draws the machine in contact: a contact sample within the last
+        :data:`CONTACT_SHOWN_S` of simulated time (:func:`contact_samples` of the frame's window,
+        which spans more than the time since the last frame at real time)."""
+        t = f.w["t_s"]
+        hit = np.flatnonzero(contact_samples(f.w))
+        now = float(t[-1])
+        if hit.size:
+            self._contact_t = float(t[hit[-1]])
+        elif self._contact_t is not None and self._contact_t > now:   # a reset started time again
+            self._contact_t = None
+        return self._contact_t is not None and now - self._contact_t <= CONTACT_SHOWN_S
+
     def _spin(self, speed_hz: float, t_now: float) -> float:
         """The drawn rotor angle at simulated time ``t_now``: the spin slowed down by the
         scene's ``g.spin_slowdown``, advanced in simulated time (so it stops with the run)."""
@@ -228,4 +240,4 @@ class MachineView:
             p.update(tw)
 
 
-__all__ = ["FRAME_S", "Frame", "contact_samples", "MachineView", "Tabs", "ViewSettings"]
+__all__ = ["CONTACT_SHOWN_S", "Frame", "contact_samples", "MachineView", "Tabs", "ViewSettings"]

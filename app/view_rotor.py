@@ -88,7 +88,7 @@ class RotorView(MachineView):
         angle = self._spin(run.values["speed_hz"], float(w["t_s"][-1]))
         self.scene.update(RotorFrame(*(float(w[k][-1]) for k in ("x_a_um", "y_a_um", "x_b_um", "y_b_um")),
                                      tuple(float(w[f"i_{c}_A"][-1]) for c in CHANNELS), angle,
-                                     f.touching()))
+                                     self._touching(f)))
         self._plot(tw, settings)
         if self._frames % 3 == 0:
             for end, o in self.orbits.items():

@@ -93,7 +93,7 @@ class TableView(MachineView):
         status = f.sim.status()
         self.scene.update(TableFrame(float(w["z_um"][-1]), float(w["roll_mrad"][-1]), float(w["pitch_mrad"][-1]),
                                      tuple(float(w[f"i{k}_A"][-1]) for k in range(1, 5)),
-                                     f.touching(),
+                                     self._touching(f),
                                      time.monotonic() - self._push_wall < PUSH_SHOWN_S))
         self._plot(w, settings)
         if self._frames % 6 == 0:

@@ -71,7 +71,7 @@ class BearingView(MachineView):
         angle = self._spin(run.values["speed_hz"], float(w["t_s"][-1]))
         status = f.sim.status()
         self.scene.update(BearingFrame(float(w["x_um"][-1]), float(w["y_um"][-1]), float(w["ix_A"][-1]),
-                                       float(w["iy_A"][-1]), angle, f.touching()))
+                                       float(w["iy_A"][-1]), angle, self._touching(f)))
         self._plot(tw, settings)
         self.spectrum.update(w, f.dt)
         if self._frames % 3 == 0:

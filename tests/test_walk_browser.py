@@ -17,7 +17,7 @@ from test_app_browser import legend_samples, set_number, swing
 
 VIEW = {"width": 1280, "height": 720}
 #: red pixels of the 3D view below its orbit inset (whose clearance circle is always red): the
-#: backup rings drawn in contact colour (≈ 800–1100 px at 1280×720; 0 while levitating with C_g on)
+#: backup rings drawn in contact colour (≈ 500–800 px at 1280×720; 0 while levitating with C_g on)
 RED_RINGS_PX = 300
 
 
@@ -40,10 +40,10 @@ def page(live, browser):
 
 
 def red_px(pg) -> int:
-    """Strongly red pixels in the 3D view's lower two thirds (the rotor, coils and backup rings;
+    """Strongly red pixels in the 3D view's lower three fifths (the rotor, coils and backup rings;
     above them the orbit inset's red clearance circle)."""
     a = canvas_png(pg)
-    a = a[a.shape[0] // 3:]
+    a = a[a.shape[0] * 2 // 5:]
     return int(((a[..., 0] - a[..., 1] > 80) & (a[..., 0] - a[..., 2] > 80)).sum())
 
 
