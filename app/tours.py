@@ -60,9 +60,10 @@ TABLE = [
              actions=("push",), watch_s=1.0),
     TourStep("Push at a corner",
              "The push point moved to a corner (x = 40 mm, y = 30 mm), then **push**: now the pulse also "
-             "turns the table, by ≈ 4 mrad in roll and in pitch (*α, β* plot; in 3D the tilt is drawn "
-             "magnified up to the drawn gap, so it is plain to see). The roll and pitch loops level the "
-             "table again within ≈ 0.1 s, while heave recovers as after the centre push.",
+             "turns the table, by ≈ 4 mrad in roll and in pitch (*α, β* plot, for the second the push stays in "
+             "its window). The roll and pitch loops level the table again within ≈ 0.1 s, while heave recovers "
+             "as after the centre push. (In 3D the tilt lasts a few frames at 1×: set *simulation speed* to "
+             "0.1× and push again to see it.)",
              settings=(("push_x_mm", 40.0), ("push_y_mm", 30.0)), actions=("push",), watch_s=1.0),
     TourStep("Fuzzy or fixed PID",
              "The fixed PID with the same base gains, a **reset** (the table back at the lowered set-point "
@@ -74,8 +75,8 @@ TABLE = [
              "itself tilts the table by ≈ 1 mrad for a moment: the stronger pair pulls harder at once, and "
              "the loops level it within ≈ 0.3 s. Then press **step**: heave now leaks into tilt, but very "
              "little — α and β stay below ≈ 0.01 mrad, less than 0.5 µm at the table's edge against the "
-             "500 µm step (*hold as reference* first to compare). With decoupling on and another step it "
-             "is about as small (≈ 0.006 mrad). Both designs hold the tilt this tightly because stiff "
+             "500 µm step (to compare, *hold as reference* after that step, switch decoupling on, step "
+             "twice). With decoupling on and another step it is about as small (≈ 0.006 mrad). Both designs hold the tilt this tightly because stiff "
              "loops correct one pair's force error within milliseconds; what the decoupling of eq. 16–22 "
              "buys is tuning z, α and β separately, not a smaller tilt (docs/table.md).",
              settings=(("pair1_strength_pct", 20.0), ("decoupling", False)), watch_s=1.0),
@@ -106,8 +107,9 @@ ROTOR = [
              watch_s=2.0),
     TourStep("Spin up until a whirl mode is lost",
              "Speed 300 Hz: the green marker is in the shaded stretch. The precession (≈ 34 Hz) grows at "
-             "≈ 32 /s and the rotor touches down within 0.5 s, whirling on its backup bearings (red); the "
-             "orbits fill the clearance circle.",
+             "≈ 32 /s and within 0.5 s swings the rotor out onto its backup bearings: brief touches, about one "
+             "a second (the backup rings flash red in 3D, the banner says *touched down*), the orbits swinging "
+             "out to the clearance circle and back; the lift-off logic catches it each time, but it does not settle.",
              settings=(("speed_hz", 300.0),), watch_s=1.0),
     TourStep("Cross-feedback fixes it",
              "Cross-feedback on (c_v = 0.6 of J_p·Ω times the other plane's tilt rate): the rotor lifts off "

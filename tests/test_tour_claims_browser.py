@@ -121,3 +121,73 @@ def test_bearing_tour_claims_show_on_the_page(live, page):
     assert wait_until(lambda: red_px(page) < 100, dt=0.3), "the rings stayed red after the lift-off"
     shows(page, "offset x / y", lambda v: len(v) >= 2 and abs(v[0] - 60) < 6)
     assert steps[5].title == "Lift-off"
+
+
+def peak_abs(page, chart: str, series: str, above: float) -> None:
+    """Poll the chart's plotted data (its legend, swept across) until ``series`` reaches |value| >
+    ``above``: the event is on the screen, in the chart the text names."""
+    from test_app_browser import legend_samples
+
+    seen = {}
+
+    def ok() -> bool:
+        s = legend_samples(page, chart, series, n=120)
+        seen["max"] = max((abs(v) for v in s), default=None)
+        return seen["max"] is not None and seen["max"] > above
+    assert wait_until(ok, dt=0.05), (chart, series, seen)
+
+
+def test_table_tour_claims_show_on_the_page(live, page):
+    server, dash = live
+    start(page, dash, "table")
+    # 1 lift-off step: ≈ 5 % overshoot, ≈ 0.1 s rise (the figures beside the plots)
+    apply_step(page, dash, "table", 0)
+    shows(page, "step: overshoot", lambda v: 2.0 < v[0] < 8.0)
+    shows(page, "step: rise 10–90 %", lambda v: 0.05 < v[0] < 0.15)
+    # 2 push: ≈ 0.2 mm, and it returns
+    apply_step(page, dash, "table", 1)
+    shows(page, "push: peak", lambda v: 0.15 < v[0] < 0.25)
+    shows(page, "push: final error", lambda v: abs(v[0]) < 20.0)
+    # 3 corner push: ≈ 4 mrad in roll and pitch on the α, β plot while it is in the window
+    apply_step(page, dash, "table", 2)
+    peak_abs(page, "Roll α, pitch β [mrad]", "α [mrad]", 3.0)
+    # 4 fixed PID: reset and the same step, ≈ 11 % overshoot
+    apply_step(page, dash, "table", 3)
+    shows(page, "step: overshoot", lambda v: 8.0 < v[0] < 14.0)
+    # 5 decoupling off, pair 1 +20 %: the switch tilts the table ≈ 1 mrad for a moment
+    apply_step(page, dash, "table", 4)
+    peak_abs(page, "Roll α, pitch β [mrad]", "α [mrad]", 0.5)
+
+
+def test_rotor_tour_claims_show_on_the_page(live, page):
+    server, dash = live
+    start(page, dash, "rotor")
+    # 1 the whole rotor: both orbits ≈ 60 µm off-centre, p-p ≈ 0.03 A, supply ≈ 0.24 A; Campbell shades below ≈ 180 Hz
+    apply_step(page, dash, "rotor", 0)
+    shows(page, "offset at A x / y", lambda v: abs(v[0] - 60) < 5 and abs(v[1] - 60) < 5)
+    shows(page, "offset at B x / y", lambda v: abs(v[0] - 60) < 5 and abs(v[1] - 60) < 5)
+    shows(page, "A-x current DC / p-p", lambda v: len(v) == 2 and v[1] < 0.05)
+    shows(page, "supply current", lambda v: abs(v[0] - 0.24) < 0.015)
+    text_shows(page, r"stable at 200 Hz")
+    text_shows(page, r"on the grid: 0–1[78]\d Hz")
+    base = red_px(page)      # levitating: the axis side view's red clearance lines, no ring in contact
+    # 2 gimbal: A x ≈ 90 µm, B x ≈ 31 µm
+    apply_step(page, dash, "rotor", 1)
+    shows(page, "offset at A x / y", lambda v: abs(v[0] - 90) < 6)
+    shows(page, "offset at B x / y", lambda v: abs(v[0] - 31) < 6)
+    # 3 PID + C_g: p-p ≈ 0.37 A; Campbell shades from ≈ 227 Hz
+    apply_step(page, dash, "rotor", 2)
+    shows(page, "A-x current DC / p-p", lambda v: len(v) == 2 and abs(v[1] - 0.37) < 0.05)
+    text_shows(page, r"on the grid: 2[23]\d–400 Hz")
+    # 4 300 Hz: touches of the backup bearings (rings red in 3D, the banner), orbits out to the clearance
+    apply_step(page, dash, "rotor", 3)
+    text_shows(page, r"touch(ed)? ?down")
+    assert wait_until(lambda: red_px(page) > base + 200, dt=0.1), "the backup rings never showed red"
+    # 5 cross-feedback: lifts off and settles; no unstable speed in the Campbell diagram
+    apply_step(page, dash, "rotor", 4)
+    text_shows(page, r"stable at 300 Hz")
+    assert wait_until(lambda: red_px(page) < base + 60, dt=0.3), "the rings stayed red"
+    # 6 200 Hz and RC: p-p ≈ 0.03 A, supply ≈ 0.24 A
+    apply_step(page, dash, "rotor", 5)
+    shows(page, "A-x current DC / p-p", lambda v: len(v) == 2 and v[1] < 0.05)
+    shows(page, "supply current", lambda v: abs(v[0] - 0.24) < 0.015)
