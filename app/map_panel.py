@@ -22,7 +22,6 @@ copy here with NumPy (no matplotlib in the dashboard process).
 
 from __future__ import annotations
 
-import math
 import threading
 import time
 from typing import Any

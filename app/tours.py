@@ -61,7 +61,7 @@ TABLE = [
     TourStep("Push at a corner",
              "The push point moved to a corner (x = 40 mm, y = 30 mm), then **push**: now the pulse also "
              "turns the table, by ≈ 4 mrad in roll and in pitch (*α, β* plot, for the second the push stays in "
-             "its window). The roll and pitch loops level the table again within ≈ 0.1 s, while heave recovers "
+             "its window; the figures beside the plots keep it: *push: peak tilt*). The roll and pitch loops level the table again within ≈ 0.1 s, while heave recovers "
              "as after the centre push. (In 3D the tilt lasts a few frames at 1×: set *simulation speed* to "
              "0.1× and push again to see it.)",
              settings=(("push_x_mm", 40.0), ("push_y_mm", 30.0)), actions=("push",), watch_s=1.0),

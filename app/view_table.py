@@ -117,8 +117,11 @@ class TableView(MachineView):
                          f"| step: steady-state error | {_fmt(s['steady_state_error_pct'], '%')} |"]
         if self._push_t is not None and t.size and t[0] <= self._push_t:
             sel = since_until(t, self._push_t, step_t)   # nor a later step part of the push
-            r = push_figures(t[sel], full["z_um"][sel] * 1e-3, full["ref_um"][sel] * 1e-3, self._push_t)
+            r = push_figures(t[sel], full["z_um"][sel] * 1e-3, full["ref_um"][sel] * 1e-3, self._push_t,
+                             (full["roll_mrad"][sel], full["pitch_mrad"][sel]))
             rows += [f"| push: peak | {_fmt(r['peak_mm'], 'mm')} |",
+                     f"| push: peak tilt α / β | {_fmt(r['peak_roll_mrad'], 'mrad')} / "
+                     f"{_fmt(r['peak_pitch_mrad'], 'mrad')} |",
                      f"| push: recovery (±{RECOVERY_BAND_MM} mm) | {_fmt(r['recovery_time_s'], 's')} |",
                      f"| push: final error | {_fmt(r['final_error_mm'] * 1e3, 'µm')} |"]
         return ("**Live figures** (as `maglev simulate` reports them)\n\n| | |\n|---|---|\n"

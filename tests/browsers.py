@@ -28,6 +28,8 @@ ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-net
 #: page load under software WebGL on a machine with both cores busy takes tens of seconds)
 CEILING_S = polling.CEILING_S
 CEILING_MS = int(CEILING_S * 1000)
+#: a projector's page size (issue 22's walk): the 3D view between the panels is then 488 px wide
+VIEW_720 = {"width": 1280, "height": 720}
 #: the status line once the simulator runs
 RUNNING = re.compile(r"· running ·")
 
@@ -78,6 +80,14 @@ def canvas_png(pg) -> np.ndarray:
     box = max(boxes, key=lambda b: b["width"] * b["height"])
     shot = pg.screenshot(clip=box)
     return np.asarray(Image.open(io.BytesIO(shot)).convert("RGB")).astype(int)
+
+
+def red_px(pg, below: float = 0.4) -> int:
+    """Strongly red pixels of the 3D view below ``below`` of its height: where the rotor, its coils
+    and backup rings are drawn (above them the orbit inset's always red clearance circle)."""
+    a = canvas_png(pg)
+    a = a[int(a.shape[0] * below):]
+    return int(((a[..., 0] - a[..., 1] > 80) & (a[..., 0] - a[..., 2] > 80)).sum())
 
 
 def changed_px(a: np.ndarray, b: np.ndarray) -> int:

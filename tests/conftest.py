@@ -25,3 +25,14 @@ def live():
 
     with live_server() as server_dash:
         yield server_dash
+
+
+@pytest.fixture(scope="module")
+def page_720(live, browser):
+    """One tab at 1280×720 (a projector's size, issue 22) on the module's dashboard, once it runs."""
+    from browsers import VIEW_720, open_page
+
+    server, dash = live
+    pg = open_page(browser, server, VIEW_720)
+    yield pg
+    pg.close()

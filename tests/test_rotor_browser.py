@@ -8,14 +8,13 @@ import re
 
 import numpy as np
 import pytest
-from browsers import CEILING_MS, changed_px, open_page, settled_canvas, wait_until   # skips without Chromium
+from browsers import CEILING_MS, changed_px, settled_canvas, wait_until   # skips without Chromium
 
 from app.scene_rotor import RotorFrame
 from maglev_core.rotor.params import SPACE as ROTOR
 
 from test_app_browser import set_number
 
-VIEW = {"width": 1280, "height": 720}
 #: the rotor itself at ×60 (305 px measured at 1280×720, load 20; ~0 when the rotor is not drawn tilted)
 ONLY_AT_60_PX = 100
 IMG_SRC_JS = """(label) => {
@@ -31,11 +30,8 @@ IMG_SRC_JS = """(label) => {
 
 
 @pytest.fixture(scope="module")
-def page(live, browser):
-    server, dash = live
-    pg = open_page(browser, server, VIEW)
-    yield pg
-    pg.close()
+def page(page_720):
+    return page_720
 
 
 def _image(pg, label: str) -> str | None:

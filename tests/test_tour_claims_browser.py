@@ -9,15 +9,13 @@ from __future__ import annotations
 
 import re
 
-import numpy as np
 import pytest
-from browsers import canvas_png, open_page, wait_until   # skips the module without Chromium
+from browsers import red_px, wait_until   # skips the module without Chromium
 
 from app import tours
 
 from test_tour_browser import _button, _go_to
 
-VIEW = {"width": 1280, "height": 720}
 
 FIGURE_JS = """(label) => {
   const cells = [...document.querySelectorAll('td')];
@@ -51,19 +49,11 @@ def text_shows(pg, pattern: str) -> None:
     pg.locator(":visible", has_text=re.compile(pattern, re.IGNORECASE)).first.wait_for()
 
 
-def red_px(pg) -> int:
-    a = canvas_png(pg)
-    a = a[a.shape[0] * 2 // 5:]
-    return int(((a[..., 0] - a[..., 1] > 80) & (a[..., 0] - a[..., 2] > 80)).sum())
 
 
 @pytest.fixture(scope="module")
-def page(live, browser):
-    server, dash = live
-    pg = open_page(browser, server, VIEW)
-    pg.get_by_role("tab", name="controls").click()
-    yield pg
-    pg.close()
+def page(page_720):
+    return page_720
 
 
 def apply_step(page, dash, machine: str, index: int) -> None:
@@ -148,9 +138,9 @@ def test_table_tour_claims_show_on_the_page(live, page):
     apply_step(page, dash, "table", 1)
     shows(page, "push: peak", lambda v: 0.15 < v[0] < 0.25)
     shows(page, "push: final error", lambda v: abs(v[0]) < 20.0)
-    # 3 corner push: ≈ 4 mrad in roll and pitch on the α, β plot while it is in the window
+    # 3 corner push: ≈ 4 mrad in roll and pitch (the α, β plot for a second; the figures keep it)
     apply_step(page, dash, "table", 2)
-    peak_abs(page, "Roll α, pitch β [mrad]", "α [mrad]", 3.0)
+    shows(page, "push: peak tilt α / β", lambda v: len(v) == 2 and 3.0 < v[0] < 5.0 and 3.0 < v[1] < 5.5)
     # 4 fixed PID: reset and the same step, ≈ 11 % overshoot
     apply_step(page, dash, "table", 3)
     shows(page, "step: overshoot", lambda v: 8.0 < v[0] < 14.0)

@@ -9,13 +9,12 @@ import numpy as np
 import pytest
 import io
 
-from browsers import canvas_png, open_page, wait_until   # skips the module without Chromium
+from browsers import VIEW_720 as VIEW, canvas_png, red_px, wait_until   # skips the module without Chromium
 
 from maglev_core.bearing.params import SPACE as BEARING
 
 from test_app_browser import legend_samples, set_number, swing
 
-VIEW = {"width": 1280, "height": 720}
 #: red pixels of the 3D view below its orbit inset (whose clearance circle is always red): the
 #: backup rings drawn in contact colour (≈ 500–800 px at 1280×720; 0 while levitating with C_g on)
 RED_RINGS_PX = 300
@@ -32,19 +31,10 @@ OVER_JS = """(title) => {
 
 
 @pytest.fixture(scope="module")
-def page(live, browser):
-    server, dash = live
-    pg = open_page(browser, server, VIEW)
-    yield pg
-    pg.close()
+def page(page_720):
+    return page_720
 
 
-def red_px(pg) -> int:
-    """Strongly red pixels in the 3D view's lower three fifths (the rotor, coils and backup rings;
-    above them the orbit inset's red clearance circle)."""
-    a = canvas_png(pg)
-    a = a[a.shape[0] * 2 // 5:]
-    return int(((a[..., 0] - a[..., 1] > 80) & (a[..., 0] - a[..., 2] > 80)).sum())
 
 
 def contact_within(run, seconds: float) -> bool:

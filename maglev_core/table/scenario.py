@@ -62,11 +62,19 @@ def _axis_block(t, x, t0, t1, unit: str, lever_m: float, step_mm: float) -> dict
     return block
 
 
-def push_figures(t: np.ndarray, z_mm: np.ndarray, ref_mm: np.ndarray, t_push: float) -> dict[str, float]:
+def push_figures(t: np.ndarray, z_mm: np.ndarray, ref_mm: np.ndarray, t_push: float,
+                 tilt_mrad: tuple[np.ndarray, np.ndarray] | None = None) -> dict[str, float]:
     """A push at ``t_push``: the largest |z − r| (``peak_mm``), the time until |z − r| stays within
-    ``RECOVERY_BAND_MM`` (``recovery_time_s``) and the final error (``final_error_mm``)."""
+    ``RECOVERY_BAND_MM`` (``recovery_time_s``) and the final error (``final_error_mm``); given
+    ``tilt_mrad`` (roll, pitch), their largest |value| after the push (``peak_roll_mrad``,
+    ``peak_pitch_mrad``: a corner push's tilt, gone from the plots within a second)."""
     r = metrics.recovery(t, z_mm - ref_mm, t_push, 0.0, RECOVERY_BAND_MM)
-    return {"peak_mm": r["peak"], "recovery_time_s": r["recovery_time_s"], "final_error_mm": r["final_error"]}
+    out = {"peak_mm": r["peak"], "recovery_time_s": r["recovery_time_s"], "final_error_mm": r["final_error"]}
+    if tilt_mrad is not None:
+        after = t >= t_push
+        for key, v in zip(("peak_roll_mrad", "peak_pitch_mrad"), tilt_mrad):
+            out[key] = float(np.max(np.abs(v[after]))) if after.any() else float("nan")
+    return out
 
 
 def report(sim: Simulator, tr: dict[str, np.ndarray]) -> dict[str, Any]:
