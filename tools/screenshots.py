@@ -2,7 +2,8 @@
 ``python tools/screenshots.py`` writes docs/present-bearing.png (PID only held as the reference,
 then C_g + RC on) and docs/present-table.png (just after a push at a corner: the table tilts);
 ``python tools/screenshots.py --rotor`` writes docs/dashboard-rotor.png (the whole rotor, normal
-mode, at the gimbal step of its tour).
+mode, at the gimbal step of its tour); ``--looks`` docs/look-{normal,present}-{light,dark}.png
+(the bearing in normal and presentation mode, light and dark).
 
 Headless Debian Chromium (software WebGL). viser's "software WebGL rendering detected"
 notice is closed first (it is the browser's state, not the dashboard's).
@@ -132,13 +133,32 @@ def rotor() -> int:
                           and view.scene.tilt.ends_um.get("x", (0, 0))[0] >= 85), 180,
                  "the rotor did not get there")
         pg.get_by_text("Orbit at bearing A", exact=False).first.scroll_into_view_if_needed()
-        pg.get_by_text("Software WebGL rendering detected").first.wait_for(timeout=30000)
-        close_notices(pg)
+        close_notices(pg)                         # (app/software_gl.py closes viser's own at once)
         time.sleep(1.0)
         pg.screenshot(path=str(ROOT / "docs" / "dashboard-rotor.png"))
     print("wrote docs/dashboard-rotor.png")
     return 0
 
 
+def looks() -> int:
+    """The bearing at its paper values in the four looks (issue 22's walk): normal and
+    presentation mode, light and dark, docs/look-{normal,present}-{light,dark}.png."""
+    with dashboard_page("Coil current [A]") as (server, dash, pg):
+        run = dash.runs["bearing"]
+        wait_for(lambda: run.sim and run.sim.t_s >= 2.0, 90, "the bearing did not run")
+        for present in (False, True):
+            for dark in (False, True):
+                dash.sim.command("present", present)
+                dash.sim.command("dark", dark)
+                t0 = run.sim.t_s
+                wait_for(lambda: run.sim.t_s >= t0 + 1.5, 90, "the bearing did not run on")
+                close_notices(pg)
+                time.sleep(2.0)
+                name = f"look-{'present' if present else 'normal'}-{'dark' if dark else 'light'}.png"
+                pg.screenshot(path=str(ROOT / "docs" / name))
+    print("wrote docs/look-*.png")
+    return 0
+
+
 if __name__ == "__main__":
-    sys.exit(rotor() if "--rotor" in sys.argv[1:] else main())
+    sys.exit(rotor() if "--rotor" in sys.argv[1:] else looks() if "--looks" in sys.argv[1:] else main())
