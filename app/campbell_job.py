@@ -21,12 +21,14 @@ from typing import Any, Mapping
 
 MEMO_SIZE = 8
 _MEMO: OrderedDict = OrderedDict()
-#: the picture: 4.4 × 3.4 in at 150 dpi is 660 × 510 px, the presentation panel's width at its
-#: natural size (viser scales an image down to the panel, never up), its text 8 pt = 16.7 px there
-IMAGE_INCHES = (4.4, 3.4)
+#: the picture: 4.4 × 4.6 in at 150 dpi is 660 × 690 px, the presentation panel's width at its
+#: natural size (viser scales an image down to the panel, never up), its text 11 pt = 23 px
+#: there and 12.5 px in the normal panel (360 px wide at 1280×720; 8 pt read ≈ 9 px there); the
+#: legend below the axes, outside the data
+IMAGE_INCHES = (4.4, 4.6)
 IMAGE_DPI = 150
 IMAGE_PX = (round(IMAGE_INCHES[1] * IMAGE_DPI), round(IMAGE_INCHES[0] * IMAGE_DPI))   # height, width
-FONT_PT = 8.0
+FONT_PT = 11.0
 
 
 @functools.cache
@@ -84,10 +86,9 @@ def render(camp: dict) -> tuple[Any, tuple[float, float, int, int]]:
 
     fig = plt.figure(figsize=IMAGE_INCHES, dpi=IMAGE_DPI)
     try:
-        ax = fig.add_axes((0.12, 0.12, 0.84, 0.74))   # fixed: tight_layout doubled the drawing time
-        draw_campbell(ax, None, camp, fontsize=FONT_PT)
-        ax.set_title(f"Campbell diagram, closed loop: {camp['blocks']}"
-                     + "\nblack: unstable · shaded: unstable speeds · green: set speed", fontsize=FONT_PT)
+        ax = fig.add_axes((0.16, 0.38, 0.80, 0.52))   # fixed: tight_layout doubled the drawing time
+        draw_campbell(ax, None, camp, fontsize=FONT_PT, legend_below=True, set_speed_line=True)
+        ax.set_title(f"Campbell diagram, closed loop:\n{camp['blocks']}", fontsize=FONT_PT)
         fig.canvas.draw()
         img = np.asarray(fig.canvas.buffer_rgba())[:, :, :3].copy()
         h = img.shape[0]

@@ -317,3 +317,30 @@ def test_nothing_of_the_3d_view_runs_under_the_panels_and_no_notice_covers_it(li
             edges["px"] = _ink_at_edges(canvas_png(page))
             return edges["px"] == (0, 0)
         assert wait_until(clear_edges, dt=0.5), (machine, edges)
+
+
+def test_campbell_picture_text_is_12px_in_normal_mode(live, page):
+    """Point 8: in normal mode at 1280×720 the Campbell picture is shown ≈ 360 px wide; its text
+    (FONT_PT at IMAGE_DPI, scaled as shown) is ≥ 12 px there (main: 8 pt, ≈ 9 px), and its legend
+    is below the axes (campbell_job: outside the data)."""
+    from app.campbell_job import FONT_PT, IMAGE_DPI
+
+    from test_rotor_present_browser import CAMPBELL_IMG_JS
+
+    server, dash = live
+    dash.sim.command("present", False)
+    dash.sim.command("system", "rotor")
+    assert wait_until(lambda: dash.sim.active == "rotor" and "rotor" in dash.views
+                      and dash.views["rotor"].stability is not None
+                      and dash.views["rotor"].stability.shown_key is not None)
+    page.get_by_role("tab", name="plots").click()
+    page.get_by_text("Campbell diagram: mode frequency").first.scroll_into_view_if_needed()
+    got = {}
+
+    def shown() -> bool:
+        got["img"] = page.evaluate(CAMPBELL_IMG_JS)
+        return bool(got["img"]) and got["img"]["shown"] > 100
+    assert wait_until(shown, dt=0.3), got
+    img = got["img"]
+    text_px = FONT_PT * IMAGE_DPI / 72.0 * img["shown"] / img["natural"]
+    assert text_px >= 12.0, (text_px, img)

@@ -11,11 +11,15 @@ STYLES = {("cylindrical", "forward"): ("tab:blue", "o"), ("cylindrical", "backwa
           ("conical", "forward"): ("tab:red", "o"), ("conical", "backward"): ("tab:red", "x")}
 
 
-def draw_campbell(ax, speed_hz: float | None, camp: dict, fontsize: float = 8.0) -> None:
+def draw_campbell(ax, speed_hz: float | None, camp: dict, fontsize: float = 8.0,
+                  legend_below: bool = False, set_speed_line: bool = False) -> None:
     """The Campbell diagram on ``ax``: every rotor mode (colour: shape, marker: whirl, black:
     unstable, size ∝ lightly damped), the 1×/2×/3× lines, the unstable speeds shaded, the
     current speed as a green line (none when ``speed_hz`` is None). Used by ``maglev analyze
-    --plots`` and the dashboard."""
+    --plots`` and the dashboard. ``legend_below``: the legend under the axes, outside the data
+    (in the dashboard's small picture it covered the 2×/3× lines and the shading), with a
+    "shaded: unstable speeds" entry and, with ``set_speed_line``, "green: set speed" (the line
+    the dashboard paints)."""
     pts: dict = {}
     for row in camp["rows"]:
         for m in row["modes"]:
@@ -41,7 +45,21 @@ def draw_campbell(ax, speed_hz: float | None, camp: dict, fontsize: float = 8.0)
     ax.set_xlabel("rotor speed Ω/2π [Hz]", fontsize=fontsize)
     ax.set_ylabel("closed-loop mode frequency [Hz]", fontsize=fontsize)
     ax.tick_params(labelsize=fontsize)
-    ax.legend(fontsize=fontsize, loc="upper left")
+    if not legend_below:
+        ax.legend(fontsize=fontsize, loc="upper left")
+        return
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    handles, labels = ax.get_legend_handles_labels()
+    handles.append(Patch(color="tab:red", alpha=0.25))
+    labels.append("shaded: unstable speeds")
+    if set_speed_line:
+        handles.append(Line2D([], [], color="tab:green", lw=2.0))
+        labels.append("green line: the set speed")
+    labels = [t.replace(" (unstable)", " unstable") for t in labels]
+    ax.legend(handles, labels, fontsize=fontsize, loc="upper center", bbox_to_anchor=(0.42, -0.2), ncol=2,
+              frameon=False, handletextpad=0.2, columnspacing=0.4, borderaxespad=0.0)
 
 
 def campbell_figure(v, camp: dict, path: Path) -> str:
