@@ -58,8 +58,12 @@ class OrbitInset:
     def __init__(self, server: viser.ViserServer, root: str, clearance_um: float,
                  centre_m: tuple[float, float, float] = CENTRE_M, radius_m: float = RADIUS_M,
                  name: str = "orbit_inset", title: str = "orbit x–y", detail: bool = False,
-                 label_side: str = "center"):
+                 label_side: str = "center", explain: bool = True):
         self.server, self.root, self.title = server, root, title
+        #: the label's second and third lines (clearance, drawn motion); False: the title line only
+        #: (the rotor's bearing-B inset: bearing A's label says them for both, and at 1280×720 the two
+        #: three-line labels overlapped)
+        self.explain = explain
         self.centre = np.array(centre_m)
         self.radius_m = float(radius_m)
         self.right, self.up = facing_basis()          # the inset's x and y axes, facing the camera
@@ -92,8 +96,10 @@ class OrbitInset:
         return _plane(self.centre, self.right, self.up, self.scale_m_per_um, x_um, y_um)
 
     def text(self, exaggeration: float) -> str:
-        return (f"{self.title} ×{self.scale_m_per_um * 1e6:,.0f}\n(red: clearance {self.clearance_um:g} µm)\n"
-                f"rotor motion drawn ×{exaggeration:,.0f}")
+        head = f"{self.title} ×{self.scale_m_per_um * 1e6:,.0f}"
+        if not self.explain:
+            return head
+        return f"{head}\n(red: clearance {self.clearance_um:g} µm)\nrotor motion drawn ×{exaggeration:,.0f}"
 
     def update(self, x_um: np.ndarray, y_um: np.ndarray, exaggeration: float) -> None:
         """The trail of the window's newest part (sim thread); points beyond the clearance sit on

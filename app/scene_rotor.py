@@ -138,7 +138,8 @@ class RotorScene(BearingScene):
     def _add_insets(self) -> None:
         self.orbits = {end: OrbitInset(self.server, self.root, self.clearance_um, centre_m=c,
                                        radius_m=INSET_RADIUS_M, name=f"orbit_{end.lower()}",
-                                       title=f"bearing {end}", label_side="left" if end == "A" else "right")
+                                       title=f"bearing {end}", label_side="left" if end == "A" else "right",
+                                       explain=end == "A")
                        for end, c in INSET_CENTRES_M.items()}
         self.tilt = TiltInset(self.server, self.root, self.clearance_um, self.orbits["A"].scale_m_per_um,
                               self.z_bearing_m)
