@@ -113,7 +113,7 @@ class Dashboard:
                                           self.presets.current[first.system], self.requests, exaggeration=20.0)
         self.setup = SetupControls(gui, self.requests, systems=tuple(systems), gate=message_gate.install(server))
         # the plots in their own panel (widened in presentation mode); its second tab: Bode / ISO
-        self.plot_panel, plots_tab, self.bode_tab = build_plot_panel(server)
+        self.plot_panel, plots_tab, self.bode_tab, self.map_tab = build_plot_panel(server)
         self.presentation = Presentation.build(server, self.plot_panel, plots_tab, self.requests, present,
                                                self.head.dark)
         with plots_tab:    # compare runs: hold / clear a reference (above the figures and charts)
@@ -133,7 +133,7 @@ class Dashboard:
         if self.bode is not None:
             self.presentation.register([self.bode], [])
         #: a 25 × 25 map of two parameters around the current values (issue 13), in its own
-        #: process; built with the bearing's view
+        #: process and its own tab of the plots panel; built with the bearing's view
         self.map: MapPanel | None = None
         self.machine_view(first.system)
         if present:
@@ -194,7 +194,9 @@ class Dashboard:
                 self.views[name].show_values(run)
             if name == state.active:
                 self.controls.show_presets(self.presets.of_system[name], self.presets.current[name])
+                self.setup.follow(name, run.values)
         elif event.what is Happened.SYSTEM:
+            self.setup.follow(name, run.values)
             if name in self.views or run.sim is not None:
                 self._show_system(name)
             else:   # "building…" goes out first; the view is built with the simulator (VALUES)
@@ -277,7 +279,7 @@ class Dashboard:
             self.payload_note = PayloadNote(self.server.gui, group_folder(view.controls, TP_MISMATCH),
                                             view.controls.tracks["payload_kg"].slider)   # under box and slider
         if name == "bearing":
-            self.map = MapPanel(self.server.gui, self._tabs.controls, self.views)
+            self.map = MapPanel(self.server.gui, self.map_tab, self.views)
         return view
 
     def _show_system(self, name: str) -> None:

@@ -48,7 +48,7 @@ class RotorFrame:
     y_b_um: float
     currents_A: tuple[float, float, float, float]   # A-x, A-y, B-x, B-y
     spin_angle_rad: float
-    touchdown: bool
+    in_contact: bool     # lately (MachineView._touching: CONTACT_SHOWN_S), not "so far"
 
 
 def _quat_mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -138,7 +138,8 @@ class RotorScene(BearingScene):
     def _add_insets(self) -> None:
         self.orbits = {end: OrbitInset(self.server, self.root, self.clearance_um, centre_m=c,
                                        radius_m=INSET_RADIUS_M, name=f"orbit_{end.lower()}",
-                                       title=f"bearing {end}", label_side="left" if end == "A" else "right")
+                                       title=f"bearing {end}", label_side="left" if end == "A" else "right",
+                                       explain=end == "A")
                        for end, c in INSET_CENTRES_M.items()}
         self.tilt = TiltInset(self.server, self.root, self.clearance_um, self.orbits["A"].scale_m_per_um,
                               self.z_bearing_m)
@@ -173,7 +174,7 @@ class RotorScene(BearingScene):
                 handle.color = col
                 self._last_colors[k] = col
         contacts = tuple(bool(np.hypot(*(c + t * z)) >= self.clearance_um) for z in self.z_backup_m)
-        if f.touchdown and not any(contacts):   # in contact within this frame's samples
+        if f.in_contact and not any(contacts):   # in contact within this frame's samples
             contacts = (True, True)
         if contacts != self._last_contacts:
             for h, on in zip(self.backups, contacts):
