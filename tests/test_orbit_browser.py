@@ -8,10 +8,10 @@ from __future__ import annotations
 import io
 
 import numpy as np
+import pytest
+from browsers import VIEW_720 as VIEW
 from browsers import wait_until   # skips the module without Chromium
 from PIL import Image
-
-from test_rotor_browser import VIEW, page  # noqa: F401 - the module's tab at 1280×720 (a fixture)
 
 #: the orbit chart's image (below its label, which starts with ``title``), scrolled into view
 ORBIT_JS = """(title) => {
@@ -26,6 +26,12 @@ ORBIT_JS = """(title) => {
 #: a digit is ≈ 0.73 em tall: at least that of 13 px (normal) or 16 px (presentation) text
 DIGIT_PX = {False: 9, True: 11}
 
+
+
+@pytest.fixture(scope="module")
+def page(page_720):
+    """The dashboard's tab at 1280×720 (conftest's, shared with the rotor's browser tests)."""
+    return page_720
 
 def ink_rows(shot: np.ndarray, box) -> int:
     """Rows of dark (text) pixels of the screenshot inside a tick label's box (image pixels)."""
