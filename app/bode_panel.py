@@ -16,7 +16,7 @@ import numpy as np
 import viser
 import viser.uplot
 
-from maglev_core.analysis.common import ZONES
+from maglev_core.iso14839 import ZONES, zones_text
 
 from .labels import chip
 from .numbers import fmt
@@ -207,7 +207,7 @@ class BodePanel:
             f"| phase margin | {fmt(m['phase_deg'], '°', 3)} at {fmt(m['phase_f_hz'], 'Hz', 3)} |\n"
             f"| peak of \\|S\\| | {fmt(m['sensitivity_peak_db'], 'dB', 3)} at "
             f"{fmt(m['sensitivity_peak_f_hz'], 'Hz', 3)} |\n\n"
-            f"ISO 14839-3: {chip(ZONE_CHIP[zone], 'zone ' + zone)} (A < 9.5 dB, B < 12 dB, C < 14 dB, D above)")
+            f"ISO 14839-3: {chip(ZONE_CHIP[zone], 'zone ' + zone)} ({zones_text()})")
         return True
 
     def style(self, big: bool) -> None:

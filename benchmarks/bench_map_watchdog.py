@@ -24,6 +24,9 @@ from maglev_core.presets import load_preset  # noqa: E402
 from maglev_core.sweep import live_map  # noqa: E402
 from maglev_core.systems import get_system  # noqa: E402
 
+#: the picture's axis and colour-bar labels (the worker draws the map's picture too)
+LABELS = ("k_g", "k_rc", "supply power [W]")
+
 
 def timed_map(w: MapWorker, args: tuple, signal_mid_map: int | None = None, ceiling_s: float = 600.0) -> float:
     serial, t0 = w.serial, time.monotonic()
@@ -44,7 +47,7 @@ def main() -> None:
     values = dict(load_preset("xu2017").values, duration_s=10.0)   # seconds of CPU per map
     space = get_system("bearing").space
     args = ("bearing", values, "kg", live_map.axis_values(space, "kg", values["kg"], 0.5, n),
-            "krc", live_map.axis_values(space, "krc", values["krc"], 0.5, n), "metrics.after.power_W")
+            "krc", live_map.axis_values(space, "krc", values["krc"], 0.5, n), "metrics.after.power_W", LABELS)
     w = MapWorker()
     try:
         print(f"first map (starts the processes): {timed_map(w, args):.1f} s; warm: {timed_map(w, args):.1f} s")

@@ -137,6 +137,7 @@ def test_the_asking_tab_sees_how_far_its_csv_is(monkeypatch):
             self.files.append((name, len(content)))
 
     monkeypatch.setattr(export, "PROGRESS_S", 0.0)
+    monkeypatch.setattr(export.viser_private, "remote_host", lambda server, cid: "127.0.0.1")   # no server here
     ex = export.CsvExporter(server=None)
     client = Client()
     traces = {"t_s": np.arange(3000) * 5e-5, "x_um": np.zeros(3000)}

@@ -21,6 +21,9 @@ from app import map_panel  # noqa: E402
 from app.analysis_worker import proc_state  # noqa: E402
 from maglev_core.sweep import live_map  # noqa: E402
 
+#: the picture's axis and colour-bar labels (the worker draws the map's picture too)
+LABELS = ("k_g", "k_rc", "supply power [W]")
+
 
 @pytest.fixture(scope="module")
 def dash():
@@ -50,7 +53,7 @@ def long_map_request(d) -> tuple:
     values = dict(run.values, duration_s=20.0)
     xs = live_map.axis_values(d.map.space, "kg", values["kg"], 0.5, 3)
     ys = live_map.axis_values(d.map.space, "krc", values["krc"], 0.5, 4)
-    return ("bearing", values, "kg", xs, "krc", ys, "metrics.after.power_W")
+    return ("bearing", values, "kg", xs, "krc", ys, "metrics.after.power_W", LABELS)
 
 
 @pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGSTOP])
@@ -113,7 +116,7 @@ def test_a_worker_over_the_cpu_time_rule_is_replaced_and_a_map_that_keeps_failin
         space = get_system("bearing").space
         xs = live_map.axis_values(space, "kg", values["kg"], 0.5, 3)
         ys = live_map.axis_values(space, "krc", values["krc"], 0.5, 3)
-        w.request("bearing", values, "kg", xs, "krc", ys, "metrics.after.power_W")
+        w.request("bearing", values, "kg", xs, "krc", ys, "metrics.after.power_W", LABELS)
         assert wait_until(lambda: w.serial > 0 and not w.busy), (w.state, w.note)
         assert w.result is None and w.restarts == map_panel.MAX_ATTEMPTS
         assert f"failed {map_panel.MAX_ATTEMPTS} times in a row" in w.error

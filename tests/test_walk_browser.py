@@ -220,10 +220,12 @@ def test_sensitivity_chart_zone_lines_apart_labelled_ticked_and_distinct(live, p
 IMG_JS = """async ([w, h]) => {
   const img = [...document.querySelectorAll('img')].find(i => i.naturalWidth === w && i.naturalHeight === h);
   if (!img) return null;
-  const bytes = new Uint8Array(await (await fetch(img.src)).arrayBuffer());
-  let s = '';
-  for (let k = 0; k < bytes.length; k++) s += String.fromCharCode(bytes[k]);
-  return {png: btoa(s)};
+  // the pixels through a canvas (the page's CSP allows no fetch of its blob: URLs; a same-origin
+  // image leaves the canvas readable), as a PNG
+  const c = document.createElement('canvas');
+  c.width = w; c.height = h;
+  c.getContext('2d').drawImage(img, 0, 0);
+  return {png: c.toDataURL('image/png').split(',')[1]};
 }"""
 
 

@@ -20,8 +20,7 @@ from typing import Callable
 import numpy as np
 from scipy.optimize import brentq
 
-#: ISO 14839-3 zone limits on the sensitivity peak, dB
-ZONES = (("A", 9.5), ("B", 12.0), ("C", 14.0))
+from ..iso14839 import ZONES, iso_zone  # noqa: F401 - the zone limits live in one place
 
 
 #: where the long reports say what they are doing (the CLI sets it to a stderr printer)
@@ -37,14 +36,6 @@ def progress(stage: str) -> None:
 def db(x: float) -> float:
     """20·log10(x); +inf for x = inf, −inf for x ≤ 0 or NaN."""
     return 20.0 * math.log10(x) if x > 0 and math.isfinite(x) else (math.inf if x == math.inf else -math.inf)
-
-
-def iso_zone(peak_db: float) -> str:
-    """ISO 14839-3 zone A–D of a sensitivity peak in dB."""
-    for name, limit in ZONES:
-        if peak_db < limit:
-            return name
-    return "D"
 
 
 def from_loop_response(w: np.ndarray, loop: np.ndarray, dt: float = 0.0) -> dict:
