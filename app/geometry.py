@@ -1,9 +1,12 @@
 """Visual dimensions of the two machines (metres), declared once.
 
-The papers give the physics (stiffnesses, masses, gains) but not the drawings. The
-sizes below are plausible for a control-moment-gyro rotor (Xu 2017) and a small
-suspended table (Hu 2009); they only shape the 3D scene and never enter a simulation.
-Where a preset has a value with a physical meaning for the picture (the backup-bearing
+The Xu 2017 machine itself — the rotor's parts (shaft, flywheel, laminations, sensor targets,
+backup sleeves) and the stator's planes (actuators, sensors, backup bearings) — is
+``maglev_core.rotor.geometry.XU2017``, the description the model's mass, inertias and planes are
+computed from; the scenes draw that object. What is declared here only shapes the picture and
+never enters a simulation: the stator's radial sizes, its poles and coils, the bias ring, the
+sensor probes, the drawn gaps (exaggerated so that motion shows), and the suspended table of
+Hu 2009. Where a preset has a value with a physical meaning for the picture (the backup-bearing
 clearance), the scene takes it from the preset instead (see ``scene_bearing``).
 """
 
@@ -11,31 +14,29 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from maglev_core.rotor.geometry import XU2017, Machine
+
+__all__ = ["BEARING", "TABLE", "MACHINE", "Machine", "BearingGeometry", "TableGeometry"]
+
 
 @dataclass(frozen=True)
 class BearingGeometry:
-    shaft_radius: float = 0.012         # journal radius under the radial bearings
-    shaft_length: float = 0.36
-    wheel_radius: float = 0.085         # CMG flywheel
-    wheel_width: float = 0.04
-    bearing_offset: float = 0.13        # axial distance of each radial bearing from the wheel
     stator_inner: float = 0.020         # inner radius of the stator yoke ring
     stator_outer: float = 0.034
     stator_width: float = 0.022         # axial length of stator, poles and coils
     pole_count: int = 4                 # poles at +X, +Y, -X, -Y of the bearing's axes
     pole_width: float = 0.008           # tangential width of one pole
-    air_gap: float = 0.0025             # visual gap pole face <-> journal (drawn, not simulated)
+    air_gap: float = 0.0017             # visual gap pole face <-> lamination (drawn, not simulated)
     coil_depth: float = 0.004           # radial thickness of the winding around a pole
     pm_inner: float = 0.020             # permanent-magnet bias ring beside each stator
     pm_outer: float = 0.030
     pm_width: float = 0.008
-    backup_gap: float = 0.0015          # visual journal <-> backup-bearing gap (drawn)
+    backup_gap: float = 0.0015          # visual backup sleeve <-> backup-bearing gap (drawn)
     backup_outer: float = 0.019
     backup_width: float = 0.006
-    backup_offset: float = 0.045        # axial distance of the backup bearing outboard of the stator
     sensor_radius: float = 0.003
     sensor_length: float = 0.012
-    sensor_offset: float = 0.028        # axial distance of the sensor plane inboard of the stator
+    sensor_gap: float = 0.001           # probe face <-> sensor target (drawn)
     spin_slowdown: float = 100.0        # the drawn rotor turns at speed_hz / spin_slowdown
 
 
@@ -55,6 +56,8 @@ class TableGeometry:
 
 
 BEARING = BearingGeometry()
+#: the machine both scenes draw (the rotor scene moves its planes to the values' positions)
+MACHINE: Machine = XU2017
 TABLE = TableGeometry()
 
 #: the default camera of the page (position, look-at), metres; the orbit inset faces it. At

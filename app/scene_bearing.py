@@ -2,7 +2,10 @@
 
 Each bearing: stator ring with four poles and their coils (+X, +Y, -X, -Y), a
 permanent-magnet bias ring, two displacement sensors (X and Y) and a backup bearing.
-The rotor (shaft, journals, flywheel with a marker) is one scene frame that the sim
+What is drawn where is the machine description ``maglev_core.rotor.geometry.XU2017`` (the
+parts and planes the model's inertias and planes are computed from); ``app/geometry.py`` adds
+the stator's visual sizes. The rotor (shaft, laminations, sensor targets, backup sleeves,
+flywheel with a marker) is one scene frame that the sim
 thread moves with the simulated x/y (times an exaggeration factor) and spins at a
 slowed rate. Coil colours follow the coil current; the backup bearings turn red on
 touchdown. Only the sim thread calls :meth:`BearingScene.update`.
@@ -17,7 +20,7 @@ import numpy as np
 import viser
 
 from . import colors, meshes, scene_render
-from .geometry import BEARING, BearingGeometry
+from .geometry import BEARING, MACHINE, BearingGeometry, Machine
 from .orbit_inset import OrbitInset
 
 STATOR_OPACITY = 0.3
@@ -40,8 +43,8 @@ class BearingFrame:
 
 class BearingScene:
     def __init__(self, server: viser.ViserServer, values: dict, root: str = "/bearing",
-                 geom: BearingGeometry = BEARING):
-        self.server, self.root, self.g = server, root, geom
+                 geom: BearingGeometry = BEARING, machine: Machine = MACHINE):
+        self.server, self.root, self.g, self.machine = server, root, geom, machine
         self.clearance_um = float(values["clearance_um"])
         self.current_full_scale_A = 0.25 * float(values["current_limit_A"])
         #: displacement gain that makes a real touchdown touch the drawn backup bearing
@@ -61,11 +64,15 @@ class BearingScene:
         return scene_render.add_mesh(self.server, self.mesh_names, f"{self.root}/{name}", mesh, color, **kw)
 
     def _build(self) -> None:
-        g = self.g
+        g, mc = self.g, self.machine
+        com = mc.com_z_m                           # world x = the model's z (from the centre of mass)
         self.frame = self.server.scene.add_frame(self.root, show_axes=False)
-        r_face = g.shaft_radius + g.air_gap
-        for side, sx in (("left", -1.0), ("right", 1.0)):
-            x0 = sx * g.bearing_offset
+        za, zs, zk = (mc.planes[k] for k in ("bearing", "sensor", "backup"))
+        for j, (side, sx) in enumerate((("left", -1.0), ("right", 1.0))):
+            end = "AB"[j]
+            lam, target, sleeve = (mc.part(f"{n}_{end}") for n in ("lamination", "target", "sleeve"))
+            r_face = lam.r_out_m + g.air_gap
+            x0 = za[j] - com
             # translucent stator and bias ring: the coils inside and their current colour show
             self._add(f"{side}/stator", meshes.ring(g.stator_inner, g.stator_outer, g.stator_width, x0),
                       colors.STEEL, opacity=STATOR_OPACITY)
@@ -81,24 +88,28 @@ class BearingScene:
                 label = ("+" if sign > 0 else "-") + axis.upper()
                 handle = self._add(f"{side}/coil_{label}", coil, colors.COPPER_IDLE)
                 self.coils.append((handle, axis, sign))
-            xs = x0 - sx * g.sensor_offset
+            xs = zs[j] - com
+            r_probe = target.r_out_m + g.sensor_gap
             for th, axis in ((0.0, "x"), (math.pi / 2, "y")):
-                rod = meshes.radial_rod(th, g.shaft_radius + 0.002, g.shaft_radius + 0.002 + g.sensor_length,
-                                        g.sensor_radius, xs)
+                rod = meshes.radial_rod(th, r_probe, r_probe + g.sensor_length, g.sensor_radius, xs)
                 self._add(f"{side}/sensor_{axis}", rod, colors.SENSOR)
-            xb = x0 + sx * g.backup_offset
+            xb = zk[j] - com
             self.backups.append(self._add(f"{side}/backup_bearing",
-                                          meshes.ring(g.shaft_radius + g.backup_gap, g.backup_outer,
+                                          meshes.ring(sleeve.r_out_m + g.backup_gap, g.backup_outer,
                                                       g.backup_width, xb), colors.BACKUP_OK))
-        # the rotor: everything under one frame, moved and spun as a rigid body
+        # the rotor: every part of the machine description under one frame, moved and spun as a rigid body
         self.rotor = self.server.scene.add_frame(f"{self.root}/rotor", show_axes=False)
-        self._add("rotor/shaft", meshes.disc(g.shaft_radius, g.shaft_length, 0.0, sections=48), colors.ROTOR)
-        self._add("rotor/wheel", meshes.merge([
-            meshes.ring(0.6 * g.wheel_radius, g.wheel_radius, g.wheel_width, 0.0),
-            meshes.ring(g.shaft_radius, 0.6 * g.wheel_radius, 0.35 * g.wheel_width, 0.0),
-        ]), colors.ROTOR)
-        self._add("rotor/marker", meshes.radial_box(0.0, 0.6 * g.wheel_radius, g.wheel_radius + 0.001,
-                                                    0.012, g.wheel_width + 0.002, 0.0), colors.MARKER)
+        parts = mc.parts()
+        solid = lambda p: (meshes.ring(p.r_in_m, p.r_out_m, p.length_m, p.z_m - com) if p.r_in_m > 0 else
+                           meshes.disc(p.r_out_m, p.length_m, p.z_m - com, sections=48))
+        self._add("rotor/shaft", solid(mc.part("shaft")), colors.ROTOR)
+        self._add("rotor/wheel", meshes.merge([solid(mc.part(n)) for n in ("rim", "web", "hub")]), colors.ROTOR)
+        self._add("rotor/journals", meshes.merge([solid(p) for p in parts
+                                                  if p.name.split("_")[0] in ("lamination", "target", "sleeve")]),
+                  colors.DARK_STEEL)
+        rim = mc.part("rim")
+        self._add("rotor/marker", meshes.radial_box(0.0, rim.r_in_m, rim.r_out_m + 0.001,
+                                                    0.012, rim.length_m + 0.002, rim.z_m - com), colors.MARKER)
         self._add_insets()
 
     def _add_insets(self) -> None:

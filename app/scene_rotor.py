@@ -25,6 +25,7 @@ from maglev_core.rotor.figures import rigid_pose
 
 from . import colors, meshes, scene_render
 from .orbit_inset import LABEL_SCALE, OrbitInset, facing_basis
+from .geometry import MACHINE, Machine
 from .scene_bearing import BearingScene
 
 #: the orbit insets: above each bearing, facing the default camera (metres, world)
@@ -126,10 +127,11 @@ class TiltInset:
 
 
 class RotorScene(BearingScene):
-    def __init__(self, server: viser.ViserServer, values: dict, root: str = "/rotor"):
+    def __init__(self, server: viser.ViserServer, values: dict, root: str = "/rotor", machine: Machine | None = None):
         self.z_bearing_m = (float(values["bearing_a_z_m"]), float(values["bearing_b_z_m"]))
         self.z_backup_m = (float(values["backup_a_z_m"]), float(values["backup_b_z_m"]))
-        super().__init__(server, values, root)
+        # the machine description with its planes where the model has them (one object for both)
+        super().__init__(server, values, root, machine=(machine or MACHINE).for_values(values))
         self._last_wxyz: np.ndarray | None = None
         self._last_contacts: tuple[bool, bool] | None = None
         #: the drawn journal displacement (world metres) at bearing A and B, last frame
@@ -152,12 +154,12 @@ class RotorScene(BearingScene):
         c, t = rigid_pose(np.array([f.x_a_um, f.y_a_um]), np.array([f.x_b_um, f.y_b_um]), za, zb)
         # drawn: each journal (at the drawn bearing planes) magnified, held at its backup ring
         ends = []
-        for x in (-self.g.bearing_offset, self.g.bearing_offset):
+        for x in self.z_bearing_m:
             d = self._world(*(c + t * x))
             r = float(np.linalg.norm(d))
             ends.append(d * (self.g.backup_gap / r) if r > self.g.backup_gap else d)
         self.drawn_ends_m = (ends[0], ends[1])
-        pos, tilt = rigid_pose(ends[0], ends[1], -self.g.bearing_offset, self.g.bearing_offset)
+        pos, tilt = rigid_pose(ends[0], ends[1], za, zb)
         if self._last_position is None or np.max(np.abs(pos - self._last_position)) > scene_render.POSITION_EPS_M:
             self.rotor.position = tuple(pos)          # send only what changed
             self._last_position = pos

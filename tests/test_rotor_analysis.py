@@ -46,29 +46,31 @@ def test_sampled_eigenvalues_agree_with_simulator_at_the_boundary(v):
     it grows, at the rate the closed-loop eigenvalue predicts."""
     q = _quiet(v)
     b = campbell.stability_boundary_hz(q)
-    assert b is not None and 150.0 < b < 300.0
+    assert b is not None and 100.0 < b < 300.0          # 118.2 Hz with J_p/J_t = 1.40 (224.3 with 0.90)
     for speed, sign in ((b - 5.0, -1), (b + 5.0, +1)):
         worst = max(campbell.modes_at(q, speed)["modes"], key=lambda m: m["growth_per_s"])
         assert math.copysign(1, worst["growth_per_s"]) == sign
-        assert tilt_growth(q, speed) == pytest.approx(worst["growth_per_s"], rel=0.25, abs=0.3)
+        # 1 s after the kick (at +4.8 /s the 1 µm kick stays far from the clearance; over 2 s it would not)
+        assert tilt_growth(q, speed, 20000) == pytest.approx(worst["growth_per_s"], rel=0.25, abs=0.3)
 
 
-def test_table1_rc_destabilises_the_conical_whirl_and_cross_feedback_fixes_it(v):
-    """With k_rc = 0.8 (Table 1) and no compensation the whole rotor's loop is unstable at
-    200 Hz (a conical mode near 1×); velocity cross-feedback c_v = 0.6 (the preset) fixes it.
-    The simulator agrees: with 20 µrad couple unbalance it touches down without, holds with."""
-    def max_z(vals):
-        z = np.linalg.eigvals(closed_loop.build(vals, 200.0, rc=True).a)
+def test_table1_rc_band_and_what_cross_feedback_adds(v):
+    """On the steel rotor (J_p/J_t = 1.40) Table 1's k_rc = 0.8 without compensation is stable at
+    the paper's 200 Hz (its band 187–357 Hz) and unstable at 170 Hz (a conical mode); velocity
+    cross-feedback c_v = 0.6 (the preset) widens the band to 143–383 Hz, 170 Hz inside. The
+    simulator agrees at 200 Hz without cross-feedback (RC not held off) and with it."""
+    def max_z(vals, speed):
+        z = np.linalg.eigvals(closed_loop.build(vals, speed, rc=True).a)
         return np.max(np.abs(z[np.argsort(np.abs(z - 1.0))][4:]))
-    assert max_z(dict(v, enable_cross=False)) > 1.0002
-    assert max_z(dict(v, enable_cross=True, cross_velocity_gain=0.45)) > 1.0
-    assert max_z(v) < 1.0
-    _, bad = rotor_scenario.run_scenario(dict(v, enable_cross=False, duration_s=1.0), guard_rc=False)
+    assert max_z(dict(v, enable_cross=False), 200.0) < 1.0
+    assert max_z(dict(v, enable_cross=False), 170.0) > 1.0
+    assert max_z(v, 170.0) < 1.0
+    _, plain = rotor_scenario.run_scenario(dict(v, enable_cross=False))
+    assert plain["stable"] and plain["rc"]["held_off"] is None
+    _, bad = rotor_scenario.run_scenario(dict(v, enable_cross=False, speed_hz=170.0), guard_rc=False)
     assert not bad["stable"]
-    _, held = rotor_scenario.run_scenario(dict(v, enable_cross=False, duration_s=1.0))   # the scenario's guard
-    assert held["stable"] and "RC held off at 200 Hz" in held["rc"]["held_off"]
-    _, good = rotor_scenario.run_scenario(dict(v, duration_s=1.0))
-    assert good["stable"]
+    _, good = rotor_scenario.run_scenario(dict(v, speed_hz=170.0))
+    assert good["stable"] and good["rc"]["held_off"] is None
 
 
 def test_linear_one_x_response_matches_simulation(v):

@@ -71,7 +71,7 @@ def test_the_rotor_tilts_in_3d_and_each_bearing_has_its_orbit(dash):
     assert along[1] == pytest.approx((xb - 60.5) * 1e-6 * ex, rel=0.2)
     w, x, y, z = view.scene.rotor.wxyz
     axis = np.array([w * w + x * x - y * y - z * z, 2 * (x * y + w * z), 2 * (x * z - w * y)])   # R · e_x
-    tilt = (ends[1] - ends[0]) / (2 * view.scene.g.bearing_offset)
+    tilt = (ends[1] - ends[0]) / (view.scene.z_bearing_m[1] - view.scene.z_bearing_m[0])
     assert np.allclose(axis[1:] / axis[0], tilt[1:], atol=1e-6) and np.linalg.norm(tilt) > 1e-4
     # an orbit per bearing: the 3D insets and the plots, each with its own trail
     dots = {e: np.array(o.dot.position) - o.centre for e, o in view.scene.orbits.items()}

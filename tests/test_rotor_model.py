@@ -11,7 +11,7 @@ from scipy.linalg import eig
 from maglev_core.bearing import Simulator as BearingSimulator
 from maglev_core.bearing import repetitive
 from maglev_core.presets import load_preset
-from maglev_core.rotor import Simulator, inertia, model, rc_tuning
+from maglev_core.rotor import Simulator, model, rc_tuning
 from maglev_core.rotor import kernel as K
 from maglev_core.rotor import scenario as rotor_scenario
 from maglev_core.bearing import scenario as bearing_scenario
@@ -46,11 +46,15 @@ def test_special_case_equals_xu2017_traces(rotor_values, bearing_values):
 
 
 def test_rotor_preset_reproduces_paper_current_figures(rotor_values):
-    """xu2017-rotor at 200 Hz: PID-only p-p 0.36 A, supply 0.49 → 0.24 A within 5 %."""
+    """xu2017-rotor at 200 Hz: PID-only p-p 0.36 A, supply 0.49 → 0.24 A within 5 %. The preset's
+    (chosen) 20 µrad couple unbalance adds the tilt's 1× current: p-p 0.386 A (+7 %) with it, 0.360 A
+    without; the supply currents are its DC, untouched."""
     _, rep = rotor_scenario.run_scenario(rotor_values)
     m = rep["metrics"]
     assert rep["stable"] and not rep["touchdown"]
-    assert m["before"]["pp_current_A"] == pytest.approx(0.36, rel=0.05)
+    assert m["before"]["pp_current_A"] == pytest.approx(0.36, rel=0.10)
+    _, plain = rotor_scenario.run_scenario(dict(rotor_values, couple_unbalance_urad=0.0))
+    assert plain["metrics"]["before"]["pp_current_A"] == pytest.approx(0.36, rel=0.05)
     assert m["before"]["supply_current_A"] == pytest.approx(0.49, rel=0.05)
     assert m["after"]["supply_current_A"] == pytest.approx(0.24, rel=0.05)
     assert m["power_saved_W"] == pytest.approx(7.0, rel=0.05)
@@ -120,25 +124,6 @@ def test_damped_non_spinning_rotor_matches_textbook(rotor_values):
         want += [complex(-zeta * wn, wn * math.sqrt(1 - zeta**2))] * 2
     got = np.sort_complex(ev[ev.imag > 0])
     np.testing.assert_allclose(got, np.sort_complex(np.array(want)), rtol=1e-9)
-
-
-def test_inertia_from_the_drawn_rotor_matches_preset(rotor_values):
-    """The preset's J_p, J_t are trimesh's mass properties of the rotor the dashboard draws."""
-    from app import meshes
-    from app.geometry import BEARING as g
-
-    parts = inertia.rotor_parts(g.shaft_radius, g.shaft_length, g.wheel_radius, g.wheel_width)
-    props = inertia.mass_properties(parts, rotor_values["mass_kg"])
-    assert rotor_values["polar_inertia_kg_m2"] == pytest.approx(props["polar_inertia_kg_m2"], rel=1e-3)
-    assert rotor_values["transverse_inertia_kg_m2"] == pytest.approx(props["transverse_inertia_kg_m2"], rel=1e-3)
-    # the same solids as the scene's (app/scene_bearing.py builds them with app.meshes)
-    drawn = [meshes.disc(g.shaft_radius, g.shaft_length, 0.0, sections=48),
-             meshes.ring(0.6 * g.wheel_radius, g.wheel_radius, g.wheel_width, 0.0),
-             meshes.ring(g.shaft_radius, 0.6 * g.wheel_radius, 0.35 * g.wheel_width, 0.0)]
-    for mine, theirs in zip(parts, drawn):
-        assert mine.volume == pytest.approx(theirs.build().volume, rel=3e-3)
-    assert rotor_values["bearing_b_z_m"] == pytest.approx(g.bearing_offset)
-    assert rotor_values["bearing_a_z_m"] == pytest.approx(-g.bearing_offset)
 
 
 @pytest.mark.parametrize("speed_hz", [10.0, 37.3, 200.0, 333.0, 400.0])

@@ -49,19 +49,20 @@ def test_count_equals_the_dense_eigenvalues_of_the_full_loop(v, change, speed):
 
 
 def test_campbell_marks_the_rc_instability_of_the_conical_whirl(v):
-    """Without cross-feedback the Table 1 RC destabilises a conical forward whirl near 1× at
-    200 Hz (|z| = 1.00045); the diagram shows it only with RC as switched."""
+    """Without cross-feedback the Table 1 RC is unstable at 170 Hz (below its 187–357 Hz band):
+    the RC loop's growing pole is the forward conical whirl at 331.7 Hz (+4.0 /s); the diagram
+    shows it only with RC as switched."""
     q = dict(v, enable_cross=False)
-    with_rc = campbell.modes_at(q, 200.0)
+    with_rc = campbell.modes_at(q, 170.0)
     assert not with_rc["stable"] and with_rc["unstable_poles"] == 2
     rc_mode, = [m for m in with_rc["modes"] if m["source"] == "RC loop"]
     assert (rc_mode["shape"], rc_mode["whirl"]) == ("conical", "forward") and not rc_mode["stable"]
-    assert rc_mode["freq_hz"] == pytest.approx(197.7, abs=0.5)
-    assert with_rc["max_abs_z"] == pytest.approx(1.00045, abs=2e-5)
-    assert campbell.modes_at(dict(q, enable_rc=False), 200.0)["stable"]
+    assert rc_mode["freq_hz"] == pytest.approx(331.7, abs=0.5)
+    assert rc_mode["growth_per_s"] == pytest.approx(4.0, abs=0.3)
+    assert campbell.modes_at(q, 200.0)["stable"]
     camp = campbell.campbell(v, speeds_hz=[100.0, 200.0, 300.0])
     assert camp["blocks"] == "PID + C_g + RC + cross-feedback"
-    assert [r["stable"] for r in camp["rows"]] == [False, True, True]     # RC's band starts near 180 Hz
+    assert [r["stable"] for r in camp["rows"]] == [False, True, True]     # RC's band starts near 143 Hz
     assert camp["unstable_stretches_hz"] == [[100.0, 100.0]]
 
 
@@ -77,7 +78,7 @@ def test_runup_band_is_the_whole_rotor_band(v):
     bands = campbell.rc_speed_bands(v)
     lo, hi = runup.rc_band(v)
     assert [lo, hi] == max(bands, key=lambda b: b[1] - b[0])
-    assert 175.0 < lo < 190.0 and hi == 400.0
+    assert 140.0 < lo < 146.0 and 380.0 < hi < 386.0          # 143.1–383.0 Hz
     assert np.max(np.abs(_dense(v, lo - 2.0))) > 1.0 > np.max(np.abs(_dense(v, lo + 2.0)))
 
 

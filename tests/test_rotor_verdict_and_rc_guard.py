@@ -19,18 +19,21 @@ def v():
 
 
 def test_a_growing_tilt_is_not_stable(v):
-    """The issue's case: 300 Hz, PID + C_g (no RC, no cross-feedback), tilt never excited (the
-    special case that equals xu2017): the backward conical whirl grows at ≈ 32 /s from round-off
-    while the displacements at the bearings show only the steady 1× response. Reported stable
-    before (its trend looked at x at each bearing only); the preset at 200 Hz stays stable."""
-    q = dict(v, speed_hz=300.0, enable_rc=False, enable_cross=False, couple_unbalance_urad=0.0, duration_s=1.0)
+    """The issue's case: PID + C_g (no RC, no cross-feedback) above its 118 Hz limit, here 150 Hz,
+    tilt never excited (the special case that equals xu2017): the backward conical whirl grows
+    (25.8 /s, the loop's eigenvalue) from round-off while the displacements at the bearings show
+    only the steady 1× response. Reported stable before (its trend looked at x at each bearing
+    only); the preset at 200 Hz stays stable."""
+    q = dict(v, speed_hz=150.0, enable_rc=False, enable_cross=False, couple_unbalance_urad=0.0, duration_s=1.0)
     _, rep = rotor_scenario.run_scenario(q)
     tnd = rep["trend"]
+    worst = max(campbell.modes_at(q, 150.0)["modes"], key=lambda m: m["growth_per_s"])
     assert not rep["touchdown"]
     assert not rep["stable"] and tnd["growing"]
-    assert tnd["fastest"].startswith("tilt_") and tnd["envelope_growth_per_s"] == pytest.approx(32.0, rel=0.1)
+    assert tnd["fastest"].startswith("tilt_") and tnd["envelope_growth_per_s"] == pytest.approx(
+        worst["growth_per_s"], rel=0.2)
     assert abs(tnd["per_coordinate"]["x_a_um"]) < bearing_scenario.GROWTH_TOL_PER_S    # hidden at the bearings
-    _, bearing = bearing_scenario.run_scenario(dict(load_preset("xu2017").values, speed_hz=300.0, enable_rc=False), 1.0)
+    _, bearing = bearing_scenario.run_scenario(dict(load_preset("xu2017").values, speed_hz=150.0, enable_rc=False), 1.0)
     assert bearing["stable"]                      # the single-axis model cannot grow a tilt
     _, preset = rotor_scenario.run_scenario(v)
     assert preset["stable"] and not preset["trend"]["growing"] and preset["rc"]["held_off"] is None
@@ -65,14 +68,15 @@ def _speeds(bands):
 
 
 def test_steady_sweep_runs_rc_only_inside_its_band(v):
-    """Speeds 10–400 Hz (the preset's 0.4 s): RC is held off exactly outside the band of
+    """Speeds 10–400 Hz (the preset's 2 s): RC is held off exactly outside the band of
     ``campbell.rc_speed_bands`` (computed here directly), and then the run is the run with RC
     switched off, sample for sample; the report says why. No touchdown is RC's doing: where one
     happens with RC held off it happens with RC switched off (the 1× cylindrical resonance near
-    44 Hz on C_g's 60 µm offset), and where RC runs inside its band the paper's own single-axis
-    model touches down at that speed too (RC's switch-on transient above ≈ 380 Hz)."""
+    44 Hz on C_g's 60 µm offset; above 218 Hz PID + C_g + cross-feedback alone is unstable), and
+    where RC runs inside its band (≈ 380 Hz, 3 Hz from its edge) the run with RC switched off
+    touches down too."""
     bands = campbell.rc_speed_bands(v)
-    assert bands and bands[0][0] == pytest.approx(180.3, abs=0.5)
+    assert bands and bands[0][0] == pytest.approx(143.1, abs=0.5)
     held = on = 0
     for s in _speeds(bands):
         q = dict(v, speed_hz=s)
@@ -83,8 +87,8 @@ def test_steady_sweep_runs_rc_only_inside_its_band(v):
         if inside:
             on += 1
             if rep["touchdown"]:
-                _, b = bearing_scenario.run_scenario(dict(load_preset("xu2017").values, speed_hz=s))
-                assert b["touchdown"], s
+                _, off = rotor_scenario.run_scenario(dict(q, enable_rc=False))
+                assert off["touchdown"], s
             else:
                 assert rep["stable"], s
         else:
@@ -100,12 +104,12 @@ def test_steady_sweep_runs_rc_only_inside_its_band(v):
 
 def test_rc_outside_its_band_unguarded_touches_down(v):
     """What the guard prevents: at 100 Hz RC switched on anyway (``guard_rc=False``, the steady
-    scenario before) grows the tilt and touches down within 1 s; held off, the rotor levitates."""
-    q = dict(v, speed_hz=100.0, duration_s=1.0)
+    scenario before) grows the tilt (and touches down within 2 s); held off, the rotor levitates."""
+    q = dict(v, speed_hz=100.0)
     _, bad = rotor_scenario.run_scenario(q, guard_rc=False)
     assert bad["touchdown"] and not bad["stable"] and bad["rc"]["held_off"] is None
     _, good = rotor_scenario.run_scenario(q)
-    assert not good["touchdown"] and good["stable"] and "180.3–400 Hz" in good["rc"]["held_off"]
+    assert not good["touchdown"] and good["stable"] and "143.1–383 Hz" in good["rc"]["held_off"]
 
 
 def test_without_cg_rc_is_held_off_at_every_speed(v):
@@ -166,10 +170,10 @@ def test_a_live_simulator_takes_a_hold_and_its_release(v):
 
     from maglev_core.rotor import Simulator
 
-    sim = Simulator(dict(v, speed_hz=150.0))
+    sim = Simulator(dict(v, speed_hz=120.0))
     sim.advance(4000)                                            # RC on at 0.1 s
     assert sim.status()["rc_active"] and sim.status()["rc_held_off"] is None
-    reason = rc_guard.held_off(dict(v, speed_hz=150.0))
+    reason = rc_guard.held_off(dict(v, speed_hz=120.0))
     caller = threading.Thread(target=sim.hold_rc, args=(reason,))
     caller.start()
     caller.join()

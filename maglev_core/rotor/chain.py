@@ -7,7 +7,7 @@ supervisor — the same Params, coefficient functions, transfer functions and sw
 behaviour), around the rotor's own blocks::
 
     4-DOF plant (q, q̇ global; coil current per channel) ── geometry (bearing, sensor, backup planes)
-    sensors s_c = k_s·(x + z_s·φ + runout) ──[cg]──[pid]── u ──(+ [rc])──[notch]──(+ [cross] ±δ·Ω)
+    sensors s_c = k_s·(x + z_s·φ + runout) ──[map to the bearing planes]──[cg]──[pid]── u ──(+ [rc])──[notch]──(+ [cross] ±δ·Ω)
       ──[delay]──[amplifier] i_cmd = clip(k_w·u)  per channel;
     disturbance (static + couple unbalance, runout per sensor), gimbal moment, two backup bearings;
     run-up: the speed ramps, the ZOH is interpolated, the RC delay and a tracking notch are retuned.
@@ -54,7 +54,8 @@ def _plant(v, dt):
 
 
 def _geometry(v, dt):
-    return (*model.positions(v, "bearing"), *model.positions(v, "sensor"), *model.positions(v, "backup"))
+    return (*model.positions(v, "bearing"), *model.sensor_planes(v), *model.positions(v, "backup"),
+            *model.sensor_map_2x2(v).ravel())
 
 
 def effective_mass_kg(v: Mapping[str, Any], z: float) -> float:
@@ -104,9 +105,11 @@ PLANT = Block("plant", params=("mass_kg", "polar_inertia_kg_m2", "transverse_ine
               doc="4-DOF ZOH at the set speed (model.py): 8 mechanical rows of [Ad | Bd] over [q, q̇, i(4), "
                   "i_cmd(4), F_x, F_y, M_x, M_y], the amplifier lag i' = ia·i + ib·i_cmd, gravity per axis, "
                   "and per channel the PID-only levitation integrator (the lift-off logic's restart value)")
-GEOMETRY = Block("geometry", params=tuple(f"{k}_{e}_z_m" for k in ("bearing", "sensor", "backup") for e in "ab"),
-                 coefs=("zb[2]", "zs[2]", "zc[2]"), coefficients=_geometry,
-                 doc="axial positions of the bearing, sensor and backup planes A, B")
+GEOMETRY = Block("geometry", params=(*(f"{k}_{e}_z_m" for k in ("bearing", "sensor", "backup") for e in "ab"),
+                                     "sensors_collocated", "sensor_transform"),
+                 coefs=("zb[2]", "zs[2]", "zc[2]", "smap[4]"), coefficients=_geometry,
+                 doc="axial positions of the bearing, sensor (as measured: model.sensor_planes) and backup "
+                     "planes A, B; the sensor map M (2×2, model.sensor_map_2x2) per axis")
 DISTURBANCE = Block("disturbance", params=("mass_kg", "unbalance_um", "unbalance_phase_deg", "polar_inertia_kg_m2",
                                            "transverse_inertia_kg_m2", "couple_unbalance_urad",
                                            "couple_unbalance_phase_deg", "runout_b_scale", "runout_b_phase_deg",

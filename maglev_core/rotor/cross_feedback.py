@@ -7,7 +7,8 @@ adds the moments
 
 cancels that coupling for c_v = 1, k_d = 0 (below the amplifier bandwidth): the conical
 modes keep their non-spinning frequencies and damping at every speed. The tilts are taken
-from the sensors, φ = (s_B − s_A)/(k_s·(z_sB − z_sA)), the rate by the PID's filtered
+from the signals the controller blocks see (the sensors', or their map to the bearing planes),
+φ = (s_B − s_A)/(k_s·(z_sB − z_sA)), the rate by the PID's filtered
 backward difference, and a moment M becomes the differential command ±M/(k_i·k_w·(z_B − z_A))
 on the B/A channels of that plane. ``step`` returns the x- and y-plane differential voltages
 per unit speed (rad/s); the kernel multiplies by Ω.
@@ -25,7 +26,7 @@ from . import model
 def gains(v: Mapping[str, Any]) -> tuple[float, float]:
     """(k_v, k_d): volts of differential command per (rad/s of speed × V/s, resp. V) of tilt signal."""
     za, zb = model.positions(v, "bearing")
-    sa, sb = model.positions(v, "sensor")
+    sa, sb = model.controller_planes(v)   # the planes of the signals the controller blocks see
     scale = 1.0 / (v["current_stiffness_N_per_A"] * v["amp_gain_A_per_V"] * (zb - za)
                    * v["sensor_gain_V_per_m"] * (sb - sa))
     return (v["cross_velocity_gain"] * v["polar_inertia_kg_m2"] * scale,

@@ -7,7 +7,8 @@ steps. Each sample k:
 1. supervisor (``bearing.supervisor``, as in the bearing's kernel): what C_g and RC should do,
    their ramped (bumpless) weights, the notch's fade, anti-windup; the two backup bearings'
    contacts (``bearing.contact``) and the touchdown / levitation state machine;
-2. sensors: s_c = k_s·(displacement at the sensor plane + runout of that sensor);
+2. sensors: s_c = k_s·(displacement at the sensor plane + runout of that sensor), turned into
+   the bearing planes' displacements when ``sensor_transform`` (``model.sensor_map``);
 3. per channel, in the bearing kernel's order: C_g → PID → repetitive + C_f → notch; plus the
    gyroscopic cross-feedback (``cross_feedback``) on the differential commands;
 4. i_cmd = clip(k_w·u, ±current_limit) per channel (now, or one sample later);
@@ -59,7 +60,7 @@ assert N_PM == NQ * NXU and NQ == 8
 Q = _g("plant", "q")                           # [x, y, φx, φy, ẋ, ẏ, φ̇x, φ̇y]
 QX, QY, PX, PY, VX, VY, WX, WY = range(Q, Q + model.N_MECH)
 I = _s("plant", "i")
-ZB, ZS, ZC = _c("geometry", "zb"), _c("geometry", "zs"), _c("geometry", "zc")
+ZB, ZS, ZC, SMAP = _c("geometry", "zb"), _c("geometry", "zs"), _c("geometry", "zc"), _c("geometry", "smap")
 UNB_ME, UNB_PH, CPL, CPL_PH, RO = (_c("disturbance", n) for n in ("unb_me", "unb_ph", "cpl", "cpl_ph", "ro"))
 THETA = _g("disturbance", "theta")
 GIMBAL_M, GIMBAL_PER_W = _c("gimbal", "m"), _c("gimbal", "per_w")
@@ -142,6 +143,8 @@ def run(n_steps, co, st, buf, grid, out):
     clear, kc, cc, mu = co[CLEAR], co[KC], co[CC], co[MU]
     zc0, zc1, meff0, meff1 = co[ZC], co[ZC + 1], co[MEFF], co[MEFF + 1]
     zs0, zs1, zb0, zb1, ks = co[ZS], co[ZS + 1], co[ZB], co[ZB + 1], co[KS]
+    m00, m01, m10, m11 = co[SMAP], co[SMAP + 1], co[SMAP + 2], co[SMAP + 3]
+    smap = not (m00 == 1.0 and m01 == 0.0 and m10 == 0.0 and m11 == 1.0)
     gimbal_m, gimbal_per_w = co[GIMBAL_M], co[GIMBAL_PER_W]
     cross_on, cross_kv, cross_kd, inv_dt = co[CROSS_ON], co[CROSS_KV], co[CROSS_KD], (1.0 / dt if dt > 0.0 else 0.0)
     kg_dt, kp, ki_dt, kd_dt, alpha = co[KG_DT], co[KP], co[KI_DT], co[KD_DT], co[ALPHA]
@@ -260,6 +263,9 @@ def run(n_steps, co, st, buf, grid, out):
         rx, ry = disturbance.runout_xy(co, RO + 6, c1, s1, c2, s2, c3, s3)
         sens2 = ks * (qx + zs1 * px + rx)
         sens3 = ks * (qy + zs1 * py + ry)
+        if smap:   # the sensor signals turned into the bearing planes' displacements (model.sensor_map)
+            sens0, sens2 = m00 * sens0 + m01 * sens2, m10 * sens0 + m11 * sens2
+            sens1, sens3 = m00 * sens1 + m01 * sens3, m10 * sens1 + m11 * sens3
         dux = 0.0
         duy = 0.0
         if cross_on > 0.5:

@@ -18,6 +18,10 @@ di/dt = ω_w·(i_cmd − i). State (12): [q, q̇, i_Ax, i_Ay, i_Bx, i_By]; input
 current commands and the generalised forces [F_x, F_y, M_x, M_y]. The sampled plant is the
 exact ZOH discretisation (:func:`maglev_core.discretise.zoh`, scipy's formula) at the current speed.
 
+Sensors measure at :func:`sensor_planes` (as drawn, or in the bearing planes: the paper's
+assumption); the controller may first turn the two sensor planes' signals into the bearing planes'
+displacements (:func:`sensor_map`, the standard remedy for non-collocation).
+
 With a symmetric rotor, colocated sensors and equal channels, x_A = x_B = x and the
 cylindrical motion is exactly ``bearing.plant`` (m·ẍ = 2·k_i·i + 2·k_x·x): the paper's model
 is this model's special case.
@@ -47,6 +51,42 @@ CHANNEL_NAMES = ("Ax", "Ay", "Bx", "By")
 def positions(v: Mapping[str, Any], kind: str) -> tuple[float, float]:
     """Axial positions (z_A, z_B) of the ``bearing``, ``sensor`` or ``backup`` planes."""
     return float(v[f"{kind}_a_z_m"]), float(v[f"{kind}_b_z_m"])
+
+
+def sensor_planes(v: Mapping[str, Any]) -> tuple[float, float]:
+    """Where the sensors measure: the bearing planes when ``sensors_collocated`` (the paper's
+    assumption), else ``sensor_a_z_m``/``sensor_b_z_m`` (as drawn: 28 mm inboard)."""
+    return positions(v, "bearing") if bool(v.get("sensors_collocated", False)) else positions(v, "sensor")
+
+
+def controller_planes(v: Mapping[str, Any]) -> tuple[float, float]:
+    """The planes the per-channel controller blocks see: the bearing planes when the sensor
+    signals are transformed to them (``sensor_transform``), else the sensor planes."""
+    return positions(v, "bearing") if bool(v.get("sensor_transform", False)) else sensor_planes(v)
+
+
+def sensor_map_2x2(v: Mapping[str, Any]) -> np.ndarray:
+    """M (2×2) with [s'_A, s'_B] = M·[s_A, s_B] per axis: the two sensor signals (at z_sA, z_sB)
+    turned into the displacement at the controller planes z'_A, z'_B (:func:`controller_planes`).
+    The rigid axis through the two sensor readings, d(z) = s_A·(z_sB − z)/(z_sB − z_sA) +
+    s_B·(z − z_sA)/(z_sB − z_sA), evaluated at z'; the identity when the planes coincide."""
+    sa, sb = sensor_planes(v)
+    ca, cb = controller_planes(v)
+    if (ca, cb) == (sa, sb):
+        return np.eye(2)
+    d = sb - sa
+    return np.array([[(sb - ca) / d, (ca - sa) / d], [(sb - cb) / d, (cb - sa) / d]])
+
+
+def sensor_map(v: Mapping[str, Any]) -> np.ndarray:
+    """:func:`sensor_map_2x2` for both axes in channel order (4×4 over [A-x, A-y, B-x, B-y])."""
+    m2 = sensor_map_2x2(v)
+    out = np.zeros((4, 4))
+    for r, (jr, ar) in enumerate(CHANNELS):
+        for c, (jc, ac) in enumerate(CHANNELS):
+            if ar == ac:
+                out[r, c] = m2[jr, jc]
+    return out
 
 
 def plane_matrix(z: tuple[float, float]) -> np.ndarray:

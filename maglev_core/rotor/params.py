@@ -5,7 +5,8 @@ is the bearing system's own declaration (``maglev_core.bearing.params``), reused
 same name means the same thing, now per channel (A-x, A-y, B-x, B-y all equal). The rotor
 adds its inertia and geometry, the second sensor's runout, couple unbalance, the CMG gimbal
 rate, the gyroscopic cross-feedback and the run-up scenario. Values: ``assets/presets/
-xu2017-rotor.toml`` (base ``xu2017``); how the inertias were computed: docs/rotor.md.
+xu2017-rotor.toml`` (base ``xu2017``); the inertias and planes are the machine description's
+(``rotor/geometry.py``, docs/rotor.md).
 """
 
 from __future__ import annotations
@@ -21,15 +22,21 @@ RUNUP = "run-up scenario"
 
 ROTOR_PARAMS = (
     Param("polar_inertia_kg_m2", "kg·m²", 1e-4, 2.0,
-          "polar moment of inertia J_p about the spin axis (trimesh mass properties of the drawn rotor "
-          "scaled to mass_kg; docs/rotor.md)", group=ROTOR),
+          "polar moment of inertia J_p about the spin axis (trimesh mass properties of the machine "
+          "description rotor/geometry.py, real densities; docs/rotor.md)", group=ROTOR),
     Param("transverse_inertia_kg_m2", "kg·m²", 1e-4, 2.0,
           "transverse moment of inertia J_t about an axis through the centre of mass (same source)", group=ROTOR),
     Param("bearing_a_z_m", "m", -1.0, 0.0, "axial position of bearing A from the centre of mass", group=ROTOR),
     Param("bearing_b_z_m", "m", 0.0, 1.0, "axial position of bearing B from the centre of mass", group=ROTOR),
     Param("sensor_a_z_m", "m", -1.0, 0.0,
-          "axial position of sensor A (= bearing_a_z_m: colocated; else non-colocated)", group=ROTOR),
+          "axial position of sensor A (as drawn; used unless sensors_collocated)", group=ROTOR),
     Param("sensor_b_z_m", "m", 0.0, 1.0, "axial position of sensor B", group=ROTOR),
+    Param("sensors_collocated", "", kind="bool", group=ROTOR,
+          help="sensors in the bearing planes (the paper's assumption); off: at sensor_a_z_m, sensor_b_z_m "
+               "(as drawn, 28 mm inboard)"),
+    Param("sensor_transform", "", kind="bool", group=ROTOR,
+          help="the controller turns the two sensor planes' signals into the bearing planes' displacements "
+               "before the per-channel blocks (the standard remedy for non-collocated sensors)"),
     Param("backup_a_z_m", "m", -1.0, 0.0, "axial position of backup bearing A", group=ROTOR),
     Param("backup_b_z_m", "m", 0.0, 1.0, "axial position of backup bearing B", group=ROTOR),
     Param("couple_unbalance_urad", "µrad", 0.0, 2000.0,
@@ -73,6 +80,8 @@ LABELS = {
     "bearing_b_z_m": ("z_B", "bearing B position"),
     "sensor_a_z_m": ("z_sA", "sensor A position"),
     "sensor_b_z_m": ("z_sB", "sensor B position"),
+    "sensors_collocated": ("", "sensors in the bearing planes (paper's assumption)"),
+    "sensor_transform": ("", "sensor signals turned to the bearing planes"),
     "backup_a_z_m": ("", "backup bearing A position"),
     "backup_b_z_m": ("", "backup bearing B position"),
     "couple_unbalance_urad": ("τ", "couple unbalance (principal-axis tilt)"),

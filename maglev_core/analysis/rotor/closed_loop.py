@@ -1,7 +1,8 @@
 """Sampled closed loop of the whole rotor, as the rotor kernel runs it (linear part).
 
 Plant: ``rotor.model.discretize`` at the speed (12 states), input i_cmd = k_w·u per channel
-(optionally one sample later), outputs the four sensor-plane displacements and the four
+(optionally one sample later), outputs the four sensor-plane displacements (turned into the
+bearing planes' by ``model.sensor_map`` when ``sensor_transform``, as the kernel) and the four
 currents. Controller: four copies of the bearing's per-channel sampled controller
 (``analysis.bearing.loops.controller_sampled`` folded over the bearing's chain
 (``bearing.chain``): PID, C_g, repetitive + C_f, notch, the very blocks the kernel runs) on
@@ -122,8 +123,9 @@ def build(v: Mapping[str, Any], speed_hz: float | None = None, rc: bool | None =
     dt = 1.0 / v["sample_rate_hz"]
     ad, bd = model.discretize(v, dt, speed_hz)
     kw = v["amp_gain_A_per_V"]
-    ts = model.plane_matrix(model.positions(v, "sensor"))
-    cy_s = np.hstack([ts, np.zeros((4, 8))])                 # sensor-plane displacement
+    smap = model.sensor_map(v)
+    ts = smap @ model.plane_matrix(model.sensor_planes(v))
+    cy_s = np.hstack([ts, np.zeros((4, 8))])                 # sensor-plane displacement (mapped, as the kernel)
     cy_i = np.hstack([np.zeros((4, 8)), np.eye(4)])          # currents
     ka, kb, kc, kd = _channel_controller(v, dt, rc, speed_hz) if controller is None else controller
     nk = ka.shape[0]
@@ -164,7 +166,7 @@ def build(v: Mapping[str, Any], speed_hz: float | None = None, rc: bool | None =
     b_force[:12] = bf
     # runout r enters every place the sensor displacement does: s → s + r
     b_run = np.zeros((n, 4))
-    dcy = np.vstack([np.eye(4), np.zeros((4, 4))])           # r in the [s, i] output vector
+    dcy = np.vstack([smap, np.zeros((4, 4))])                # r in the [s, i] output vector (mapped with s)
     if ext:
         b_run[12:16] = Dc @ dcy
         b_run[16:] = Bc @ dcy
