@@ -21,8 +21,8 @@ from .stability_panel import ANALYSING, _Panel
 WHAT = ("Every rotor mode of the sampled closed loop at 31 speeds 0–400 Hz; forward / backward whirl by "
         "the mode's shape.")
 WITH_RC = ("With RC the stability of each speed is the whole loop's, repetitive controller included "
-           "(argument principle, no delay-line states); the modes drawn are the loop's without RC, plus "
-           "the growing RC-loop pole where there is one.")
+           "(argument principle, no delay-line states); the modes drawn pale are the loop's without RC "
+           "(not the cause of anything), the black one the growing RC-loop pole where there is one.")
 
 
 def _mode_text(m: dict) -> str:
@@ -33,17 +33,21 @@ def _mode_text(m: dict) -> str:
 def caption(d: dict, seconds: float) -> str:
     """What the diagram says: the set speed's verdict and worst mode, the unstable speeds."""
     now = d["at_speed"]
-    modes = now["modes"]
-    unstable = [m for m in modes if not m["stable"]]
+    # the loop's own modes: with RC on, the RC-off loop's modes are not the loop's (never the cause)
+    modes = [m for m in now["modes"] if m.get("in_loop", True)]
+    failing = now.get("failing_mode")
     if now["stable"]:
         head = f"{square('green')} **stable at {now['speed_hz']:g} Hz**"
     else:
         head = f"{square('red')} **unstable at {now['speed_hz']:g} Hz**"
-    if unstable:
-        worst = max(unstable, key=lambda m: m["growth_per_s"])
-    else:   # the least damped whirl (a mode below 1 Hz is a slow real pair, not a whirl)
+    if failing:
+        worst = failing
+    elif now["stable"]:   # the least damped whirl (a mode below 1 Hz is a slow real pair, not a whirl)
         worst = min((m for m in modes if m["freq_hz"] >= 1.0), key=lambda m: m["damping"], default=None)
-    lines = [head + (f": {'unstable' if unstable else 'least damped'} mode {_mode_text(worst)}" if worst else "")]
+    else:
+        worst = None
+    lines = [head + (f": {'unstable' if failing else 'least damped'} mode {_mode_text(worst)}" if worst else
+                     (": the growing RC-loop pole was not located" if not now["stable"] else ""))]
     stretches = d["unstable_stretches_hz"]
     if stretches:
         lines.append(chip("red", "UNSTABLE SPEEDS") + " on the grid: "

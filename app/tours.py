@@ -84,40 +84,44 @@ TABLE = [
 
 ROTOR = [
     TourStep("The whole rotor",
-             "Xu 2017's rotor as a rigid body in bearings A and B (J_p/J_t = 0.90, from the drawn geometry), "
-             "200 Hz, the paper's PID, C_g and RC on each of the four channels, and velocity cross-feedback "
-             "(c_v = 0.6). Both orbits (3D insets above each bearing, and the plots) sit ≈ 60 µm off-centre "
-             "where C_g puts them; the p-p current is ≈ 0.03 A and the supply current ≈ 0.24 A. The "
-             "*Campbell diagram* (every block as switched, RC included) shades the speeds below ≈ 180 Hz: there "
-             "the RC destabilises a conical whirl beside 1×; 200 Hz lies inside RC's stable band (180–400 Hz).",
+             "Xu 2017's rotor as a rigid body in bearings A and B: the machine description's steel shaft and "
+             "flywheel (15.7 kg, J_p/J_t = 1.40), the sensors where drawn (28 mm inboard) with their signals "
+             "mapped to the bearing planes, 200 Hz, the paper's PID, C_g and RC on each of the four channels, "
+             "and velocity cross-feedback (c_v = 0.6). Both orbits (3D insets above each bearing, and the "
+             "plots) sit ≈ 60 µm off-centre where C_g puts them; the p-p current is ≈ 0.04 A and the supply "
+             "current ≈ 0.24 A. The *Campbell diagram* (every block as switched, RC included) shades the speeds "
+             "below ≈ 140 Hz and above ≈ 385 Hz: 200 Hz lies inside RC's stable band (143–383 Hz).",
              settings=(("enable_cross", True),), watch_s=2.0),
     TourStep("Gimbal the wheel",
-             "Gimbal rate 5.73 deg/s (0.1 rad/s): the bearings must react the gyroscopic moment "
-             "J_p·Ω·ω_g ≈ 7 N·m, ≈ ±27 N each. C_g keeps the DC currents at zero, so the rotor tilts "
-             "instead: x at bearing A moves from ≈ 60 to ≈ 90 µm, at B to ≈ 31 µm (≈ 230 µrad) — watch the "
+             "Gimbal rate 2.86 deg/s (0.05 rad/s): the bearings must react the gyroscopic moment "
+             "J_p·Ω·ω_g ≈ 6.4 N·m, ≈ ±25 N each. C_g keeps the DC currents at zero, so the rotor tilts "
+             "instead: x at bearing A moves from ≈ 60 to ≈ 88 µm, at B to ≈ 33 µm (≈ 210 µrad) — watch the "
              "two orbits part, and the rotor tilt in 3D.",
-             settings=(("gimbal_rate_deg_s", 5.73),), watch_s=2.0),
-    TourStep("PID + C_g, no cross-feedback",
-             "Gimbal back to 0, RC and cross-feedback off, no reset: RC ramps out over 0.5 s (bumpless, as "
-             "in the bearing), and the gimbal moment that stops at once swings bearing A out to ≈ 140 µm "
-             "for a moment, short of the 150 µm backup bearing. At 200 Hz the loop holds (p-p current "
-             "≈ 0.37 A), but the *Campbell diagram* now shades the speeds from ≈ 227 Hz: the backward "
-             "conical whirl (precession, ≈ 38 Hz) turns unstable at 224.3 Hz.",
-             settings=(("gimbal_rate_deg_s", 0.0), ("enable_rc", False), ("enable_cross", False)),
-             watch_s=2.0),
-    TourStep("Spin up until a whirl mode is lost",
-             "Speed 300 Hz: the green marker is in the shaded stretch. The precession (≈ 34 Hz) grows at "
-             "≈ 32 /s and within 0.5 s swings the rotor out onto its backup bearings: brief touches, about one "
-             "a second (the backup rings flash red in 3D, the banner says *touched down*), the orbits swinging "
-             "out to the clearance circle and back; the lift-off logic catches it each time, but it does not settle.",
-             settings=(("speed_hz", 300.0),), watch_s=1.0),
+             settings=(("gimbal_rate_deg_s", 2.86),), watch_s=2.0),
+    TourStep("PID + C_g, no cross-feedback, at 100 Hz",
+             "Gimbal back to 0, RC and cross-feedback off, 100 Hz, no reset: RC ramps out over 0.5 s "
+             "(bumpless, as in the bearing), and the gimbal moment that stops at once swings the rotor onto "
+             "backup bearing A for a moment (the backup bearings sit 45 mm outboard of the actuators, where "
+             "a tilt moves the shaft 1.35× as far). Then the loop holds (p-p current ≈ 0.36 A), but the "
+             "*Campbell diagram* shades the speeds from ≈ 120 Hz: the backward conical whirl (precession) "
+             "turns unstable at 118 Hz.",
+             settings=(("gimbal_rate_deg_s", 0.0), ("enable_rc", False), ("enable_cross", False),
+                       ("speed_hz", 100.0)), watch_s=2.0),
+    TourStep("Spin up to the paper's 200 Hz",
+             "Speed 200 Hz: the green marker is in the shaded stretch. The precession (≈ 31 Hz) grows at "
+             "≈ 50 /s and within 0.15 s swings the rotor out onto its backup bearings: repeated touches (the "
+             "backup rings flash red in 3D, the banner says *touched down*), the orbits swinging out to the "
+             "clearance circle; the lift-off logic catches it each time, but it does not settle. Table 1's "
+             "PID + C_g does not hold this steel rotor at the paper's speed.",
+             settings=(("speed_hz", 200.0),), watch_s=1.0),
     TourStep("Cross-feedback fixes it",
              "Cross-feedback on (c_v = 0.6 of J_p·Ω times the other plane's tilt rate): the rotor lifts off "
-             "at once and settles at 300 Hz; the *Campbell diagram* has no unstable speed any more.",
+             "at once and settles at 200 Hz (p-p current ≈ 0.4 A); the *Campbell diagram* now shades only "
+             "from ≈ 227 Hz (PID + C_g + cross-feedback holds to 218 Hz).",
              settings=(("enable_cross", True),), watch_s=1.5),
-    TourStep("Back to the paper's speed, RC on",
-             "200 Hz and RC on: the p-p current falls back to ≈ 0.03 A and the supply current to ≈ 0.24 A. "
-             "Without cross-feedback this RC (k_rc = 0.8) would destabilise the conical whirl at 197.7 Hz "
-             "on the whole rotor (docs/rotor.md); c_v ≥ 0.52 fixes that too.",
-             settings=(("speed_hz", 200.0), ("enable_rc", True)), watch_s=2.0),
+    TourStep("RC on: the paper's figures",
+             "RC on: the p-p current falls back to ≈ 0.04 A and the supply current to ≈ 0.24 A, and the "
+             "stable speeds widen to RC's band, 143–383 Hz. Without cross-feedback this RC (k_rc = 0.8) "
+             "would be stable only for 187–357 Hz on the whole rotor (docs/rotor.md).",
+             settings=(("enable_rc", True),), watch_s=2.0),
 ]

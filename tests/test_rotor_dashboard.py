@@ -58,7 +58,7 @@ def test_the_rotor_tilts_in_3d_and_each_bearing_has_its_orbit(dash):
     view = d.views["rotor"]
     watch(d, 0.3)
     ends0 = [e.copy() for e in view.scene.drawn_ends_m]
-    d.sim.set_param("rotor", "gimbal_rate_deg_s", 5.73)
+    d.sim.set_param("rotor", "gimbal_rate_deg_s", 2.86)
     tr = watch(d, 1.5)
     dt = d.runs["rotor"].sim.dt_s
     xa, xb = np.mean(last(tr, "x_a_um", dt)), np.mean(last(tr, "x_b_um", dt))
@@ -104,14 +104,15 @@ def test_what_the_rotor_does_not_run_is_disabled_with_its_reason(dash):
 def test_campbell_job_marks_the_speed_and_the_unstable_stretch():
     v = dict(load_preset("xu2017-rotor").values)
     r = campbell_job.rotor_campbell(v)
-    # the preset as switched (RC on, cross-feedback on): RC destabilises a conical whirl below its
-    # band's lower edge (≈ 180 Hz); the set 200 Hz is inside it
-    (lo, hi), = r["unstable_stretches_hz"]
-    assert lo == 0.0 and 160.0 < hi < 180.3 and r["at_speed"]["stable"] and r["rc"]
+    # the preset as switched (RC on, cross-feedback on): unstable outside RC's band (143.1–383 Hz)
+    # on the 20 Hz grid; the set 200 Hz is inside it
+    (lo, hi), (lo2, hi2) = r["unstable_stretches_hz"]
+    assert lo == 0.0 and 123.0 < hi < 143.2 and 383.0 < lo2 < 403.0 and hi2 == 400.0
+    assert r["at_speed"]["stable"] and r["rc"]
     assert r["blocks"] == "PID + C_g + RC + cross-feedback"
     off = campbell_job.rotor_campbell(dict(v, enable_cross=False, enable_rc=False))
     (lo, hi), = off["unstable_stretches_hz"]
-    assert 213.4 < lo < 240.0 and hi == 400.0            # the boundary 224.3 Hz lies in the first grid step
+    assert 118.2 < lo < 135.0 and hi == 400.0            # the boundary 118.2 Hz lies in the first grid step
     at300 = campbell_job.rotor_campbell(dict(v, enable_cross=False, enable_rc=False, speed_hz=300.0))
     assert not at300["recomputed"] and not at300["at_speed"]["stable"]     # only the marker moved
     worst = max(at300["at_speed"]["modes"], key=lambda m: m["growth_per_s"])
@@ -133,20 +134,21 @@ def test_campbell_panel_live_from_the_analysis_process():
         folder = server.gui.add_folder("campbell")
         panel = CampbellPanel(server.gui, folder, worker)
         worker.start()
-        # without cross-feedback, RC on: the RC loop's conical forward whirl grows at 200 Hz (|z| = 1.00045)
-        v = dict(load_preset("xu2017-rotor").values, enable_cross=False)
+        # without cross-feedback, RC on: the RC loop's conical forward whirl grows at 170 Hz (below RC's
+        # 187–357 Hz band)
+        v = dict(load_preset("xu2017-rotor").values, enable_cross=False, speed_hz=170.0)
         worker.submit("rotor", v)
         assert worker.wait_idle("rotor", timeout=CEILING_S)
         panel.update(v)
         text = panel.caption.content
-        assert "unstable at 200 Hz" in text and "RC-loop conical forward whirl" in text and "UNSTABLE SPEEDS" in text
+        assert "unstable at 170 Hz" in text and "RC-loop conical forward whirl" in text and "UNSTABLE SPEEDS" in text
         assert "**PID + C_g + RC**" in text
         first = panel.image.image
-        v = dict(v, enable_rc=False)
+        v = dict(v, enable_rc=False, speed_hz=100.0)
         worker.submit("rotor", v)
         assert worker.wait_idle("rotor", timeout=CEILING_S)
         panel.update(v)
-        assert "stable at 200 Hz" in panel.caption.content and "**PID + C_g**" in panel.caption.content
+        assert "stable at 100 Hz" in panel.caption.content and "**PID + C_g**" in panel.caption.content
         v2 = dict(v, speed_hz=300.0)
         worker.submit("rotor", v2)
         assert worker.wait_idle("rotor", timeout=CEILING_S)
@@ -177,24 +179,26 @@ def test_rotor_tour(dash):
     assert not tr["contact"].any()
     assert all(mean(tr, k) == pytest.approx(60.5, abs=3.0) for k in ("x_a_um", "y_a_um", "x_b_um", "y_b_um"))
     assert pp(tr) < 0.05 and mean(tr, "supply_A") == pytest.approx(0.24, abs=0.01)
-    camp = campbell_job.rotor_campbell(d.runs["rotor"].values)      # the step's claim: shaded below ≈ 180 Hz
-    (lo, hi), = camp["unstable_stretches_hz"]
-    assert lo == 0.0 and 160.0 < hi < 180.3 and camp["at_speed"]["stable"]
+    camp = campbell_job.rotor_campbell(d.runs["rotor"].values)      # the step's claim: shaded below ≈ 140, above ≈ 385 Hz
+    (lo, hi), (lo2, hi2) = camp["unstable_stretches_hz"]
+    assert lo == 0.0 and 123.0 < hi < 143.2 and 383.0 < lo2 < 403.0 and camp["at_speed"]["stable"]
     # 2 gimbal rate: the rotor tilts, A and B part (DC currents stay at zero)
     tr = take_step(d, "rotor", 1)
-    assert mean(tr, "x_a_um") == pytest.approx(90.0, abs=5.0) and mean(tr, "x_b_um") == pytest.approx(31.0, abs=5.0)
+    assert mean(tr, "x_a_um") == pytest.approx(88.0, abs=5.0) and mean(tr, "x_b_um") == pytest.approx(33.0, abs=5.0)
     assert all(abs(mean(tr, c)) < 0.01 for c in chans) and not tr["contact"].any()
-    # 3 PID + C_g without cross-feedback, no reset (RC ramps out): holds at 200 Hz
+    # 3 PID + C_g without cross-feedback at 100 Hz, no reset (RC ramps out): a brief touch at backup A
+    # when the gimbal moment stops, then it holds
     t_before = d.runs["rotor"].sim.t_s
     apply(d, "rotor", 2)
     assert not steps[2].reset and d.runs["rotor"].sim.t_s >= t_before     # no reset
     tr = watch(d, steps[2].watch_s)
-    assert not tr["contact"].any() and pp(tr) == pytest.approx(0.37, abs=0.04)
-    assert max(np.hypot(tr["x_a_um"], tr["y_a_um"]).max(), np.hypot(tr["x_b_um"], tr["y_b_um"]).max()) > 120.0
+    span = contact_span_s(tr)
+    assert span is None or span[1] < 0.1
+    assert pp(tr) == pytest.approx(0.36, abs=0.04)
     assert d.runs["rotor"].sim.status()["rc_weight"] == 0.0
     camp = campbell_job.rotor_campbell(d.runs["rotor"].values)      # what the Campbell panel shows
-    assert camp["unstable_stretches_hz"][0][0] == pytest.approx(227.0, abs=1.0) and camp["at_speed"]["stable"]
-    # 4 spin up to 300 Hz: the backward conical whirl grows, touchdown within 0.5 s
+    assert 118.2 < camp["unstable_stretches_hz"][0][0] < 135.0 and camp["at_speed"]["stable"]
+    # 4 spin up to 200 Hz: the backward conical whirl grows, touchdown within 0.5 s
     tr = take_step(d, "rotor", 3)
     span = contact_span_s(tr)
     assert span is not None and span[0] < 0.5
@@ -203,7 +207,8 @@ def test_rotor_tour(dash):
     span = contact_span_s(tr)
     assert span is None or span[1] < 0.1
     assert all(mean(tr, k) == pytest.approx(60.5, abs=3.0) for k in ("x_a_um", "x_b_um"))
-    assert campbell_job.rotor_campbell(d.runs["rotor"].values)["unstable_stretches_hz"] == []
-    # 6 back to 200 Hz with RC: the paper's figures again
+    (lo, hi), = campbell_job.rotor_campbell(d.runs["rotor"].values)["unstable_stretches_hz"]
+    assert 218.5 < lo < 235.0 and hi == 400.0
+    # 6 RC on at 200 Hz: the paper's figures again
     tr = take_step(d, "rotor", 5)
     assert not tr["contact"].any() and pp(tr) < 0.05 and mean(tr, "supply_A") == pytest.approx(0.24, abs=0.01)

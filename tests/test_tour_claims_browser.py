@@ -152,30 +152,30 @@ def test_table_tour_claims_show_on_the_page(live, page):
 def test_rotor_tour_claims_show_on_the_page(live, page):
     server, dash = live
     start(page, dash, "rotor")
-    # 1 the whole rotor: both orbits ≈ 60 µm off-centre, p-p ≈ 0.03 A, supply ≈ 0.24 A; Campbell shades below ≈ 180 Hz
+    # 1 the whole rotor: both orbits ≈ 60 µm off-centre, p-p ≈ 0.04 A, supply ≈ 0.24 A; Campbell shades below ≈ 140 Hz
     apply_step(page, dash, "rotor", 0)
     shows(page, "offset at A x / y", lambda v: abs(v[0] - 60) < 5 and abs(v[1] - 60) < 5)
     shows(page, "offset at B x / y", lambda v: abs(v[0] - 60) < 5 and abs(v[1] - 60) < 5)
     shows(page, "A-x current DC / p-p", lambda v: len(v) == 2 and v[1] < 0.05)
     shows(page, "supply current", lambda v: abs(v[0] - 0.24) < 0.015)
     text_shows(page, r"stable at 200 Hz")
-    text_shows(page, r"on the grid: 0–1[78]\d Hz")
+    text_shows(page, r"on the grid: 0–1[34]\d Hz")
     base = red_px(page)      # levitating: the axis side view's red clearance lines, no ring in contact
-    # 2 gimbal: A x ≈ 90 µm, B x ≈ 31 µm
+    # 2 gimbal: A x ≈ 88 µm, B x ≈ 33 µm
     apply_step(page, dash, "rotor", 1)
-    shows(page, "offset at A x / y", lambda v: abs(v[0] - 90) < 6)
-    shows(page, "offset at B x / y", lambda v: abs(v[0] - 31) < 6)
-    # 3 PID + C_g: p-p ≈ 0.37 A; Campbell shades from ≈ 227 Hz
+    shows(page, "offset at A x / y", lambda v: abs(v[0] - 88) < 6)
+    shows(page, "offset at B x / y", lambda v: abs(v[0] - 33) < 6)
+    # 3 PID + C_g at 100 Hz: p-p ≈ 0.36 A; Campbell shades from ≈ 120 Hz
     apply_step(page, dash, "rotor", 2)
-    shows(page, "A-x current DC / p-p", lambda v: len(v) == 2 and abs(v[1] - 0.37) < 0.05)
-    text_shows(page, r"on the grid: 2[23]\d–400 Hz")
-    # 4 300 Hz: touches of the backup bearings (rings red in 3D, the banner), orbits out to the clearance
+    shows(page, "A-x current DC / p-p", lambda v: len(v) == 2 and abs(v[1] - 0.36) < 0.05)
+    text_shows(page, r"on the grid: 1[23]\d–400 Hz")
+    # 4 200 Hz: touches of the backup bearings (rings red in 3D, the banner), orbits out to the clearance
     apply_step(page, dash, "rotor", 3)
     text_shows(page, r"touch(ed)? ?down")
     assert wait_until(lambda: red_px(page) > base + 200, dt=0.1), "the backup rings never showed red"
-    # 5 cross-feedback: lifts off and settles; no unstable speed in the Campbell diagram
+    # 5 cross-feedback: lifts off and settles; the Campbell diagram shades from ≈ 227 Hz only
     apply_step(page, dash, "rotor", 4)
-    text_shows(page, r"stable at 300 Hz")
+    text_shows(page, r"stable at 200 Hz")
     assert wait_until(lambda: red_px(page) < base + 60, dt=0.3), "the rings stayed red"
     # 6 200 Hz and RC: p-p ≈ 0.03 A, supply ≈ 0.24 A
     apply_step(page, dash, "rotor", 5)

@@ -192,6 +192,16 @@ def modes_at(v: Mapping[str, Any], speed_hz: float, cross: bool | None = None, c
             out["note"] = "RC without C_g integrates the gravity current: the DC ramps"
     elif rc is None and bool(v["enable_rc"]):
         out["note"] = "RC is held off while C_g is off (the lift-off logic): alone it would ramp against gravity"
+    # the failing mode of the loop as switched: with RC on, the RC loop's growing pole — the RC-off
+    # loop's modes are drawn as what they are ("in_loop": False) and never named as the cause
+    if out["rc"]:
+        for m in modes:
+            if m["source"] != "RC loop":
+                m["in_loop"] = False
+        failing = [m for m in modes if m["source"] == "RC loop" and not m["stable"]]
+    else:
+        failing = [m for m in modes if not m["stable"]]
+    out["failing_mode"] = max(failing, key=lambda m: m["growth_per_s"]) if failing else None
     out["modes"] = ordered(modes)
     return out
 

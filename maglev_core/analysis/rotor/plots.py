@@ -23,14 +23,15 @@ def draw_campbell(ax, speed_hz: float | None, camp: dict, fontsize: float = 8.0,
     pts: dict = {}
     for row in camp["rows"]:
         for m in row["modes"]:
-            key = (m["shape"], m["whirl"], m["stable"])
+            in_loop = m.get("in_loop", True)    # False: the RC-off loop's mode while RC is on
+            key = (m["shape"], m["whirl"], m["stable"] or not in_loop, in_loop)
             pts.setdefault(key, []).append((row["speed_hz"], m["freq_hz"],
                                             10 + 60 * max(0.0, min(1.0, 1 - m["damping"])) ** 2))
-    for (shape, whirl, stable), p in sorted(pts.items(), key=lambda kv: (not kv[0][2], kv[0])):
+    for (shape, whirl, stable, in_loop), p in sorted(pts.items(), key=lambda kv: (not kv[0][2], kv[0])):
         color, marker = STYLES[(shape, whirl)]
         xs, ys, ss = zip(*p)
-        ax.scatter(xs, ys, s=ss, c=color if stable else "black", marker=marker,
-                   label=f"{shape} {whirl}" + ("" if stable else " (unstable)"))
+        ax.scatter(xs, ys, s=ss, c=color if stable else "black", marker=marker, alpha=1.0 if in_loop else 0.3,
+                   label=f"{shape} {whirl}" + ("" if stable else " (unstable)") + ("" if in_loop else " (without RC)"))
     speeds = camp["speeds_hz"]
     for order in camp["excitation_orders"]:
         ax.plot(speeds, [order * s for s in speeds], "k--", lw=0.7)
