@@ -109,16 +109,21 @@ def mark_speed(img: Any, where: tuple[float, float, int, int], speed_hz: float) 
 
 
 def rotor_campbell(v: Mapping[str, Any]) -> dict:
-    """The Campbell panel's result: the picture, the unstable stretches and the modes at the set speed."""
+    """The Campbell panel's result: the picture, the unstable stretches, the modes at the set speed
+    (of the loop as it runs: without RC where the RC guard holds it off) and the guard's reason."""
     from maglev_core.analysis.rotor import campbell
+    from maglev_core.rotor import rc_guard
 
     (camp, picture, where), t_diagram = _diagram(v)
     t0 = time.perf_counter()
-    now = campbell.modes_at(v, float(v["speed_hz"]))
+    # the RC guard as the CLI scenarios run it (rotor.rc_guard): outside its stable band RC is held
+    # off, and the set speed's verdict is then the loop's as it runs, without RC
+    held = rc_guard.held_off(v)
+    now = campbell.modes_at(v, float(v["speed_hz"]), rc=False if held else None)
     image = mark_speed(picture, where, float(v["speed_hz"]))
     return {"image": image, "unstable_stretches_hz": camp["unstable_stretches_hz"],
             "speeds_hz": camp["speeds_hz"], "cross_feedback": camp["cross_feedback"],
-            "blocks": camp["blocks"], "rc": camp["rc"], "note": now.get("note"),
+            "blocks": camp["blocks"], "rc": camp["rc"], "note": now.get("note"), "rc_held_off": held,
             "n_modes": sum(len(r["modes"]) for r in camp["rows"]), "at_speed": now,
             "diagram_s": t_diagram, "speed_s": time.perf_counter() - t0, "recomputed": t_diagram > 0}
 

@@ -55,11 +55,24 @@ def caption(d: dict, seconds: float) -> str:
                      + (" (shaded)" if stretches else ""))
     else:
         lines.append(f"No unstable speed on the grid 0–{d['speeds_hz'][-1]:.0f} Hz.")
+    if d.get("rc_held_off"):
+        lines.append(chip("orange", "RC HELD OFF") + f" {d['rc_held_off']}; the set speed's verdict is the loop's "
+                     "without RC, as it runs.")
     lines.append(f"Blocks in the diagram (as switched): **{d['blocks']}**." + (f" {d['note']}." if d.get("note") else ""))
     lines.append(f"*{WHAT}{' ' + WITH_RC if d['rc'] else ''} {d['n_modes']} mode points; "
                  f"{'recomputed' if d['recomputed'] else 'kept, marker moved'} in "
                  f"{seconds * 1000:.0f} ms in the analysis process.*")
     return "  \n".join(lines)
+
+
+def rc_decision(panel: "_Panel", values: dict) -> tuple[bool, str | None]:
+    """(known, reason): the RC guard's decision in the panel's newest result for exactly ``values``
+    (``known`` False while it is for other values or not there yet)."""
+    results, _busy = panel.worker.snapshot(panel.system)
+    r = panel._fresh(results, "campbell", values)
+    if r is None or r.error is not None or r.data is None:
+        return False, None
+    return True, r.data.get("rc_held_off")
 
 
 class CampbellPanel(_Panel):

@@ -85,6 +85,7 @@ class RotorView(MachineView):
         if f is None:
             return
         w, tw = f.w, f.tw
+        self._guard_rc(run, f.sim)
         angle = self._spin(run.values["speed_hz"], float(w["t_s"][-1]))
         self.scene.update(RotorFrame(*(float(w[k][-1]) for k in ("x_a_um", "y_a_um", "x_b_um", "y_b_um")),
                                      tuple(float(w[f"i_{c}_A"][-1]) for c in CHANNELS), angle,
@@ -96,6 +97,18 @@ class RotorView(MachineView):
             self.scene.update_orbits(tw)
         if self._frames % 6 == 0:
             self.figures.content = self._figures(w, f.dt, f.sim.status(), run.values)
+
+    def _guard_rc(self, run: Run, sim: Any) -> None:
+        """The RC guard of the CLI scenarios (rotor.rc_guard), decided in the analysis process with
+        the Campbell diagram: outside its stable band RC is held off (``Simulator.hold_rc``, queued;
+        the status line carries the reason), released when the values bring it back inside."""
+        if self.stability is None or not hasattr(sim, "hold_rc"):
+            return
+        from .campbell_panel import rc_decision
+
+        known, reason = rc_decision(self.stability, run.values)
+        if known and reason != sim.status().get("rc_held_off"):
+            sim.hold_rc(reason)
 
     def _figures(self, w: dict, dt: float, status: dict, values: dict) -> str:
         m = live_metrics(w, values, dt, self.FIGURE_WINDOW_S)

@@ -62,8 +62,8 @@ def test_pick_the_rotor_see_campbell_and_two_orbits_that_follow_speed_and_gimbal
     assert wait_until(lambda: _image(page, "Campbell diagram: mode frequency") != campbell0)
     # the gimbal rate: the rotor tilts (A and B part); the orbits and the axis' side view follow
     orbits0 = {e: _image(page, f"Orbit at bearing {e}") for e in "AB"}
-    set_number(page, ROTOR["gimbal_rate_deg_s"].label, 5.73)
-    assert wait_until(lambda: dash.runs["rotor"].values["gimbal_rate_deg_s"] == 5.73)
+    set_number(page, ROTOR["gimbal_rate_deg_s"].label, 2.86)   # 5.73 deg/s: 16 N·m at 260 Hz touches down
+    assert wait_until(lambda: dash.runs["rotor"].values["gimbal_rate_deg_s"] == 2.86)
     page.get_by_text(re.compile(r"^−\d{3} µrad /")).first.wait_for(timeout=CEILING_MS)   # tilt x in the figures
     assert wait_until(lambda: all(_image(page, f"Orbit at bearing {e}") != orbits0[e] for e in "AB"))
     view = dash.views["rotor"]
