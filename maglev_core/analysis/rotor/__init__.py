@@ -32,6 +32,25 @@ def _set_speed_stability(v: dict) -> dict:
     return out
 
 
+#: what the equivalent-bearing figures are (they are not the loop's modes)
+EQUIVALENT_WHAT = ("undamped rigid-rotor frequencies at rest on springs of the PID's low-frequency stiffness per "
+                   "bearing (k = k_i·k_w·k_s·k_p − k_x), a textbook reduction for the closed-form tests; the "
+                   "loop's own modes are loop_modes_at_rest and the Campbell diagram")
+
+
+def _loop_modes_at_rest(v: dict) -> list[dict]:
+    """The sampled loop's rotor modes at 0 Hz without RC (frequency, damping ratio, shape)."""
+    row = campbell.modes_at(v, 0.0, rc=False)
+    seen = []
+    for m in row["modes"]:
+        if m["freq_hz"] < 1.0:
+            continue
+        item = {"shape": m["shape"], "freq_hz": m["freq_hz"], "damping": m["damping"]}
+        if not any(x["shape"] == item["shape"] and abs(x["freq_hz"] - item["freq_hz"]) < 1e-6 for x in seen):
+            seen.append(item)      # at rest forward and backward whirl coincide
+    return seen
+
+
 def report(v: dict, plots_dir: Path | None) -> dict:
     camp = campbell.campbell(v)
     at_speed = _set_speed_stability(v)
@@ -47,9 +66,10 @@ def report(v: dict, plots_dir: Path | None) -> dict:
         "at_set_speed": at_speed,
         "inertia": {"polar_kg_m2": v["polar_inertia_kg_m2"], "transverse_kg_m2": v["transverse_inertia_kg_m2"],
                     "ratio_jp_jt": v["polar_inertia_kg_m2"] / v["transverse_inertia_kg_m2"]},
-        "equivalent_bearing": {"stiffness_N_per_m": k, "damping_N_s_per_m": c,
+        "equivalent_bearing": {"what": EQUIVALENT_WHAT, "stiffness_N_per_m": k, "damping_N_s_per_m": c,
                                **model.rigid_frequencies_hz(v["mass_kg"], v["transverse_inertia_kg_m2"],
                                                             v["polar_inertia_kg_m2"], k, k, za, zb, 0.0)},
+        "loop_modes_at_rest": _loop_modes_at_rest(v),
         "stability_boundary_hz": boundaries,
         "rc_stable_bands_hz": campbell.rc_speed_bands(v) if bool(v["enable_rc"]) else [],
         "gimbal_bearing_load_N": model.gimbal_bearing_load_N(v),
