@@ -134,14 +134,15 @@ def test_campbell_panel_live_from_the_analysis_process():
         folder = server.gui.add_folder("campbell")
         panel = CampbellPanel(server.gui, folder, worker)
         worker.start()
-        # without cross-feedback, RC on: the RC loop's conical forward whirl grows at 170 Hz (below RC's
-        # 187–357 Hz band)
+        # without cross-feedback, RC on at 170 Hz (below RC's 187–357 Hz band): the RC guard holds RC
+        # off, and the loop as it runs (PID + C_g, unstable above 118 Hz) loses its backward whirl
         v = dict(load_preset("xu2017-rotor").values, enable_cross=False, speed_hz=170.0)
         worker.submit("rotor", v)
         assert worker.wait_idle("rotor", timeout=CEILING_S)
         panel.update(v)
         text = panel.caption.content
-        assert "unstable at 170 Hz" in text and "RC-loop conical forward whirl" in text and "UNSTABLE SPEEDS" in text
+        assert "unstable at 170 Hz" in text and "conical backward whirl" in text and "UNSTABLE SPEEDS" in text
+        assert "RC HELD OFF" in text and "RC-loop" not in text.split("  \n")[1]
         assert "**PID + C_g + RC**" in text
         first = panel.image.image
         v = dict(v, enable_rc=False, speed_hz=100.0)

@@ -60,11 +60,53 @@ def test_the_simulation_grows_the_named_mode(q):
 
 
 def test_the_caption_names_it():
+    """With RC in the loop the caption names the RC-loop pole; the dashboard's RC guard holds RC
+    off at this speed, and then the loop as it runs (without RC) is the one described."""
     pytest.importorskip("viser")
     from app import campbell_job
     from app.campbell_panel import caption
 
     v = dict(load_preset("xu2017-rotor").values, enable_cross=False, speed_hz=170.0)
-    text = caption(campbell_job.rotor_campbell(v), 1.0)
+    d = campbell_job.rotor_campbell(v)
+    assert d["rc_held_off"] and "RC HELD OFF" in caption(d, 1.0)
+    assert "unstable mode conical backward whirl 33.4 Hz" in caption(d, 1.0)      # RC off: that loop's
+    with_rc = dict(d, rc_held_off=None, at_speed=campbell.modes_at(v, 170.0))     # as switched, unguarded
+    text = caption(with_rc, 1.0)
     assert "unstable mode RC-loop conical forward whirl 331.7 Hz" in text
     assert "backward" not in text.split("  \n")[0]
+
+
+def test_modes_are_tracked_across_speeds_and_keep_their_labels_at_crossings():
+    """PID + C_g + cross-feedback without RC on the 31-speed grid: the upper backward conical whirl
+    falls from 107 Hz through the cylindrical pair at 44.3 Hz (near 330 Hz); tracked by MAC it stays
+    one track, backward conical at every speed, and the cylindrical tracks stay at 44.3 Hz."""
+    v = dict(load_preset("xu2017-rotor").values, enable_rc=False, enable_cross=True)
+    camp = campbell.campbell(v)
+    tracks: dict[int, list] = {}
+    for row in camp["rows"]:
+        for m in row["modes"]:
+            tracks.setdefault(m["track"], []).append((row["speed_hz"], m))
+    assert camp["tracks"] == len(tracks)
+    cyl = [t for t in tracks.values() if t[0][1]["shape"] == "cylindrical"]
+    assert len(cyl) == 2 and all(len(t) == 31 and all(abs(m["freq_hz"] - 44.34) < 0.1 for _, m in t) for t in cyl)
+    crossing = [t for t in tracks.values() if len(t) == 31 and all(
+        (m["shape"], m["whirl"]) == ("conical", "backward") for _, m in t) and t[0][1]["freq_hz"] > 100.0]
+    assert len(crossing) == 1
+    freqs = [m["freq_hz"] for _, m in crossing[0]]
+    assert freqs[-1] < 44.3 < min(freqs[:20])             # it crosses the cylindrical pair
+    assert max(abs(a - b) for a, b in zip(freqs[6:], freqs[7:])) < 3.0   # and stays on its branch (from 80 Hz)
+    assert all("_vec" not in m for row in camp["rows"] for m in row["modes"])
+
+
+def test_a_misclassified_point_takes_its_tracks_label():
+    """Synthetic: three speeds of a forward conical mode whose middle point was classified
+    backward (as a near-degenerate crossing can): the MAC track keeps it and relabels it."""
+    fwd = np.array([0, 0, 1, -1j]) / np.sqrt(2)
+    other = np.array([1, 1j, 0, 0]) / np.sqrt(2)
+    rows = [{"modes": [{"shape": "conical", "whirl": w, "freq_hz": f, "_vec": fwd.copy()},
+                       {"shape": "cylindrical", "whirl": "forward", "freq_hz": 44.0, "_vec": other.copy()}]}
+            for w, f in (("forward", 100.0), ("backward", 101.0), ("forward", 102.0))]
+    assert campbell.track_modes(rows) == 2
+    mid = rows[1]["modes"][0]
+    assert mid["whirl"] == "forward" and mid["label_from_track"] and mid["track"] == rows[0]["modes"][0]["track"]
+    assert campbell.mac(fwd, np.conj(fwd) * np.array([1, 1, 1, 1])) < 1.0

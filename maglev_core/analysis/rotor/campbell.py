@@ -95,9 +95,11 @@ def _mode(v: Mapping[str, Any], zk: complex, vec: np.ndarray, dt: float, source:
     if share < ROTOR_SHARE:
         return None
     wn = abs(s)
+    cyl, con = _planar(v, vec)
+    planar = np.concatenate([cyl, con])
     return {"shape": shape, "whirl": whirl, "freq_hz": float(s.imag / (2 * math.pi)),
             "damping": float(-s.real / wn), "growth_per_s": float(s.real), "stable": bool(abs(zk) < 1.0),
-            "source": source}
+            "source": source, "_vec": planar / max(float(np.linalg.norm(planar)), 1e-300)}
 
 
 def classify_modes(v: Mapping[str, Any], z: np.ndarray, vecs: np.ndarray, dt: float, source: str) -> list[dict]:
@@ -151,7 +153,7 @@ def blocks_label(v: Mapping[str, Any], rc: bool | None = None, cross: bool | Non
 
 
 def modes_at(v: Mapping[str, Any], speed_hz: float, cross: bool | None = None, controller=None,
-             rc: bool | None = None, count: bool = True) -> dict:
+             rc: bool | None = None, count: bool = True, keep_vectors: bool = False) -> dict:
     """Rotor modes and the stability of the loop at one speed (``controller``: prebuilt,
     see ``closed_loop.channel_controller``; ``rc``: default as switched). With RC and
     ``count=False`` an unstable speed is decided by the first growing pole found
@@ -203,14 +205,79 @@ def modes_at(v: Mapping[str, Any], speed_hz: float, cross: bool | None = None, c
         failing = [m for m in modes if not m["stable"]]
     out["failing_mode"] = max(failing, key=lambda m: m["growth_per_s"]) if failing else None
     out["modes"] = ordered(modes)
+    if not keep_vectors:
+        _strip_vectors(out)
     return out
+
+
+def _strip_vectors(row: dict) -> None:
+    for m in row["modes"]:
+        m.pop("_vec", None)
+    if row.get("failing_mode") is not None:
+        row["failing_mode"].pop("_vec", None)
+
+
+#: a mode at the next speed continues a track when its shape's MAC with the track's last point is
+#: at least this (forward and backward whirl of one shape are orthogonal: MAC ≈ 0)
+MAC_MIN = 0.5
+
+
+def mac(u: np.ndarray, w: np.ndarray) -> float:
+    """Modal assurance criterion of two complex shape vectors: |uᴴw|² / (|u|²·|w|²)."""
+    return float(abs(np.vdot(u, w)) ** 2 / max(np.vdot(u, u).real * np.vdot(w, w).real, 1e-300))
+
+
+def track_modes(rows: list[dict]) -> int:
+    """Give every mode a ``track`` id across the speeds: at each step the modes are matched to the
+    previous speed's by their shapes' MAC (:func:`mac`, the planar motion at the bearings, whirl
+    direction included) with a small frequency penalty, an optimal assignment
+    (scipy.optimize.linear_sum_assignment); a pair below :data:`MAC_MIN` starts a new track. Each
+    track is labelled with the (shape, whirl) most of its points have (``label_from_track`` marks a
+    point whose own classification differed, e.g. in a near-degenerate crossing), so labels do not
+    swap where branches cross. Needs the modes' ``_vec``; returns the number of tracks."""
+    from scipy.optimize import linear_sum_assignment
+
+    n_tracks = 0
+    prev: list[dict] = []
+    for row in rows:
+        cur = [m for m in row["modes"] if "_vec" in m]
+        if prev and cur:
+            fmax = max(max(abs(m["freq_hz"]) for m in prev + cur), 1.0)
+            cost = np.array([[1.0 - mac(p["_vec"], c["_vec"]) + 0.2 * abs(p["freq_hz"] - c["freq_hz"]) / fmax
+                              for c in cur] for p in prev])
+            ri, ci = linear_sum_assignment(cost)
+            for i, j in zip(ri, ci):
+                if mac(prev[i]["_vec"], cur[j]["_vec"]) >= MAC_MIN:
+                    cur[j]["track"] = prev[i]["track"]
+        for m in cur:
+            if "track" not in m:
+                m["track"] = n_tracks
+                n_tracks += 1
+        prev = cur
+    votes: dict[int, dict[tuple, int]] = {}
+    for row in rows:
+        for m in row["modes"]:
+            if "track" in m:
+                key = (m["shape"], m["whirl"])
+                votes.setdefault(m["track"], {})[key] = votes.setdefault(m["track"], {}).get(key, 0) + 1
+    for row in rows:
+        for m in row["modes"]:
+            if "track" in m:
+                shape, whirl = max(votes[m["track"]].items(), key=lambda kv: kv[1])[0]
+                if (shape, whirl) != (m["shape"], m["whirl"]):
+                    m["label_from_track"] = True
+                    m["shape"], m["whirl"] = shape, whirl
+    return n_tracks
 
 
 def campbell(v: Mapping[str, Any], speeds_hz=None, cross: bool | None = None) -> dict:
     """Modes at every speed, the unstable stretches and the excitation lines (1×, 2×, 3×)."""
     speeds = SPEEDS_HZ if speeds_hz is None else np.asarray(speeds_hz, dtype=float)
     ctrl = None if closed_loop.speed_dependent(v, False) else closed_loop.channel_controller(v, False, 0.0)
-    rows = [modes_at(v, float(sp), cross, ctrl, count=False) for sp in speeds]
+    rows = [modes_at(v, float(sp), cross, ctrl, count=False, keep_vectors=True) for sp in speeds]
+    n_tracks = track_modes(rows)
+    for r in rows:
+        _strip_vectors(r)
     stretches = []
     for r in rows:
         if not r["stable"]:
@@ -224,6 +291,7 @@ def campbell(v: Mapping[str, Any], speeds_hz=None, cross: bool | None = None) ->
         "rows": rows,
         "unstable_stretches_hz": stretches,
         "excitation_orders": [1, 2, 3],
+        "tracks": n_tracks,
         "cross_feedback": bool(v["enable_cross"]) if cross is None else bool(cross),
         "rc": rc_as_switched(v),
         "blocks": blocks_label(v, cross=cross),
