@@ -153,3 +153,11 @@ def test_the_preset_has_the_sensors_as_drawn_and_holds_200_hz(v):
     assert rep["metrics"]["after"]["supply_current_A"] == pytest.approx(0.24, rel=0.05)
     _, raw = rotor_scenario.run_scenario(dict(v, sensor_transform=False, duration_s=0.5))
     assert not raw["stable"]
+
+
+def test_the_derivative_filters_real_cut_off_is_stated():
+    """kd_filter_hz = 5 kHz at 20 kHz sampling: the backward-Euler pole sits at 3.0 kHz (docs/models.md)."""
+    from maglev_core.bearing import pid
+
+    assert pid.effective_cutoff_hz(5000.0, 5e-5) == pytest.approx(3003.0, abs=5.0)
+    assert pid.effective_cutoff_hz(100.0, 5e-5) == pytest.approx(100.0, rel=0.02)   # τ ≫ h: as the parameter

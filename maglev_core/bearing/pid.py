@@ -8,6 +8,11 @@ Discrete form (one call per sample, input e[k] in volts, output in volts)::
 
 with α = τ/(τ+h), τ = 1/(2π·kd_filter_hz). The backward-difference derivative has its
 pole at z = α inside the unit circle (a Tustin derivative would put one at z = −1).
+
+Its cut-off is therefore not ``kd_filter_hz`` but :func:`effective_cutoff_hz` = −ln α/(2π·h):
+3.0 kHz for the default 5 kHz at 20 kHz (τ = 31.8 µs < h = 50 µs). The matched pole α = e^(−h/τ)
+would put it at the parameter's value; it is not applied, because every shipped preset's traces
+would change (docs/models.md gives by how much: the paper figures of ``xu2017`` move by ≤ 1.1 %).
 The integrator is clamped to ±limit (anti-windup); the law is linear inside the clamp.
 """
 
@@ -22,6 +27,11 @@ def coefficients(kp: float, ki: float, kd: float, kd_filter_hz: float, dt: float
     """Return (k_p, k_I·h, k_D/h, α) for :func:`step`."""
     tau = 1.0 / (2.0 * math.pi * kd_filter_hz)
     return kp, ki * dt, kd / dt, tau / (tau + dt)
+
+
+def effective_cutoff_hz(kd_filter_hz: float, dt: float) -> float:
+    """The cut-off the sampled filter has: its pole z = α as s = ln α/h, in Hz."""
+    return -math.log(coefficients(0.0, 0.0, 0.0, kd_filter_hz, dt)[3]) / (2.0 * math.pi * dt)
 
 
 @njit(cache=True, nogil=True)
