@@ -1,7 +1,7 @@
 """The repetitive controller (RC) of the whole rotor only where its loop is stable, in every scenario.
 
 With Table 1's k_rc the loop with RC is stable only over part of the speed range (the preset's
-velocity cross-feedback c_v = 0.6 makes it 180–400 Hz); outside it the loop with RC has a
+velocity cross-feedback c_v = 0.6 makes it 143–383 Hz on the steel rotor); outside it the loop with RC has a
 growing pole and the rotor touches down. So RC is switched on only inside its stable band:
 
 * **run-up** (``runup``): the kernel fades RC in and out at the edges of the widest band
