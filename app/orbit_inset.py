@@ -26,7 +26,7 @@ from .geometry import DEFAULT_CAMERA
 from .plots import OrbitZoom
 
 RADIUS_M = 0.05            # drawn radius of the clearance circle
-CENTRE_M = (0.0, 0.02, 0.16)   # above the flywheel (radius 0.085 m)
+CENTRE_M = (0.0, 0.02, 0.18)   # above the flywheel (radius 0.105 m: the machine description, issue 24)
 #: the trail: the newest TRAIL_SHARE of the window (2.5 turns at 200 Hz in the default 0.05 s)
 #: in at most TRAIL_POINTS points. With software WebGL each drawn segment of a wide line costs:
 #: 120 points over the whole window (10 turns drawn over each other) cost ~15 ms of a ~50 ms

@@ -32,7 +32,7 @@ from .scene_bearing import BearingScene
 INSET_CENTRES_M = {"A": (-0.15, 0.0, 0.13), "B": (0.15, 0.0, 0.13)}
 INSET_RADIUS_M = 0.04
 #: the side view of the rotor's axis: below the rotor, A on the left, B on the right
-TILT_CENTRE_M = (0.0, 0.0, -0.175)
+TILT_CENTRE_M = (0.0, 0.0, -0.215)   # below the 105 mm flywheel (issue 24: the steel rotor's wheel)
 TILT_HALF_M = 0.12
 TILT_RGB = {"x": (25, 113, 194), "y": (232, 89, 12)}
 #: the rotor's drawn orientation is re-sent when its axis turns by more than this (rad)
