@@ -20,17 +20,19 @@ CROSS = "gyroscopic compensation"
 GIMBAL = "CMG gimbal"
 RUNUP = "run-up scenario"
 
+#: the bearing and sensor planes stay at least 1 mm either side of the centre of mass (A < 0 < B):
+#: coinciding planes leave the tilt unmeasured or unsupported (a division by z_B − z_A)
 ROTOR_PARAMS = (
     Param("polar_inertia_kg_m2", "kg·m²", 1e-4, 2.0,
           "polar moment of inertia J_p about the spin axis (trimesh mass properties of the machine "
           "description rotor/geometry.py, real densities; docs/rotor.md)", group=ROTOR),
     Param("transverse_inertia_kg_m2", "kg·m²", 1e-4, 2.0,
           "transverse moment of inertia J_t about an axis through the centre of mass (same source)", group=ROTOR),
-    Param("bearing_a_z_m", "m", -1.0, 0.0, "axial position of bearing A from the centre of mass", group=ROTOR),
-    Param("bearing_b_z_m", "m", 0.0, 1.0, "axial position of bearing B from the centre of mass", group=ROTOR),
-    Param("sensor_a_z_m", "m", -1.0, 0.0,
+    Param("bearing_a_z_m", "m", -1.0, -0.001, "axial position of bearing A from the centre of mass", group=ROTOR),
+    Param("bearing_b_z_m", "m", 0.001, 1.0, "axial position of bearing B from the centre of mass", group=ROTOR),
+    Param("sensor_a_z_m", "m", -1.0, -0.001,
           "axial position of sensor A (as drawn; used unless sensors_collocated)", group=ROTOR),
-    Param("sensor_b_z_m", "m", 0.0, 1.0, "axial position of sensor B", group=ROTOR),
+    Param("sensor_b_z_m", "m", 0.001, 1.0, "axial position of sensor B", group=ROTOR),
     Param("sensors_collocated", "", kind="bool", group=ROTOR,
           help="sensors in the bearing planes (the paper's assumption); off: at sensor_a_z_m, sensor_b_z_m "
                "(as drawn, 28 mm inboard)"),
