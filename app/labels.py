@@ -18,13 +18,15 @@ import viser
 
 from maglev_core.params import Param, ParamSpace
 
-#: status colours (background, text): readable on the light and on the dark theme
+#: status colours (background, text): readable on the light and on the dark theme, the text on its
+#: chip ≥ 4.5:1 (WCAG AA; white on Mantine's orange #e8590c was 3.6:1, on its grey #868e96 3.3:1,
+#: on its green #2b8a3e 4.4:1)
 COLORS = {
     "red": ("#c92a2a", "#ffffff"),
-    "orange": ("#e8590c", "#ffffff"),
+    "orange": ("#c4450a", "#ffffff"),
     "yellow": ("#f59f00", "#1a1a1a"),
-    "green": ("#2b8a3e", "#ffffff"),
-    "grey": ("#868e96", "#ffffff"),
+    "green": ("#2b7a3b", "#ffffff"),
+    "grey": ("#676e75", "#ffffff"),
     "blue": ("#1971c2", "#ffffff"),
 }
 

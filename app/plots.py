@@ -227,11 +227,14 @@ class Styled:
     normal_aspect: float | None = None   # its normal-look aspect, when not presentation.NORMAL_ASPECT
 
     def style(self, big: bool) -> None:
-        from .presentation import NORMAL_ASPECT, PRESENT_ASPECT  # noqa: PLC0415 - no cycle at import
+        from .presentation import NORMAL_ASPECT, PRESENT_ASPECT, PRESENT_CHART_PX  # noqa: PLC0415 - no cycle
 
         self._big = big
         self.handle.axes = self.axes_for(big)
         self.handle.aspect = PRESENT_ASPECT if big else (self.normal_aspect or NORMAL_ASPECT)
+        # presentation: a height of its own, so the chart keeps it where the plots panel narrows
+        # (the controls opened at 1280×720, app/presentation.py) instead of 90 px at 4.2:1
+        self.handle.height = PRESENT_CHART_PX if big else None
 
     def axes_for(self, big: bool) -> tuple:
         """The chart's axes in the normal (``big`` False) or presentation look."""
