@@ -14,7 +14,12 @@ request). Presentation mode:
 * the status line (running / paused, machine, speed) and the touchdown / saturation banner,
   on the folded main panel, are mirrored at the top of the plots panel (:meth:`show_status`,
   sim thread), so the room sees "paused" or "touchdown" without opening the controls;
-* the theme follows the "dark theme" checkbox, which is on the main panel in both modes.
+* the controls opened from their rail take their room from the plots panel, not from the 3D
+  view (a style sheet rule in the page: :data:`PRESENT_CSS`); their labels are
+  :data:`LABEL_PX` on a line of their own, and the status block stays at the top of the plots
+  panel while the charts scroll;
+* the theme follows the "dark theme" checkbox, which is on the main panel in both modes; in both
+  modes and themes the labels' grey is raised to WCAG AA contrast (:data:`BASE_CSS`).
 """
 
 from __future__ import annotations

@@ -160,7 +160,8 @@ def test_presentation_mode_enlarges_the_charts(bearing):
     assert figures.order > max(p.handle.order for p in dash.views["bearing"].time_plots)   # below the charts
     dash.sim.command("present", False)
     dash.sim.tick(0.05)
-    assert dash.presentation.style.content == "" and "font" not in plot.handle.axes[0]
+    assert "font-size" not in dash.presentation.style.content and "font" not in plot.handle.axes[0]
+    assert "--mantine-color-dimmed" in dash.presentation.style.content   # the AA label colours stay
 
 
 def test_loaded_chip_shows_only_while_the_loaded_values_run(bearing):
