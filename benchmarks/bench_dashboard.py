@@ -19,8 +19,16 @@ meanwhile; and the **band refresh**: from a typed gain change to every slider's 
 (app/stability_panel.py TrackBands) belonging to the new values, ≤ 1 s.
 
     python benchmarks/bench_dashboard.py [--seconds 20] [--drag-seconds 10] [--only-drag]
+    python benchmarks/bench_dashboard.py --first-touch [--runs 3]
 
 ``--only-drag`` measures only the issue-21 figures (no start-up, switch or presentation runs).
+``--first-touch`` measures only issue 22's point 11 (a first start with an empty numba cache,
+then ``--runs`` − 1 warm ones): from spawning ``python run_dashboard.py`` to the port accepting a
+connection, to the first HTTP answer (``GET /`` sent the moment it accepts), to the title painted
+(the splash, first contentful paint) and drawn by viser's own panel, and to "running" in the page;
+then, on a server in this process, typed value → figure (from the value filled into the input,
+i.e. its last key, to the chart showing it), the first 25 × 25 gain map (compute map pressed →
+picture shown; of it, starting the map worker processes) and the first switch to the whole rotor.
 
 The server runs in this process (its CPU share is this process's, minus nothing: the
 Playwright driver and Chromium are separate processes).
@@ -476,14 +484,126 @@ def only_drag(args) -> int:
     return 0
 
 
+def first_start(browser) -> dict:
+    """One start of ``python run_dashboard.py``: seconds from the spawn to the port accepting, the
+    first HTTP answer (a GET / sent the moment it accepts, read to its end), the splash painted,
+    viser's own panel with the title, and "running" shown (the page opened when the port accepts)."""
+    import http.client
+    import threading
+
+    port = free_port()
+    epoch0, t0 = time.time(), time.perf_counter()
+    proc = subprocess.Popen([sys.executable, "run_dashboard.py", "--port", str(port)], cwd=ROOT,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    out: dict = {}
+    try:
+        while True:
+            with socket.socket() as c:
+                c.settimeout(0.5)
+                if c.connect_ex(("127.0.0.1", port)) == 0:
+                    break
+            if time.perf_counter() - t0 > 120 or proc.poll() is not None:
+                raise RuntimeError("the dashboard never accepted a connection")
+            time.sleep(0.002)
+        out["accept"] = time.perf_counter() - t0
+
+        def get():
+            conn = http.client.HTTPConnection("127.0.0.1", port, timeout=120)
+            conn.request("GET", "/")
+            conn.getresponse().read()
+            out["http"] = time.perf_counter() - t0
+            conn.close()
+
+        getter = threading.Thread(target=get)
+        getter.start()
+        pg = browser.new_page(viewport={"width": 1280, "height": 720})
+        pg.add_init_script(USABLE_JS)
+        pg.goto(f"http://127.0.0.1:{port}/", timeout=120000)
+        pg.get_by_text("· running ·").first.wait_for(timeout=300000)
+        usable_at = pg.evaluate("performance.timeOrigin + window.__usableAt") / 1000
+        fcp, gone = pg.evaluate(PAINT_JS)
+        getter.join(120)
+        out["splash"] = fcp - epoch0 if fcp else float("nan")
+        out["title"] = gone - epoch0 if gone else float("nan")
+        out["running"] = usable_at - epoch0
+        pg.close()
+        return out
+    finally:
+        proc.send_signal(2)
+        try:
+            proc.wait(10)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait(10)
+
+
+def first_map(pg, dash) -> tuple[float, float, float]:
+    """The parameter map tab's **compute map** pressed in the page: seconds to the picture on
+    the page (the map's status names the best point or its absence), the worker's own request →
+    result, and of it the starting of its processes (0 when they were running already)."""
+    panel = dash.map
+    serial0 = panel.worker.serial
+    pg.get_by_role("tab", name="parameter map").click()
+    t0 = time.perf_counter()
+    pg.get_by_role("button", name="compute map").click()
+    while panel.worker.serial == serial0:
+        if time.perf_counter() - t0 > 300:
+            return float("nan"), float("nan"), float("nan")
+        time.sleep(0.01)
+    pg.locator("img").last.wait_for(timeout=60000)
+    while pg.get_by_text("no map yet", exact=False).count():
+        time.sleep(0.01)
+    shown = time.perf_counter() - t0
+    started = panel.worker.started_s if panel.worker.started_s is not None else float("nan")
+    return shown, panel.worker.seconds, started
+
+
+def first_touch(args) -> int:
+    from app.server import shutdown, start
+
+    with sync_playwright() as p:
+        browser = p.chromium.launch(executable_path="/usr/bin/chromium", args=ARGS)
+        starts = [first_start(browser) for _ in range(args.runs)]
+        server, dash = start(port=free_port())
+        pg = browser.new_page(viewport={"width": 1280, "height": 720})
+        pg.goto(f"http://127.0.0.1:{server.get_port()}/")
+        pg.get_by_text("· running ·").first.wait_for(timeout=300000)
+        time.sleep(1.0)
+        latencies, pauses = typed_to_plot(pg, dash, n=5)
+        pg.get_by_role("tab", name="plots").click()
+        gain_map = first_map(pg, dash)
+        pg.get_by_role("tab", name="plots").click()
+        rotor = machine_switch(pg, dash, "rotor")
+        shutdown(server, dash)
+        browser.close()
+    for k, s in enumerate(starts):
+        print(f"start {k + 1} ({'cold' if k == 0 else 'warm'} numba cache): port accepting {s['accept']:.2f} s, "
+              f"first HTTP answer {s['http']:.2f} s, title painted (splash) {s['splash']:.2f} s, viser's panel "
+              f"with the title {s['title']:.2f} s, 'running' shown {s['running']:.2f} s")
+    total = [a + b for a, b in zip(pauses, latencies)]
+    print(f"typed value -> figure, from the last key: median {1000 * med(total):.0f} ms, "
+          f"{1000 * min(total, default=float('nan')):.0f}–{1000 * max(total, default=float('nan')):.0f} ms over "
+          f"{len(total)} values; of which waiting for the typing pause {1000 * med(pauses):.0f} ms (median)")
+    print(f"first 25 × 25 gain map: compute map pressed -> picture shown {gain_map[0]:.2f} s (worker: request -> "
+          f"result {gain_map[1]:.2f} s, of which starting its processes {gain_map[2]:.2f} s)")
+    print(f"first switch to the whole rotor: 'building…' shown {rotor[0]:.2f} s, rotor running shown {rotor[1]:.2f} s")
+    print(f"machine: {os.cpu_count()} cores, load average {os.getloadavg()[0]:.1f} (other work shares the cores)")
+    shutil.rmtree(CACHE_DIR, ignore_errors=True)
+    return 0
+
+
 def main() -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("--seconds", type=float, default=20.0)
     ap.add_argument("--drag-seconds", type=float, default=10.0)
     ap.add_argument("--only-drag", action="store_true")
+    ap.add_argument("--first-touch", action="store_true")
+    ap.add_argument("--runs", type=int, default=3)
     args = ap.parse_args()
     if args.only_drag:
         return only_drag(args)
+    if args.first_touch:
+        return first_touch(args)
     counter = MessageCounter()
     from app.server import shutdown, start
 

@@ -220,7 +220,8 @@ def test_sensitivity_chart_zone_lines_apart_labelled_ticked_and_distinct(live, p
 IMG_JS = """async ([w, h]) => {
   const img = [...document.querySelectorAll('img')].find(i => i.naturalWidth === w && i.naturalHeight === h);
   if (!img) return null;
-  const bytes = new Uint8Array(await (await fetch(img.src)).arrayBuffer());
+  let bytes;   // the page replaces the picture's blob: URL when the ring moves (then: next poll)
+  try { bytes = new Uint8Array(await (await fetch(img.src)).arrayBuffer()); } catch (e) { return null; }
   let s = '';
   for (let k = 0; k < bytes.length; k++) s += String.fromCharCode(bytes[k]);
   return {png: btoa(s)};
