@@ -70,8 +70,12 @@ def available_systems() -> tuple[dict[str, Any], dict[str, str]]:
 
 class Dashboard:
     def __init__(self, server: viser.ViserServer, preset: str | None = None, start: bool = True,
-                 systems: dict[str, Any] | None = None, head: PageHead | None = None, present: bool = False):
+                 systems: dict[str, Any] | None = None, head: PageHead | None = None, present: bool = False,
+                 map_prestart_s: float | None = None):
         self.server = server
+        #: the parameter map's processes start this long after the bearing is first shown (None:
+        #: at its first map; app/map_panel.py MapPanel.prestart_s)
+        self.map_prestart_s = map_prestart_s
         #: theme, title and status line: already on the page when the server started (startup.py)
         self.head = head if head is not None else page_head(server, dark=present)
         if systems is None:
@@ -279,7 +283,7 @@ class Dashboard:
             self.payload_note = PayloadNote(self.server.gui, group_folder(view.controls, TP_MISMATCH),
                                             view.controls.tracks["payload_kg"].slider)   # under box and slider
         if name == "bearing":
-            self.map = MapPanel(self.server.gui, self.map_tab, self.views)
+            self.map = MapPanel(self.server.gui, self.map_tab, self.views, prestart_s=self.map_prestart_s)
         return view
 
     def _show_system(self, name: str) -> None:

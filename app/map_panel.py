@@ -113,6 +113,8 @@ class MapWorker:
         self._wake = threading.Event()
         self._stop = threading.Event()
         self._pending: tuple | None = None
+        self._prepare: tuple | None = None  # (system, values): start the processes before any map
+        self.preparing = False              # starting them so, with no map asked for yet
         self._thread: threading.Thread | None = None
         self._backend = None
         self._started_with: tuple | None = None   # (system, values) the processes were started with
@@ -124,6 +126,7 @@ class MapWorker:
         self.serial = 0                     # bumps on every finished result (or error)
         self.seconds: float | None = None   # request -> result, this process's view
         self.started_s: float | None = None  # how long starting the worker process took
+        self.map_waited_start_s: float | None = None  # of the newest map: its wait for a start (0: ready)
         self.restarts = 0                   # worker pools replaced by the watchdog
         self.restarting: str | None = None  # why the processes are being replaced right now
         self.note: str | None = None        # what the watchdog did for the newest map
@@ -137,6 +140,25 @@ class MapWorker:
                 self._thread = threading.Thread(target=self._run, name="maglev-map", daemon=True)
                 self._thread.start()
         self._wake.set()
+
+    def prepare(self, system: str, values: dict) -> None:
+        """Start the worker processes in the background (this object's thread, supervised as
+        ever), so the first map does not wait for them: 3.5 s of the first 25 × 25 map's 11.8 s
+        (issue 22 point 11) was starting them. Nothing if they run or a map was asked for."""
+        with self._lock:
+            if self._backend is not None or self._prepare is not None or self._pending is not None:
+                return
+            self._prepare = (system, dict(values))
+            if self._thread is None:
+                self._thread = threading.Thread(target=self._run, name="maglev-map", daemon=True)
+                self._thread.start()
+        self._wake.set()
+
+    @property
+    def preparing_only(self) -> bool:
+        """Starting the processes before any map was asked for (nothing to tell the page)."""
+        with self._lock:
+            return self.preparing and self._pending is None
 
     @property
     def busy(self) -> bool:
@@ -154,6 +176,10 @@ class MapWorker:
             self._wake.clear()
             with self._lock:
                 item, self._pending = self._pending, None
+                prepare, self._prepare = self._prepare, None
+            if item is None and prepare is not None and self._backend is None:
+                self._prepare_now(*prepare)
+                continue
             if item is None:
                 self._watch_idle()
                 continue
@@ -213,6 +239,16 @@ class MapWorker:
             self.restarting = None
             self.state = "idle"
 
+    def _prepare_now(self, system: str, values: dict) -> None:
+        self.preparing = True
+        try:
+            self._start(system, values)
+        except Exception:  # noqa: BLE001 - the first map starts them again, and says why if it fails
+            self._kill_backend()
+        finally:
+            self.preparing = False
+            self.state = "idle"
+
     def _replace(self, why: str, note: str) -> None:
         self.restarts += 1
         self.restarting, self.note = why, f"{why}: {note}"
@@ -254,8 +290,10 @@ class MapWorker:
 
     def _compute_once(self, args) -> tuple | None:
         system, values, x_name, xs, y_name, ys, metric, labels = args
+        self.map_waited_start_s = 0.0
         if self._backend is None:
             self._start(system, values)
+            self.map_waited_start_s = self.started_s
         self.restarting = None
         self.state = "computing"
         chunks = [c for c in np.array_split(np.asarray(ys, float), self.workers) if len(c)]
@@ -329,8 +367,12 @@ class MapPanel:
     """The folder with the map's choices, the image and the go-to buttons (bearing)."""
 
     def __init__(self, gui: Any, tab: Any, views: dict, system: str = "bearing", order: float | None = None,
-                 worker: MapWorker | None = None):
+                 worker: MapWorker | None = None, prestart_s: float | None = None):
         self.system = system
+        #: start the map processes once the machine has been shown this long (None: at the first
+        #: map): after the page's own start, which needs the two cores (app/server.py main)
+        self.prestart_s = prestart_s
+        self._shown_since: float | None = None
         self.view = views[system]
         self.space = self.view.controls.space
         self.worker = worker if worker is not None else MapWorker()
@@ -380,6 +422,13 @@ class MapPanel:
         if not visible or run.system.name != self.system:
             return
         values = run.values
+        if self.prestart_s is not None:
+            now = time.monotonic()
+            if self._shown_since is None:
+                self._shown_since = now
+            elif now - self._shown_since >= self.prestart_s:
+                self.prestart_s = None
+                self.worker.prepare(self.system, values)
         if self._want_compute:
             self._want_compute = False
             self._start(values)
@@ -446,6 +495,8 @@ class MapPanel:
         restarting = w.restarting
         if restarting:
             lines.append(f"*map processes restarting ({restarting})…*")
+        elif w.preparing_only:
+            pass                      # started before any map was asked for: nothing to wait for
         elif w.state == "starting":
             lines.append("*starting the map process (once: it imports the models)…*")
         elif w.busy:

@@ -61,9 +61,16 @@ def open_server(host: str = "127.0.0.1", port: int = 8080, allow_origins: tuple[
 STARTUP_SWITCH_INTERVAL_S = 0.0005
 
 
+#: seconds after the bearing is first shown that the parameter map's two worker processes start
+#: (``maglev dashboard``): the page's own start needs both cores first (viser's client 1.5–3 s of a
+#: core, the server ~2 s), and a first map then waits for no process start
+MAP_PRESTART_S = 5.0
+
+
 def start(host: str = "127.0.0.1", port: int = 8080, preset: str | None = None, present: bool = False,
           on_listening: Callable[[viser.ViserServer], None] | None = None,
           allow_origins: tuple[str, ...] = (), next_free_port: bool = False,
+          map_prestart_s: float | None = None,
           ) -> tuple[viser.ViserServer, Dashboard]:
     """Start server and dashboard without blocking (tests and the benchmark use this).
 
@@ -85,7 +92,7 @@ def start(host: str = "127.0.0.1", port: int = 8080, preset: str | None = None, 
         scene_render.configure(server)     # cheap lighting: no environment map, no shadows
         from .dashboard import Dashboard  # noqa: PLC0415 - see above
 
-        dash = Dashboard(server, preset=preset, head=head, present=present)
+        dash = Dashboard(server, preset=preset, head=head, present=present, map_prestart_s=map_prestart_s)
         splash.show(LOADING)               # a page loaded from now on: the simulator runs
     except BaseException:
         server.stop()
@@ -126,7 +133,8 @@ def main(host: str = "127.0.0.1", port: int = 8080, preset: str | None = None, h
     gc.disable()
     try:
         server, dash = start(host, port, preset, present=present, on_listening=listening,
-                             allow_origins=allow_origins, next_free_port=next_free_port)
+                             allow_origins=allow_origins, next_free_port=next_free_port,
+                             map_prestart_s=MAP_PRESTART_S)
     finally:
         gc.freeze()
         gc.enable()

@@ -539,8 +539,8 @@ def first_start(browser) -> dict:
 
 def first_map(pg, dash) -> tuple[float, float, float]:
     """The parameter map tab's **compute map** pressed in the page: seconds to the picture on
-    the page (the map's status names the best point or its absence), the worker's own request →
-    result, and of it the starting of its processes (0 when they were running already)."""
+    the page, the worker's own request → result, and of it the wait for its processes to start
+    (0 when they were running already: started in the background, app/map_panel.py)."""
     panel = dash.map
     serial0 = panel.worker.serial
     pg.get_by_role("tab", name="parameter map").click()
@@ -554,8 +554,8 @@ def first_map(pg, dash) -> tuple[float, float, float]:
     while pg.get_by_text("no map yet", exact=False).count():
         time.sleep(0.01)
     shown = time.perf_counter() - t0
-    started = panel.worker.started_s if panel.worker.started_s is not None else float("nan")
-    return shown, panel.worker.seconds, started
+    waited = panel.worker.map_waited_start_s
+    return shown, panel.worker.seconds, float("nan") if waited is None else waited
 
 
 def first_touch(args) -> int:
@@ -564,7 +564,13 @@ def first_touch(args) -> int:
     with sync_playwright() as p:
         browser = p.chromium.launch(executable_path="/usr/bin/chromium", args=ARGS)
         starts = [first_start(browser) for _ in range(args.runs)]
-        server, dash = start(port=free_port())
+        # the whole rotor's kernel compiled into this run's cache by another process: a warm switch
+        subprocess.run([sys.executable, "-c", "from maglev_core.systems import get_system; "
+                        "from maglev_core.presets import load_preset; "
+                        "v = dict(load_preset('xu2017-rotor').values); get_system('rotor').Simulator(v).advance(10)"],
+                       cwd=ROOT, check=True, stdout=subprocess.DEVNULL)
+        from app.server import MAP_PRESTART_S
+        server, dash = start(port=free_port(), map_prestart_s=MAP_PRESTART_S)   # as maglev dashboard
         pg = browser.new_page(viewport={"width": 1280, "height": 720})
         pg.goto(f"http://127.0.0.1:{server.get_port()}/")
         pg.get_by_text("· running ·").first.wait_for(timeout=300000)
@@ -585,7 +591,7 @@ def first_touch(args) -> int:
           f"{1000 * min(total, default=float('nan')):.0f}–{1000 * max(total, default=float('nan')):.0f} ms over "
           f"{len(total)} values; of which waiting for the typing pause {1000 * med(pauses):.0f} ms (median)")
     print(f"first 25 × 25 gain map: compute map pressed -> picture shown {gain_map[0]:.2f} s (worker: request -> "
-          f"result {gain_map[1]:.2f} s, of which starting its processes {gain_map[2]:.2f} s)")
+          f"result {gain_map[1]:.2f} s, of which waiting for its processes to start {gain_map[2]:.2f} s)")
     print(f"first switch to the whole rotor: 'building…' shown {rotor[0]:.2f} s, rotor running shown {rotor[1]:.2f} s")
     print(f"machine: {os.cpu_count()} cores, load average {os.getloadavg()[0]:.1f} (other work shares the cores)")
     shutil.rmtree(CACHE_DIR, ignore_errors=True)

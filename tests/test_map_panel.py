@@ -114,3 +114,29 @@ def test_best_point_only_beyond_the_noise_and_nearest_the_current_values():
     assert res.best() == (4, 0)
     lo, hi = res.colour_range()
     assert lo == pytest.approx(6.689) and hi <= 6.72 + 1e-9   # the quantile, not the 7.0 outlier
+
+
+def test_map_processes_started_before_the_first_map_and_the_map_does_not_wait_for_them():
+    """Issue 22 point 11: with ``prestart_s`` the panel starts the map processes once the bearing
+    has been shown that long (the sim thread's publishes), before any map is asked for; the page
+    says nothing about it, and the first map then waits for no process start."""
+    from servers import free_port
+
+    from app.dashboard import Dashboard
+
+    server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
+    d = Dashboard(server, preset="xu2017", start=False, map_prestart_s=0.2)
+    try:
+        m = d.map
+        assert m.worker.pids() == []
+        assert tick_until(d, lambda: m.worker.preparing or m.worker.pids())
+        assert "starting" not in m.text.content and "computing" not in m.text.content, m.text.content
+        assert tick_until(d, lambda: len(m.worker.pids()) == m.worker.workers and not m.worker.busy), m.worker.state
+        assert m.worker.started_s > 0 and m.worker.result is None       # started, no map computed
+        m.n = 3
+        m.compute_button.value = True
+        assert tick_until(d, lambda: m.worker.result is not None), m.text.content
+        assert m.worker.map_waited_start_s == 0.0                        # the processes were ready
+    finally:
+        d.stop()
+        server.stop()
