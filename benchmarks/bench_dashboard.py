@@ -554,7 +554,7 @@ def first_map(pg, dash) -> tuple[float, float, float]:
     while pg.get_by_text("no map yet", exact=False).count():
         time.sleep(0.01)
     shown = time.perf_counter() - t0
-    waited = panel.worker.map_waited_start_s
+    waited = getattr(panel.worker, "map_waited_start_s", panel.worker.started_s)   # (a tree before the prestart)
     return shown, panel.worker.seconds, float("nan") if waited is None else waited
 
 
@@ -569,8 +569,11 @@ def first_touch(args) -> int:
                         "from maglev_core.presets import load_preset; "
                         "v = dict(load_preset('xu2017-rotor').values); get_system('rotor').Simulator(v).advance(10)"],
                        cwd=ROOT, check=True, stdout=subprocess.DEVNULL)
-        from app.server import MAP_PRESTART_S
-        server, dash = start(port=free_port(), map_prestart_s=MAP_PRESTART_S)   # as maglev dashboard
+        try:
+            from app.server import MAP_PRESTART_S
+            server, dash = start(port=free_port(), map_prestart_s=MAP_PRESTART_S)   # as maglev dashboard
+        except ImportError:     # a tree from before the map processes' prestart (a before / after run)
+            server, dash = start(port=free_port())
         pg = browser.new_page(viewport={"width": 1280, "height": 720})
         pg.goto(f"http://127.0.0.1:{server.get_port()}/")
         pg.get_by_text("· running ·").first.wait_for(timeout=300000)
