@@ -523,6 +523,7 @@ def first_start(browser) -> dict:
         pg.get_by_text("· running ·").first.wait_for(timeout=300000)
         cpu1 = chromium_cpu_s()
         out["page_cpu"] = sum(cpu1.values()) - sum(cpu0.values())   # Chromium's CPU: not the load's
+        out["page_cpu_by"] = {k: cpu1.get(k, 0.0) - cpu0.get(k, 0.0) for k in cpu1}
         out["server_cpu"] = process_cpu_s(proc.pid)
         usable_at = pg.evaluate("performance.timeOrigin + window.__usableAt") / 1000
         fcp, gone = pg.evaluate(PAINT_JS)
@@ -593,7 +594,8 @@ def first_touch(args) -> int:
         print(f"start {k + 1} ({'cold' if k == 0 else 'warm'} numba cache): port accepting {s['accept']:.2f} s, "
               f"first HTTP answer {s['http']:.2f} s, title painted (splash) {s['splash']:.2f} s, viser's panel "
               f"with the title {s['title']:.2f} s, 'running' shown {s['running']:.2f} s; CPU until then: Chromium "
-              f"{s['page_cpu']:.2f} s, the server {s['server_cpu']:.2f} s")
+              f"{s['page_cpu']:.2f} s (" + ", ".join(f"{k} {v:.2f}" for k, v in sorted(s['page_cpu_by'].items()))
+              + f"), the server {s['server_cpu']:.2f} s")
     total = [a + b for a, b in zip(pauses, latencies)]
     print(f"typed value -> figure, from the last key: median {1000 * med(total):.0f} ms, "
           f"{1000 * min(total, default=float('nan')):.0f}–{1000 * max(total, default=float('nan')):.0f} ms over "
