@@ -43,6 +43,11 @@ def compute_via_the_page(d) -> None:
     assert "runs in" in m.text.content
 
 
+#: the picture's axis and colour-bar labels a request carries (MapWorker.request, since the map's
+#: picture is drawn in the map process)
+LABELS = ("k_g", "k_rc", "supply power [W]")
+
+
 def long_map_request(d) -> tuple:
     """A map whose every point runs 20 s of simulated time: seconds of CPU per chunk, so a
     signal sent once it is computing lands in the middle of it."""
@@ -50,7 +55,7 @@ def long_map_request(d) -> tuple:
     values = dict(run.values, duration_s=20.0)
     xs = live_map.axis_values(d.map.space, "kg", values["kg"], 0.5, 3)
     ys = live_map.axis_values(d.map.space, "krc", values["krc"], 0.5, 4)
-    return ("bearing", values, "kg", xs, "krc", ys, "metrics.after.power_W")
+    return ("bearing", values, "kg", xs, "krc", ys, "metrics.after.power_W", LABELS)
 
 
 @pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGSTOP])
@@ -113,7 +118,7 @@ def test_a_worker_over_the_cpu_time_rule_is_replaced_and_a_map_that_keeps_failin
         space = get_system("bearing").space
         xs = live_map.axis_values(space, "kg", values["kg"], 0.5, 3)
         ys = live_map.axis_values(space, "krc", values["krc"], 0.5, 3)
-        w.request("bearing", values, "kg", xs, "krc", ys, "metrics.after.power_W")
+        w.request("bearing", values, "kg", xs, "krc", ys, "metrics.after.power_W", LABELS)
         assert wait_until(lambda: w.serial > 0 and not w.busy), (w.state, w.note)
         assert w.result is None and w.restarts == map_panel.MAX_ATTEMPTS
         assert f"failed {map_panel.MAX_ATTEMPTS} times in a row" in w.error

@@ -217,14 +217,15 @@ def test_sensitivity_chart_zone_lines_apart_labelled_ticked_and_distinct(live, p
         assert int((np.abs(band - np.array(c)).sum(axis=2) < 40).sum()) == 0, f"a dot of {c} over the plot"
 
 
-IMG_JS = """async ([w, h]) => {
-  const img = [...document.querySelectorAll('img')].find(i => i.naturalWidth === w && i.naturalHeight === h);
+#: the picture as the page shows it, drawn onto a canvas (the page's Content-Security-Policy has no
+#: blob: in connect-src, so fetch(img.src) is refused: 'Failed to fetch')
+IMG_JS = """([w, h]) => {
+  const img = [...document.querySelectorAll('img')].find(i => i.complete && i.naturalWidth === w && i.naturalHeight === h);
   if (!img) return null;
-  let bytes;   // the page replaces the picture's blob: URL when the ring moves (then: next poll)
-  try { bytes = new Uint8Array(await (await fetch(img.src)).arrayBuffer()); } catch (e) { return null; }
-  let s = '';
-  for (let k = 0; k < bytes.length; k++) s += String.fromCharCode(bytes[k]);
-  return {png: btoa(s)};
+  const c = document.createElement('canvas');
+  c.width = w; c.height = h;
+  c.getContext('2d').drawImage(img, 0, 0);
+  return {png: c.toDataURL('image/png').split(',')[1]};
 }"""
 
 
