@@ -5,7 +5,8 @@ then C_g + RC on) and docs/present-table.png (just after a push at a corner: the
 mode, at the gimbal step of its tour); ``python tools/screenshots.py --dashboard`` writes
 docs/dashboard.png (the README's: the bearing at 1280×720, normal mode, its PID sliders with the
 stable ranges marked); ``--looks`` docs/look-{normal,present}-{light,dark}.png (the bearing in
-normal and presentation mode, light and dark).
+normal and presentation mode, light and dark) and docs/look-present-dark-controls.png (presentation
+mode with the controls opened from their rail).
 
 Headless Debian Chromium (software WebGL). viser's "software WebGL rendering detected"
 notice is closed first (it is the browser's state, not the dashboard's).
@@ -180,6 +181,15 @@ def looks() -> int:
                 time.sleep(2.0)
                 name = f"look-{'present' if present else 'normal'}-{'dark' if dark else 'light'}.png"
                 pg.screenshot(path=str(ROOT / "docs" / name))
+        # presentation mode with the controls opened from their rail, as for the tour: the plots
+        # panel yields, the 3D view keeps its width (app/presentation.py)
+        pg.locator('[data-dock-region="right"] [aria-label="Expand column"]').first.click()
+        wait_for(lambda: pg.evaluate("() => !!document.querySelector('[data-dock-region=\"right\"] > [data-dock-region-handle]')"),
+                 60, "the controls did not open")
+        pg.get_by_text("guided tour", exact=True).first.evaluate("e => e.scrollIntoView({block: 'start'})")
+        close_notices(pg)
+        time.sleep(2.0)
+        pg.screenshot(path=str(ROOT / "docs" / "look-present-dark-controls.png"))
     print("wrote docs/look-*.png")
     return 0
 
