@@ -21,9 +21,6 @@ from app import map_panel  # noqa: E402
 from app.analysis_worker import proc_state  # noqa: E402
 from maglev_core.sweep import live_map  # noqa: E402
 
-#: the picture's axis and colour-bar labels (the worker draws the map's picture too)
-LABELS = ("k_g", "k_rc", "supply power [W]")
-
 
 @pytest.fixture(scope="module")
 def dash():
@@ -44,6 +41,11 @@ def compute_via_the_page(d) -> None:
     assert tick_until(d, lambda: m.worker.serial > serial and m._shown_serial == m.worker.serial), m.text.content
     assert m.worker.error is None, m.worker.error
     assert "runs in" in m.text.content
+
+
+#: the picture's axis and colour-bar labels a request carries (MapWorker.request, since the map's
+#: picture is drawn in the map process)
+LABELS = ("k_g", "k_rc", "supply power [W]")
 
 
 def long_map_request(d) -> tuple:
