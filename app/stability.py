@@ -19,6 +19,7 @@ from __future__ import annotations
 import math
 import os
 import pickle
+import signal
 import sys
 import traceback
 from typing import Any, Mapping
@@ -268,6 +269,9 @@ def run_job(kind: str, values: Mapping[str, Any]) -> Any:
 # ------------------------------------------------------------------------------ the child
 def main() -> int:
     """Serve jobs on stdin/stdout until stdin closes."""
+    # Ctrl-C in a terminal reaches the whole process group: the dashboard ends its children
+    # itself (and stdin closes if it dies), so a child prints no KeyboardInterrupt traceback
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
     proto_out = os.fdopen(os.dup(1), "wb")
     os.dup2(2, 1)                       # stray prints go to stderr, never into the protocol
     proto_in = sys.stdin.buffer
