@@ -91,6 +91,11 @@ def hang_cpu_s(points: int, samples: float) -> float:
     return HANG_BASE_S + points * (HANG_POINT_S + samples * HANG_SAMPLE_S)
 
 
+#: what the pool says when it has lost a worker, and how long to look for the worker's own cause
+BROKEN = "the map processes stopped working"
+CAUSE_WAIT_S = 2.0
+
+
 class _Replace(Exception):
     """A worker process must be replaced (the message says why, for the page)."""
 
@@ -222,8 +227,19 @@ class MapWorker:
                     return (f"a map process spent {job_cpu_s(proc.pid, t0, cpu0):.0f} s of CPU time "
                             f"without answering (limit {limit_s:.0f} s)")
         if backend.broken():
-            return "the map processes stopped working"
+            return BROKEN
         return None
+
+    def _cause(self) -> str:
+        """Why the pool broke, once the processes' states say it: the pool notices a dead worker
+        before this thread can always read its exit code (a waitpid race with the pool's own
+        thread), so look again for up to :data:`CAUSE_WAIT_S` before settling for the pool's word."""
+        deadline = time.monotonic() + CAUSE_WAIT_S
+        while True:
+            why = self._health()
+            if why not in (None, BROKEN) or time.monotonic() >= deadline:
+                return why or BROKEN
+            time.sleep(0.02)
 
     def _watch_idle(self) -> None:
         """Between maps: replace dead or stopped processes at once, so the next map finds them ready."""
@@ -304,7 +320,7 @@ class MapWorker:
             futures = [self._backend.submit(live_map.compute, system, values, x_name, xs, y_name, c, metric)
                        for c in chunks]
         except BrokenProcessPool:
-            raise _Replace(self._health() or "the map processes stopped working") from None
+            raise _Replace(self._cause()) from None
         parts = [self._wait(f) for f in futures]
         if any(p is None for p in parts):
             return None
@@ -315,16 +331,6 @@ class MapWorker:
                                  base=first.base, elapsed_s=max(p.elapsed_s for p in parts), around=first.around)
         picture = self._wait(self._backend.submit(heatmap.live_image, res, *labels))   # matplotlib: not here
         return None if picture is None else (res, picture)
-
-    def _wait(self, future) -> Any:
-        """A future's result, polled so a stop is noticed (None after a stop)."""
-        while True:
-            if self._stop.is_set():
-                return None
-            try:
-                return future.result(timeout=0.1)
-            except TimeoutError:
-                continue
 
     def _wait(self, future) -> Any:
         """A future's result, polled so a stop is noticed (None after a stop), the worker
@@ -339,7 +345,7 @@ class MapWorker:
             except FuturesTimeout:
                 pass
             except BrokenProcessPool:
-                raise _Replace(self._health() or "a map process ended") from None
+                raise _Replace(self._cause()) from None
             if time.monotonic() >= next_watch:
                 next_watch = time.monotonic() + WATCH_S
                 why = self._health(started, limit)
