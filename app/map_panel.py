@@ -247,22 +247,22 @@ class MapWorker:
         if why is None or self._started_with is None:
             return
         self._replace(why, "replaced by new processes")
-        try:
-            self._start(*self._started_with)
-        except Exception:  # noqa: BLE001 - the next map starts them again, and says why if it fails
-            self._kill_backend()
-        finally:
-            self.restarting = None
-            self.state = "idle"
+        self._start_ahead(*self._started_with)
+        self.restarting = None
 
     def _prepare_now(self, system: str, values: dict) -> None:
         self.preparing = True
+        self._start_ahead(system, values)
+        self.preparing = False
+
+    def _start_ahead(self, system: str, values: dict) -> None:
+        """Start the processes before a map needs them; if that fails, the next map starts them
+        again and says why."""
         try:
             self._start(system, values)
-        except Exception:  # noqa: BLE001 - the first map starts them again, and says why if it fails
+        except Exception:  # noqa: BLE001 - see the docstring
             self._kill_backend()
         finally:
-            self.preparing = False
             self.state = "idle"
 
     def _replace(self, why: str, note: str) -> None:

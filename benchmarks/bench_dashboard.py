@@ -162,6 +162,16 @@ class MessageCounter:
         self.bytes.clear()
 
 
+
+def stop_process(proc) -> None:
+    """Ctrl-C a spawned dashboard, then kill it if it has not ended within 10 s."""
+    proc.send_signal(2)
+    try:
+        proc.wait(10)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        proc.wait(10)
+
 def free_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
@@ -286,12 +296,7 @@ def startup_time(browser) -> tuple[float, float, float, float, float]:
         return (t_listen[0], fcp - epoch_listen[0], t_loaded, dt,
                 float("nan") if gone is None else gone - epoch_listen[0])
     finally:
-        proc.send_signal(2)
-        try:
-            proc.wait(10)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait(10)
+        stop_process(proc)
 
 
 #: records when a text first appears in the page (a mutation observer: "building…" may be on
@@ -534,12 +539,7 @@ def first_start(browser) -> dict:
         pg.close()
         return out
     finally:
-        proc.send_signal(2)
-        try:
-            proc.wait(10)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait(10)
+        stop_process(proc)
 
 
 def first_map(pg, dash) -> tuple[float, float, float]:
