@@ -4,6 +4,7 @@
 ``maglev params PRESET``                 every parameter: value, unit, range, help
 ``maglev simulate PRESET [--set N=V] [--duration S] [--csv FILE] [--json]``
 ``maglev analyze PRESET [--set N=V] [--json] [--plots DIR]``
+``maglev report PRESET [--set N=V] --format html|json|pdf [-o FILE]``   the standards report (docs/report.md)
 ``maglev dashboard [--host H] [--port P] [--preset NAME]``
 ``maglev sweep PRESET --grid N=A:B:K …`` / ``maglev montecarlo PRESET --vary …`` (docs/sweeps.md)
 
@@ -70,6 +71,13 @@ def build_parser() -> argparse.ArgumentParser:
     a.add_argument("--json", action="store_true")
     a.add_argument("--plots", type=Path, default=None, metavar="DIR", help="write PNG figures here")
     sweep_cli.add_map_arguments(a)
+
+    r = sub.add_parser("report", help="standards report: ISO 14839-3, API 617, the paper's claims (docs/report.md)")
+    r.add_argument("preset", help="preset name, a .toml file, or a .csv a run was saved to")
+    r.add_argument("--set", action="append", default=[], metavar="NAME=VALUE", help="override a parameter")
+    r.add_argument("--format", choices=("html", "json", "pdf"), default="html", help="default: html")
+    r.add_argument("-o", "--output", type=Path, default=None, metavar="FILE",
+                   help="write here (default: standard output; a PDF needs a file)")
 
     d = sub.add_parser("dashboard", help="start the browser dashboard")
     d.add_argument("--host", default="127.0.0.1", help="bind address (default 127.0.0.1: this machine only)")
@@ -245,6 +253,35 @@ def cmd_analyze(args) -> int:
     return _emit(preset, report, args.json)
 
 
+def cmd_report(args) -> int:
+    from . import report  # noqa: PLC0415 (python-control, matplotlib: only here)
+
+    if args.format == "pdf" and args.output is None:
+        raise UsageError("--format pdf needs -o FILE (a PDF is not written to a terminal)")
+    if args.output is not None:
+        check_writable(args.output)          # before the work, not after it
+    preset, system, values = resolve(args.preset, args.set)
+    overrides = {k: values[k] for k in parse_assignments(system.space, args.set)}
+    t0 = time.monotonic()
+
+    def say(stage: str) -> None:
+        print(f"maglev report: [{time.monotonic() - t0:5.1f} s] {stage}…", file=sys.stderr, flush=True)
+
+    rep = report.report_dict(preset.name, preset.system, values, overrides, progress=say)
+    data = report.render(rep, args.format, progress=say)
+    if args.output is None:
+        sys.stdout.write(data.decode("utf-8"))
+    else:
+        try:
+            with atomic_write(args.output, "wb") as fh:
+                fh.write(data)
+        except OutputError as exc:
+            raise UsageError(str(exc)) from None
+    print(f"maglev report: [{time.monotonic() - t0:5.1f} s] done"
+          + (f": {args.output} ({len(data) / 1024:.0f} kB)" if args.output is not None else ""), file=sys.stderr)
+    return 0
+
+
 LOCAL_HOSTS = ("127.0.0.1", "localhost", "::1")
 
 
@@ -273,6 +310,7 @@ COMMANDS = {
     "params": cmd_params,
     "simulate": cmd_simulate,
     "analyze": cmd_analyze,
+    "report": cmd_report,
     "dashboard": cmd_dashboard,
 }
 

@@ -51,15 +51,22 @@ def _stable(v: dict) -> bool:
     return loops.stability_abscissa(loops.sampled_loop(v, enabled)) < 0
 
 
-def report(v: dict, plots_dir: Path | None) -> dict:
+def stable_ranges(v: dict) -> dict:
+    """The report's ``ranges``: k_g and k_rc in every model (:func:`.ranges.all_ranges`) and,
+    with repetitive control on, the k_g range of the full loop (``sampled_with_rc``, for
+    comparison with Fig. 4's loop). Shared with ``maglev report``."""
     progress("stable ranges of k_g and k_rc (4 models each)")
     rng = ranges.all_ranges(v)
-    # k_g limit of the full loop (with repetitive control) for comparison with Fig. 4's loop
     if v["enable_rc"]:
         progress("k_g range of the full loop with RC")
         rng["kg"]["sampled_with_rc"] = stable_interval(
             lambda k: loops.stability_abscissa(loops.sampled_loop(v, chain.enabled(v, on=("cg", "rc")), kg=k)),
             float(v["kg"]), ranges.kg_grid(v))
+    return rng
+
+
+def report(v: dict, plots_dir: Path | None) -> dict:
+    rng = stable_ranges(v)
     progress("RC speed sweep")
     sweep = speed_sweep.sweep(v)
     progress("poles, margins, attenuation, locus")
