@@ -182,6 +182,23 @@ class AnalysisWorker:
                 return False
             time.sleep(0.005)
 
+    def report(self, system: str, values: dict, preset: str, overrides: dict,
+               progress=None, timeout: float = HANG_WALL_S) -> tuple[bytes | None, str | None]:
+        """The standards report (``maglev report``'s HTML, :mod:`maglev_core.report`) of ``values``,
+        made in the slow lane's child between its jobs; blocks the calling thread (not the sim
+        thread: app/report_job.py's worker) until it is done. ``progress(stage)`` is called with
+        each stage the child reports. Returns (html bytes, None) or (None, why)."""
+        slow = self.lanes[1]
+        job = _ReportJob((system, dict(values), preset, dict(overrides)), progress)
+        with self._lock:
+            if slow.report_job is not None:
+                return None, "a report is being made; try again in a moment"
+            slow.report_job = job
+        slow.wake.set()
+        if not job.done.wait(timeout):
+            return None, f"no report after {timeout:g} s"
+        return job.result, job.error
+
     def stop(self, timeout: float = 2.0) -> None:
         for lane in self.lanes:
             lane.stop_event.set()
@@ -193,6 +210,17 @@ class AnalysisWorker:
 
 
 FAST_JOBS = frozenset({"badge", "bode", "locus", "table_badge", "campbell"})
+
+
+@dataclass
+class _ReportJob:
+    """One standards report for the slow lane: its arguments, progress callback and outcome."""
+
+    args: tuple
+    progress: Any = None
+    done: threading.Event = field(default_factory=threading.Event)
+    result: bytes | None = None
+    error: str | None = None
 
 
 class _Lane(threading.Thread):
@@ -210,6 +238,7 @@ class _Lane(threading.Thread):
         self._busy_serial: dict[str, int] = {}
         self._proc: subprocess.Popen | None = None
         self._ids = itertools.count(1)
+        self.report_job: _ReportJob | None = None     # (owner's lock) the slow lane's pending report
 
     def my_jobs(self, system: str) -> tuple[str, ...]:
         return tuple(k for k in JOBS.get(system, ()) if (self.kinds is None and k not in FAST_JOBS)
@@ -265,8 +294,31 @@ class _Lane(threading.Thread):
     def _kinds_of(self, m: MachineState) -> set:
         return {k for name, mm in self.owner._machines.items() if mm is m for k in self.my_jobs(name)}
 
+    def _report_once(self) -> bool:
+        """Make the pending standards report, if any (the slow lane, before its next job)."""
+        with self.owner._lock:
+            job = self.report_job
+        if job is None:
+            return False
+        res = self._run("report", job.args, ("report",), None, 0, progress=job.progress)
+        if res is None:          # the child died or hung: once more with a fresh child, then give up
+            self._watch()
+            res = self._run("report", job.args, ("report",), None, 0, progress=job.progress)
+        if res is None:
+            job.error = "the analysis process stopped while making the report"
+        elif res.error is not None:
+            job.error = res.error.strip().splitlines()[-1]
+        else:
+            job.result = res.data
+        with self.owner._lock:
+            self.report_job = None
+        job.done.set()
+        return True
+
     def _work_once(self) -> bool:
         """Run this lane's jobs for the newest values of a machine; False when nothing is owed."""
+        if self.kinds is None and self._report_once():
+            return True
         o = self.owner
         with o._lock:
             item = next(((name, m, m.values, m.serial) for name, m in o._machines.items() if self.owes(name, m)), None)
@@ -318,7 +370,10 @@ class _Lane(threading.Thread):
                     return       # the badge is out (the locus' picture need not be: issue 21's ranges)
             time.sleep(0.005)
 
-    def _run(self, kind: str, values: dict, key: tuple, system: str, serial: int) -> Result | None:
+    def _run(self, kind: str, values: Any, key: tuple, system: str | None, serial: int,
+             progress=None) -> Result | None:
+        """Send one job to the child and wait for its reply (``system`` None: not a machine's
+        job, never stale); the child's ``"progress"`` messages go to ``progress(stage)``."""
         if self._health() is not None:
             return None              # the watchdog replaces the child first
         proc = self._proc
@@ -337,6 +392,10 @@ class _Lane(threading.Thread):
                     got_id, got_kind, data, error = pickle.load(proc.stdout)
                 except (EOFError, pickle.UnpicklingError, OSError):
                     return None          # it died mid-job: the watchdog restarts it, the job reruns
+                if got_id == job_id and got_kind == "progress":
+                    if progress is not None:
+                        progress(data)
+                    continue
                 if got_id == job_id:
                     self.jobs_done += 1
                     return Result(kind, data, error, key, time.monotonic() - t0, time.monotonic())
@@ -349,7 +408,7 @@ class _Lane(threading.Thread):
                 self._kill()             # alive but not answering: hung
                 return None
             with self.owner._lock:
-                stale = self.owner._machines[system].serial != serial
+                stale = system is not None and self.owner._machines[system].serial != serial
             if stale and job_cpu_s(proc.pid, t0, cpu0) > STALE_KILL_S:
                 self._kill()             # superseded and slow: restart the child
                 return None

@@ -26,6 +26,7 @@ from .analysis_worker import AnalysisWorker
 from .bode_panel import BodePanel
 from .event_banner import EventBanner
 from .export import CsvExporter
+from .report_job import ReportExporter
 from .geometry import CAMERAS, DEFAULT_CAMERA
 from .labels import chip
 from .map_panel import MapPanel
@@ -99,6 +100,8 @@ class Dashboard:
         self._camera: tuple | None = None     # the camera last pointed (_point_camera)
         #: linear analysis (issue 5) in its own threads + processes; python-control is imported there
         self.analysis = AnalysisWorker()
+        #: the standards report (issue 27), made in the analysis child and sent like the CSV
+        self.reporter = ReportExporter(server, self.analysis)
         #: the one way GUI callbacks reach the simulation
         self.requests = RequestQueue({name: system.space for name, system in systems.items()})
         self.sim = SimThread(server, self.runs, first.system, self, self.requests, self.presets,
@@ -140,7 +143,7 @@ class Dashboard:
             self.presentation.apply(True)
         self._show_system(first.system)
         self._handlers = {
-            Kind.EXPORT: self._export, Kind.DOWNLOAD_SETUP: self._download_setup,
+            Kind.EXPORT: self._export, Kind.DOWNLOAD_SETUP: self._download_setup, Kind.REPORT: self._report,
             Kind.EXAGGERATION: lambda r, st: setattr(self.settings[st.active], "exaggeration", float(r.value)),
             Kind.WINDOW: lambda r, st: setattr(self.settings[st.active], "window_s", float(r.value)),
             Kind.HOLD: lambda r, st: self.reference.hold(st.active, self.views[st.active], st.run.sim.t_s),
@@ -158,6 +161,7 @@ class Dashboard:
         if self.map is not None:
             self.map.stop()
         self.exporter.stop()
+        self.reporter.stop()
 
     # -- Page (sim thread) ------------------------------------------------------------------
     def render(self, state: SimState) -> None:
@@ -329,6 +333,17 @@ class Dashboard:
         why = self.exporter.request(client, filename, run.buffer.latest(), header=header)
         if why is not None and client is not None:
             client.add_notification("CSV export not started", why, auto_close_seconds=8.0, color="yellow")
+
+    def _report(self, request: Request, state: SimState) -> None:
+        """The standards report of the machine shown at its current values (app/report_job.py
+        hands it to the analysis child, off this thread)."""
+        client, run = request.value, state.run
+        preset = self.presets.current[run.system.name]
+        base = load_preset(preset).values
+        overrides = {k: v for k, v in run.values.items() if base.get(k) != v}
+        why = self.reporter.request(client, run.system.name, run.values, preset, overrides)
+        if why is not None and client is not None:
+            client.add_notification("standards report not started", why, auto_close_seconds=8.0, color="yellow")
 
     @property
     def last_export(self) -> tuple[str, bytes] | None:

@@ -232,7 +232,8 @@ def tour_in_controls(gui: viser.GuiApi, steps: list[TourStep], controls: "ParamC
 
 @dataclass
 class RunControls:
-    """Shared controls (both systems): system, preset, run/pause/reset, speed, view, export."""
+    """Shared controls (both systems): system, preset, run/pause/reset, speed, view, export,
+    and the standards report (``report``, issue 27)."""
 
     system: Any
     preset: Any
@@ -245,6 +246,7 @@ class RunControls:
     window: Any
     export: Any
     _muted: list = None  # type: ignore[assignment]  # [True] while the server rewrites the preset list
+    report: Any = None
 
     def show_presets(self, names: list[str], current: str | None) -> None:
         """Offer ``names`` (the active machine's presets) with ``current`` selected, without
@@ -280,6 +282,10 @@ class RunControls:
                                            "at 200 Hz; 0.2 s holds the 0.1 s switch-on of Fig. 7; 1 s a table step.")
             export = gui.add_button("download recorded traces (CSV)",
                                     hint="The last seconds of every channel, at the full sample rate.")
+            report = gui.add_button("standards report (HTML)",
+                                    hint="ISO 14839-3 zone and margins per axis, stable ranges, API 617 separation "
+                                         "margins and unbalance response, the paper's claims vs simulated — "
+                                         "`maglev report` for the values shown (docs/report.md); a few seconds.")
         hotkeys(gui, requests)
         sys_dd.on_update(lambda e: requests.command(Kind.SYSTEM, sys_dd.value))
         muted = [False]
@@ -290,7 +296,8 @@ class RunControls:
         exag.on_update(lambda e: requests.command(Kind.EXAGGERATION, exag.value))
         window.on_update(lambda e: requests.command(Kind.WINDOW, window_seconds(window.value)))
         export.on_click(lambda e: requests.command(Kind.EXPORT, e.client))
-        return cls(sys_dd, preset_dd, paper, buttons, buttons, buttons, speed, exag, window, export, muted)
+        report.on_click(lambda e: requests.command(Kind.REPORT, e.client))
+        return cls(sys_dd, preset_dd, paper, buttons, buttons, buttons, speed, exag, window, export, muted, report)
 
 
 #: the viewer hotkeys (mjviser's convention) and the request each one queues

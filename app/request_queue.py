@@ -44,6 +44,7 @@ class Kind(enum.Enum):
     # page requests: the sim thread passes them to the page (Page.view), in its frame
     EXPORT = "export"                  # value = the asking client (None: every tab)
     DOWNLOAD_SETUP = "download_setup"  # value = the asking client
+    REPORT = "report"                  # value = the asking client: the standards report (app/report_job.py)
     EXAGGERATION = "exaggeration"      # value = drawn displacement factor
     WINDOW = "window"                  # value = plot window in s
     HOLD = "hold"                      # hold the plots as a reference
@@ -52,7 +53,7 @@ class Kind(enum.Enum):
     DARK = "dark"                      # value = bool
 
 
-PAGE_KINDS = frozenset({Kind.EXPORT, Kind.DOWNLOAD_SETUP, Kind.EXAGGERATION, Kind.WINDOW, Kind.HOLD,
+PAGE_KINDS = frozenset({Kind.EXPORT, Kind.DOWNLOAD_SETUP, Kind.REPORT, Kind.EXAGGERATION, Kind.WINDOW, Kind.HOLD,
                         Kind.CLEAR_REFERENCE, Kind.PRESENT, Kind.DARK})
 
 

@@ -11,7 +11,9 @@ Every number comes from :mod:`maglev_core.analysis`; this module only calls it a
 results (JSON-like dicts, plus a small RGB image of the k_g root locus). No viser here.
 
 Protocol (pickle over the child's stdin/stdout): request ``(job_id, kind, values)``, reply
-``(job_id, kind, result | None, error_text | None)``. ``kind`` is one of :data:`JOBS`.
+``(job_id, kind, result | None, error_text | None)``. ``kind`` is one of :data:`JOBS`, or
+``"report"`` (the standards report on demand, :func:`standards_report`), which sends
+``(job_id, "progress", stage, None)`` messages before its reply.
 """
 
 from __future__ import annotations
@@ -258,7 +260,19 @@ def table_track(v: Mapping[str, Any], name: str) -> dict:
 TRACK_RUNNERS = {TRACK_KIND["bearing"]: bearing_track, TRACK_KIND["table"]: table_track}
 
 
-def run_job(kind: str, values: Mapping[str, Any]) -> Any:
+def standards_report(args: tuple, progress) -> bytes:
+    """``maglev report``'s HTML (:mod:`maglev_core.report`) for the dashboard's *report* button:
+    ``args`` = (system, values, preset name, overrides); ``progress(stage)`` reports each stage."""
+    from maglev_core import report
+
+    system, values, preset, overrides = args
+    rep = report.report_dict(preset, system, values, overrides, progress=progress)
+    return report.render(rep, "html", progress=progress)
+
+
+def run_job(kind: str, values: Mapping[str, Any], progress=None) -> Any:
+    if kind == "report":
+        return standards_report(values, progress or (lambda _stage: None))
     for prefix, runner in TRACK_RUNNERS.items():
         if kind.startswith(prefix):
             return runner(values, kind.removeprefix(prefix))
@@ -284,8 +298,12 @@ def main() -> int:
             job_id, kind, values = pickle.load(proto_in)
         except EOFError:
             return 0
+        def progress(stage: str, job_id=job_id) -> None:     # a long job's stages (the report's)
+            pickle.dump((job_id, "progress", stage, None), proto_out)
+            proto_out.flush()
+
         try:
-            reply = (job_id, kind, run_job(kind, values), None)
+            reply = (job_id, kind, run_job(kind, values, progress), None)
         except Exception:  # noqa: BLE001 - reported in the page
             reply = (job_id, kind, None, traceback.format_exc(limit=4))
         pickle.dump(reply, proto_out)

@@ -32,6 +32,8 @@ from . import claims, standards
 
 #: harmonics of the running speed the modes are separated from
 ORDERS = (1, 2, 3)
+#: oscillatory modes below this (Hz) are not listed (a real pole's round-off imaginary part)
+MIN_MODE_HZ = 0.5
 #: speed step of the unbalance-response sweep, Hz
 SWEEP_STEP_HZ = 5.0
 
@@ -93,7 +95,7 @@ def _bearing(v: dict, say: Callable[[str], None]) -> dict:
     say("modes and unbalance response through speed")
     lp = SampledLoop(v)
     speed = float(v["speed_hz"])
-    modes = [r for r in mode_table(lp.poles0, lp.dt) if r["f_hz"] > 0.0]
+    modes = [r for r in mode_table(lp.poles0, lp.dt) if r["f_hz"] > MIN_MODE_HZ]
     speeds = _speeds(v, SPACE)
     pp, stable, pp_all = [], [], []
     for s in speeds:
@@ -144,7 +146,7 @@ def _rotor(v: dict, say: Callable[[str], None]) -> dict:
     speed = float(v["speed_hz"])
     row = campbell.modes_at(v, speed)
     modes = [{"f_hz": md["freq_hz"], "zeta": md["damping"], "shape": md["shape"], "whirl": md["whirl"],
-              "source": md["source"]} for md in row["modes"] if md["freq_hz"] > 0]
+              "source": md["source"]} for md in row["modes"] if md["freq_hz"] > MIN_MODE_HZ]
     bands = campbell.rc_speed_bands(v) if bool(v["enable_rc"]) else []
     band = next(((a, b) for a, b in bands if a <= speed <= b), None)
     say("1× response through speed")

@@ -58,7 +58,9 @@ def range_rows(rep: Mapping[str, Any]) -> list[list[str]]:
     if "rc_stable_speed_hz" in rng:
         rows.append(["speed with RC as set [Hz]", "sampled", _range(rng["rc_stable_speed_hz"])])
     if "stability_boundary_hz" in rng:
-        rows.append(["speed, loop without RC [Hz]", "sampled 4-DOF", _f(rng["stability_boundary_hz"])])
+        b = rng["stability_boundary_hz"]
+        rows.append(["speed, loop without RC [Hz]", "sampled 4-DOF",
+                     "0 … 400 (no boundary)" if b is None else f"unstable from {b:.1f}"])
     for axis, r in rng.items():
         if isinstance(r, Mapping) and "kp_range_sampled" in r:
             rows.append([f"K_p, axis {axis}", "sampled", _range(r["kp_range_sampled"])])
