@@ -158,7 +158,7 @@ def to_html(rep: Mapping[str, Any], figs: Mapping[str, tuple[str, bytes]]) -> st
              f"{esc(rep['preset'])}</title><style>{CSS}</style></head><body>",
              f"<h1>Standards report: {esc(rep['preset'])} ({esc(rep['system'])})</h1>",
              f"<p class='meta'>Maglev Lab {esc(rep.get('version', ''))}; computed in {rep['compute_s']:.1f} s by the "
-             f"analysis <code>maglev analyze</code> prints. Changed from the preset: "
+             f"same analysis <code>maglev analyze</code> prints and the dashboard shows. Changed from the preset: "
              f"{esc(', '.join(f'{k} = {x}' for k, x in rep.get('overrides', {}).items()) or 'nothing')}.</p>",
              "<h2>1. Stability margin per control axis (ISO 14839-3)</h2>",
              f"<p class='clause'>{esc(iso['clause'])}. Quantity: {esc(iso['quantity'])}. Zone limits: "
