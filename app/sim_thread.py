@@ -31,6 +31,7 @@ import numpy as np
 from maglev_core.simulator import Simulator
 
 from .buffer import TraceBuffer
+from .timeline import Timeline
 from .preset_catalog import PresetCatalog
 from .request_queue import PAGE_KINDS, Kind, Request, RequestQueue
 
@@ -71,6 +72,7 @@ class Run:
     buffer: TraceBuffer | None = None
     pending_reset: set = field(default_factory=set)   # non-live names changed since the last reset
     version: int = 0
+    timeline: Timeline | None = None  # the last 60 s and its marks (issue 27; app/timeline.py)
 
     def replace_values(self, values: dict) -> None:
         self.values = dict(values)
@@ -81,8 +83,10 @@ class Run:
         cap = int(RECORD_S / self.sim.dt_s)
         if self.buffer is None or self.buffer.capacity != cap:
             self.buffer = TraceBuffer(cap)
+            self.timeline = Timeline(self.buffer, self.sim.dt_s)
         else:
             self.buffer.clear()
+            self.timeline.clear()
         self.pending_reset.clear()
 
 
@@ -236,6 +240,7 @@ class SimThread(threading.Thread):
         if bad:
             raise FloatingPointError(f"the simulation produced non-finite values in {', '.join(bad)}")
         run.buffer.append(traces)
+        run.timeline.record(traces, sim.status())
         return n * sim.dt_s
 
     def _drain(self) -> None:
@@ -292,6 +297,8 @@ class SimThread(threading.Thread):
         self.param_changes += 1
         if run.system.space[r.name].live and run.sim is not None:
             run.sim.set(r.name, r.value)
+            if run.timeline is not None:
+                run.timeline.mark("set", f"{r.name} = {r.value}")
         else:
             run.pending_reset.add(r.name)
 
@@ -299,6 +306,8 @@ class SimThread(threading.Thread):
         run = self.runs[r.system]
         if run.sim is not None and r.system == self.active:
             run.sim.trigger(r.name)
+            if run.timeline is not None:
+                run.timeline.mark("action", r.name)
             self._tell(Happened.ACTION, run, r.name)
 
     def _run_flag(self, running: bool) -> None:
