@@ -27,6 +27,7 @@ from .bode_panel import BodePanel
 from .event_banner import EventBanner
 from .export import CsvExporter
 from .report_job import ReportExporter
+from .timeline_panel import TabTimelines
 from .geometry import CAMERAS, DEFAULT_CAMERA
 from .labels import chip
 from .map_panel import MapPanel
@@ -100,6 +101,8 @@ class Dashboard:
         self._camera: tuple | None = None     # the camera last pointed (_point_camera)
         #: linear analysis (issue 5) in its own threads + processes; python-control is imported there
         self.analysis = AnalysisWorker()
+        #: each tab's own look back over the last minute (issue 27; app/timeline_panel.py)
+        self.timelines = TabTimelines(server, guard_factory=lambda gui: ClientValueGuard(server, gui))
         #: the standards report (issue 27), made in the analysis child and sent like the CSV
         self.reporter = ReportExporter(server, self.analysis)
         #: the one way GUI callbacks reach the simulation
@@ -177,6 +180,7 @@ class Dashboard:
             banner.update(sim.t_s, sim.status(), sim.dt_s)
             after = banner.lines(sim.dt_s)
             changed = after != before or any(k == "now" for k, _ in after)
+        self.timelines.update(name, run.timeline)
         if self.bode is not None and state.frames % 3 == 0:
             self.bode.update()
         if self.map is not None and state.frames % 3 == 1:

@@ -46,9 +46,11 @@ def _describe(value: Any) -> str:
 
 
 class ClientValueGuard:
-    def __init__(self, server: Any):
+    def __init__(self, server: Any, gui: Any = None):
+        """Guard the inputs of ``gui``: the server's shared GUI (default), or one tab's own
+        (``client.gui``: the timeline folder of app/timeline_panel.py)."""
         self.server = server
-        self.gui = server.gui
+        self.gui = server.gui if gui is None else gui
         self._checks: dict[str, Check] = {}
         self._typed: set[str] = set()
         self._timers: dict[tuple[int, str], asyncio.TimerHandle] = {}
