@@ -180,7 +180,7 @@ class Dashboard:
             banner.update(sim.t_s, sim.status(), sim.dt_s)
             after = banner.lines(sim.dt_s)
             changed = after != before or any(k == "now" for k, _ in after)
-        self.timelines.update(name, run.timeline)
+        self.timelines.update(name, run.timeline, self.views[name].scene)
         if self.bode is not None and state.frames % 3 == 0:
             self.bode.update()
         if self.map is not None and state.frames % 3 == 1:

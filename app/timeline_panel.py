@@ -101,6 +101,9 @@ class TabTimeline:
         self.slider.on_update(lambda _: None if self._muted[0] else self.req.set(offset_s=float(self.slider.value)))
         self.rate_dd.on_update(lambda _: self.req.set(rate=REPLAY_SPEEDS.get(self.rate_dd.value, 0.1)))
         self._shown: tuple | None = None
+        self.moment: dict | None = None          # the channels at t_view (timeline.at)
+        self._ghost: Any = None                  # the tab's 3D mark of the moment
+        self._ghost_at: tuple | None = None
 
     @staticmethod
     def _chart(gui: Any, title: str, series: tuple) -> tuple:
@@ -133,7 +136,7 @@ class TabTimeline:
         if r["jump"] is not None:
             m = timeline.last_mark(r["jump"])
             if m is not None:
-                if self.anchor is None:
+                if self.anchor is None or m.t_s > self.anchor:     # after the pause: the slider's 0 moves on
                     self.anchor = hi
                 self.t_view, self.play = m.t_s, None
         if r["offset_s"] is not None:
@@ -171,6 +174,7 @@ class TabTimeline:
             return
         self._shown = key
         v = timeline.at(t)
+        self.moment = v
         where = "full rate" if v.get("exact") else f"envelope, {timeline.plan.decimation * timeline.dt_s * 1e3:g} ms bins"
         mode = (f"**replay {self.play[2]:g}×**" if self.play is not None else "**paused**")
         self.status.content = (f"{mode} — this tab shows t = {t:.5f} s ({where}); held {lo:.2f} … {hi:.2f} s; "
@@ -189,6 +193,34 @@ class TabTimeline:
                                                        for m in marks)) if marks else "marks: none held"
         if self.anchor is not None:
             self._set_slider(max(-SPAN_S, min(0.0, t - self.anchor)))
+
+    def ghost(self, scene: Any, t: float | None, values: dict | None) -> None:
+        """The tab's own 3D mark of the moment (bearing: a translucent orange rotor where the
+        rotor was, drawn with the scene's exaggeration and contact clamp; none when live). Only
+        this tab's scene gets it (``client.scene``); the shared rotor goes on moving."""
+        from . import meshes
+
+        if t is None or values is None or "x_um" not in values:
+            if self._ghost is not None:
+                self._ghost.remove()
+                self._ghost = self._ghost_at = None
+            return
+        if self.system != "bearing" or not hasattr(getattr(scene, "g", None), "shaft_radius"):
+            return
+        g = scene.g
+        if self._ghost is None:
+            mesh = meshes.merge([meshes.disc(g.shaft_radius * 1.02, g.shaft_length * 1.01, 0.0, sections=32),
+                                 meshes.ring(0.6 * g.wheel_radius, g.wheel_radius * 1.02, g.wheel_width * 1.02, 0.0)])
+            self._ghost = self.client.scene.add_mesh_simple(
+                f"{scene.root}/timeline_moment", np.asarray(mesh.vertices, np.float32),
+                np.asarray(mesh.faces, np.uint32), color=(245, 130, 20), opacity=0.45, flat_shading=True)
+        d = (values["x_um"] * meshes.BEARING_X + values["y_um"] * meshes.BEARING_Y) * 1e-6 * scene.exaggeration
+        r = float(np.linalg.norm(d))
+        if r > g.backup_gap:
+            d *= g.backup_gap / r
+        pos = tuple(float(c) for c in d)
+        if pos != self._ghost_at:               # send only what changed
+            self._ghost.position = self._ghost_at = pos
 
     def _set_slider(self, offset: float) -> None:
         if abs(float(self.slider.value) - offset) < 5e-4:
@@ -221,8 +253,9 @@ class TabTimelines:
         with self._lock:
             self._left.add(cid)
 
-    def update(self, system: str, timeline: Any) -> None:
-        """Sim thread, every frame (inside ``server.atomic()``)."""
+    def update(self, system: str, timeline: Any, scene: Any = None) -> None:
+        """Sim thread, every frame (inside ``server.atomic()``); ``scene``: the machine's shared
+        scene (its geometry and exaggeration, for the tab's 3D mark of the moment)."""
         with self._lock:
             joined, self._joined = self._joined, []
             left, self._left = self._left, set()
@@ -234,6 +267,9 @@ class TabTimelines:
         now = time.monotonic()
         for cid, tab in list(self.tabs.items()):
             if tab.system != system:            # the machine was switched: its own charts, live
+                tab.ghost(scene, None, None)
                 tab.folder.remove()
                 tab = self.tabs[cid] = TabTimeline(tab.client, system, self.guard_factory)
             tab.update(timeline, now)
+            if scene is not None:
+                tab.ghost(scene, tab.t_view, getattr(tab, "moment", None) if tab.t_view is not None else None)

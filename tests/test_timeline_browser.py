@@ -62,6 +62,8 @@ def test_touchdown_pause_jump_replay_while_another_tab_stays_live(live, browser)
         contact = np.concatenate(rec["contact"]) > 0
         assert contact[j] and not contact[j - 1]                      # a touchdown: its first contact sample
         assert i_read == f"{np.concatenate(rec['ix_A'])[j]:.6g}"       # the current the simulator produced there
+        # the 3D mark of the moment is in the paused tab's own scene only
+        assert wait_until(lambda: sum(t._ghost is not None for t in dash.timelines.tabs.values()) == 1)
         # replay at 0.1× (the default speed): the tab's time advances at a tenth of the wall clock
         live_b0 = float(_text(b, STATUS_T).group(1))
         a.get_by_role("button", name="replay from the moment shown").click()
@@ -77,6 +79,7 @@ def test_touchdown_pause_jump_replay_while_another_tab_stays_live(live, browser)
         assert float(_text(b, STATUS_T).group(1)) > live_b0 + 1.0
         a.get_by_role("button", name="live again").click()
         a.get_by_text(re.compile("pause to look back over the last minute")).first.wait_for(timeout=CEILING_MS)
+        assert wait_until(lambda: all(t._ghost is None for t in dash.timelines.tabs.values()))
     finally:
         run.buffer.append = real_append
         dash.sim.set_param("bearing", "krc", 0.8)
