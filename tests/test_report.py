@@ -81,6 +81,7 @@ def test_the_json_report_assesses_against_the_limits(reported):
     names = {c["claim"]: c for c in reported["claims"]}
     assert names["C_g + RC on: p-p coil current"]["reproduces"] is False       # 0.028 A vs the paper's 0.017 A
     assert names["PID only: DC coil current"]["reproduces"] is True
+    assert reported["at_paper_values"] is True and all(a["meaningful"] for a in reported["axes"])
 
 
 def test_every_json_key_is_documented(reported):
@@ -123,6 +124,18 @@ def test_bad_input_is_one_line_and_exit_2(capsys, argv, words):
     code, out, err = _run(capsys, argv)
     assert code == 2 and out == ""
     assert len(err.strip().splitlines()) == 1 and words in err and "Traceback" not in err
+
+
+def test_an_unstable_loop_is_not_given_a_meaningful_zone_and_off_parts_are_not_compared(capsys):
+    code, out, _ = _run(capsys, ["report", "xu2017", "--set", "kg=2000", "--set", "enable_rc=false",
+                                 "--format", "json"])
+    assert code == 0
+    rep = json.loads(out)
+    assert rep["verdict"]["level"] == "unstable" and rep["at_paper_values"] is False
+    assert all(a["meaningful"] is False and "unstable" in a["why"] for a in rep["axes"])
+    rows = {c["claim"]: c for c in rep["claims"]}
+    assert rows["p-p reduction"]["reproduces"] is None and "enable_rc" in rows["p-p reduction"]["not_compared"]
+    assert rows["PID only: DC coil current"]["not_compared"] is None
 
 
 def test_table_axes_equal_analyze(capsys):

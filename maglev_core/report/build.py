@@ -86,6 +86,12 @@ def _bearing(v: dict, say: Callable[[str], None]) -> dict:
 
     say("margins and ISO 14839-3 zone")
     m = margins.margins(v, sampled=True)
+    level = verdict(v, forecast=False, pole=False)["level"]
+    if level == "unstable":      # margins and zone describe a stable loop only (as the Bode / ISO view says)
+        m = {**m, "meaningful": False, "why": "the loop as simulated is unstable (the verdict): its margins and "
+                                             "ISO zone do not describe it"}
+    else:
+        m = {**m, "meaningful": True, "why": None}
     axes = [{"axis": "x", **m},
             {"axis": "y", **m, "note": "identical to x: the model's axes are symmetric (gravity at 45° to both, "
                                       "Xu 2017 eq. 1-2), so one axis is analysed"}]
@@ -184,19 +190,24 @@ def _table(v: dict, say: Callable[[str], None]) -> dict:
     for j, axis in enumerate(AXES):
         say(f"axis {axis}: margins and ranges")
         a = axis_report(v, j)
-        axes.append({"axis": axis, **a["margins"], "stable": a["stable"]})
+        axes.append({"axis": axis, **a["margins"], "stable": a["stable"], "meaningful": bool(a["stable"]),
+                     "why": None if a["stable"] else "the axis' sampled loop is unstable: its margins and ISO zone "
+                                                     "do not describe it"})
         rng[axis] = {"kp_range_sampled": a["kp_range_sampled"], "kd_range_sampled": a["kd_range_sampled"]}
     return {"axes": axes, "ranges": rng, "modes": None, "unbalance_response": None,
             "note": "a table, not a rotor: no running speed, so no Campbell diagram or unbalance response"}
 
 
 SECTIONS = {"bearing": _bearing, "rotor": _rotor, "table": _table}
+#: the preset with the paper's values of each system (the claims are the paper's for them)
+REFERENCE_PRESET = {"bearing": "xu2017", "rotor": "xu2017-rotor", "table": "hu2009"}
 
 
 def build(system: str, values: Mapping[str, Any], progress: Callable[[str], None] | None = None) -> dict:
     """The report of ``system`` at ``values`` (JSON-ready apart from NumPy scalars and inf)."""
     from ..analysis import common
     from ..params import ParamError
+    from ..presets import load_preset
     from ..systems import get_system
 
     if system not in SECTIONS:
@@ -210,7 +221,9 @@ def build(system: str, values: Mapping[str, Any], progress: Callable[[str], None
         out.update(SECTIONS[system](v, say))
         say("the paper's scenario (claims)")
         _, scenario = get_system(system).run_scenario(v)
-        out["claims"] = claims.table(system, scenario, out.get("ranges", {}))
+        out["claims"] = claims.table(system, scenario, out.get("ranges", {}), v)
+        paper = load_preset(REFERENCE_PRESET[system]).values
+        out["at_paper_values"] = all(v.get(k) == x for k, x in paper.items())
         out["scenario"] = {k: scenario[k] for k in ("stable", "touchdown", "saturated") if k in scenario}
     finally:
         common.PROGRESS = saved

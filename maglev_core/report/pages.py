@@ -39,13 +39,15 @@ def _verdict(ok: Any) -> str:
 
 # ------------------------------------------------------------------------------ rows (shared by HTML and PDF)
 def axis_rows(rep: Mapping[str, Any]) -> list[list[str]]:
-    rows = [["axis", "loop", "|S| peak", "at", "ISO zone", "upper GM", "lower GM", "PM"]]
+    bad = any(not a.get("meaningful", True) for a in rep.get("axes", []))
+    rows = [["axis", "loop", "|S| peak", "at", "ISO zone", "upper GM", "lower GM", "PM"] + (["note"] if bad else [])]
     for a in rep.get("axes", []):
         rows.append([a["axis"], a.get("loop", "sampled PID"), _f(a["sensitivity_peak_db"], ".2f", "dB"),
                      _f(a["sensitivity_peak_f_hz"], ".1f", "Hz"), a["iso_zone"],
                      _f(a["gain_db"], ".2f", "dB") + (f" @ {a['gain_f_hz']:.0f} Hz" if "gain_f_hz" in a and
                                                        math.isfinite(a['gain_f_hz']) else ""),
-                     _f(a["gain_lower_db"], ".2f", "dB"), _f(a["phase_deg"], ".1f", "°")])
+                     _f(a["gain_lower_db"], ".2f", "dB"), _f(a["phase_deg"], ".1f", "°")]
+                    + ([] if a.get("meaningful", True) else ["NOT MEANINGFUL: " + a["why"]]))
     return rows
 
 
@@ -88,6 +90,7 @@ def claim_rows(rep: Mapping[str, Any]) -> list[list[str]]:
         rows.append([c["claim"], c["source"], _f(c["paper"], ".4g", c["unit"]), _f(c["simulated"], ".4g", c["unit"]),
                      _f(c["deviation_pct"], "+.1f", "%") + (f" (tol ±{c['tolerance_pct']:.0f} %)" if c["tolerance_pct"] else ""),
                      _verdict(c["reproduces"]).replace("pass", "yes").replace("FAIL", "NO"),
+                     ("not compared: " + c["not_compared"]) if c.get("not_compared") else
                      ("fitted: " + c["fitted"]) if c.get("fitted") else ""])
     return rows
 
@@ -191,6 +194,9 @@ def to_html(rep: Mapping[str, Any], figs: Mapping[str, tuple[str, bytes]]) -> st
               "<p class='clause'>Simulated by the preset's scenario (<code>maglev simulate PRESET --json</code>) at "
               "the values above; a claim reproduces within the stated tolerance. 'fitted' marks figures a model "
               "constant was calibrated to (agreement there is no prediction).</p>",
+              "" if rep.get("at_paper_values", True) else
+              "<p><b>These are not the paper's values</b> (see the changes above): the claims are the paper's "
+              "for its own values, so a difference here need not be a failure to reproduce.</p>",
               _table(claim_rows(rep)),
               f"<p class='clause'>{esc(api['note'])}.</p></body></html>"]
     return "\n".join(p for p in parts if p)
