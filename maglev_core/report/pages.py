@@ -212,7 +212,13 @@ def to_pdf(rep: Mapping[str, Any], figs: Mapping[str, tuple[str, bytes]]) -> byt
     import matplotlib.pyplot as plt
     from matplotlib.backends.backend_pdf import PdfPages
 
-    lines = [f"Standards report: {rep['preset']} ({rep['system']})", ""]
+    iso, api = rep["standards"]["iso_14839_3"], rep["standards"]["api_617"]
+    lines = [f"Standards report: {rep['preset']} ({rep['system']}), Maglev Lab {rep.get('version', '')}; changed "
+             f"from the preset: {', '.join(f'{k} = {x}' for k, x in rep.get('overrides', {}).items()) or 'nothing'}",
+             f"ISO: {iso['clause']}; zones " + ", ".join(f"{z['zone']} < {z['below_db']} dB" for z in iso["zones"]
+                                                        if z["below_db"] is not None) + ", D above",
+             f"API: {api['allowable_vibration']['text']}; {api['clearance']['text']}; {api['separation_margin']['text']}",
+             f"     ({api['note']})", ""]
     for title, rows in (("1. ISO 14839-3 per control axis", axis_rows(rep) if rep.get("axes") else []),
                         ("2. Stable ranges", range_rows(rep)), ("3. Modes, API 617 separation", mode_rows(rep)),
                         ("5. Paper claims", [r[:6] for r in claim_rows(rep)])):
