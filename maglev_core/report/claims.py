@@ -14,6 +14,8 @@ import math
 from dataclasses import dataclass
 from typing import Any, Callable, Mapping
 
+from ..analysis.bearing.report import KG_HIGH_FIG4
+
 
 @dataclass(frozen=True)
 class Claim:
@@ -69,7 +71,7 @@ BEARING = (
           fitted="follows from the calibrated supply currents", needs=SWITCHED_ON),
     Claim("convergence after switch-on", "Xu 2017 Fig. 7 (simulation: ≈ 0.04 s)", 0.04, "s", 0.10,
           lambda r, _: _get(r, "metrics", "settling_time_s"), needs=SWITCHED_ON),
-    Claim("k_g stable upper limit (continuous)", "Xu 2017 Fig. 4 (0 < k_g < 934)", 934.0, "V/(A·s)", 0.10,
+    Claim("k_g stable upper limit (continuous)", "Xu 2017 Fig. 4 (0 < k_g < 934)", KG_HIGH_FIG4, "V/(A·s)", 0.10,
           _kg_high),
 )
 

@@ -14,6 +14,8 @@ from .verdict import verdict
 
 #: modes listed per loop (slowest-decaying first); the sampled RC loop has ~100
 MODES_LISTED = 12
+#: Xu 2017 Fig. 4: the loop PID + C_g is stable for 0 < k_g < 934 (also the report's claim table)
+KG_HIGH_FIG4 = 934.0
 
 
 def _poles(v: dict) -> dict:
@@ -75,8 +77,8 @@ def report(v: dict, plots_dir: Path | None) -> dict:
         "verdict": verdict(v, forecast=False),   # the one verdict, as the dashboard's badge and the scenario report
         "poles": _poles(v),
         "ranges": rng,
-        "paper": {"kg_high_fig4": 934.0,
-                  "kg_high_continuous_error_pct": (100.0 * (rng["kg"]["continuous"][1] / 934.0 - 1.0)
+        "paper": {"kg_high_fig4": KG_HIGH_FIG4,
+                  "kg_high_continuous_error_pct": (100.0 * (rng["kg"]["continuous"][1] / KG_HIGH_FIG4 - 1.0)
                                                    if rng["kg"]["continuous"] else None)},
         "margins": margins.margins(v, sampled=True),
         "margins_continuous": margins.margins(v, sampled=False),
