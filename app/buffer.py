@@ -68,6 +68,17 @@ class TraceBuffer:
             idx = (np.arange(end - n, end)) % self.capacity
             return {k: ring[idx] for k, ring in self._data.items()}
 
+    def ending(self, back: int, n: int) -> Traces:
+        """``n`` samples ending ``back`` samples before the newest (``back`` = 0: :meth:`latest`),
+        oldest first, as copies of those samples only (the timeline's moments, app/timeline.py)."""
+        with self._lock:
+            held = min(self._n, self.capacity)
+            back = max(0, min(int(back), held))
+            n = max(0, min(int(n), held - back))
+            end = (self._n - back) % self.capacity
+            idx = np.arange(end - n, end) % self.capacity
+            return {k: ring[idx] for k, ring in self._data.items()}
+
     def to_csv(self) -> bytes:
         """Everything held, as CSV with a header of channel names (units in the names)."""
         return traces_csv(self.latest())

@@ -234,16 +234,23 @@ class Timeline:
 
     # -- any thread (copies) ----------------------------------------------------------------
     def span(self) -> tuple[float, float] | None:
-        """(oldest, newest) simulated time the timeline holds, or None when empty."""
-        first = self.buffer.latest(len(self.buffer)).get("t_s", np.zeros(0))
+        """(oldest, newest) simulated time the timeline holds, or None when empty (no copy of
+        the buffer: its oldest sample is ``len − 1`` samples before the newest)."""
         with self._lock:
             if self.t_end is None:
                 return None
-            oldest = float(first[0]) if first.size else self.t_end
+            oldest = self.t_end - (len(self.buffer) - 1) * self.dt_s
             env = self.envelope
             if env is not None and env.count:
                 oldest = min(oldest, float(env.t0[(env.count - min(env.count, env.bins)) % env.bins]))
             return oldest, self.t_end
+
+    def _back(self, t_s: float) -> int | None:
+        """How many samples before the newest the sample at ``t_s`` is (None: not in the buffer)."""
+        if self.t_end is None:
+            return None
+        back = int(round((self.t_end - t_s) / self.dt_s))
+        return back if 0 <= back < len(self.buffer) else None
 
     def last_mark(self, kind: str, before: float | None = None) -> Mark | None:
         with self._lock:
@@ -258,13 +265,13 @@ class Timeline:
 
     def window(self, t_end: float, seconds: float) -> tuple[dict, bool]:
         """The channels over ``(t_end − seconds, t_end]``: every sample when that lies in the
-        full-rate buffer (``(traces, True)``), else the envelope's bins, each as two samples
-        (its min then its max, at the bin's start time: ``(traces, False)``)."""
-        full = self.buffer.latest()
-        t = full.get("t_s", np.zeros(0))
-        if t.size and t[0] <= t_end - seconds + 0.5 * self.dt_s and t_end <= t[-1] + 0.5 * self.dt_s:
-            sel = (t > t_end - seconds + 0.5 * self.dt_s - self.dt_s) & (t <= t_end + 0.5 * self.dt_s)
-            return {k: v[sel] for k, v in full.items()}, True
+        full-rate buffer (``(traces, True)``; only those samples are copied), else the
+        envelope's bins, each as two samples (its min then its max, at the bin's start time:
+        ``(traces, False)``)."""
+        n = max(1, int(round(seconds / self.dt_s)))
+        back = self._back(t_end)
+        if back is not None and back + n <= len(self.buffer):
+            return self.buffer.ending(back, n), True
         with self._lock:
             env = self.envelope.between(t_end - seconds, t_end) if self.envelope is not None else {"t_s": np.zeros(0)}
         out = {"t_s": np.repeat(env["t_s"], 2)}
@@ -277,11 +284,10 @@ class Timeline:
     def at(self, t_s: float) -> dict:
         """Every channel at the sample nearest ``t_s`` (full rate), or the envelope bin's middle
         (the mean of its min and max) beyond the full-rate part: ``{name: value, "exact": bool}``."""
-        full = self.buffer.latest()
-        t = full.get("t_s", np.zeros(0))
-        if t.size and t[0] - 0.5 * self.dt_s <= t_s <= t[-1] + 0.5 * self.dt_s:
-            j = int(np.clip(np.searchsorted(t, t_s - 0.5 * self.dt_s), 0, t.size - 1))
-            return {**{k: float(v[j]) for k, v in full.items()}, "exact": True}
+        back = self._back(t_s)
+        if back is not None:
+            w = self.buffer.ending(back, 1)
+            return {**{k: float(v[0]) for k, v in w.items()}, "exact": True}
         with self._lock:
             if self.envelope is None or self.envelope.count == 0:
                 return {"exact": False}

@@ -7,7 +7,9 @@ factor and publish rate with and without it.
    (:data:`app.timeline.MAX_BYTES`), and this process's RSS after the first minute (timeline
    full) and at the end;
 2. **cost per tick**: ``Timeline.record`` against ``Simulator.advance`` for the same chunk;
-3. **dashboard**: a started dashboard without a browser (its sim thread at 1×, publishing),
+3. **per tab**: one tab's :class:`app.timeline_panel.TabTimeline` per frame, live, paused and
+   replaying (stand-in handles: the sim thread's Python work, not the messages);
+4. **dashboard**: a started dashboard without a browser (its sim thread at 1×, publishing),
    ``--seconds`` (default 20) each with the timeline recording and with ``record`` a no-op,
    alternated twice: real-time factor and ticks per second from ``SimThread.stats()``.
 
@@ -73,6 +75,80 @@ def memory(sim_minutes: float) -> None:
           f"{100 * 30 * t_rec / n_ticks:.2f} % of a core at 30 ticks/s)")
 
 
+class _Handle:
+    """A stand-in for a viser handle (attributes are what the panel writes)."""
+
+    def __init__(self, **kw):
+        self.__dict__.update(kw)
+
+    def on_click(self, cb):
+        self.cb = cb
+
+    on_update = on_click
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *a):
+        return False
+
+
+class _Gui:
+    def add_folder(self, *a, **kw):
+        return _Handle()
+
+    def add_markdown(self, content):
+        return _Handle(content=content)
+
+    def add_button(self, label, **kw):
+        return _Handle(label=label)
+
+    def add_slider(self, label, lo, hi, step, value, **kw):
+        return _Handle(value=value)
+
+    def add_dropdown(self, label, options, initial_value=None):
+        return _Handle(value=initial_value)
+
+    def add_uplot(self, **kw):
+        return _Handle(data=kw["data"])
+
+
+def tab_cost() -> None:
+    """Sim-thread time of one tab's timeline per frame: live, paused, replaying (stand-in handles)."""
+    import numpy as np
+
+    from app.buffer import TraceBuffer
+    from app.timeline import Timeline
+    from app.timeline_panel import TabTimeline
+
+    dt = 5e-5
+    buf = TraceBuffer(int(5.0 / dt))
+    tl = Timeline(buf, dt)
+    for k0 in range(0, int(70 / dt), 667):
+        k = np.arange(k0, k0 + 667)
+        tr = {"t_s": k * dt, **{f"c{j}": np.sin(k * dt * (j + 1)) for j in range(5)},
+              "ix_A": np.sin(k * dt), "iy_A": np.cos(k * dt), "x_um": k * 0.0, "y_um": k * 0.0, "contact": k * 0.0}
+        buf.append(tr)
+        tl.record(tr)
+    client = type("C", (), {"client_id": 1, "gui": _Gui()})()
+    tab = TabTimeline(client, "bearing")
+    out = []
+    for label, setup in (("live", None), ("paused", "pause"), ("replaying 0.1×", "replay")):
+        if setup == "pause":
+            tab.req.set(pause=True)
+        if setup == "replay":          # from 3 s before the pause (full rate): it stays a replay
+            tab.req.set(offset_s=-3.0)
+            tab.update(tl, 1000.0)
+            tab.req.set(replay=True)
+        t0 = time.perf_counter()
+        n = 300
+        for j in range(n):
+            tab.update(tl, 1000.0 + j / 30)
+        assert (tab.play is not None) == (setup == "replay")
+        out.append(f"{label} {1e6 * (time.perf_counter() - t0) / n:.0f} µs")
+    print("one tab's timeline per frame: " + ", ".join(out))
+
+
 def dashboard(seconds: float) -> None:
     import viser
 
@@ -115,6 +191,7 @@ def main() -> int:
     ap.add_argument("--seconds", type=float, default=20.0)
     a = ap.parse_args()
     memory(a.sim_minutes)
+    tab_cost()
     dashboard(a.seconds)
     return 0
 

@@ -64,7 +64,7 @@ def test_envelope_keeps_every_extreme_and_the_bound_is_what_is_allocated():
         assert w["c1"][2 * j] == seg.min() and w["c1"][2 * j + 1] == seg.max()
     # the full-rate part: every sample, as recorded
     w, exact = tl.window(24.9, 0.5)
-    assert exact and np.array_equal(w["c0"], allc["c0"][(allc["t_s"] > 24.4 - 1e-9) & (allc["t_s"] <= 24.9 + 1e-9)])
+    assert exact and np.array_equal(w["c0"], allc["c0"][(allc["t_s"] > 24.4 + 1e-9) & (allc["t_s"] <= 24.9 + 1e-9)])
     lo, hi = tl.span()
     assert hi == pytest.approx(25.0 - dt) and lo == pytest.approx(25.0 - 20.0, abs=2 * d * dt)
 
