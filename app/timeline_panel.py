@@ -69,7 +69,7 @@ class TabRequest:
 class TabTimeline:
     """One tab's timeline folder and its state (the sim thread's: ``t_view`` None = live)."""
 
-    def __init__(self, client: Any, system: str, guard_factory: Any = None):
+    def __init__(self, client: Any, system: str):
         self.client, self.system = client, system
         self.req = TabRequest()
         self.t_view: float | None = None        # the moment shown (None: live)
@@ -92,8 +92,6 @@ class TabTimeline:
             self.readout = gui.add_markdown("")
             self.charts = [self._chart(gui, title, series) for title, series in CHARTS.get(system, ())]
             self.marks_md = gui.add_markdown("")
-        if guard_factory is not None:
-            self.guard = guard_factory(gui)
         self.pause_b.on_click(lambda _: self.req.set(pause=True))
         self.live_b.on_click(lambda _: self.req.set(live=True))
         self.jump_b.on_click(lambda _: self.req.set(jump="touchdown"))
@@ -242,6 +240,9 @@ class TabTimelines:
         self._joined: list[Any] = []
         self._left: set[int] = set()
         self.tabs: dict[int, TabTimeline] = {}
+        #: one value guard per tab's GUI, made once (a second would take over viser's handler
+        #: that the first already replaced: the folder is rebuilt when the machine is switched)
+        self.guards: dict[int, Any] = {}
         server.on_client_connect(self._connect)
         server.on_client_disconnect(lambda c: self._queue_leave(c.client_id))
 
@@ -261,15 +262,18 @@ class TabTimelines:
             left, self._left = self._left, set()
         for cid in left:
             self.tabs.pop(cid, None)
+            self.guards.pop(cid, None)
         for client in joined:
             if client.client_id not in left:
-                self.tabs[client.client_id] = TabTimeline(client, system, self.guard_factory)
+                if self.guard_factory is not None and client.client_id not in self.guards:
+                    self.guards[client.client_id] = self.guard_factory(client.gui)
+                self.tabs[client.client_id] = TabTimeline(client, system)
         now = time.monotonic()
         for cid, tab in list(self.tabs.items()):
             if tab.system != system:            # the machine was switched: its own charts, live
                 tab.ghost(scene, None, None)
                 tab.folder.remove()
-                tab = self.tabs[cid] = TabTimeline(tab.client, system, self.guard_factory)
+                tab = self.tabs[cid] = TabTimeline(tab.client, system)
             tab.update(timeline, now)
             if scene is not None:
                 tab.ghost(scene, tab.t_view, getattr(tab, "moment", None) if tab.t_view is not None else None)

@@ -80,6 +80,15 @@ def test_touchdown_pause_jump_replay_while_another_tab_stays_live(live, browser)
         a.get_by_role("button", name="live again").click()
         a.get_by_text(re.compile("pause to look back over the last minute")).first.wait_for(timeout=CEILING_MS)
         assert wait_until(lambda: all(t._ghost is None for t in dash.timelines.tabs.values()))
+        # another machine: each tab's folder is rebuilt for it and the run goes on (a second value
+        # guard on a tab's GUI used to raise in the sim thread here)
+        dash.sim.command("system", "table")
+        assert wait_until(lambda: dash.sim.active == "table" and dash.runs["table"].sim is not None
+                          and dash.runs["table"].sim.t_s > 0.5), dash.sim.error
+        assert dash.sim.error is None and all(t.system == "table" for t in dash.timelines.tabs.values())
+        dash.sim.command("system", "bearing")
+        assert wait_until(lambda: dash.sim.active == "bearing" and all(
+            t.system == "bearing" for t in dash.timelines.tabs.values())) and dash.sim.error is None
     finally:
         run.buffer.append = real_append
         dash.sim.set_param("bearing", "krc", 0.8)
