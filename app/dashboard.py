@@ -26,6 +26,8 @@ from .analysis_worker import AnalysisWorker
 from .bode_panel import BodePanel
 from .event_banner import EventBanner
 from .export import CsvExporter
+from .report_job import ReportExporter
+from .timeline_panel import TabTimelines
 from .geometry import CAMERAS, DEFAULT_CAMERA
 from .labels import chip
 from .map_panel import MapPanel
@@ -103,6 +105,10 @@ class Dashboard:
         self._camera: tuple | None = None     # the camera last pointed (_point_camera)
         #: linear analysis (issue 5) in its own threads + processes; python-control is imported there
         self.analysis = AnalysisWorker()
+        #: each tab's own look back over the last minute (issue 27; app/timeline_panel.py)
+        self.timelines = TabTimelines(server, guard_factory=lambda gui: ClientValueGuard(server, gui))
+        #: the standards report (issue 27), made in the analysis child and sent like the CSV
+        self.reporter = ReportExporter(server, self.analysis)
         #: the one way GUI callbacks reach the simulation
         self.requests = RequestQueue({name: system.space for name, system in systems.items()})
         self.sim = SimThread(server, self.runs, first.system, self, self.requests, self.presets,
@@ -144,7 +150,7 @@ class Dashboard:
             self.presentation.apply(True)
         self._show_system(first.system)
         self._handlers = {
-            Kind.EXPORT: self._export, Kind.DOWNLOAD_SETUP: self._download_setup,
+            Kind.EXPORT: self._export, Kind.DOWNLOAD_SETUP: self._download_setup, Kind.REPORT: self._report,
             Kind.EXAGGERATION: lambda r, st: setattr(self.settings[st.active], "exaggeration", float(r.value)),
             Kind.WINDOW: lambda r, st: setattr(self.settings[st.active], "window_s", float(r.value)),
             Kind.HOLD: lambda r, st: self.reference.hold(st.active, self.views[st.active], st.run.sim.t_s),
@@ -162,6 +168,7 @@ class Dashboard:
         if self.map is not None:
             self.map.stop()
         self.exporter.stop()
+        self.reporter.stop()
 
     # -- Page (sim thread) ------------------------------------------------------------------
     def render(self, state: SimState) -> None:
@@ -177,6 +184,7 @@ class Dashboard:
             banner.update(sim.t_s, sim.status(), sim.dt_s)
             after = banner.lines(sim.dt_s)
             changed = after != before or any(k == "now" for k, _ in after)
+        self.timelines.update(name, run.timeline, self.views[name].scene)
         if self.bode is not None and state.frames % 3 == 0:
             self.bode.update()
         if self.map is not None and state.frames % 3 == 1:
@@ -333,6 +341,17 @@ class Dashboard:
         why = self.exporter.request(client, filename, run.buffer.latest(), header=header)
         if why is not None and client is not None:
             client.add_notification("CSV export not started", why, auto_close_seconds=8.0, color="yellow")
+
+    def _report(self, request: Request, state: SimState) -> None:
+        """The standards report of the machine shown at its current values (app/report_job.py
+        hands it to the analysis child, off this thread)."""
+        client, run = request.value, state.run
+        preset = self.presets.current[run.system.name]
+        base = load_preset(preset).values
+        overrides = {k: v for k, v in run.values.items() if base.get(k) != v}
+        why = self.reporter.request(client, run.system.name, run.values, preset, overrides)
+        if why is not None and client is not None:
+            client.add_notification("standards report not started", why, auto_close_seconds=8.0, color="yellow")
 
     @property
     def last_export(self) -> tuple[str, bytes] | None:

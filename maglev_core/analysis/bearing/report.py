@@ -14,6 +14,8 @@ from .verdict import verdict
 
 #: modes listed per loop (slowest-decaying first); the sampled RC loop has ~100
 MODES_LISTED = 12
+#: Xu 2017 Fig. 4: the loop PID + C_g is stable for 0 < k_g < 934 (also the report's claim table)
+KG_HIGH_FIG4 = 934.0
 
 
 def _poles(v: dict) -> dict:
@@ -51,15 +53,22 @@ def _stable(v: dict) -> bool:
     return loops.stability_abscissa(loops.sampled_loop(v, enabled)) < 0
 
 
-def report(v: dict, plots_dir: Path | None) -> dict:
+def stable_ranges(v: dict) -> dict:
+    """The report's ``ranges``: k_g and k_rc in every model (:func:`.ranges.all_ranges`) and,
+    with repetitive control on, the k_g range of the full loop (``sampled_with_rc``, for
+    comparison with Fig. 4's loop). Shared with ``maglev report``."""
     progress("stable ranges of k_g and k_rc (4 models each)")
     rng = ranges.all_ranges(v)
-    # k_g limit of the full loop (with repetitive control) for comparison with Fig. 4's loop
     if v["enable_rc"]:
         progress("k_g range of the full loop with RC")
         rng["kg"]["sampled_with_rc"] = stable_interval(
             lambda k: loops.stability_abscissa(loops.sampled_loop(v, chain.enabled(v, on=("cg", "rc")), kg=k)),
             float(v["kg"]), ranges.kg_grid(v))
+    return rng
+
+
+def report(v: dict, plots_dir: Path | None) -> dict:
+    rng = stable_ranges(v)
     progress("RC speed sweep")
     sweep = speed_sweep.sweep(v)
     progress("poles, margins, attenuation, locus")
@@ -68,8 +77,8 @@ def report(v: dict, plots_dir: Path | None) -> dict:
         "verdict": verdict(v, forecast=False),   # the one verdict, as the dashboard's badge and the scenario report
         "poles": _poles(v),
         "ranges": rng,
-        "paper": {"kg_high_fig4": 934.0,
-                  "kg_high_continuous_error_pct": (100.0 * (rng["kg"]["continuous"][1] / 934.0 - 1.0)
+        "paper": {"kg_high_fig4": KG_HIGH_FIG4,
+                  "kg_high_continuous_error_pct": (100.0 * (rng["kg"]["continuous"][1] / KG_HIGH_FIG4 - 1.0)
                                                    if rng["kg"]["continuous"] else None)},
         "margins": margins.margins(v, sampled=True),
         "margins_continuous": margins.margins(v, sampled=False),
