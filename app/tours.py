@@ -87,10 +87,10 @@ ROTOR = [
              "Xu 2017's rotor as a rigid body in bearings A and B: the machine description's steel shaft and "
              "flywheel (15.7 kg, J_p/J_t = 1.40), the sensors where drawn (28 mm inboard) with their signals "
              "mapped to the bearing planes, 200 Hz, the paper's PID, C_g and RC on each of the four channels, "
-             "and velocity cross-feedback (c_v = 0.6). Both orbits (3D insets above each bearing, and the "
+             "and gyroscopic cross-feedback (velocity c_v = 0.6, displacement k_d = −10 N·m·s/rad). Both orbits (3D insets above each bearing, and the "
              "plots) sit ≈ 60 µm off-centre where C_g puts them; the p-p current is ≈ 0.04 A and the supply "
              "current ≈ 0.24 A. The *Campbell diagram* (every block as switched, RC included) shades the speeds "
-             "below ≈ 140 Hz and above ≈ 385 Hz: 200 Hz lies inside RC's stable band (143–383 Hz).",
+             "below ≈ 140 Hz and above ≈ 290 Hz: 200 Hz lies inside RC's stable band (144–286 Hz).",
              settings=(("enable_cross", True),), watch_s=2.0),
     TourStep("Gimbal the wheel",
              "Gimbal rate 2.86 deg/s (0.05 rad/s): the bearings must react the gyroscopic moment "
@@ -115,13 +115,15 @@ ROTOR = [
              "PID + C_g does not hold this steel rotor at the paper's speed.",
              settings=(("speed_hz", 200.0),), watch_s=1.0),
     TourStep("Cross-feedback fixes it",
-             "Cross-feedback on (c_v = 0.6 of J_p·Ω times the other plane's tilt rate): the rotor lifts off "
-             "at once and settles at 200 Hz (p-p current ≈ 0.4 A); the *Campbell diagram* now shades only "
-             "from ≈ 227 Hz (PID + C_g + cross-feedback holds to 218 Hz).",
+             "Cross-feedback on (c_v = 0.6 of J_p·Ω times the other plane's tilt rate, and k_d·Ω times its "
+             "tilt): the rotor lifts off at once and settles at 200 Hz (p-p current ≈ 0.4 A); the *Campbell "
+             "diagram* shades no speed: PID + C_g + cross-feedback holds from 0 to 400 Hz (with c_v alone "
+             "only to 218 Hz).",
              settings=(("enable_cross", True),), watch_s=1.5),
     TourStep("RC on: the paper's figures",
              "RC on: the p-p current falls back to ≈ 0.04 A and the supply current to ≈ 0.24 A, and the "
-             "stable speeds widen to RC's band, 143–383 Hz. Without cross-feedback this RC (k_rc = 0.8) "
+             "stable speeds narrow to RC's band, 144–286 Hz (the steady scenario holds RC off outside it, "
+             "where PID + C_g + cross-feedback holds alone). Without cross-feedback this RC (k_rc = 0.8) "
              "would be stable only for 187–357 Hz on the whole rotor (docs/rotor.md).",
              settings=(("enable_rc", True),), watch_s=2.0),
 ]

@@ -57,7 +57,7 @@ def test_sampled_eigenvalues_agree_with_simulator_at_the_boundary(v):
 def test_table1_rc_band_and_what_cross_feedback_adds(v):
     """On the steel rotor (J_p/J_t = 1.40) Table 1's k_rc = 0.8 without compensation is stable at
     the paper's 200 Hz (its band 187–357 Hz) and unstable at 170 Hz (a conical mode); velocity
-    cross-feedback c_v = 0.6 (the preset) widens the band to 143–383 Hz, 170 Hz inside. The
+    cross-feedback (the preset: c_v = 0.6, k_d = −10) moves the band to 144–286 Hz, 170 Hz inside. The
     simulator agrees at 200 Hz without cross-feedback (RC not held off) and with it."""
     def max_z(vals, speed):
         z = np.linalg.eigvals(closed_loop.build(vals, speed, rc=True).a)

@@ -104,10 +104,10 @@ def test_what_the_rotor_does_not_run_is_disabled_with_its_reason(dash):
 def test_campbell_job_marks_the_speed_and_the_unstable_stretch():
     v = dict(load_preset("xu2017-rotor").values)
     r = campbell_job.rotor_campbell(v)
-    # the preset as switched (RC on, cross-feedback on): unstable outside RC's band (143.1–383 Hz)
+    # the preset as switched (RC on, cross-feedback on): unstable outside RC's band (144.4–286.1 Hz)
     # on the 20 Hz grid; the set 200 Hz is inside it
     (lo, hi), (lo2, hi2) = r["unstable_stretches_hz"]
-    assert lo == 0.0 and 123.0 < hi < 143.2 and 383.0 < lo2 < 403.0 and hi2 == 400.0
+    assert lo == 0.0 and 124.0 < hi < 144.5 and 286.0 < lo2 < 306.5 and hi2 == 400.0
     assert r["at_speed"]["stable"] and r["rc"]
     assert r["blocks"] == "PID + C_g + RC + cross-feedback"
     off = campbell_job.rotor_campbell(dict(v, enable_cross=False, enable_rc=False))
@@ -180,9 +180,9 @@ def test_rotor_tour(dash):
     assert not tr["contact"].any()
     assert all(mean(tr, k) == pytest.approx(60.5, abs=3.0) for k in ("x_a_um", "y_a_um", "x_b_um", "y_b_um"))
     assert pp(tr) < 0.05 and mean(tr, "supply_A") == pytest.approx(0.24, abs=0.01)
-    camp = campbell_job.rotor_campbell(d.runs["rotor"].values)      # the step's claim: shaded below ≈ 140, above ≈ 385 Hz
+    camp = campbell_job.rotor_campbell(d.runs["rotor"].values)      # the step's claim: shaded below ≈ 140, above ≈ 290 Hz
     (lo, hi), (lo2, hi2) = camp["unstable_stretches_hz"]
-    assert lo == 0.0 and 123.0 < hi < 143.2 and 383.0 < lo2 < 403.0 and camp["at_speed"]["stable"]
+    assert lo == 0.0 and 124.0 < hi < 144.5 and 286.0 < lo2 < 306.5 and camp["at_speed"]["stable"]
     # 2 gimbal rate: the rotor tilts, A and B part (DC currents stay at zero)
     tr = take_step(d, "rotor", 1)
     assert mean(tr, "x_a_um") == pytest.approx(88.0, abs=5.0) and mean(tr, "x_b_um") == pytest.approx(33.0, abs=5.0)
@@ -208,8 +208,8 @@ def test_rotor_tour(dash):
     span = contact_span_s(tr)
     assert span is None or span[1] < 0.1
     assert all(mean(tr, k) == pytest.approx(60.5, abs=3.0) for k in ("x_a_um", "x_b_um"))
-    (lo, hi), = campbell_job.rotor_campbell(d.runs["rotor"].values)["unstable_stretches_hz"]
-    assert 218.5 < lo < 235.0 and hi == 400.0
+    # with the displacement cross-feedback (k_d = −10) PID + C_g + cross-feedback holds at every speed
+    assert campbell_job.rotor_campbell(d.runs["rotor"].values)["unstable_stretches_hz"] == []
     # 6 RC on at 200 Hz: the paper's figures again
     tr = take_step(d, "rotor", 5)
     assert not tr["contact"].any() and pp(tr) < 0.05 and mean(tr, "supply_A") == pytest.approx(0.24, abs=0.01)

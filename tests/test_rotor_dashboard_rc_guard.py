@@ -20,17 +20,17 @@ from maglev_core.presets import load_preset  # noqa: E402
 
 @pytest.fixture(scope="module")
 def outside():
-    """The preset at 100 Hz: RC switched on, outside its 143.1–383 Hz band."""
+    """The preset at 100 Hz: RC switched on, outside its 144.4–286.1 Hz band."""
     v = dict(load_preset("xu2017-rotor").values, speed_hz=100.0)
     return v, campbell_job.rotor_campbell(v)
 
 
 def test_the_job_decides_and_the_caption_says_why(outside):
     v, d = outside
-    assert d["rc_held_off"].startswith("RC held off at 100 Hz") and "143.1–383 Hz" in d["rc_held_off"]
+    assert d["rc_held_off"].startswith("RC held off at 100 Hz") and "144.4–286.1 Hz" in d["rc_held_off"]
     assert d["at_speed"]["stable"] and not d["at_speed"]["rc"]      # the loop as it runs: without RC
     text = caption(d, 1.0)
-    assert "RC HELD OFF" in text and "stable only for 143.1–383 Hz" in text
+    assert "RC HELD OFF" in text and "stable only for 144.4–286.1 Hz" in text
     inside = campbell_job.rotor_campbell(dict(v, speed_hz=200.0))
     assert inside["rc_held_off"] is None and "RC HELD OFF" not in caption(inside, 1.0)
 

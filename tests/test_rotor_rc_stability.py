@@ -62,8 +62,8 @@ def test_campbell_marks_the_rc_instability_of_the_conical_whirl(v):
     assert campbell.modes_at(q, 200.0)["stable"]
     camp = campbell.campbell(v, speeds_hz=[100.0, 200.0, 300.0])
     assert camp["blocks"] == "PID + C_g + RC + cross-feedback"
-    assert [r["stable"] for r in camp["rows"]] == [False, True, True]     # RC's band starts near 143 Hz
-    assert camp["unstable_stretches_hz"] == [[100.0, 100.0]]
+    assert [r["stable"] for r in camp["rows"]] == [False, True, False]    # RC's band: 144.4–286.1 Hz
+    assert camp["unstable_stretches_hz"] == [[100.0, 100.0], [300.0, 300.0]]
 
 
 def test_rc_without_cg_is_reported_unstable_or_held_off(v):
@@ -78,7 +78,7 @@ def test_runup_band_is_the_whole_rotor_band(v):
     bands = campbell.rc_speed_bands(v)
     lo, hi = runup.rc_band(v)
     assert [lo, hi] == max(bands, key=lambda b: b[1] - b[0])
-    assert 140.0 < lo < 146.0 and 380.0 < hi < 386.0          # 143.1–383.0 Hz
+    assert 141.0 < lo < 147.0 and 283.0 < hi < 289.0          # 144.4–286.1 Hz
     assert np.max(np.abs(_dense(v, lo - 2.0))) > 1.0 > np.max(np.abs(_dense(v, lo + 2.0)))
 
 

@@ -57,15 +57,26 @@ def test_one_x_response_follows_the_linear_prediction_without_rc():
         assert r == pytest.approx(1.0, rel=0.10), (c, speed)
 
 
-@pytest.mark.xfail(strict=True, reason="issue 24, open: on the steel rotor (J_p/J_t 1.40) RC fades in at its "
-                   "143 Hz band edge and A-x's 1x departs from the no-RC prediction by up to 40 % at 300-340 Hz "
-                   "(B-y within 10 %); with the scaled drawing (0.90, edge 180 Hz) it held within 10 %")
-def test_one_x_response_follows_the_linear_prediction(run):
-    """Above 290 Hz the 1× displacement at both bearings equals the closed-loop prediction within
-    10 % while ramping at 400 Hz/s with RC faded in. The 1× current is not compared: the repetitive
-    controller has not converged at that ramp rate (docs/rotor.md)."""
-    v, tr, rep = run
-    ratios = _one_x_ratios(rep, 290.0, 400.0)
-    assert len(ratios) > 15
-    for c, speed, r in ratios:
-        assert r == pytest.approx(1.0, rel=0.10), (c, speed)
+def test_one_x_with_rc_converged_equals_the_prediction():
+    """Issue 24 point 2: the linear 1× prediction with RC (``response.one_x(rc=True)``) is RC's
+    converged state, and a steady run at 250 Hz (inside RC's band, A-x's 1× as small as in the
+    run-up, ≈ 1.1 µm) reaches it: all four channels within 2 % over its last 0.2 s (measured
+    1.083 / 1.091 µm at A, 9.395 / 9.395 µm at B). The run-up at 400 Hz/s departs from it (A-x up
+    to 2.5× near the band's upper part) because RC has not converged while the speed ramps: its
+    1× current stays at 0.009–0.020 A against the converged 0.005–0.009 A (docs/rotor.md)."""
+    import math
+
+    from maglev_core.analysis.rotor import response
+
+    v = dict(load_preset("xu2017-rotor").values, speed_hz=250.0)
+    tr, rep = scenario.run_scenario(v)
+    assert rep["rc"]["running"] and not rep["touchdown"]
+    t = tr["t_s"]
+    sel = t > t[-1] - 0.2
+    e = np.exp(-1j * 2.0 * math.pi * 250.0 * t[sel])
+    pred = response.one_x(v, 250.0, rc=True)
+    for c in ("ax", "ay", "bx", "by"):
+        s = tr[f"{c[1]}_{c[0]}_um"][sel]
+        measured = 2.0 * abs(np.mean((s - s.mean()) * e))
+        assert measured == pytest.approx(pred[f"{c}_um"], rel=0.02), c
+

@@ -70,13 +70,11 @@ def _speeds(bands):
 def test_steady_sweep_runs_rc_only_inside_its_band(v):
     """Speeds 10–400 Hz (the preset's 2 s): RC is held off exactly outside the band of
     ``campbell.rc_speed_bands`` (computed here directly), and then the run is the run with RC
-    switched off, sample for sample; the report says why. No touchdown is RC's doing: where one
-    happens with RC held off it happens with RC switched off (the 1× cylindrical resonance near
-    44 Hz on C_g's 60 µm offset; above 218 Hz PID + C_g + cross-feedback alone is unstable), and
-    where RC runs inside its band (≈ 380 Hz, 3 Hz from its edge) the run with RC switched off
-    touches down too."""
+    switched off, sample for sample; the report says why. No run touches down (issue 24: C_g held
+    off near the cylindrical resonance, ``cg_guard``; the displacement cross-feedback holds PID +
+    C_g above RC's band); where C_g is held off, RC is held off with it (it needs C_g)."""
     bands = campbell.rc_speed_bands(v)
-    assert bands and bands[0][0] == pytest.approx(143.1, abs=0.5)
+    assert bands and bands[0][0] == pytest.approx(144.4, abs=0.5) and bands[0][1] == pytest.approx(286.1, abs=0.5)
     held = on = 0
     for s in _speeds(bands):
         q = dict(v, speed_hz=s)
@@ -84,6 +82,11 @@ def test_steady_sweep_runs_rc_only_inside_its_band(v):
         inside = any(lo <= s <= hi for lo, hi in bands)
         assert rep["rc"]["switched_on"]
         assert (rep["rc"]["held_off"] is None) == inside, s
+        assert not rep["touchdown"] and rep["stable"], s
+        if rep["cg"]["held_off"]:     # RC held off because C_g is: not the band's reason
+            held += 1
+            assert rep["rc"]["held_off"].endswith("it runs only with C_g, which is held off there")
+            continue
         if inside:
             on += 1
             if rep["touchdown"]:
@@ -109,7 +112,7 @@ def test_rc_outside_its_band_unguarded_touches_down(v):
     _, bad = rotor_scenario.run_scenario(q, guard_rc=False)
     assert bad["touchdown"] and not bad["stable"] and bad["rc"]["held_off"] is None
     _, good = rotor_scenario.run_scenario(q)
-    assert not good["touchdown"] and good["stable"] and "143.1–383 Hz" in good["rc"]["held_off"]
+    assert not good["touchdown"] and good["stable"] and "144.4–286.1 Hz" in good["rc"]["held_off"]
 
 
 def test_without_cg_rc_is_held_off_at_every_speed(v):

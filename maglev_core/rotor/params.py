@@ -65,6 +65,10 @@ ROTOR_PARAMS = (
     Param("runup_start_hz", "Hz", 0.0, 400.0, "speed at the start and end of the run-up", group=RUNUP, live=False),
     Param("runup_top_hz", "Hz", 10.0, 400.0, "top speed of the run-up", group=RUNUP, live=False),
     Param("runup_rate_hz_s", "Hz/s", 1.0, 2000.0, "speed ramp rate (up and down)", group=RUNUP, live=False),
+    Param("cg_guard_clearance_fraction", "", 0.1, 1.0,
+          "the steady scenario holds C_g (zero-power) off at a speed where its predicted orbit, zero-power offset "
+          "+ 1× response, exceeds this fraction of the backup clearance (near the cylindrical resonance; "
+          "rotor/cg_guard.py)", group=LOW_POWER, step=0.01),
     Param("rc_fade_s", "s", 0.0, 1.0,
           "the repetitive output fades in/out over this time when the speed enters/leaves its stable band",
           group=LOW_POWER),
@@ -99,6 +103,7 @@ LABELS = {
     "runup_top_hz": ("", "run-up top speed"),
     "runup_rate_hz_s": ("", "run-up ramp rate"),
     "rc_fade_s": ("", "repetitive output fade time"),
+    "cg_guard_clearance_fraction": ("", "C_g held off where its orbit exceeds this part of the clearance"),
 }
 SPACE = SPACE.labelled(LABELS)
 

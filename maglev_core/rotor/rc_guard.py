@@ -107,13 +107,15 @@ def _fingerprint() -> str:
     return h.hexdigest()
 
 
-def _kept(v: Mapping[str, Any], decide: Callable[[], str | None]) -> str | None:
-    """``decide()``, read from / written to :func:`cache_dir` under the values' key."""
+def kept(v: Mapping[str, Any], decide: Callable[[], str | None], kind: str = "rc") -> str | None:
+    """``decide()``, read from / written to :func:`cache_dir` under the values' key (``kind``: which
+    guard decides, "rc" here, "cg" for ``cg_guard``)."""
     folder = cache_dir()
     if folder is None:
         return decide()
     items = sorted((k, x) for k, x in v.items() if k not in NOT_IN_BAND)
-    key = hashlib.sha256(json.dumps([_fingerprint(), items, float(v["speed_hz"])], default=str).encode()).hexdigest()
+    named = [_fingerprint(), items, float(v["speed_hz"])] + ([] if kind == "rc" else [kind])
+    key = hashlib.sha256(json.dumps(named, default=str).encode()).hexdigest()
     path = folder / f"{key}.json"
     try:
         return json.loads(path.read_text())["held_off"]
@@ -147,7 +149,7 @@ def held_off(v: Mapping[str, Any]) -> str | None:
         return (f"RC held off at {speed:g} Hz: the loop with RC is unstable there; it is stable only for "
                 f"{band_text(stable_bands(v))} at these gains")
 
-    return _kept(v, decide)
+    return kept(v, decide)
 
 
-__all__ = ["CACHE_ENV", "NOT_IN_BAND", "band_text", "cache_dir", "held_off", "stable_bands", "widest"]
+__all__ = ["CACHE_ENV", "NOT_IN_BAND", "band_text", "cache_dir", "held_off", "kept", "stable_bands", "widest"]

@@ -30,7 +30,7 @@ import numpy as np
 from .. import metrics
 from ..bearing import scenario as bearing_scenario
 from ..simulator import Traces
-from . import rc_guard
+from . import cg_guard, rc_guard
 from .figures import CHANNELS, coordinates
 from .simulator import Simulator
 
@@ -74,21 +74,33 @@ def rc_status(v: Mapping[str, Any], held_off: str | None, status: Mapping[str, A
     return {"switched_on": bool(v["enable_rc"]), "running": bool(status["rc_active"]), "held_off": held_off}
 
 
-def run_steady(v: dict, guard_rc: bool = True) -> tuple[Traces, dict]:
+def cg_status(v: Mapping[str, Any], held_off: str | None, status: Mapping[str, Any]) -> dict:
+    """The report's ``cg``: switched on (``enable_cg``), running at the end, why it was held off."""
+    return {"switched_on": bool(v["enable_cg"]), "running": bool(status["cg_active"]), "held_off": held_off}
+
+
+def run_steady(v: dict, guard_rc: bool = True, guard_cg: bool = True) -> tuple[Traces, dict]:
     """The bearing's scenario and report (``bearing.scenario.run_split``, ``window_report``, on
     bearing A's x channel) on the whole rotor. Its linear verdict is the single-axis loop's, so it
     is not used here: "stable" is the simulation's (no touchdown, no clipping at the end, no
     coordinate growing: :func:`trend`); the rotor's own linear stability is
     ``maglev analyze xu2017-rotor``. RC is held off where its loop is unstable at the set speed
-    (``rc_guard.held_off``); ``guard_rc=False`` runs it as switched anyway (to show what it does)."""
-    held = rc_guard.held_off(v) if guard_rc else None
-    sim = Simulator(v, rc_held_off=held)
+    (``rc_guard.held_off``); ``guard_rc=False`` runs it as switched anyway (to show what it does).
+    C_g is held off where its orbit would near the backup clearance (``cg_guard.held_off``, the
+    cylindrical resonance), and RC with it; ``guard_cg=False`` runs it as switched."""
+    held_cg = cg_guard.held_off(v) if guard_cg else None
+    if held_cg and v["enable_rc"]:
+        held = f"RC held off at {float(v['speed_hz']):g} Hz: it runs only with C_g, which is held off there"
+    else:
+        held = rc_guard.held_off(v) if guard_rc else None
+    sim = Simulator(v, rc_held_off=held, cg_held_off=held_cg)
     tr, n, sat_end = bearing_scenario.run_split(sim, v["duration_s"])
     status = sim.status()
     tnd = trend(tr, v)
     stable = bearing_scenario.is_stable(None, status["touchdown"], sat_end, tnd["growing"])
     report = bearing_scenario.window_report(_bearing_view(tr), v, status, n, sim.dt_s, stable, trend=tnd,
                                             rc=rc_status(v, held, status))
+    report["cg"] = cg_status(v, held_cg, status)
     t_end = float(tr["t_s"][-1]) + sim.dt_s
     last = metrics.window(tr["t_s"], t_end - WINDOW_S, t_end)
     report["metrics"]["channels_after"] = {c: {"pp_current_A": metrics.peak_to_peak(tr[f"i_{c}_A"][last]),
@@ -97,8 +109,8 @@ def run_steady(v: dict, guard_rc: bool = True) -> tuple[Traces, dict]:
 
 
 def run_scenario(values: Mapping[str, Any], duration_s: float | None = None,
-                 guard_rc: bool = True) -> tuple[Traces, dict]:
-    """The preset's scenario (``steady`` or ``run-up``); ``guard_rc``: as :func:`run_steady`."""
+                 guard_rc: bool = True, guard_cg: bool = True) -> tuple[Traces, dict]:
+    """The preset's scenario (``steady`` or ``run-up``); ``guard_rc``, ``guard_cg``: as :func:`run_steady`."""
     v = dict(values)
     if v["scenario"] == "run-up":
         from .runup import run_runup
@@ -106,4 +118,4 @@ def run_scenario(values: Mapping[str, Any], duration_s: float | None = None,
         return run_runup(v, duration_s)
     if duration_s is not None:
         v["duration_s"] = duration_s
-    return run_steady(v, guard_rc)
+    return run_steady(v, guard_rc, guard_cg)

@@ -60,6 +60,7 @@ class Simulator(BlockStatus, SimulatorBase):
     ``reset()`` starts as the bearing's simulator does: DC equilibrium, then ``warmup_s`` with
     the low-power parts off; t = 0 is the end of the warm-up. ``ramp=True`` runs the run-up
     speed profile from t = enable_at_s (``band_hz`` = the repetitive controller's stable band).
+    ``cg_held_off``: likewise for C_g (``cg_guard.held_off``; RC is then off too).
     ``rc_held_off``: a reason (``rc_guard.held_off``, the steady scenario's decision at its speed)
     to hold the repetitive controller off whatever ``enable_rc`` says; ``status()`` carries it.
     A change of the values does not decide again (the decision needs the linear analysis, which
@@ -78,8 +79,10 @@ class Simulator(BlockStatus, SimulatorBase):
            Channel("power_W", "supply power [W]"), Channel("supply_A", "supply current [A]")])
 
     def __init__(self, values: Mapping[str, Any], ramp: bool = False,
-                 band_hz: tuple[float, float] = (0.0, math.inf), rc_held_off: str | None = None):
+                 band_hz: tuple[float, float] = (0.0, math.inf), rc_held_off: str | None = None,
+                 cg_held_off: str | None = None):
         self._ramp = ramp
+        self._cg_held_off = cg_held_off
         self._band = band_hz
         self._rc_held_off = rc_held_off
         self._hold_request: tuple[str | None] | None = None
@@ -102,6 +105,9 @@ class Simulator(BlockStatus, SimulatorBase):
         co = coefficients(self._values)
         co[K.RAMP_ON] = 1.0 if self._ramp else 0.0
         co[K.BAND_LO], co[K.BAND_HI] = self._band
+        if self._cg_held_off:
+            co[K.CG_ON] = 0.0      # likewise C_g (cg_guard.held_off); RC then runs nowhere (it needs C_g)
+            co[K.RC_ON] = 0.0
         if self._rc_held_off:
             co[K.RC_ON] = 0.0      # the supervisor then never wants RC: it stays off and its state clear
         return co
@@ -153,4 +159,5 @@ class Simulator(BlockStatus, SimulatorBase):
         return {**self.block_status(),
                 "rc_delay_samples": float(self._st[K.NDELAY_NOW] if self._ramp else self._co[K.NDELAY]),
                 "rc_held_off": self._rc_held_off,
+                "cg_held_off": self._cg_held_off,
                 "speed_hz": float(self._st[K.SPEED_NOW])}
