@@ -28,8 +28,10 @@ from .view_base import MachineView, SaturationWatch, Tabs, ViewSettings, _fmt, _
 #: what the dashboard does not run of the rotor's SPACE, and why (the model's own list first)
 RUNUP_WHY = ("the run-up runs from the command line (maglev simulate xu2017-rotor --set scenario=run-up); "
              "the dashboard runs the rotor at the set speed")
+CG_GUARD_WHY = ("the C_g guard is the steady scenario's (maglev simulate xu2017-rotor: C_g held off near the "
+                "cylindrical resonance); the dashboard runs C_g as switched")
 UNAVAILABLE = {**RP.NOT_RUN, **{p.name: RUNUP_WHY for p in RP.SPACE if p.group == RP.RUNUP},
-               "rc_fade_s": RUNUP_WHY}
+               "rc_fade_s": RUNUP_WHY, "cg_guard_clearance_fraction": CG_GUARD_WHY}
 COLORS = ("#1971c2", "#e8590c", "#2f9e44", "#9c36b5")
 
 

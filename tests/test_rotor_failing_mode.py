@@ -77,10 +77,11 @@ def test_the_caption_names_it():
 
 
 def test_modes_are_tracked_across_speeds_and_keep_their_labels_at_crossings():
-    """PID + C_g + cross-feedback without RC on the 31-speed grid: the upper backward conical whirl
-    falls from 107 Hz through the cylindrical pair at 44.3 Hz (near 330 Hz); tracked by MAC it stays
-    one track, backward conical at every speed, and the cylindrical tracks stay at 44.3 Hz."""
-    v = dict(load_preset("xu2017-rotor").values, enable_rc=False, enable_cross=True)
+    """PID + C_g + velocity cross-feedback (c_v 0.6, no displacement cross-feedback: k_d = 0) without
+    RC on the 31-speed grid: the upper backward conical whirl falls from 107 Hz through the
+    cylindrical pair at 44.3 Hz (near 330 Hz); tracked by MAC it stays one track, backward conical at
+    every speed, and the cylindrical tracks stay at 44.3 Hz."""
+    v = dict(load_preset("xu2017-rotor").values, enable_rc=False, enable_cross=True, cross_disp_gain_Nm_s_per_rad=0.0)
     camp = campbell.campbell(v)
     tracks: dict[int, list] = {}
     for row in camp["rows"]:

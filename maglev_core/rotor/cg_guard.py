@@ -62,4 +62,22 @@ def held_off(v: Mapping[str, Any]) -> str | None:
     return rc_guard.kept(v, decide, kind="cg")
 
 
-__all__ = ["held_off", "predicted_orbit_um", "zero_power_offset_um"]
+def held_bands(v: Mapping[str, Any], step_hz: float = 1.0, lo_hz: float = 10.0,
+               hi_hz: float = 400.0) -> list[tuple[float, float]]:
+    """Speed bands (Hz, on a ``step_hz`` grid from ``lo_hz`` to ``hi_hz``) where :func:`held_off`
+    holds C_g off: the first and last grid speed of each run of held speeds (for tables and docs;
+    the decision itself is made at the set speed)."""
+    if not v["enable_cg"]:
+        return []
+    limit = float(v["cg_guard_clearance_fraction"]) * float(v["clearance_um"])
+    bands: list[tuple[float, float]] = []
+    for sp in np.arange(lo_hz, hi_hz + 1e-9, step_hz):
+        if max(predicted_orbit_um(v, float(sp))) > limit:
+            if bands and abs(bands[-1][1] - (sp - step_hz)) < 1e-9:
+                bands[-1] = (bands[-1][0], float(sp))
+            else:
+                bands.append((float(sp), float(sp)))
+    return bands
+
+
+__all__ = ["held_bands", "held_off", "predicted_orbit_um", "zero_power_offset_um"]
