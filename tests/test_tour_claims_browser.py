@@ -173,7 +173,7 @@ def test_rotor_tour_claims_show_on_the_page(live, page):
     apply_step(page, dash, "rotor", 3)
     text_shows(page, r"touch(ed)? ?down")
     assert wait_until(lambda: red_px(page) > base + 200, dt=0.1), "the backup rings never showed red"
-    # 5 cross-feedback: lifts off and settles; the Campbell diagram shades from ≈ 227 Hz only
+    # 5 cross-feedback (c_v 0.6, k_d −10): lifts off and settles; the Campbell diagram shades no speed
     apply_step(page, dash, "rotor", 4)
     text_shows(page, r"stable at 200 Hz")
     assert wait_until(lambda: red_px(page) < base + 60, dt=0.3), "the rings stayed red"
