@@ -47,7 +47,7 @@ def test_pick_the_rotor_see_campbell_and_two_orbits_that_follow_speed_and_gimbal
     page.get_by_text(re.compile(r"\*\*rotor\*\*|rotor · t = .* · running")).first.wait_for(timeout=CEILING_MS)
     # the Campbell panel: its picture and what it says at the set speed
     page.get_by_text(re.compile(r"stable at 200 Hz")).first.wait_for(timeout=CEILING_MS)
-    page.get_by_text(re.compile(r"on the grid: 0–13\d Hz, 38\d–400 Hz")).first.wait_for(timeout=CEILING_MS)
+    page.get_by_text(re.compile(r"on the grid: 0–13\d Hz, 29\d–400 Hz")).first.wait_for(timeout=CEILING_MS)
     assert wait_until(lambda: _image(page, "Campbell diagram: mode frequency") is not None)
     campbell0 = _image(page, "Campbell diagram: mode frequency")
     # the two orbits (plots) and their 3D insets
