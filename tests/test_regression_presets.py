@@ -83,6 +83,15 @@ TOLERANCES: tuple[tuple[str, float, str], ...] = (
      "frequency responses evaluated on a grid (a well-conditioned evaluation, ~1e-12) and the "
      "margins interpolated on it; 1e-6 leaves room for a grid point chosen by a comparison"),
 )
+#: (pattern, why) of quantities not compared at all
+UNCOMPARED: tuple[tuple[str, str], ...] = (
+    (r"\.track$",
+     "a mode's track id across speeds (analysis/rotor/campbell.track_modes): where two modes of one "
+     "shape and whirl run 0.4 Hz apart (the backward conical pair near 267 Hz on the steel rotor), "
+     "which continues which track is decided by a MAC difference at round-off level, and numpy "
+     "1.26 / scipy 1.11 swap the two ids there. The number of tracks ('tracks') and every mode's "
+     "label are compared; the tracking itself is tested in tests/test_rotor_failing_mode.py"),
+)
 #: everything else: closed forms (inertia, equivalent bearing, delay in samples), echoed parameters
 #: and grid points — the same arithmetic on every machine
 DEFAULT_RTOL = 1e-9
@@ -104,6 +113,8 @@ def _close(a, b, rtol=None, path: str = "") -> list[str]:
         if not isinstance(a, list) or len(a) != len(b):
             return [f"{path}: {a!r} != {b!r}"]
         return [d for i, (x, y) in enumerate(zip(a, b)) for d in _close(x, y, rtol, f"{path}[{i}]")]
+    if any(re.search(pattern, path) for pattern, _ in UNCOMPARED):
+        return []
     if isinstance(b, bool) or not isinstance(b, (int, float)):
         return [] if a == b else [f"{path}: {a!r} != {b!r}"]
     if not isinstance(a, (int, float)) or isinstance(a, bool):

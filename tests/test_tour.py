@@ -161,7 +161,8 @@ def test_table_tour(dash):
     apply(d, "table", 3)
     tr = watch(d, steps[3].watch_s)
     # the same lift-off as step 1 (after a reset), not the step back down from the nominal gap
-    assert tr["ref_um"][-1] == 0.0 and tr["z_um"][0] == m_start, (tr["ref_um"][-1], tr["z_um"][0])
+    assert tr["ref_um"][-1] == 0.0 and tr["z_um"][0] == pytest.approx(m_start, abs=1e-9), \
+        (tr["ref_um"][-1], tr["z_um"][0])   # (the last bits of a reset state differ across numpy versions)
     m_pid = step_metrics(tr)
     assert m_pid["overshoot_pct"] > m["overshoot_pct"] + 3.0 and 8.0 < m_pid["overshoot_pct"] < 14.0, m_pid
     # 5 decoupling: the switch tilts the table ≈ 1 mrad for a moment, levelled within ≈ 0.3 s ...

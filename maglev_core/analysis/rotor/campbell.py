@@ -249,10 +249,12 @@ def track_modes(rows: list[dict]) -> int:
             for i, j in zip(ri, ci):
                 if mac(prev[i]["_vec"], cur[j]["_vec"]) >= MAC_MIN:
                     cur[j]["track"] = prev[i]["track"]
-        for m in cur:
-            if "track" not in m:
-                m["track"] = n_tracks
-                n_tracks += 1
+        # new tracks numbered by frequency, shape and whirl, not by the order the eigenvalue
+        # solver returned the modes (a degenerate pair came in either order on other LAPACKs)
+        for m in sorted((m for m in cur if "track" not in m),
+                        key=lambda m: (round(float(m["freq_hz"]), 4), m["shape"], m["whirl"])):
+            m["track"] = n_tracks
+            n_tracks += 1
         prev = cur
     votes: dict[int, dict[tuple, int]] = {}
     for row in rows:
