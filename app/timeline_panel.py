@@ -203,12 +203,14 @@ class TabTimeline:
                 self._ghost.remove()
                 self._ghost = self._ghost_at = None
             return
-        if self.system != "bearing" or not hasattr(getattr(scene, "g", None), "shaft_radius"):
+        if self.system != "bearing" or getattr(scene, "machine", None) is None:
             return
-        g = scene.g
+        g, mc = scene.g, scene.machine       # the drawn rotor is the machine description's
         if self._ghost is None:
-            mesh = meshes.merge([meshes.disc(g.shaft_radius * 1.02, g.shaft_length * 1.01, 0.0, sections=32),
-                                 meshes.ring(0.6 * g.wheel_radius, g.wheel_radius * 1.02, g.wheel_width * 1.02, 0.0)])
+            com = mc.com_z_m
+            shaft, rim = mc.part("shaft"), mc.part("rim")
+            mesh = meshes.merge([meshes.disc(shaft.r_out_m * 1.02, shaft.length_m * 1.01, shaft.z_m - com, sections=32),
+                                 meshes.ring(rim.r_in_m, rim.r_out_m * 1.02, rim.length_m * 1.02, rim.z_m - com)])
             self._ghost = self.client.scene.add_mesh_simple(
                 f"{scene.root}/timeline_moment", np.asarray(mesh.vertices, np.float32),
                 np.asarray(mesh.faces, np.uint32), color=(245, 130, 20), opacity=0.45, flat_shading=True)
