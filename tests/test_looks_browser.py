@@ -11,7 +11,7 @@ import pytest
 
 from browsers import wait_until   # skips the module without Chromium
 
-from app.presentation import LABEL_PX, VIEW_MIN_PX
+from app.presentation import CONTROLS_PX, LABEL_PX, VIEW_MIN_PX
 
 LEFT, RIGHT = '[data-dock-region="left"]', '[data-dock-region="right"]'
 #: the right region draws its handle only while its column is open (railed: a 36 px strip)
@@ -51,7 +51,7 @@ LABELS_JS = """(region) => {
       const r = l.getBoundingClientRect(); return r.width > 0 && r.height > 0; }).map(l => {
     const s = getComputedStyle(l), bg = background(l), fg = over(rgba(s.color), bg);
     const [a, b] = [lum(fg), lum(bg)].sort((x, y) => y - x);
-    return {text: l.textContent, px: parseFloat(s.fontSize), lines: new Set([...l.getClientRects()].map(q => Math.round(q.top))).size,
+    return {text: l.textContent, px: parseFloat(s.fontSize), lines: new Set([...l.getClientRects()].map(q => Math.round(q.top))).size, tops: [...l.getClientRects()].map(q => q.top), width: l.getBoundingClientRect().width, box: l.parentElement.getBoundingClientRect().width,
             contrast: (a + 0.05) / (b + 0.05), color: s.color, background: 'rgb(' + bg.slice(0, 3).map(Math.round).join(',') + ')'};
   });
 }"""
@@ -81,6 +81,9 @@ def open_controls(pg) -> None:
     """Open the controls from their rail, as a teacher does (its + button)."""
     pg.locator(f'{RIGHT} [aria-label="Expand column"]').first.click()
     assert wait_until(lambda: pg.evaluate(f"() => {CONTROLS_OPEN}")), "the controls did not open"
+    # the column widens over a few frames once its handle is drawn: wait for its full width
+    width = f"() => document.querySelector('{RIGHT}').getBoundingClientRect().width"
+    assert wait_until(lambda: pg.evaluate(width) >= CONTROLS_PX - 1), pg.evaluate(width)
 
 
 def close_controls(pg) -> None:
@@ -129,10 +132,13 @@ def test_controls_labels_14px_on_one_line_in_presentation_mode(live, page):
     look(live, page, present=True, dark=False)
     open_controls(page)
     try:
+        # the column opens over a few frames (its width animates): a label measured mid-way wraps,
+        # so wait (up to the ceiling) for every label to be laid out on one line, then assert
+        wait_until(lambda: all(l["lines"] == 1 for l in page.evaluate(LABELS_JS, RIGHT)), 10)
         labels = page.evaluate(LABELS_JS, RIGHT)
         assert len(labels) >= 20, labels                       # machine, preset, speed, every parameter shown
         small = [(l["text"], l["px"]) for l in labels if l["px"] < LABEL_PX]
-        wrapped = [(l["text"], l["lines"]) for l in labels if l["lines"] != 1]
+        wrapped = [(l["text"], l["lines"], l["tops"], l["width"], l["box"]) for l in labels if l["lines"] != 1]
         assert not small, f"labels under {LABEL_PX} px: {small}"
         assert not wrapped, f"labels on more than one line: {wrapped}"
     finally:

@@ -26,6 +26,12 @@ def _text(pg, pattern) -> re.Match:
     return m
 
 
+def _now(pg, pattern) -> re.Match | None:
+    """The pattern in the page's text as it is now (no waiting), or None."""
+    loc = pg.get_by_text(pattern)
+    return pattern.search(loc.first.text_content() or "") if loc.count() else None
+
+
 def _tab_t(pg) -> float:
     return float(_text(pg, re.compile(r"this tab shows t = ([0-9.]+) s")).group(1))
 
@@ -50,7 +56,14 @@ def test_touchdown_pause_jump_replay_while_another_tab_stays_live(live, browser)
             run.sim.t_s, run.sim.values.get("krc"), run.sim.status(), dash.sim.running, dash.sim.error)
         a.get_by_text("timeline (this tab)").first.click()
         a.get_by_role("button", name="pause here (look back)").click()
+        paused_at = _tab_t(a)
         a.get_by_role("button", name="jump to the last touchdown").click()
+
+        def jumped():   # the tab's two lines follow the jump over a frame or two: both moved to it
+            shown, now = _now(a, SHOWN), _now(a, CURRENT)
+            return (shown is not None and now is not None and float(shown.group(1)) != paused_at
+                    and abs(float(shown.group(1)) - float(now.group(1))) <= 1e-9)
+        assert wait_until(jumped), (paused_at, _now(a, SHOWN), _now(a, CURRENT))
         shown = float(_text(a, SHOWN).group(1))
         m = _text(a, CURRENT)
         t_read, i_read = float(m.group(1)), m.group(2)
