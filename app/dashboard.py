@@ -21,11 +21,12 @@ from maglev_core.setup_file import csv_header, preset_toml
 from maglev_core.systems import MODULES, get_system
 from maglev_core.table.params import MISMATCH as TP_MISMATCH
 
-from . import message_gate
+from . import message_gate, motion_export
 from .analysis_worker import AnalysisWorker
 from .bode_panel import BodePanel
 from .event_banner import EventBanner
 from .export import CsvExporter
+from .motion_export import MotionExporter
 from .report_job import ReportExporter
 from .timeline_panel import TabTimelines
 from .geometry import CAMERAS, DEFAULT_CAMERA
@@ -106,7 +107,10 @@ class Dashboard:
         #: linear analysis (issue 5) in its own threads + processes; python-control is imported there
         self.analysis = AnalysisWorker()
         #: each tab's own look back over the last minute (issue 27; app/timeline_panel.py)
-        self.timelines = TabTimelines(server, guard_factory=lambda gui: ClientValueGuard(server, gui))
+        self.timelines = TabTimelines(server, guard_factory=lambda gui: ClientValueGuard(server, gui),
+                                      on_motion=self._motion_export)
+        #: the 3D motion's download (issue 27; app/motion_export.py), with the CSV's limits
+        self.motion_exporter = MotionExporter(server)
         #: the standards report (issue 27), made in the analysis child and sent like the CSV
         self.reporter = ReportExporter(server, self.analysis)
         #: the one way GUI callbacks reach the simulation
@@ -168,6 +172,7 @@ class Dashboard:
         if self.map is not None:
             self.map.stop()
         self.exporter.stop()
+        self.motion_exporter.stop()
         self.reporter.stop()
 
     # -- Page (sim thread) ------------------------------------------------------------------
@@ -341,6 +346,24 @@ class Dashboard:
         why = self.exporter.request(client, filename, run.buffer.latest(), header=header)
         if why is not None and client is not None:
             client.add_notification("CSV export not started", why, auto_close_seconds=8.0, color="yellow")
+
+    def _motion_export(self, client: Any, t_end_s: float) -> None:
+        """(sim thread) The bearing's frames up to ``t_end_s`` from its timeline; the recording is
+        made and sent by ``motion_exporter``'s worker."""
+        run = self.runs["bearing"]
+        if run.timeline is None or run.sim is None:
+            return
+        motion = motion_export.frames(run.timeline, t_end_s, float(run.values["speed_hz"]),
+                                      self.views["bearing"].scene.g.spin_slowdown)
+        if not motion:
+            return
+        t0, t1 = motion[0]["t_s"], motion[-1]["t_s"]
+        filename = f"bearing_motion_t{t0:.2f}-{t1:.2f}s.html"
+        title = f"Maglev Lab — bearing, {self.presets.current['bearing']}, t = {t0:.2f} … {t1:.2f} s"
+        why = self.motion_exporter.request(client, filename, {"frames": motion, "values": dict(run.values),
+                                                               "camera": self._camera}, header=title)
+        if why is not None and client is not None:
+            client.add_notification("3D recording not started", why, auto_close_seconds=8.0, color="yellow")
 
     def _report(self, request: Request, state: SimState) -> None:
         """The standards report of the machine shown at its current values (app/report_job.py

@@ -70,11 +70,12 @@ class Progress:
     """The asking tab's note while its CSV is formatted: what is being written, how far (a 10.8 MB
     export took 5.5 s with nothing shown), then "sent" (issue 22)."""
 
-    def __init__(self, client: Any, filename: str, traces: dict):
-        n = len(next(iter(traces.values()), ()))
-        self.about = f"{filename}: {n:,} samples × {len(traces)} channels"
+    def __init__(self, client: Any, filename: str, traces: dict, what: str = "CSV", about: str | None = None):
+        n = len(next(iter(traces.values()), ())) if about is None else 0
+        self.about = f"{filename}: {n:,} samples × {len(traces)} channels" if about is None else f"{filename}: {about}"
+        self.what = what
         self._t = 0.0
-        self.note = client.add_notification("preparing the CSV…", f"{self.about} — {0:.0%}", loading=True,
+        self.note = client.add_notification(f"preparing the {what}…", f"{self.about} — {0:.0%}", loading=True,
                                             with_close_button=False)
 
     def __call__(self, fraction: float) -> None:
@@ -84,7 +85,7 @@ class Progress:
             self.note.body = f"{self.about} — {fraction:.0%}"
 
     def done(self, size: int) -> None:
-        self.note.title, self.note.loading = "CSV sent to the browser", False
+        self.note.title, self.note.loading = f"{self.what} sent to the browser", False
         self.note.body = f"{self.about}, {size / 1e6:.1f} MB"
         self.note.with_close_button, self.note.auto_close_seconds = True, 6.0
 
@@ -158,9 +159,13 @@ class CsvExporter:
             return "other exports are still being sent; try again in a moment"
         return None
 
-    def _work(self, client: Any, filename: str, traces: dict, header: str = "") -> None:
+    def content(self, client: Any, filename: str, traces: dict, header: str) -> tuple[bytes, Progress | None]:
+        """(worker thread) The file's bytes, and the asking tab's progress note (None: no tab)."""
         progress = Progress(client, filename, traces) if client is not None else None
-        content = header.encode("utf-8") + traces_csv(traces, progress=progress)   # header: the setup (setup_file.py)
+        return header.encode("utf-8") + traces_csv(traces, progress=progress), progress   # header: the setup (setup_file.py)
+
+    def _work(self, client: Any, filename: str, traces: dict, header: str = "") -> None:
+        content, progress = self.content(client, filename, traces, header)
         self.last_export = (filename, content)
         self.exports += 1
         target = client if client is not None else self.server

@@ -23,6 +23,8 @@ import numpy as np
 import viser
 import viser.uplot
 
+from .motion_export import MACHINES as MOTION_MACHINES
+from .motion_export import SPAN_S as MOTION_SPAN_S
 from .timeline import KINDS, SPAN_S
 
 REPLAY_SPEEDS = {"0.01×": 0.01, "0.1×": 0.1, "0.25×": 0.25, "0.5×": 0.5, "1×": 1.0}
@@ -51,12 +53,13 @@ class TabRequest:
     offset_s: float | None = None      # the slider: seconds before the anchor (≤ 0)
     replay: bool = False
     rate: float = 0.1
+    motion: bool = False               # download the 3D motion up to the moment shown
 
     def take(self) -> dict:
         with self.lock:
             out = {"pause": self.pause, "live": self.live, "jump": self.jump, "offset_s": self.offset_s,
-                   "replay": self.replay, "rate": self.rate}
-            self.pause = self.live = self.replay = False
+                   "replay": self.replay, "rate": self.rate, "motion": self.motion}
+            self.pause = self.live = self.replay = self.motion = False
             self.jump = self.offset_s = None
         return out
 
@@ -69,8 +72,10 @@ class TabRequest:
 class TabTimeline:
     """One tab's timeline folder and its state (the sim thread's: ``t_view`` None = live)."""
 
-    def __init__(self, client: Any, system: str):
+    def __init__(self, client: Any, system: str, on_motion: Any = None):
         self.client, self.system = client, system
+        #: ``on_motion(client, t_end_s)``: start the 3D recording's download (the dashboard's)
+        self.on_motion = on_motion
         self.req = TabRequest()
         self.t_view: float | None = None        # the moment shown (None: live)
         self.anchor: float | None = None        # the newest time when paused (the slider's 0)
@@ -90,12 +95,19 @@ class TabTimeline:
             self.rate_dd = gui.add_dropdown("replay speed", tuple(REPLAY_SPEEDS), initial_value="0.1×")
             self.replay_b = gui.add_button("replay from the moment shown")
             self.readout = gui.add_markdown("")
+            recordable = system in MOTION_MACHINES
+            self.motion_b = gui.add_button(
+                "download the 3D motion (HTML)" if recordable else "3D motion: bearing only for now",
+                disabled=not recordable,
+                hint=f"The {MOTION_SPAN_S:g} s of 3D motion up to the moment shown, as one HTML file that "
+                     "plays in a browser with no server (viser's player: play, pause, scrub, speed).")
             self.charts = [self._chart(gui, title, series) for title, series in CHARTS.get(system, ())]
             self.marks_md = gui.add_markdown("")
         self.pause_b.on_click(lambda _: self.req.set(pause=True))
         self.live_b.on_click(lambda _: self.req.set(live=True))
         self.jump_b.on_click(lambda _: self.req.set(jump="touchdown"))
         self.replay_b.on_click(lambda _: self.req.set(replay=True))
+        self.motion_b.on_click(lambda _: self.req.set(motion=True))
         self.slider.on_update(lambda _: None if self._muted[0] else self.req.set(offset_s=float(self.slider.value)))
         self.rate_dd.on_update(lambda _: self.req.set(rate=REPLAY_SPEEDS.get(self.rate_dd.value, 0.1)))
         self._shown: tuple | None = None
@@ -145,6 +157,8 @@ class TabTimeline:
             self.play = (self.t_view, now_wall, float(r["rate"]))
         elif self.play is not None and r["rate"] != self.play[2]:
             self.play = (self._played(now_wall), now_wall, float(r["rate"]))   # a new speed from here
+        if r["motion"] and self.on_motion is not None and self.system in MOTION_MACHINES:
+            self.on_motion(self.client, hi if self.t_view is None else self.t_view)
         if self.play is not None:
             self.t_view = self._played(now_wall)
             if self.t_view >= hi:                 # caught up with the present: live again
@@ -236,8 +250,8 @@ class TabTimelines:
     """Every connected tab's :class:`TabTimeline`: connections and disconnections only queue
     (viser's thread); the sim thread builds and drops the tabs' folders at its frames."""
 
-    def __init__(self, server: Any, guard_factory: Any = None):
-        self.server, self.guard_factory = server, guard_factory
+    def __init__(self, server: Any, guard_factory: Any = None, on_motion: Any = None):
+        self.server, self.guard_factory, self.on_motion = server, guard_factory, on_motion
         self._lock = threading.Lock()
         self._joined: list[Any] = []
         self._left: set[int] = set()
@@ -269,13 +283,13 @@ class TabTimelines:
             if client.client_id not in left:
                 if self.guard_factory is not None and client.client_id not in self.guards:
                     self.guards[client.client_id] = self.guard_factory(client.gui)
-                self.tabs[client.client_id] = TabTimeline(client, system)
+                self.tabs[client.client_id] = TabTimeline(client, system, self.on_motion)
         now = time.monotonic()
         for cid, tab in list(self.tabs.items()):
             if tab.system != system:            # the machine was switched: its own charts, live
                 tab.ghost(scene, None, None)
                 tab.folder.remove()
-                tab = self.tabs[cid] = TabTimeline(tab.client, system)
+                tab = self.tabs[cid] = TabTimeline(tab.client, system, self.on_motion)
             tab.update(timeline, now)
             if scene is not None:
                 tab.ghost(scene, tab.t_view, getattr(tab, "moment", None) if tab.t_view is not None else None)

@@ -22,6 +22,8 @@ viser object). What it uses, all present in viser 1.1.x (:data:`TESTED`):
   :func:`set_image_bytes` (app/orbit_chart.py encodes its own palette PNG);
 * a slider handle's ``_marks`` and ``viser._messages.GuiSliderMark``: :func:`set_slider_marks`
   (app/tracks.py redraws the stable range on a track);
+* the client page its package ships, ``client/build/index.html``: :func:`client_page`
+  (app/motion_export.py embeds a ``.viser`` recording in it);
 * the one ``websockets.asyncio.server.serve`` call in ``viser.infra.WebsockServer``'s
   ``_background_worker``: :func:`serving` wraps it to add hooks (Origin/Host checks, message
   size, response headers; app/origin_guard.py says which).
@@ -37,6 +39,7 @@ from __future__ import annotations
 import contextlib
 import dataclasses
 import inspect
+import pathlib
 import threading
 import typing
 from dataclasses import dataclass
@@ -104,6 +107,20 @@ def check_library() -> None:
     if "websockets.asyncio.server.serve(" not in source:
         raise _unsupported("the websockets serve call of WebsockServer._background_worker")
     _need(_infra.WebsockClientConnection, "_handle_incoming_message", "viser.infra.WebsockClientConnection")
+    client_page()
+
+
+def client_page() -> str:
+    """viser's client: the one self-contained HTML file its package serves (``client/build``);
+    it plays a ``.viser`` recording named by its ``playbackPath`` query parameter."""
+    path = pathlib.Path(viser.__file__).parent / "client" / "build" / "index.html"
+    try:
+        page = path.read_text(encoding="utf-8")
+    except OSError:
+        raise _unsupported("client/build/index.html (its client page)") from None
+    if "<head>" not in page:
+        raise _unsupported("client/build/index.html's <head>")
+    return page
 
 
 def check_server(server: Any) -> None:
