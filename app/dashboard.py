@@ -25,9 +25,12 @@ from . import message_gate, motion_export
 from .analysis_worker import AnalysisWorker
 from .bode_panel import BodePanel
 from .event_banner import EventBanner
+from .chart_png import ChartPngExporter
 from .export import CsvExporter
 from .motion_export import MotionExporter
 from .report_job import ReportExporter
+from .timeline_panel import CHARTS as TIMELINE_CHARTS
+from .timeline_panel import WINDOW_S as TIMELINE_WINDOW_S
 from .timeline_panel import TabTimelines
 from .geometry import CAMERAS, DEFAULT_CAMERA
 from .labels import chip
@@ -108,9 +111,10 @@ class Dashboard:
         self.analysis = AnalysisWorker()
         #: each tab's own look back over the last minute (issue 27; app/timeline_panel.py)
         self.timelines = TabTimelines(server, guard_factory=lambda gui: ClientValueGuard(server, gui),
-                                      on_motion=self._motion_export)
-        #: the 3D motion's download (issue 27; app/motion_export.py), with the CSV's limits
+                                      on_motion=self._motion_export, on_png=self._png_export)
+        #: the 3D motion's and the charts' downloads (issue 27; app/motion_export.py, app/chart_png.py)
         self.motion_exporter = MotionExporter(server)
+        self.png_exporter = ChartPngExporter(server)
         #: the standards report (issue 27), made in the analysis child and sent like the CSV
         self.reporter = ReportExporter(server, self.analysis)
         #: the one way GUI callbacks reach the simulation
@@ -173,6 +177,7 @@ class Dashboard:
             self.map.stop()
         self.exporter.stop()
         self.motion_exporter.stop()
+        self.png_exporter.stop()
         self.reporter.stop()
 
     # -- Page (sim thread) ------------------------------------------------------------------
@@ -364,6 +369,20 @@ class Dashboard:
                                                                "camera": self._camera}, header=title)
         if why is not None and client is not None:
             client.add_notification("3D recording not started", why, auto_close_seconds=8.0, color="yellow")
+
+    def _png_export(self, client: Any, system: str, t_s: float) -> None:
+        """(sim thread) The window the tab's timeline charts show at ``t_s``; drawn and sent by
+        ``png_exporter``'s worker."""
+        run = self.runs[system]
+        if run.timeline is None:
+            return
+        window, exact = run.timeline.window(t_s, TIMELINE_WINDOW_S)
+        filename = f"{system}_charts_t{t_s:.3f}s.png"
+        title = f"Maglev Lab — {system}, {self.presets.current[system]}, moment t = {t_s:.5f} s"
+        why = self.png_exporter.request(client, filename, {"charts": TIMELINE_CHARTS.get(system, ()), "window": window,
+                                                            "t_s": t_s, "exact": exact}, header=title)
+        if why is not None and client is not None:
+            client.add_notification("chart PNG not started", why, auto_close_seconds=8.0, color="yellow")
 
     def _report(self, request: Request, state: SimState) -> None:
         """The standards report of the machine shown at its current values (app/report_job.py

@@ -54,12 +54,13 @@ class TabRequest:
     replay: bool = False
     rate: float = 0.1
     motion: bool = False               # download the 3D motion up to the moment shown
+    png: bool = False                  # download the charts of the moment shown
 
     def take(self) -> dict:
         with self.lock:
             out = {"pause": self.pause, "live": self.live, "jump": self.jump, "offset_s": self.offset_s,
-                   "replay": self.replay, "rate": self.rate, "motion": self.motion}
-            self.pause = self.live = self.replay = self.motion = False
+                   "replay": self.replay, "rate": self.rate, "motion": self.motion, "png": self.png}
+            self.pause = self.live = self.replay = self.motion = self.png = False
             self.jump = self.offset_s = None
         return out
 
@@ -72,10 +73,11 @@ class TabRequest:
 class TabTimeline:
     """One tab's timeline folder and its state (the sim thread's: ``t_view`` None = live)."""
 
-    def __init__(self, client: Any, system: str, on_motion: Any = None):
+    def __init__(self, client: Any, system: str, on_motion: Any = None, on_png: Any = None):
         self.client, self.system = client, system
-        #: ``on_motion(client, t_end_s)``: start the 3D recording's download (the dashboard's)
-        self.on_motion = on_motion
+        #: ``on_motion(client, t_end_s)``: start the 3D recording's download (the dashboard's);
+        #: ``on_png(client, system, t_s)``: the charts' PNG of that moment
+        self.on_motion, self.on_png = on_motion, on_png
         self.req = TabRequest()
         self.t_view: float | None = None        # the moment shown (None: live)
         self.anchor: float | None = None        # the newest time when paused (the slider's 0)
@@ -102,12 +104,15 @@ class TabTimeline:
                 hint=f"The {MOTION_SPAN_S:g} s of 3D motion up to the moment shown, as one HTML file that "
                      "plays in a browser with no server (viser's player: play, pause, scrub, speed).")
             self.charts = [self._chart(gui, title, series) for title, series in CHARTS.get(system, ())]
+            self.png_b = gui.add_button("download these charts (PNG)",
+                                        hint="The two charts above, of the moment shown (the present when live), as one PNG.")
             self.marks_md = gui.add_markdown("")
         self.pause_b.on_click(lambda _: self.req.set(pause=True))
         self.live_b.on_click(lambda _: self.req.set(live=True))
         self.jump_b.on_click(lambda _: self.req.set(jump="touchdown"))
         self.replay_b.on_click(lambda _: self.req.set(replay=True))
         self.motion_b.on_click(lambda _: self.req.set(motion=True))
+        self.png_b.on_click(lambda _: self.req.set(png=True))
         self.slider.on_update(lambda _: None if self._muted[0] else self.req.set(offset_s=float(self.slider.value)))
         self.rate_dd.on_update(lambda _: self.req.set(rate=REPLAY_SPEEDS.get(self.rate_dd.value, 0.1)))
         self._shown: tuple | None = None
@@ -159,6 +164,8 @@ class TabTimeline:
             self.play = (self._played(now_wall), now_wall, float(r["rate"]))   # a new speed from here
         if r["motion"] and self.on_motion is not None and self.system in MOTION_MACHINES:
             self.on_motion(self.client, hi if self.t_view is None else self.t_view)
+        if r["png"] and self.on_png is not None:
+            self.on_png(self.client, self.system, hi if self.t_view is None else self.t_view)
         if self.play is not None:
             self.t_view = self._played(now_wall)
             if self.t_view >= hi:                 # caught up with the present: live again
@@ -250,8 +257,8 @@ class TabTimelines:
     """Every connected tab's :class:`TabTimeline`: connections and disconnections only queue
     (viser's thread); the sim thread builds and drops the tabs' folders at its frames."""
 
-    def __init__(self, server: Any, guard_factory: Any = None, on_motion: Any = None):
-        self.server, self.guard_factory, self.on_motion = server, guard_factory, on_motion
+    def __init__(self, server: Any, guard_factory: Any = None, on_motion: Any = None, on_png: Any = None):
+        self.server, self.guard_factory, self.on_motion, self.on_png = server, guard_factory, on_motion, on_png
         self._lock = threading.Lock()
         self._joined: list[Any] = []
         self._left: set[int] = set()
@@ -283,13 +290,13 @@ class TabTimelines:
             if client.client_id not in left:
                 if self.guard_factory is not None and client.client_id not in self.guards:
                     self.guards[client.client_id] = self.guard_factory(client.gui)
-                self.tabs[client.client_id] = TabTimeline(client, system, self.on_motion)
+                self.tabs[client.client_id] = TabTimeline(client, system, self.on_motion, self.on_png)
         now = time.monotonic()
         for cid, tab in list(self.tabs.items()):
             if tab.system != system:            # the machine was switched: its own charts, live
                 tab.ghost(scene, None, None)
                 tab.folder.remove()
-                tab = self.tabs[cid] = TabTimeline(tab.client, system, self.on_motion)
+                tab = self.tabs[cid] = TabTimeline(tab.client, system, self.on_motion, self.on_png)
             tab.update(timeline, now)
             if scene is not None:
                 tab.ghost(scene, tab.t_view, getattr(tab, "moment", None) if tab.t_view is not None else None)

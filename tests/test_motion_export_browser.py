@@ -6,6 +6,8 @@ stripped (the scene alone) shows no change between two screenshots."""
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 from browsers import CEILING_MS, canvas_png, open_page, wait_until   # skips the module without Chromium
@@ -34,6 +36,8 @@ def _played(browser, path) -> tuple[np.ndarray, np.ndarray, list[str]]:
         # viser's player: its bar's hidden input holds the playback time (s) once the file is loaded
         now = "() => { const i = document.querySelector('input[type=hidden]'); return i ? parseFloat(i.value) : NaN; }"
         assert wait_until(lambda: pg.evaluate(now) > 0.1), "the player never started"
+        # and its 3D view shows the machine (not the blank canvas of the first frames)
+        assert wait_until(lambda: int((np.abs(canvas_png(pg) - 255).sum(axis=2) > 60).sum()) > 5000), "nothing drawn"
         t0, a = pg.evaluate(now), canvas_png(pg)
         # 0.8 s of playback later (by the player's clock, not the wall's)
         assert wait_until(lambda: abs(pg.evaluate(now) - t0) >= 0.8), (t0, pg.evaluate(now))
@@ -85,3 +89,36 @@ def test_the_recording_is_the_frames_drawn_by_the_bearing_scene(live, tmp_path, 
     a, b, asked = _played(browser, path)
     assert asked == []
     assert (np.abs(a - b).sum(axis=2) > 30).sum() <= 50
+
+
+def test_the_charts_of_the_moment_download_as_a_png_of_what_the_tab_shows(live, browser, tmp_path):
+    """Paused at a moment, "download these charts (PNG)" gives a PNG of the two charts the tab
+    shows: both panels drawn (their traces' colours present), the moment in the file's name."""
+    from PIL import Image
+
+    server, dash = live
+    pg = open_page(browser, server)
+    try:
+        pg.get_by_text("timeline (this tab)").first.click()
+        pg.get_by_role("button", name="pause here (look back)").click()
+        pg.get_by_text("this tab shows t =").first.wait_for()
+        with pg.expect_download(timeout=CEILING_MS) as dl:
+            pg.get_by_role("button", name="download these charts (PNG)").click()
+        path = tmp_path / dl.value.suggested_filename
+        dl.value.save_as(path)
+        shown = pg.get_by_text("this tab shows t =").first.text_content()
+    finally:
+        pg.close()
+    assert path.name.startswith("bearing_charts_t") and path.suffix == ".png"
+    t_file = float(path.stem.split("_t")[1][:-1])
+    t_shown = float(re.search(r"this tab shows t = ([0-9.]+) s", shown).group(1))
+    assert abs(t_file - t_shown) <= 5e-4, (path.name, shown)             # the moment the tab showed
+    img = np.asarray(Image.open(path).convert("RGB")).astype(int)
+    h = img.shape[0]
+
+    def has(colour: str, part: np.ndarray) -> bool:
+        rgb = np.array([int(colour[i:i + 2], 16) for i in (1, 3, 5)])
+        return int((np.abs(part - rgb).sum(axis=2) < 40).sum()) > 100
+    top, bottom = img[: h // 2], img[h // 2:]
+    for part in (top, bottom):                       # i_x / x blue and i_y / y orange in both charts
+        assert has("#1971c2", part) and has("#e8590c", part)
