@@ -25,6 +25,24 @@ def versions() -> str:
     return ", ".join(one(n) for n in KEY_PACKAGES)
 
 
+#: fixtures that drive headless Chromium: a test using one is a browser test
+BROWSER_FIXTURES = frozenset({"browser", "page", "page_720"})
+
+
+def pytest_configure(config):
+    config.addinivalue_line("markers", "browser: drives headless Chromium (tests/browsers.py); "
+                                       "`pytest -m 'not browser'` runs the rest (README, Tests)")
+
+
+def pytest_collection_modifyitems(config, items):
+    """Mark browser tests: every test of a ``*_browser.py`` module, every test using a browser
+    fixture, and those marked by hand (a browser test in another module)."""
+    for item in items:
+        module = getattr(item, "module", None)
+        if (module is not None and module.__name__.endswith("_browser")) or BROWSER_FIXTURES & set(item.fixturenames):
+            item.add_marker(pytest.mark.browser)
+
+
 def pytest_sessionstart(session):
     """One line with the tested versions, shown even with ``-q``."""
     reporter = session.config.pluginmanager.get_plugin("terminalreporter")

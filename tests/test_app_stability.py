@@ -211,6 +211,7 @@ def test_preset_values_are_the_ones_analysed(dash):
     assert dict(r.values_key[1:])["kg"] == load_preset("xu2017").values["kg"]
 
 
+@pytest.mark.browser
 def test_badge_is_visible_in_a_real_browser():
     from browsers import CEILING_MS, chromium, open_page   # skips this test without Chromium
 
