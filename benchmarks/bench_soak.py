@@ -47,6 +47,7 @@ sys.path.insert(0, str(ROOT))
 from playwright.sync_api import sync_playwright  # noqa: E402
 
 from app import export, message_gate, viser_private  # noqa: E402
+from app.timeline import MAX_BYTES  # noqa: E402
 from app.server import shutdown, start  # noqa: E402
 
 #: the RSS the hostile phase may add (MB): exports in flight + one being formatted (~11 MB for
@@ -121,6 +122,10 @@ def phase(name: str, dash, server, tabs: list[Tab], seconds: float) -> dict:
         "tab_update_hz_mean": sum(rates) / len(rates) if rates else float("nan"),
         "clients": len(server.get_clients()),
     }
+    tl = dash.runs[dash.sim.active].timeline          # issue 27: the timeline, full after its 60 s
+    if tl is not None and tl.span() is not None:
+        lo, hi = tl.span()
+        out |= {"timeline_held_s": hi - lo, "timeline_mb": tl.nbytes / 1e6, "timeline_bound_mb": MAX_BYTES / 1e6}
     print(" ".join(f"{k}={v:.3g}" if isinstance(v, float) else f"{k}={v}" for k, v in out.items()), flush=True)
     return out
 
